@@ -1,0 +1,44 @@
+cmake_minimum_required(VERSION 3.22)
+project(vo_bench VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(VO_BENCH_TESTS "Build the GoogleTest suites" ON)
+option(VO_BENCH_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(VO_BENCH_WERROR "Treat compiler warnings as errors (CI sets this)" OFF)
+option(VO_BENCH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(VoBenchHelpers)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+if(VO_BENCH_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+endif()
+if(VO_BENCH_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()
+
+# Version string compiled into the tool; every stored result records it.
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/cmake/version.h.in
+               ${CMAKE_CURRENT_BINARY_DIR}/generated/vo_bench/version.h @ONLY)
+
+# Dependency direction (no arrows back):
+# metrics <- gta_capture_format <- loaders <- benchmark <- reports; the CLI sits on top.
+add_subdirectory(metrics)
+add_subdirectory(benchmark)
+
+if(VO_BENCH_TESTS)
+  add_subdirectory(tests)
+endif()

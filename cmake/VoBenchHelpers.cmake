@@ -1,0 +1,44 @@
+# Small helpers in the style of COLMAP's CMakeHelper: one library target per
+# module folder, one test executable per suite, warnings on everywhere.
+
+set(VO_BENCH_WARNING_FLAGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+    -Wno-sign-conversion -Wnon-virtual-dtor -Wold-style-cast -Woverloaded-virtual)
+
+function(vo_bench_set_warnings target)
+  target_compile_options(${target} PRIVATE ${VO_BENCH_WARNING_FLAGS})
+  if(VO_BENCH_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+  if(VO_BENCH_SANITIZE)
+    target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+    target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+  endif()
+endfunction()
+
+# vo_bench_add_library(NAME SRCS ... PUBLIC_LINK_LIBS ... PRIVATE_LINK_LIBS ...)
+function(vo_bench_add_library name)
+  cmake_parse_arguments(ARG "" "" "SRCS;PUBLIC_LINK_LIBS;PRIVATE_LINK_LIBS" ${ARGN})
+  add_library(${name} STATIC ${ARG_SRCS})
+  target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)
+  target_link_libraries(${name} PUBLIC ${ARG_PUBLIC_LINK_LIBS} PRIVATE ${ARG_PRIVATE_LINK_LIBS})
+  vo_bench_set_warnings(${name})
+endfunction()
+
+# vo_bench_add_test(NAME SRCS ... LINK_LIBS ...): registers "<name>" with CTest
+# through gtest_discover_tests so each TEST is its own CTest case.
+function(vo_bench_add_test name)
+  cmake_parse_arguments(ARG "" "" "SRCS;LINK_LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SRCS})
+  target_link_libraries(${name} PRIVATE ${ARG_LINK_LIBS} vo_bench_test_support GTest::gtest_main GTest::gmock)
+  vo_bench_set_warnings(${name})
+  include(GoogleTest)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "VO_BENCH_FIXTURES=${PROJECT_SOURCE_DIR}/../shared/fixtures")
+endfunction()
+
+function(vo_bench_add_benchmark name)
+  cmake_parse_arguments(ARG "" "" "SRCS;LINK_LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SRCS})
+  target_link_libraries(${name} PRIVATE ${ARG_LINK_LIBS} benchmark::benchmark)
+  vo_bench_set_warnings(${name})
+endfunction()

@@ -1,0 +1,5 @@
+vo_bench_add_library(vo_metrics
+  SRCS
+    pose.cc
+    trajectory.cc
+  PUBLIC_LINK_LIBS Eigen3::Eigen)

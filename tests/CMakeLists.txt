@@ -1,0 +1,6 @@
+add_library(vo_bench_test_support STATIC support/fixtures.cc)
+target_include_directories(vo_bench_test_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(vo_bench_test_support PUBLIC GTest::gtest)
+vo_bench_set_warnings(vo_bench_test_support)
+
+add_subdirectory(metrics)

@@ -1,0 +1,71 @@
+#include "metrics/pose.h"
+
+#include <cmath>
+#include <numbers>
+
+#include <gtest/gtest.h>
+
+#include "metrics/trajectory.h"
+
+namespace vo {
+namespace {
+
+Rigid3d RandomPose(std::uint32_t seed) {
+  std::srand(seed);
+  const Eigen::Quaterniond q = Eigen::Quaterniond::UnitRandom();
+  return Rigid3d::FromQuaternion(q, Eigen::Vector3d::Random() * 10.0);
+}
+
+TEST(Rigid3d, InverseComposesToIdentity) {
+  const Rigid3d pose = RandomPose(1);
+  const Rigid3d identity = pose * pose.Inverse();
+  EXPECT_LT((identity.rotation - Eigen::Matrix3d::Identity()).norm(), 1e-12);
+  EXPECT_LT(identity.translation.norm(), 1e-12);
+}
+
+TEST(Rigid3d, RotationAngleOfAxisAngle) {
+  for (double angle : {0.0, 1e-3, 0.5, 2.0, std::numbers::pi}) {
+    const Eigen::Matrix3d r = Eigen::AngleAxisd(angle, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+    EXPECT_NEAR(RotationAngle(r), angle, 1e-7) << angle;
+  }
+}
+
+TEST(Rigid3d, IsRotationRejectsReflectionAndShear) {
+  EXPECT_TRUE(IsRotation(Eigen::Matrix3d::Identity(), 1e-6));
+  Eigen::Matrix3d reflection = Eigen::Matrix3d::Identity();
+  reflection(2, 2) = -1;
+  EXPECT_FALSE(IsRotation(reflection, 1e-6));
+  Eigen::Matrix3d shear = Eigen::Matrix3d::Identity();
+  shear(0, 1) = 0.1;
+  EXPECT_FALSE(IsRotation(shear, 1e-3));
+}
+
+TEST(Sim3d, InverseUndoesApplication) {
+  const Sim3d sim(2.5, Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix(), Eigen::Vector3d(1, 2, 3));
+  const Eigen::Vector3d p(4, -5, 6);
+  EXPECT_LT((sim.Inverse() * (sim * p) - p).norm(), 1e-12);
+}
+
+TEST(Trajectory, ChainingRelativePosesRebuildsRebasedTrajectory) {
+  Trajectory trajectory;
+  for (std::uint32_t i = 0; i < 20; ++i) trajectory.poses.push_back(RandomPose(i + 10));
+  const Trajectory rebased = RebasedOnFirstFrame(trajectory);
+  const Trajectory chained = ChainRelativePoses(RelativePoses(trajectory));
+  ASSERT_EQ(chained.size(), rebased.size());
+  for (std::size_t i = 0; i < rebased.size(); ++i) {
+    EXPECT_LT((chained.poses[i].rotation - rebased.poses[i].rotation).norm(), 1e-9);
+    EXPECT_LT((chained.poses[i].translation - rebased.poses[i].translation).norm(), 1e-9);
+  }
+}
+
+TEST(Trajectory, PathDistancesAccumulateStepLengths) {
+  Trajectory trajectory;
+  for (int i = 0; i < 4; ++i) trajectory.poses.emplace_back(Eigen::Matrix3d::Identity(), Eigen::Vector3d(3.0 * i, 4.0 * i, 0));
+  const std::vector<double> d = PathDistances(trajectory);
+  ASSERT_EQ(d.size(), 4u);
+  EXPECT_DOUBLE_EQ(d[0], 0.0);
+  EXPECT_DOUBLE_EQ(d[3], 15.0);
+}
+
+}  // namespace
+}  // namespace vo

@@ -1,0 +1,27 @@
+#include "tests/support/fixtures.h"
+
+#include <cstdlib>
+#include <random>
+
+namespace vo::testing {
+
+std::filesystem::path FixturesDir() {
+  namespace fs = std::filesystem;
+  if (const char* env = std::getenv("VO_BENCH_FIXTURES"); env != nullptr && *env != '\0') {
+    std::error_code ec;
+    if (fs::is_directory(env, ec)) return fs::path(env);
+  }
+  return {};
+}
+
+std::filesystem::path MakeTempDir(const std::string& name) {
+  namespace fs = std::filesystem;
+  std::random_device device;
+  const fs::path dir = fs::temp_directory_path() /
+                       ("vo_bench_test_" + name + "_" + std::to_string(device()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+}  // namespace vo::testing
