@@ -2,4 +2,6 @@ vo_bench_add_library(vo_metrics
   SRCS
     pose.cc
     trajectory.cc
+    trajectory_io.cc
+    association.cc
   PUBLIC_LINK_LIBS Eigen3::Eigen)

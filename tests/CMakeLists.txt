@@ -4,3 +4,4 @@ target_link_libraries(vo_bench_test_support PUBLIC GTest::gtest)
 vo_bench_set_warnings(vo_bench_test_support)
 
 add_subdirectory(metrics)
+add_subdirectory(loaders)

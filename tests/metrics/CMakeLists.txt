@@ -1,1 +1,3 @@
 vo_bench_add_test(metrics_pose_test SRCS pose_test.cc LINK_LIBS vo_metrics)
+vo_bench_add_test(metrics_trajectory_io_test SRCS trajectory_io_test.cc LINK_LIBS vo_metrics)
+vo_bench_add_test(metrics_association_test SRCS association_test.cc LINK_LIBS vo_metrics)

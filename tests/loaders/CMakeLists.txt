@@ -1,0 +1,1 @@
+vo_bench_add_test(loaders_arrow_ipc_test SRCS arrow_ipc_test.cc LINK_LIBS vo_loaders)
