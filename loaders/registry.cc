@@ -1,0 +1,63 @@
+#include "loaders/loader.h"
+
+#include <algorithm>
+
+#include "metrics/input_error.h"
+
+namespace vo {
+
+const std::vector<LoaderRegistration>& LoaderRegistry() {
+  // One line per loader, in detection order (most specific layout first).
+  static const std::vector<LoaderRegistration> registry = {
+  };
+  return registry;
+}
+
+const LoaderRegistration* FindLoader(const std::string& name) {
+  for (const LoaderRegistration& registration : LoaderRegistry()) {
+    if (registration.name == name) return &registration;
+  }
+  return nullptr;
+}
+
+std::unique_ptr<DatasetLoader> OpenDataset(const std::filesystem::path& root, const std::string& name,
+                                           const LoaderOptions& options) {
+  std::error_code ec;
+  if (!std::filesystem::is_directory(root, ec)) {
+    throw InputError(root.string() + ": not a directory; expected a dataset root");
+  }
+  if (name != "auto") {
+    const LoaderRegistration* registration = FindLoader(name);
+    if (registration == nullptr) {
+      std::string known;
+      for (const LoaderRegistration& r : LoaderRegistry()) known += (known.empty() ? "" : ", ") + r.name;
+      throw InputError("unknown dataset kind '" + name + "'; expected one of: " + known);
+    }
+    return registration->open(root, options);
+  }
+  for (const LoaderRegistration& registration : LoaderRegistry()) {
+    if (registration.detect(root)) return registration.open(root, options);
+  }
+  throw InputError(root.string() + ": no known dataset layout found (tried every loader in `vo-bench datasets`)");
+}
+
+bool SequenceSelection::Matches(const SequenceInfo& info) const {
+  if (!splits.empty() && std::find(splits.begin(), splits.end(), info.split) == splits.end()) return false;
+  if (!ids.empty() && std::find(ids.begin(), ids.end(), info.id) == ids.end()) return false;
+  for (const auto& [key, value] : tags) {
+    const bool found = std::any_of(info.tags.begin(), info.tags.end(),
+                                   [&](const ConditionTag& t) { return t.key == key && t.value == value; });
+    if (!found) return false;
+  }
+  return true;
+}
+
+std::vector<SequenceInfo> SelectSequences(const std::vector<SequenceInfo>& all, const SequenceSelection& selection) {
+  std::vector<SequenceInfo> selected;
+  for (const SequenceInfo& info : all) {
+    if (selection.Matches(info)) selected.push_back(info);
+  }
+  return selected;
+}
+
+}  // namespace vo
