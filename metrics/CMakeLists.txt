@@ -4,4 +4,8 @@ vo_bench_add_library(vo_metrics
     trajectory.cc
     trajectory_io.cc
     association.cc
+    alignment.cc
+    segment_errors.cc
+    trajectory_errors.cc
+    protocol.cc
   PUBLIC_LINK_LIBS Eigen3::Eigen)

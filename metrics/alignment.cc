@@ -1,0 +1,122 @@
+#include "metrics/alignment.h"
+
+#include <Eigen/SVD>
+
+#include "metrics/input_error.h"
+
+namespace vo {
+
+std::string ToString(Alignment alignment) {
+  switch (alignment) {
+    case Alignment::kNone: return "none";
+    case Alignment::kScale: return "scale";
+    case Alignment::kPerFrameScale: return "per-frame-scale";
+    case Alignment::kSe3: return "se3";
+    case Alignment::kSim3: return "sim3";
+  }
+  return "none";
+}
+
+std::optional<Alignment> ParseAlignment(const std::string& name) {
+  for (Alignment a : {Alignment::kNone, Alignment::kScale, Alignment::kPerFrameScale, Alignment::kSe3, Alignment::kSim3}) {
+    if (ToString(a) == name) return a;
+  }
+  return std::nullopt;
+}
+
+bool IsPrivileged(Alignment alignment) { return alignment != Alignment::kNone; }
+
+Eigen::Matrix3Xd Positions(const Trajectory& trajectory) {
+  Eigen::Matrix3Xd points(3, static_cast<Eigen::Index>(trajectory.size()));
+  for (std::size_t i = 0; i < trajectory.size(); ++i) {
+    points.col(static_cast<Eigen::Index>(i)) = trajectory.poses[i].translation;
+  }
+  return points;
+}
+
+Sim3d UmeyamaAlignment(const Eigen::Matrix3Xd& src, const Eigen::Matrix3Xd& dst, bool with_scale) {
+  if (src.cols() != dst.cols()) throw InputError("alignment: point counts differ");
+  const Eigen::Index n = src.cols();
+  if (n < 3) throw InputError("alignment: " + std::to_string(n) + " poses; Umeyama needs at least 3");
+  const double inv_n = 1.0 / static_cast<double>(n);
+  const Eigen::Vector3d mean_src = src.rowwise().sum() * inv_n;
+  const Eigen::Vector3d mean_dst = dst.rowwise().sum() * inv_n;
+  // Accumulate the cross-covariance and source variance in one pass without
+  // materialising the centred copies (the 1e6-pose benchmark path).
+  Eigen::Matrix3d sigma = Eigen::Matrix3d::Zero();
+  double var_src = 0.0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Vector3d a = src.col(i) - mean_src;
+    const Eigen::Vector3d b = dst.col(i) - mean_dst;
+    sigma.noalias() += b * a.transpose();
+    var_src += a.squaredNorm();
+  }
+  sigma *= inv_n;
+  var_src *= inv_n;
+  if (var_src <= 1e-18) throw InputError("alignment: the estimate's positions are all equal; cannot align");
+
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(sigma, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::Vector3d singular = svd.singularValues();
+  if (singular(1) <= 1e-12 * std::max(1.0, singular(0))) {
+    throw InputError("alignment: positions are collinear (rank < 2); rotation is not determined");
+  }
+  Eigen::Matrix3d s = Eigen::Matrix3d::Identity();
+  if (svd.matrixU().determinant() * svd.matrixV().determinant() < 0.0) s(2, 2) = -1.0;
+  Sim3d result;
+  result.rotation = svd.matrixU() * s * svd.matrixV().transpose();
+  result.scale = with_scale ? (singular.asDiagonal() * s).trace() / var_src : 1.0;
+  result.translation = mean_dst - result.scale * (result.rotation * mean_src);
+  return result;
+}
+
+double LeastSquaresScale(const Trajectory& gt, const Trajectory& est) {
+  double num = 0.0, den = 0.0;
+  for (std::size_t i = 0; i < est.size(); ++i) {
+    num += est.poses[i].translation.dot(gt.poses[i].translation);
+    den += est.poses[i].translation.squaredNorm();
+  }
+  if (den <= 0.0) throw InputError("alignment: the estimate does not move; the least-squares scale is undefined");
+  return num / den;
+}
+
+Trajectory PerFrameScaleAligned(const Trajectory& gt, const Trajectory& est) {
+  Trajectory out = est;
+  for (std::size_t i = 1; i < est.size(); ++i) {
+    Rigid3d step = RelativePose(est.poses[i - 1], est.poses[i]);
+    const double gt_length = (gt.poses[i].translation - gt.poses[i - 1].translation).norm();
+    const double est_length = step.translation.norm();
+    if (est_length > 0.0) step.translation *= gt_length / est_length;
+    out.poses[i] = out.poses[i - 1] * step;
+  }
+  return out;
+}
+
+AlignmentResult AlignTrajectory(const Trajectory& gt, const Trajectory& est, Alignment mode) {
+  if (gt.size() != est.size()) throw InputError("alignment: GT and estimate have different lengths");
+  AlignmentResult result;
+  result.mode = mode;
+  result.privileged = IsPrivileged(mode);
+  switch (mode) {
+    case Alignment::kNone:
+      result.aligned = est;
+      break;
+    case Alignment::kScale: {
+      result.transform.scale = LeastSquaresScale(gt, est);
+      break;
+    }
+    case Alignment::kPerFrameScale:
+      result.aligned = PerFrameScaleAligned(gt, est);
+      break;
+    case Alignment::kSe3:
+    case Alignment::kSim3:
+      result.transform = UmeyamaAlignment(Positions(est), Positions(gt), mode == Alignment::kSim3);
+      break;
+  }
+  if (mode == Alignment::kScale || mode == Alignment::kSe3 || mode == Alignment::kSim3) {
+    result.aligned = est;
+    for (Rigid3d& pose : result.aligned.poses) pose = result.transform.Apply(pose);
+  }
+  return result;
+}
+
+}  // namespace vo

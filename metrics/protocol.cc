@@ -1,0 +1,154 @@
+#include "metrics/protocol.h"
+
+#include <numbers>
+
+#include "metrics/input_error.h"
+
+namespace vo {
+
+double ToPercent(double meters_per_meter) { return meters_per_meter * 100.0; }
+double ToDegPer100m(double radians_per_meter) { return radians_per_meter * 180.0 / std::numbers::pi * 100.0; }
+
+const Protocol& ZeroVoProtocol() {
+  static const Protocol protocol = [] {
+    Protocol p;
+    p.name = "zerovo";
+    p.version = 1;
+    p.description =
+        "ZeroVO (CVPR 2025) evaluation: KITTI segments 100..800 m every 10th frame on GT path length; per-sequence "
+        "means; dataset = mean over sequences, sequences without a segment left out of t_err/r_err only; s_err as the "
+        "reference code (eps 1e-4, steps <= 0.01 m skipped)";
+    p.aggregation = Aggregation::kPerSequenceMean;
+    p.s_err_form = ScaleErrorForm::kReference;
+    return p;
+  }();
+  return protocol;
+}
+
+const Protocol& KittiProtocol() {
+  static const Protocol protocol = [] {
+    Protocol p;
+    p.name = "kitti";
+    p.version = 1;
+    p.description =
+        "KITTI odometry devkit: segments 100..800 m every 10th frame on GT path length (end = first frame strictly "
+        "beyond); headline t_err/r_err = mean over all segments of all sequences pooled; computed in double precision";
+    p.aggregation = Aggregation::kPooledSegments;
+    p.s_err_form = ScaleErrorForm::kReference;
+    return p;
+  }();
+  return protocol;
+}
+
+const std::vector<const Protocol*>& Protocols() {
+  static const std::vector<const Protocol*> all = {&ZeroVoProtocol(), &KittiProtocol()};
+  return all;
+}
+
+const Protocol* FindProtocol(const std::string& name) {
+  for (const Protocol* p : Protocols()) {
+    if (name == p->name || name == p->Id()) return p;
+  }
+  return nullptr;
+}
+
+SequenceEvaluation EvaluateSequence(const Trajectory& gt_in, const Trajectory& est_in, const Protocol& protocol,
+                                    Alignment alignment, const std::string& sequence) {
+  if (gt_in.size() != est_in.size()) {
+    throw InputError(sequence + ": GT has " + std::to_string(gt_in.size()) + " poses, the estimate " +
+                     std::to_string(est_in.size()) + "; expected one estimated pose per GT pose");
+  }
+  if (gt_in.size() < 2) {
+    throw InputError(sequence + ": " + std::to_string(gt_in.size()) + " pose(s); a sequence needs at least 2");
+  }
+  const Trajectory gt = RebasedOnFirstFrame(gt_in);
+  const AlignmentResult aligned = AlignTrajectory(gt, RebasedOnFirstFrame(est_in), alignment);
+  const Trajectory& est = aligned.aligned;
+
+  SequenceEvaluation out;
+  out.sequence = sequence;
+  out.protocol = protocol.Id();
+  out.alignment = alignment;
+  out.privileged = aligned.privileged;
+  out.alignment_transform = aligned.transform;
+  out.frames = gt.size();
+  const std::vector<double> distances = PathDistances(gt);
+  out.gt_path_length_m = distances.back();
+
+  out.segment_errors = ComputeSegmentErrors(gt, est, protocol.segments);
+  out.segments = out.segment_errors.size();
+  if (out.segments > 0) {
+    double t = 0, r = 0;
+    for (const SegmentError& s : out.segment_errors) {
+      t += s.t_err;
+      r += s.r_err;
+    }
+    out.t_err = ToPercent(t / static_cast<double>(out.segments));
+    out.r_err = ToDegPer100m(r / static_cast<double>(out.segments));
+  }
+  out.per_length = ErrorsPerLength(out.segment_errors, protocol.segments);
+  out.ate = AbsoluteTrajectoryError(gt, est);
+  // Per-frame scale makes every step length equal to GT by construction: a
+  // scale error would be 0 and say nothing (the paper prints "-" there).
+  if (alignment != Alignment::kPerFrameScale) {
+    const double reference = ScaleErrorReference(gt, est, protocol.s_err);
+    out.s_err_printed = ScaleErrorPrinted(gt, est, protocol.s_err.eps);
+    out.s_err = protocol.s_err_form == ScaleErrorForm::kReference ? std::optional<double>(reference)
+                                                                   : out.s_err_printed;
+  }
+  out.rpe_frames = RelativePoseErrorFrames(gt, est, protocol.rpe_delta_frames);
+  out.rpe_distance = RelativePoseErrorDistance(gt, est, protocol.rpe_delta_m);
+  return out;
+}
+
+DatasetEvaluation AggregateDataset(const std::vector<SequenceEvaluation>& sequences, const Protocol& protocol) {
+  DatasetEvaluation out;
+  out.protocol = protocol.Id();
+  out.aggregation = protocol.aggregation;
+  out.sequences = sequences.size();
+  if (sequences.empty()) return out;
+  out.alignment = sequences.front().alignment;
+  for (const SequenceEvaluation& s : sequences) {
+    if (s.alignment != out.alignment) {
+      throw InputError("dataset aggregate: sequences were aligned differently (" + ToString(out.alignment) + " vs " +
+                       ToString(s.alignment) + " on " + s.sequence + ")");
+    }
+    out.privileged = out.privileged || s.privileged;
+    out.frames += s.frames;
+    out.segments += s.segments;
+    if (s.segments > 0) ++out.sequences_with_segments;
+  }
+
+  auto mean_of = [&](auto field) -> std::optional<double> {
+    double sum = 0;
+    std::size_t n = 0;
+    for (const SequenceEvaluation& s : sequences) {
+      if (const std::optional<double> v = field(s)) {
+        sum += *v;
+        ++n;
+      }
+    }
+    if (n == 0) return std::nullopt;
+    return sum / static_cast<double>(n);
+  };
+  out.ate = mean_of([](const SequenceEvaluation& s) { return s.ate; });
+  out.s_err = mean_of([](const SequenceEvaluation& s) { return s.s_err; });
+
+  if (protocol.aggregation == Aggregation::kPerSequenceMean) {
+    out.t_err = mean_of([](const SequenceEvaluation& s) { return s.t_err; });
+    out.r_err = mean_of([](const SequenceEvaluation& s) { return s.r_err; });
+  } else if (out.segments > 0) {
+    double t = 0, r = 0;
+    for (const SequenceEvaluation& s : sequences) {
+      for (const SegmentError& e : s.segment_errors) {
+        t += e.t_err;
+        r += e.r_err;
+      }
+    }
+    out.t_err = ToPercent(t / static_cast<double>(out.segments));
+    out.r_err = ToDegPer100m(r / static_cast<double>(out.segments));
+  }
+  return out;
+}
+
+}  // namespace vo

@@ -1,0 +1,132 @@
+#include "metrics/segment_errors.h"
+
+#include <map>
+
+#include "metrics/input_error.h"
+
+namespace vo {
+namespace {
+
+SegmentError MakeSegmentError(const Trajectory& gt, const Trajectory& est, std::size_t first, std::size_t last,
+                              double length_m, double frame_period_s) {
+  const Rigid3d gt_motion = RelativePose(gt.poses[first], gt.poses[last]);
+  const Rigid3d est_motion = RelativePose(est.poses[first], est.poses[last]);
+  const Rigid3d error = est_motion.Inverse() * gt_motion;
+  SegmentError segment;
+  segment.first = first;
+  segment.last = last;
+  segment.length_m = length_m;
+  segment.t_err = error.translation.norm() / length_m;
+  segment.r_err = RotationAngle(error.rotation) / length_m;
+  segment.speed_mps = length_m / (frame_period_s * static_cast<double>(last - first + 1));
+  return segment;
+}
+
+void CheckSameSize(const Trajectory& gt, const Trajectory& est) {
+  if (gt.size() != est.size()) {
+    throw InputError("segment errors: GT has " + std::to_string(gt.size()) + " poses, the estimate " +
+                     std::to_string(est.size()) + "; expected associated trajectories of equal length");
+  }
+}
+
+}  // namespace
+
+std::vector<std::size_t> SegmentStarts(std::size_t num_poses, std::size_t step,
+                                       const std::vector<std::int64_t>& frame_ids) {
+  std::vector<std::size_t> starts;
+  if (step == 0) return starts;
+  if (frame_ids.empty()) {
+    for (std::size_t i = 0; i < num_poses; i += step) starts.push_back(i);
+    return starts;
+  }
+  const auto step_id = static_cast<std::int64_t>(step);
+  for (std::size_t i = 0; i < num_poses && i < frame_ids.size(); ++i) {
+    if (frame_ids[i] % step_id == 0) starts.push_back(i);
+  }
+  return starts;
+}
+
+std::vector<std::ptrdiff_t> SegmentEnds(const std::vector<double>& distances, const std::vector<std::size_t>& starts,
+                                        double length_m) {
+  std::vector<std::ptrdiff_t> ends(starts.size(), -1);
+  const std::size_t n = distances.size();
+  std::size_t j = 0;
+  // Starts are increasing and d is non-decreasing, so the end index never
+  // moves backwards: one sweep serves every start.
+  for (std::size_t k = 0; k < starts.size(); ++k) {
+    const std::size_t first = starts[k];
+    if (j < first) j = first;
+    const double target = distances[first] + length_m;
+    while (j < n && !(distances[j] > target)) ++j;
+    if (j == n) break;  // later starts have targets at least as far
+    ends[k] = static_cast<std::ptrdiff_t>(j);
+  }
+  return ends;
+}
+
+std::vector<SegmentError> ComputeSegmentErrors(const Trajectory& gt, const Trajectory& est,
+                                               const SegmentOptions& options) {
+  CheckSameSize(gt, est);
+  const std::vector<double> distances = PathDistances(gt);
+  const std::vector<std::size_t> starts = SegmentStarts(gt.size(), options.step, gt.frame_ids);
+  std::vector<std::vector<std::ptrdiff_t>> ends_per_length;
+  ends_per_length.reserve(options.lengths_m.size());
+  for (double length : options.lengths_m) ends_per_length.push_back(SegmentEnds(distances, starts, length));
+
+  std::vector<SegmentError> segments;
+  segments.reserve(starts.size() * options.lengths_m.size());
+  for (std::size_t k = 0; k < starts.size(); ++k) {
+    for (std::size_t l = 0; l < options.lengths_m.size(); ++l) {
+      const std::ptrdiff_t last = ends_per_length[l][k];
+      if (last < 0) continue;
+      segments.push_back(MakeSegmentError(gt, est, starts[k], static_cast<std::size_t>(last), options.lengths_m[l],
+                                          options.frame_period_s));
+    }
+  }
+  return segments;
+}
+
+std::vector<SegmentError> ComputeSegmentErrorsBruteForce(const Trajectory& gt, const Trajectory& est,
+                                                         const SegmentOptions& options) {
+  CheckSameSize(gt, est);
+  const std::vector<double> distances = PathDistances(gt);
+  std::vector<SegmentError> segments;
+  for (std::size_t first : SegmentStarts(gt.size(), options.step, gt.frame_ids)) {
+    for (double length : options.lengths_m) {
+      std::ptrdiff_t last = -1;
+      for (std::size_t i = first; i < distances.size(); ++i) {
+        if (distances[i] > distances[first] + length) {
+          last = static_cast<std::ptrdiff_t>(i);
+          break;
+        }
+      }
+      if (last < 0) continue;
+      segments.push_back(
+          MakeSegmentError(gt, est, first, static_cast<std::size_t>(last), length, options.frame_period_s));
+    }
+  }
+  return segments;
+}
+
+std::vector<LengthErrors> ErrorsPerLength(const std::vector<SegmentError>& segments, const SegmentOptions& options) {
+  std::vector<LengthErrors> out;
+  out.reserve(options.lengths_m.size());
+  for (double length : options.lengths_m) {
+    LengthErrors bucket;
+    bucket.length_m = length;
+    for (const SegmentError& s : segments) {
+      if (s.length_m != length) continue;
+      ++bucket.segments;
+      bucket.t_err += s.t_err;
+      bucket.r_err += s.r_err;
+    }
+    if (bucket.segments > 0) {
+      bucket.t_err /= static_cast<double>(bucket.segments);
+      bucket.r_err /= static_cast<double>(bucket.segments);
+    }
+    out.push_back(bucket);
+  }
+  return out;
+}
+
+}  // namespace vo

@@ -1,0 +1,154 @@
+#include "metrics/trajectory_errors.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "metrics/input_error.h"
+
+namespace vo {
+namespace {
+
+void CheckSameSize(const Trajectory& gt, const Trajectory& est, const char* what) {
+  if (gt.size() != est.size()) {
+    throw InputError(std::string(what) + ": GT has " + std::to_string(gt.size()) + " poses, the estimate " +
+                     std::to_string(est.size()) + "; expected associated trajectories of equal length");
+  }
+}
+
+double StepLength(const Trajectory& t, std::size_t i) {
+  return RelativePose(t.poses[i - 1], t.poses[i]).translation.norm();
+}
+
+void AddPairError(const Trajectory& gt, const Trajectory& est, std::size_t i, std::size_t j,
+                  std::vector<double>& translation, std::vector<double>& rotation) {
+  const Rigid3d gt_motion = RelativePose(gt.poses[i], gt.poses[j]);
+  const Rigid3d est_motion = RelativePose(est.poses[i], est.poses[j]);
+  const Rigid3d error = gt_motion.Inverse() * est_motion;
+  translation.push_back(error.translation.norm());
+  rotation.push_back(RotationAngle(error.rotation) * 180.0 / std::numbers::pi);
+}
+
+}  // namespace
+
+std::string ToString(RpeDeltaUnit unit) { return unit == RpeDeltaUnit::kFrames ? "frames" : "m"; }
+
+ErrorStatistics ComputeStatistics(std::vector<double> values) {
+  ErrorStatistics stats;
+  stats.count = values.size();
+  if (values.empty()) return stats;
+  double sum = 0, sum_sq = 0;
+  stats.min = values.front();
+  stats.max = values.front();
+  for (double v : values) {
+    sum += v;
+    sum_sq += v * v;
+    stats.min = std::min(stats.min, v);
+    stats.max = std::max(stats.max, v);
+  }
+  const double n = static_cast<double>(values.size());
+  stats.mean = sum / n;
+  stats.rmse = std::sqrt(sum_sq / n);
+  double var = 0;
+  for (double v : values) var += (v - stats.mean) * (v - stats.mean);
+  stats.std = std::sqrt(var / n);
+  const std::size_t mid = values.size() / 2;
+  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(mid), values.end());
+  if (values.size() % 2 == 1) {
+    stats.median = values[mid];
+  } else {
+    const double upper = values[mid];
+    const double lower = *std::max_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(mid));
+    stats.median = 0.5 * (lower + upper);
+  }
+  return stats;
+}
+
+std::vector<double> PositionErrors(const Trajectory& gt, const Trajectory& est) {
+  CheckSameSize(gt, est, "ATE");
+  std::vector<double> errors(gt.size());
+  for (std::size_t i = 0; i < gt.size(); ++i) {
+    errors[i] = (gt.poses[i].translation - est.poses[i].translation).norm();
+  }
+  return errors;
+}
+
+double AbsoluteTrajectoryError(const Trajectory& gt, const Trajectory& est) {
+  CheckSameSize(gt, est, "ATE");
+  if (gt.empty()) throw InputError("ATE: no poses");
+  double sum_sq = 0;
+  for (std::size_t i = 0; i < gt.size(); ++i) {
+    sum_sq += (gt.poses[i].translation - est.poses[i].translation).squaredNorm();
+  }
+  return std::sqrt(sum_sq / static_cast<double>(gt.size()));
+}
+
+double ScaleErrorReference(const Trajectory& gt, const Trajectory& est, const ScaleErrorOptions& options) {
+  CheckSameSize(gt, est, "s_err");
+  double sum = 0;
+  std::size_t count = 0;
+  for (std::size_t i = 1; i < gt.size(); ++i) {
+    const double a = StepLength(gt, i);
+    if (a <= options.min_step_m) continue;
+    const double b = StepLength(est, i);
+    const double ratio = (a + options.eps) / (b + options.eps);
+    sum += 1.0 - std::min(ratio, 1.0 / ratio);
+    ++count;
+  }
+  return count == 0 ? 0.0 : sum / static_cast<double>(count);
+}
+
+std::optional<double> ScaleErrorPrinted(const Trajectory& gt, const Trajectory& est, double eps) {
+  CheckSameSize(gt, est, "s_err");
+  if (gt.size() < 2) return std::nullopt;
+  double sum = 0;
+  for (std::size_t i = 1; i < gt.size(); ++i) {
+    const double a = StepLength(gt, i);
+    const double b = StepLength(est, i);
+    sum += 1.0 - std::min(b / std::max(a, eps), a / std::max(b, eps));
+  }
+  return sum / static_cast<double>(gt.size() - 1);
+}
+
+RpeResult RelativePoseErrorFrames(const Trajectory& gt, const Trajectory& est, std::size_t delta_frames) {
+  CheckSameSize(gt, est, "RPE");
+  RpeResult result;
+  result.delta_unit = RpeDeltaUnit::kFrames;
+  result.delta = static_cast<double>(delta_frames);
+  std::vector<double> translation, rotation;
+  if (delta_frames > 0 && gt.size() > delta_frames) {
+    translation.reserve(gt.size() - delta_frames);
+    rotation.reserve(gt.size() - delta_frames);
+    for (std::size_t i = 0; i + delta_frames < gt.size(); ++i) {
+      AddPairError(gt, est, i, i + delta_frames, translation, rotation);
+    }
+  }
+  result.translation_m = ComputeStatistics(std::move(translation));
+  result.rotation_deg = ComputeStatistics(std::move(rotation));
+  return result;
+}
+
+RpeResult RelativePoseErrorDistance(const Trajectory& gt, const Trajectory& est, double delta_m, double tolerance) {
+  CheckSameSize(gt, est, "RPE");
+  RpeResult result;
+  result.delta_unit = RpeDeltaUnit::kMeters;
+  result.delta = delta_m;
+  const std::vector<double> d = PathDistances(gt);
+  std::vector<double> translation, rotation;
+  const std::size_t n = d.size();
+  std::size_t j = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double target = d[i] + delta_m;
+    if (j <= i) j = i + 1;
+    // Advance while the next frame is at least as close to the target; d is
+    // non-decreasing, so the closest j for later i never lies behind.
+    while (j + 1 < n && std::abs(d[j + 1] - target) <= std::abs(d[j] - target)) ++j;
+    if (j >= n) break;
+    if (std::abs(d[j] - target) <= delta_m * tolerance) AddPairError(gt, est, i, j, translation, rotation);
+  }
+  result.translation_m = ComputeStatistics(std::move(translation));
+  result.rotation_deg = ComputeStatistics(std::move(rotation));
+  return result;
+}
+
+}  // namespace vo
