@@ -8,4 +8,7 @@ vo_bench_add_library(vo_metrics
     segment_errors.cc
     trajectory_errors.cc
     protocol.cc
-  PUBLIC_LINK_LIBS Eigen3::Eigen)
+    trajectory_pairing.cc
+    evaluation_json.cc
+    synthetic_drive.cc
+  PUBLIC_LINK_LIBS Eigen3::Eigen nlohmann_json::nlohmann_json)

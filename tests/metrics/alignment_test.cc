@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "metrics/input_error.h"
-#include "tests/metrics/test_trajectories.h"
+#include "metrics/synthetic_drive.h"
 
 namespace vo {
 namespace {
@@ -47,7 +47,7 @@ TEST(Umeyama, RejectsDegeneratePoints) {
 }
 
 TEST(LeastSquaresScale, RecoversUniformScale) {
-  const Trajectory gt = testing::RandomDrive(500, 3);
+  const Trajectory gt = RandomDrive(500, 3);
   Trajectory est = RebasedOnFirstFrame(gt);
   for (Rigid3d& pose : est.poses) pose.translation *= 0.25;
   EXPECT_NEAR(LeastSquaresScale(RebasedOnFirstFrame(gt), est), 4.0, 1e-12);
@@ -57,8 +57,8 @@ TEST(LeastSquaresScale, RecoversUniformScale) {
 }
 
 TEST(PerFrameScale, StepLengthsEqualGtAndRotationsAreKept) {
-  const Trajectory gt = testing::RandomDrive(300, 5);
-  const Trajectory est = testing::NoisyEstimate(gt, 6);
+  const Trajectory gt = RandomDrive(300, 5);
+  const Trajectory est = NoisyEstimate(gt, 6);
   Trajectory shrunk = est;
   for (Rigid3d& pose : shrunk.poses) pose.translation *= 0.1;
   const Trajectory aligned = PerFrameScaleAligned(gt, shrunk);

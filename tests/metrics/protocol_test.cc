@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/metrics/test_trajectories.h"
+#include "metrics/synthetic_drive.h"
 
 namespace vo {
 namespace {
@@ -62,8 +62,8 @@ TEST(Protocol, NamedAndVersioned) {
 }
 
 TEST(EvaluateSequence, PerFrameScaleIsPrivilegedAndHasNoScaleError) {
-  const Trajectory gt = testing::RandomDrive(500, 9);
-  Trajectory est = testing::NoisyEstimate(gt, 10);
+  const Trajectory gt = RandomDrive(500, 9);
+  Trajectory est = NoisyEstimate(gt, 10);
   for (Rigid3d& pose : est.poses) pose.translation *= 0.3;
   const SequenceEvaluation e = EvaluateSequence(gt, est, ZeroVoProtocol(), Alignment::kPerFrameScale);
   EXPECT_TRUE(e.privileged);
@@ -74,7 +74,7 @@ TEST(EvaluateSequence, PerFrameScaleIsPrivilegedAndHasNoScaleError) {
 }
 
 TEST(EvaluateSequence, PerfectEstimateScoresZero) {
-  const Trajectory gt = testing::RandomDrive(2000, 11);
+  const Trajectory gt = RandomDrive(2000, 11);
   const SequenceEvaluation e = EvaluateSequence(gt, gt, ZeroVoProtocol(), Alignment::kNone, "perfect");
   ASSERT_GT(e.segments, 0u);
   EXPECT_NEAR(*e.t_err, 0.0, 1e-9);

@@ -5,14 +5,11 @@
 #include <gtest/gtest.h>
 
 #include "metrics/protocol.h"
-#include "tests/metrics/test_trajectories.h"
+#include "metrics/synthetic_drive.h"
 
 namespace vo {
 namespace {
 
-using testing::NoisyEstimate;
-using testing::RandomDrive;
-using testing::StraightDrive;
 
 // Scales every estimated position by s: on a segment the error pose is
 // [I | (1 - s) R_gt^T t_gt], so t_err = |1 - s| |t_gt| / L with no rotation error.

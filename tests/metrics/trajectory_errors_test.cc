@@ -4,12 +4,11 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/metrics/test_trajectories.h"
+#include "metrics/synthetic_drive.h"
 
 namespace vo {
 namespace {
 
-using testing::StraightDrive;
 
 TEST(Ate, ScaleBiasOnStraightDrive) {
   // |p_G - p_E| = 0.05 i at frame i, so ATE = 0.05 sqrt(sum i^2 / N).

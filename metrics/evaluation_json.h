@@ -1,0 +1,18 @@
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include "metrics/protocol.h"
+
+namespace vo {
+
+// Machine-readable results. Units: t_err %, r_err deg/100 m, ATE m, s_err
+// unitless; an undefined value is null, never 0.
+nlohmann::json ToJson(const SequenceEvaluation& evaluation, bool with_segments);
+nlohmann::json ToJson(const DatasetEvaluation& evaluation);
+nlohmann::json ToJson(const Protocol& protocol);
+
+// An optional number as JSON: null when undefined.
+nlohmann::json OptionalNumber(const std::optional<double>& value);
+
+}  // namespace vo
