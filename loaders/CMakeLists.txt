@@ -1,6 +1,10 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+# kitti_raw: OXTS geodetic -> local ENU; youtube: video files.
+list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
+find_package(GeographicLib REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgcodecs videoio)
 
 vo_bench_add_library(vo_loaders
   SRCS
@@ -8,5 +12,7 @@ vo_bench_add_library(vo_loaders
     dataset_paths.cc
     registry.cc
     arrow_ipc.cc
+    calib_parsers.cc
+    kitti_odometry.cc
   PUBLIC_LINK_LIBS vo_metrics nlohmann_json::nlohmann_json
   PRIVATE_LINK_LIBS PkgConfig::LZ4 PkgConfig::ZSTD)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "loaders/kitti_odometry.h"
 #include "metrics/input_error.h"
 
 namespace vo {
@@ -9,6 +10,7 @@ namespace vo {
 const std::vector<LoaderRegistration>& LoaderRegistry() {
   // One line per loader, in detection order (most specific layout first).
   static const std::vector<LoaderRegistration> registry = {
+      KittiOdometryRegistration(),
   };
   return registry;
 }

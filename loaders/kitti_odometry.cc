@@ -1,0 +1,264 @@
+#include "loaders/kitti_odometry.h"
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "loaders/calib_parsers.h"
+#include "metrics/input_error.h"
+#include "metrics/trajectory_io.h"
+
+namespace vo {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kLastSequence = 21;
+constexpr int kLastTrainSequence = 10;
+
+// Raw drives of the GT sequences (devkit readme), kept as source metadata.
+constexpr std::array<const char*, 11> kRawDrives = {
+    "2011_10_03_drive_0027", "2011_10_03_drive_0042", "2011_10_03_drive_0034", "2011_09_26_drive_0067",
+    "2011_09_30_drive_0016", "2011_09_30_drive_0018", "2011_09_30_drive_0020", "2011_09_30_drive_0027",
+    "2011_09_30_drive_0028", "2011_09_30_drive_0033", "2011_09_30_drive_0034"};
+
+std::string SequenceId(int number) {
+  char buffer[8];
+  std::snprintf(buffer, sizeof(buffer), "%02d", number);
+  return buffer;
+}
+
+// -1 unless `id` is one of "00".."21".
+int SequenceNumber(const std::string& id) {
+  if (id.size() != 2 || id[0] < '0' || id[0] > '9' || id[1] < '0' || id[1] > '9') return -1;
+  const int number = (id[0] - '0') * 10 + (id[1] - '0');
+  return number <= kLastSequence ? number : -1;
+}
+
+// Index of a file named by exactly `digits` digits and `extension`, or -1.
+long long NumberedFileIndex(const std::string& name, std::size_t digits, const std::string& extension) {
+  if (name.size() != digits + extension.size() || name.compare(digits, extension.size(), extension) != 0) return -1;
+  long long index = 0;
+  for (std::size_t i = 0; i < digits; ++i) {
+    if (name[i] < '0' || name[i] > '9') return -1;
+    index = index * 10 + (name[i] - '0');
+  }
+  return index;
+}
+
+std::size_t CountNonEmptyLines(const fs::path& path) {
+  std::ifstream in(path);
+  std::size_t count = 0;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.find_first_not_of(" \t\r") != std::string::npos) ++count;
+  }
+  return count;
+}
+
+std::vector<ConditionTag> KittiTags() {
+  const std::string evidence = "KITTI odometry is daytime dry Karlsruhe";
+  return {{"time_of_day", "day", TagSource::kDatasetField, evidence},
+          {"weather", "clear", TagSource::kDatasetField, evidence},
+          {"location", "karlsruhe", TagSource::kDatasetField, evidence}};
+}
+
+// times.txt with each line's text kept for Frame::source_time.
+std::vector<std::int64_t> ReadTimesWithText(const fs::path& path, std::vector<std::string>* source_times) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path.string() + ": cannot open; expected times.txt, one time in seconds per line");
+  std::vector<std::int64_t> t_ns;
+  std::string line;
+  std::size_t line_number = 0;
+  while (std::getline(in, line)) {
+    ++line_number;
+    std::istringstream tokens(line);
+    std::string token, extra;
+    if (!(tokens >> token)) continue;
+    if (tokens >> extra) {
+      throw InputError(path.string(), line_number, "found more than one value; expected one time in seconds");
+    }
+    const std::optional<std::int64_t> ns = ParseSecondsToNanoseconds(token);
+    if (!ns) {
+      throw InputError(path.string(), line_number, "'" + token + "' is not a time; expected seconds (e.g. 1.037359e-01)");
+    }
+    t_ns.push_back(*ns);
+    source_times->push_back(token);
+  }
+  return t_ns;
+}
+
+}  // namespace
+
+ImageSize ReadPngSize(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path.string() + ": cannot open; expected a PNG image");
+  unsigned char header[24] = {};
+  in.read(reinterpret_cast<char*>(header), sizeof(header));
+  static constexpr unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (in.gcount() != static_cast<std::streamsize>(sizeof(header)) ||
+      !std::equal(std::begin(kSignature), std::end(kSignature), header)) {
+    throw InputError(path.string() + ": no PNG signature; expected a PNG image");
+  }
+  auto be32 = [&](int offset) {
+    const auto byte = [&](int i) { return static_cast<std::uint32_t>(header[offset + i]); };
+    return (byte(0) << 24) | (byte(1) << 16) | (byte(2) << 8) | byte(3);
+  };
+  if (be32(8) != 13 || header[12] != 'I' || header[13] != 'H' || header[14] != 'D' || header[15] != 'R') {
+    throw InputError(path.string() + ": first chunk is not a 13-byte IHDR; expected a valid PNG");
+  }
+  const std::uint32_t width = be32(16);
+  const std::uint32_t height = be32(20);
+  constexpr std::uint32_t kMax = std::numeric_limits<std::int32_t>::max();
+  if (width == 0 || height == 0 || width > kMax || height > kMax) {
+    throw InputError(path.string() + ": IHDR size " + std::to_string(width) + "x" + std::to_string(height) +
+                     "; expected 1 to 2^31-1 pixels per side");
+  }
+  return {static_cast<int>(width), static_cast<int>(height)};
+}
+
+KittiOdometryLoader::KittiOdometryLoader(const fs::path& root, const LoaderOptions& options)
+    : root_(fs::weakly_canonical(fs::absolute(root))) {
+  for (const auto& [key, value] : options) {
+    if (key == "camera") {
+      if (value != "image_0" && value != "image_1" && value != "image_2" && value != "image_3") {
+        throw InputError("kitti loader: camera=" + value + "; expected image_0, image_1, image_2 or image_3");
+      }
+      camera_ = value;
+    } else {
+      throw InputError("kitti loader: unknown option '" + key + "'; expected camera=image_0|image_1|image_2|image_3");
+    }
+  }
+}
+
+std::vector<SequenceInfo> KittiOdometryLoader::ListSequences() const {
+  std::vector<SequenceInfo> infos;
+  for (int number = 0; number <= kLastSequence; ++number) {
+    const std::string id = SequenceId(number);
+    const fs::path dir = root_ / "sequences" / id;
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec)) continue;
+    SequenceInfo info;
+    info.id = id;
+    info.split = number <= kLastTrainSequence ? "train" : "test";
+    info.frames = CountNonEmptyLines(dir / "times.txt");
+    info.has_gt = number <= kLastTrainSequence && fs::is_regular_file(root_ / "poses" / (id + ".txt"), ec);
+    info.tags = KittiTags();
+    infos.push_back(std::move(info));
+  }
+  return infos;
+}
+
+Sequence KittiOdometryLoader::LoadSequence(const std::string& id) const {
+  const int number = SequenceNumber(id);
+  if (number < 0) throw InputError("kitti: unknown sequence '" + id + "'; expected 00..21");
+  const fs::path dir = root_ / "sequences" / id;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) {
+    throw InputError(dir.string() + ": not a directory; expected KITTI odometry sequence " + id);
+  }
+  const int camera_index = camera_.back() - '0';
+
+  const KittiOdometryCalib calib = ReadKittiOdometryCalib(dir / "calib.txt");
+  const std::optional<Matrix34d>& P = calib.P[static_cast<std::size_t>(camera_index)];
+  if (!P) {
+    throw InputError(calib.path + ": no P" + std::to_string(camera_index) + " line; expected the projection of " +
+                     camera_ + " (option camera=" + camera_ + ")");
+  }
+
+  std::vector<std::string> source_times;
+  const std::vector<std::int64_t> t_ns = ReadTimesWithText(dir / "times.txt", &source_times);
+  const std::size_t frame_count = t_ns.size();
+  if (frame_count == 0) throw InputError((dir / "times.txt").string() + ": no times; expected one per frame");
+
+  // One directory listing rather than a stat per frame.
+  const fs::path image_dir = dir / camera_;
+  if (!fs::is_directory(image_dir, ec)) {
+    throw InputError(image_dir.string() + ": not a directory; expected the images of camera " + camera_);
+  }
+  std::vector<bool> present(frame_count, false);
+  std::size_t image_count = 0;
+  for (const fs::directory_entry& entry : fs::directory_iterator(image_dir)) {
+    const long long index = NumberedFileIndex(entry.path().filename().string(), 6, ".png");
+    if (index < 0) continue;
+    ++image_count;
+    if (static_cast<std::size_t>(index) < frame_count) present[static_cast<std::size_t>(index)] = true;
+  }
+  if (image_count > frame_count) {
+    throw InputError((dir / "times.txt").string() + ": " + std::to_string(frame_count) + " times but " +
+                     image_dir.string() + " holds " + std::to_string(image_count) +
+                     " images; expected one time per image");
+  }
+  auto image_path = [&](std::size_t i) {
+    char name[32];
+    std::snprintf(name, sizeof(name), "%06zu.png", i);
+    return image_dir / name;
+  };
+  for (std::size_t i = 0; i < frame_count; ++i) {
+    if (!present[i]) {
+      throw InputError(image_path(i).string() + ": missing; expected frame " + std::to_string(i) + " of " +
+                       std::to_string(frame_count) + " (times.txt has " + std::to_string(frame_count) + " rows)");
+    }
+  }
+
+  Sequence sequence;
+  sequence.dataset = "kitti";
+  sequence.id = id;
+  sequence.split = number <= kLastTrainSequence ? "train" : "test";
+  const ImageSize size = ReadPngSize(image_path(0));
+  sequence.camera = CameraFromProjection(*P, size.width, size.height);
+  sequence.tags = KittiTags();
+  sequence.metadata["camera_folder"] = camera_;
+  sequence.metadata["calib"] = calib.path;
+  sequence.metadata["world_frame"] = "rectified cam0 of frame 0 (poses/NN.txt)";
+  sequence.metadata["time_reference"] = "seconds since the first frame (times.txt)";
+  if (number <= kLastTrainSequence) sequence.metadata["raw_drive"] = kRawDrives[static_cast<std::size_t>(number)];
+
+  sequence.frames.resize(frame_count);
+  for (std::size_t i = 0; i < frame_count; ++i) {
+    Frame& frame = sequence.frames[i];
+    frame.index = static_cast<std::int64_t>(i);
+    frame.t_ns = t_ns[i];
+    frame.source_time = source_times[i];
+    frame.image_path = image_path(i).string();
+  }
+
+  const fs::path poses_path = root_ / "poses" / (id + ".txt");
+  if (number <= kLastTrainSequence && fs::is_regular_file(poses_path, ec)) {
+    const Trajectory gt = ReadTrajectory(poses_path, TrajectoryFormat::kKitti);
+    if (gt.size() != frame_count) {
+      throw InputError(poses_path.string() + ": " + std::to_string(gt.size()) + " poses; expected " +
+                       std::to_string(frame_count) + " (one per row of " + (dir / "times.txt").string() + ")");
+    }
+    const Rigid3d cam0_from_cami = CamiFromCam0(*P).Inverse();
+    for (std::size_t i = 0; i < frame_count; ++i) {
+      sequence.frames[i].T_world_cam = camera_index == 0 ? gt.poses[i] : gt.poses[i] * cam0_from_cami;
+    }
+    sequence.has_gt = true;
+    sequence.metadata["gt"] = poses_path.string();
+  }
+  return sequence;
+}
+
+bool DetectKittiOdometry(const fs::path& root) {
+  std::error_code ec;
+  if (!fs::is_directory(root / "sequences", ec)) return false;
+  for (int number = 0; number <= kLastSequence; ++number) {
+    const fs::path dir = root / "sequences" / SequenceId(number);
+    if (fs::is_regular_file(dir / "times.txt", ec) || fs::is_regular_file(dir / "calib.txt", ec)) return true;
+  }
+  return false;
+}
+
+LoaderRegistration KittiOdometryRegistration() {
+  return {"kitti", "KITTI odometry benchmark: sequences/NN/image_X, calib.txt, times.txt, poses/NN.txt",
+          DetectKittiOdometry,
+          [](const fs::path& root, const LoaderOptions& options) -> std::unique_ptr<DatasetLoader> {
+            return std::make_unique<KittiOdometryLoader>(root, options);
+          }};
+}
+
+}  // namespace vo

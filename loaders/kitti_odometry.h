@@ -1,0 +1,61 @@
+#pragma once
+
+// The KITTI odometry benchmark (registry name "kitti"):
+//   <root>/sequences/NN/{image_0..3/NNNNNN.png, calib.txt, times.txt}
+//   <root>/poses/NN.txt            ground truth, sequences 00-10 only
+// Sequences 00-10 are split "train" (with GT when poses/NN.txt exists), 11-21
+// split "test" (no GT published).
+//
+// Option camera=image_0|image_1|image_2|image_3 (default image_0, the left
+// gray camera: the one the poses files describe, so its GT is the file
+// verbatim). For another camera the GT is moved onto that camera:
+// T_world_cami = T_world_cam0 * T_cam0_cami, T_cam0_cami = [I | -t_i],
+// t_i = K^-1 P_i[:, 3]. The world frame stays cam0 of frame 0 for every
+// camera, so for image_1..3 frame 0 is not the identity (metrics re-base).
+// Intrinsics are K = P_i[:, 0:3]; the image size comes from the PNG header of
+// the first image. t_ns = round(times.txt seconds * 1e9), relative to the
+// sequence start as KITTI writes it.
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "loaders/loader.h"
+#include "metrics/trajectory.h"
+
+namespace vo {
+
+struct ImageSize {
+  int width = 0;
+  int height = 0;
+};
+
+// Width and height from a PNG's IHDR chunk (reads 24 bytes; no decoding).
+// Throws InputError naming the file when it is not a PNG or the size is 0 or
+// above 2^31 - 1.
+ImageSize ReadPngSize(const std::filesystem::path& path);
+
+class KittiOdometryLoader : public DatasetLoader {
+ public:
+  // Throws InputError for an unknown option key or camera value.
+  KittiOdometryLoader(const std::filesystem::path& root, const LoaderOptions& options);
+
+  std::string name() const override { return "kitti"; }
+  const std::filesystem::path& root() const override { return root_; }
+  // The ids among 00..21 that have a sequences/NN folder; frames = rows of times.txt.
+  std::vector<SequenceInfo> ListSequences() const override;
+  Sequence LoadSequence(const std::string& id) const override;
+
+  const std::string& camera_folder() const { return camera_; }
+
+ private:
+  std::filesystem::path root_;
+  std::string camera_ = "image_0";
+};
+
+// True when <root>/sequences/NN/times.txt or calib.txt exists for some NN in 00..21.
+bool DetectKittiOdometry(const std::filesystem::path& root);
+LoaderRegistration KittiOdometryRegistration();
+
+}  // namespace vo
