@@ -7,11 +7,23 @@
 namespace vo {
 namespace {
 
+// [R|t]^-1 with the general matrix inverse of R, as the devkit (Matrix::inv)
+// and kitti-odom-eval (np.linalg.inv) invert poses. Rotations read from files
+// are orthonormal only to their printed digits (6 in many result files); with
+// R^T instead, the error rotation of two identical poses would not be I and
+// r_err would rise by ~0.3 % on KITTI 00.
+Rigid3d MatrixInverse(const Rigid3d& pose) {
+  Rigid3d inv;
+  inv.rotation = pose.rotation.inverse();
+  inv.translation = -(inv.rotation * pose.translation);
+  return inv;
+}
+
 SegmentError MakeSegmentError(const Trajectory& gt, const Trajectory& est, std::size_t first, std::size_t last,
                               double length_m, double frame_period_s) {
-  const Rigid3d gt_motion = RelativePose(gt.poses[first], gt.poses[last]);
-  const Rigid3d est_motion = RelativePose(est.poses[first], est.poses[last]);
-  const Rigid3d error = est_motion.Inverse() * gt_motion;
+  const Rigid3d gt_motion = MatrixInverse(gt.poses[first]) * gt.poses[last];
+  const Rigid3d est_motion = MatrixInverse(est.poses[first]) * est.poses[last];
+  const Rigid3d error = MatrixInverse(est_motion) * gt_motion;
   SegmentError segment;
   segment.first = first;
   segment.last = last;

@@ -5,3 +5,4 @@ vo_bench_add_test(metrics_alignment_test SRCS alignment_test.cc LINK_LIBS vo_met
 vo_bench_add_test(metrics_segment_errors_test SRCS segment_errors_test.cc LINK_LIBS vo_metrics)
 vo_bench_add_test(metrics_trajectory_errors_test SRCS trajectory_errors_test.cc LINK_LIBS vo_metrics)
 vo_bench_add_test(metrics_protocol_test SRCS protocol_test.cc LINK_LIBS vo_metrics)
+vo_bench_add_test(metrics_kitti_reference_test SRCS kitti_reference_test.cc LINK_LIBS vo_metrics)

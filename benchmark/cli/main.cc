@@ -1,0 +1,59 @@
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "benchmark/cli/commands.h"
+#include "metrics/input_error.h"
+#include "vo_bench/version.h"
+
+namespace {
+
+const std::vector<vo::cli::Command>& Commands() {
+  static const std::vector<vo::cli::Command> commands = {
+      {"eval", "score trajectory files against ground truth (KITTI, TUM, EuRoC)", &vo::cli::RunEval},
+      {"protocols", "list the evaluation protocols and their definitions", &vo::cli::RunProtocols},
+      {"simulate-trajectories", "write a generated GT/estimate trajectory set (the built-in demo)",
+       &vo::cli::RunSimulateTrajectories},
+  };
+  return commands;
+}
+
+void PrintUsage(std::FILE* out) {
+  std::fprintf(out, "vo-bench %s: datasets, runs and metrics for monocular visual odometry\n\n", vo::kToolVersion);
+  std::fprintf(out, "usage: vo-bench <command> [options]   (vo-bench <command> --help for its options)\n\ncommands:\n");
+  for (const vo::cli::Command& c : Commands()) std::fprintf(out, "  %-24s %s\n", c.name.c_str(), c.summary.c_str());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0) {
+    PrintUsage(argc < 2 ? stderr : stdout);
+    return argc < 2 ? vo::cli::kExitUsage : vo::cli::kExitOk;
+  }
+  if (std::strcmp(argv[1], "--version") == 0) {
+    std::printf("vo-bench %s\n", vo::kToolVersion);
+    return vo::cli::kExitOk;
+  }
+  for (const vo::cli::Command& command : Commands()) {
+    if (command.name != argv[1]) continue;
+    std::string program = std::string("vo-bench ") + argv[1];
+    std::vector<char*> args;
+    args.push_back(program.data());
+    for (int i = 2; i < argc; ++i) args.push_back(argv[i]);
+    try {
+      return command.run(static_cast<int>(args.size()), args.data());
+    } catch (const vo::InputError& e) {
+      std::fprintf(stderr, "vo-bench %s: error: %s\n", argv[1], e.what());
+      return vo::cli::kExitInputError;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "vo-bench %s: internal error: %s\n", argv[1], e.what());
+      return vo::cli::kExitInputError;
+    }
+  }
+  std::fprintf(stderr, "vo-bench: unknown command '%s'\n\n", argv[1]);
+  PrintUsage(stderr);
+  return vo::cli::kExitUsage;
+}
