@@ -5,6 +5,8 @@ pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
 find_package(GeographicLib REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgcodecs videoio)
+# nuscenes: streaming parse of the 1-2 GB JSON tables.
+find_package(simdjson REQUIRED)
 
 vo_bench_add_library(vo_loaders
   SRCS
@@ -14,5 +16,9 @@ vo_bench_add_library(vo_loaders
     arrow_ipc.cc
     calib_parsers.cc
     kitti_odometry.cc
+    condition_phrases.cc
+    json_rows.cc
+    nuscenes_index.cc
+    nuscenes.cc
   PUBLIC_LINK_LIBS vo_metrics nlohmann_json::nlohmann_json
-  PRIVATE_LINK_LIBS PkgConfig::LZ4 PkgConfig::ZSTD)
+  PRIVATE_LINK_LIBS PkgConfig::LZ4 PkgConfig::ZSTD simdjson::simdjson)
