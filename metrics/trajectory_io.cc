@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <memory>
@@ -24,53 +25,94 @@ using FilePtr = std::unique_ptr<std::FILE, FileCloser>;
 
 std::string OsReason(int error) { return std::strerror(error); }
 
-std::string ReadWholeFile(const fs::path& path) {
-  const std::string name = path.string();
-  std::error_code ec;
-  if (fs::is_directory(path, ec)) throw InputError(name, 0, "cannot read: is a directory; expected a trajectory file");
-  errno = 0;
-  FilePtr file(std::fopen(name.c_str(), "rb"));
-  if (!file) throw InputError(name, 0, "cannot open: " + OsReason(errno));
-  std::string data;
-  // The size is a hint only (pipes report 0); the loop reads whatever is there.
-  const auto size = fs::file_size(path, ec);
-  if (!ec && size > 0) data.reserve(static_cast<std::size_t>(size));
-  char buffer[1 << 16];
-  while (true) {
-    const std::size_t n = std::fread(buffer, 1, sizeof(buffer), file.get());
-    data.append(buffer, n);
-    if (n < sizeof(buffer)) {
-      if (std::ferror(file.get())) throw InputError(name, 0, "cannot read: " + OsReason(errno));
-      break;
-    }
-  }
-  return data;
-}
-
-// Yields the lines of a file with their 1-based numbers; strips a trailing '\r'.
-class LineReader {
+// Yields the lines of a file with their 1-based numbers, reading it in blocks so that a large file
+// is never held in memory at once. A line stays valid until the next call; a trailing '\r' is cut.
+class FileLineReader {
  public:
-  explicit LineReader(std::string_view data) : data_(data) {}
+  static constexpr std::size_t kMaxLineBytes = std::size_t{1} << 20;
+
+  explicit FileLineReader(const fs::path& path) : name_(path.string()) {
+    std::error_code ec;
+    if (fs::is_directory(path, ec)) throw InputError(name_, 0, "cannot read: is a directory; expected a file");
+    errno = 0;
+    file_.reset(std::fopen(name_.c_str(), "rb"));
+    if (!file_) throw InputError(name_, 0, "cannot open: " + OsReason(errno));
+    const auto size = fs::file_size(path, ec);
+    file_size_ = ec ? 0 : static_cast<std::size_t>(size);
+    buffer_.resize(kBlockBytes);
+  }
 
   bool Next(std::string_view* line) {
-    if (pos_ >= data_.size()) return false;
-    const std::size_t end = data_.find('\n', pos_);
-    const std::size_t stop = end == std::string_view::npos ? data_.size() : end;
-    *line = data_.substr(pos_, stop - pos_);
-    if (!line->empty() && line->back() == '\r') line->remove_suffix(1);
-    pos_ = end == std::string_view::npos ? data_.size() : end + 1;
-    ++number_;
-    return true;
+    while (true) {
+      const char* start = buffer_.data() + begin_;
+      if (const void* newline = std::memchr(start, '\n', end_ - begin_)) {
+        const auto length = static_cast<std::size_t>(static_cast<const char*>(newline) - start);
+        Emit(line, start, length);
+        begin_ += length + 1;
+        return true;
+      }
+      if (eof_) {
+        if (begin_ == end_) return false;
+        Emit(line, start, end_ - begin_);
+        begin_ = end_;
+        return true;
+      }
+      Refill();
+    }
   }
   std::size_t number() const { return number_; }
+  std::size_t file_size() const { return file_size_; }
 
  private:
-  std::string_view data_;
-  std::size_t pos_ = 0;
+  static constexpr std::size_t kBlockBytes = std::size_t{1} << 20;
+
+  void Emit(std::string_view* line, const char* start, std::size_t length) {
+    *line = std::string_view(start, length);
+    if (!line->empty() && line->back() == '\r') line->remove_suffix(1);
+    ++number_;
+  }
+
+  void Refill() {
+    const std::size_t pending = end_ - begin_;
+    if (pending > kMaxLineBytes) {
+      throw InputError(name_, number_ + 1,
+                       "found a line longer than " + std::to_string(kMaxLineBytes) +
+                           " bytes; expected a text trajectory file");
+    }
+    if (begin_ > 0) std::memmove(buffer_.data(), buffer_.data() + begin_, pending);
+    begin_ = 0;
+    end_ = pending;
+    if (end_ == buffer_.size()) buffer_.resize(buffer_.size() * 2);
+    errno = 0;
+    const std::size_t n = std::fread(buffer_.data() + end_, 1, buffer_.size() - end_, file_.get());
+    if (n == 0) {
+      if (std::ferror(file_.get())) throw InputError(name_, 0, "cannot read: " + OsReason(errno));
+      eof_ = true;
+    }
+    end_ += n;
+  }
+
+  std::string name_;
+  FilePtr file_;
+  std::size_t file_size_ = 0;
+  std::vector<char> buffer_;
+  std::size_t begin_ = 0;
+  std::size_t end_ = 0;
+  bool eof_ = false;
   std::size_t number_ = 0;
 };
 
 bool IsSpace(char c) { return c == ' ' || c == '\t' || c == '\v' || c == '\f'; }
+
+// Field separators (blanks and ','), as a table: splitting is the hot loop of a large file.
+struct SeparatorTable {
+  bool is_separator[256] = {};
+  constexpr SeparatorTable() {
+    for (char c : {' ', '\t', '\v', '\f', ','}) is_separator[static_cast<unsigned char>(c)] = true;
+  }
+};
+constexpr SeparatorTable kSeparators;
+bool IsSeparator(char c) { return kSeparators.is_separator[static_cast<unsigned char>(c)]; }
 
 std::string_view Trim(std::string_view s) {
   while (!s.empty() && IsSpace(s.front())) s.remove_prefix(1);
@@ -97,7 +139,7 @@ bool SplitFields(std::string_view line, std::vector<std::string_view>* fields, s
   }
   while (i < n) {
     const std::size_t start = i;
-    while (i < n && !IsSpace(line[i]) && line[i] != ',') ++i;
+    while (i < n && !IsSeparator(line[i])) ++i;
     fields->push_back(line.substr(start, i - start));
     skip_blanks();
     if (i < n && line[i] == ',') {
@@ -113,12 +155,20 @@ bool SplitFields(std::string_view line, std::vector<std::string_view>* fields, s
   return true;
 }
 
+// The token for an error message: shortened, with unprintable bytes (a binary file) shown as '?'.
 std::string Quote(std::string_view token) {
   constexpr std::size_t kMax = 40;
   std::string out = "\"";
-  out += token.size() > kMax ? std::string(token.substr(0, kMax)) + "..." : std::string(token);
+  for (char c : token.substr(0, kMax)) out += std::isprint(static_cast<unsigned char>(c)) ? c : '?';
+  if (token.size() > kMax) out += "...";
   out += "\"";
   return out;
+}
+
+// from_chars does not take a leading '+'; other tools write one.
+std::string_view WithoutPlus(std::string_view token) {
+  if (token.size() > 1 && token[0] == '+' && token[1] != '-' && token[1] != '+') token.remove_prefix(1);
+  return token;
 }
 
 std::string FormatShort(double value) {
@@ -130,18 +180,22 @@ std::string FormatShort(double value) {
 enum class NumberStatus { kOk, kNotNumber, kNotFinite };
 
 NumberStatus ParseDouble(std::string_view token, double* value) {
-  if (token.size() > 1 && token.front() == '+') token.remove_prefix(1);
+  token = WithoutPlus(token);
   const char* end = token.data() + token.size();
   const auto [ptr, ec] = std::from_chars(token.data(), end, *value);
   if (ptr != end || token.empty()) return NumberStatus::kNotNumber;
-  if (ec == std::errc::result_out_of_range) return NumberStatus::kNotFinite;
-  if (ec != std::errc()) return NumberStatus::kNotNumber;
+  if (ec == std::errc::result_out_of_range) {
+    // Overflow or underflow; strtod tells them apart (1e-400 is 0, 1e400 is infinite). Rare, so slow is fine.
+    *value = std::strtod(std::string(token).c_str(), nullptr);
+  } else if (ec != std::errc()) {
+    return NumberStatus::kNotNumber;
+  }
   if (!std::isfinite(*value)) return NumberStatus::kNotFinite;
   return NumberStatus::kOk;
 }
 
 bool ParseInt64(std::string_view token, std::int64_t* value) {
-  if (token.size() > 1 && token.front() == '+') token.remove_prefix(1);
+  token = WithoutPlus(token);
   const char* end = token.data() + token.size();
   const auto [ptr, ec] = std::from_chars(token.data(), end, *value);
   return !token.empty() && ptr == end && ec == std::errc();
@@ -216,7 +270,7 @@ bool HasCsvExtension(const fs::path& path) {
 }
 
 Rigid3d PoseFromQuaternion(double qw, double qx, double qy, double qz, const Eigen::Vector3d& t,
-                           const std::string& order, const std::string& file, std::size_t line) {
+                           std::string_view order, const std::string& file, std::size_t line) {
   const double norm = std::sqrt(qw * qw + qx * qx + qy * qy + qz * qz);
   if (!(std::abs(norm - 1.0) <= kQuaternionNormTolerance)) {
     const std::string values = order == "xyzw" ? FormatShort(qx) + " " + FormatShort(qy) + " " + FormatShort(qz) +
@@ -224,7 +278,7 @@ Rigid3d PoseFromQuaternion(double qw, double qx, double qy, double qz, const Eig
                                                : FormatShort(qw) + " " + FormatShort(qx) + " " + FormatShort(qy) +
                                                      " " + FormatShort(qz);
     throw InputError(file, line,
-                     "found quaternion (" + order + ") = (" + values + ") with norm " + FormatShort(norm) +
+                     "found quaternion (" + std::string(order) + ") = (" + values + ") with norm " + FormatShort(norm) +
                          "; expected a unit quaternion (norm within " + FormatShort(kQuaternionNormTolerance) +
                          " of 1)");
   }
@@ -330,11 +384,33 @@ ParsedLine ParseEurocLine(const std::vector<std::string_view>& fields, const std
   return parsed;
 }
 
-std::size_t CountLines(std::string_view data) {
-  std::size_t n = 0;
-  for (char c : data) n += c == '\n';
-  if (!data.empty() && data.back() != '\n') ++n;
-  return n;
+// The format a file is read in, from the request, the EuRoC hints and the first data line's columns.
+TrajectoryFormat ResolveFormat(TrajectoryFormat requested, bool euroc_hint, std::size_t columns,
+                               const std::string& file, std::size_t line) {
+  TrajectoryFormat format = requested;
+  if (format == TrajectoryFormat::kAuto) {
+    if (euroc_hint) {
+      format = TrajectoryFormat::kEuroc;
+    } else if (columns == 12 || columns == 13) {
+      format = TrajectoryFormat::kKitti;
+    } else if (columns == 8 || columns == 7) {
+      format = TrajectoryFormat::kTum;
+    } else {
+      throw InputError(file, line,
+                       "found " + NumbersWord(columns) + "; expected " + ExpectedColumns(format) +
+                           " (cannot tell the trajectory format)");
+    }
+  }
+  if (!ColumnsFit(format, columns)) {
+    throw InputError(file, line, "found " + NumbersWord(columns) + "; expected " + ExpectedColumns(format));
+  }
+  return format;
+}
+
+// Room for the poses of a file whose first data line is `first_line_bytes` long; a guess from the
+// file size, so never more than the file could hold.
+std::size_t EstimatedPoses(std::size_t file_size, std::size_t first_line_bytes) {
+  return file_size / (first_line_bytes + 1) + 16;
 }
 
 // Appends the 17-significant-digit form of `value`, which reads back to the same double.
@@ -499,68 +575,36 @@ Trajectory ReadTrajectory(const fs::path& path, TrajectoryFormat format, Traject
 Trajectory ReadTrajectory(const fs::path& path, const TrajectoryReadOptions& options, TrajectoryReadInfo* info) {
   TrajectoryFormat format = options.format;
   const std::string file = path.string();
-  const std::string data = ReadWholeFile(path);
-
-  // Find the first data line: it fixes the column count (and the format when auto-detecting).
-  bool euroc_header = false;
-  std::size_t first_line = 0;
-  std::size_t columns = 0;
+  FileLineReader reader(path);
   std::vector<std::string_view> fields;
   std::string split_error;
-  {
-    LineReader reader(data);
-    std::string_view line;
-    while (reader.Next(&line)) {
-      const std::string_view trimmed = Trim(line);
-      if (trimmed.find("p_RS_R_x") != std::string_view::npos) {
-        euroc_header = true;
-        continue;
-      }
-      if (IsSkipped(trimmed)) continue;
-      if (!SplitFields(trimmed, &fields, &split_error)) throw InputError(file, reader.number(), split_error);
-      first_line = reader.number();
-      columns = fields.size();
-      break;
-    }
-  }
-  if (format == TrajectoryFormat::kAuto && (euroc_header || HasCsvExtension(path))) format = TrajectoryFormat::kEuroc;
-  if (first_line == 0) {
-    throw InputError(file, 0, "no poses; expected lines of " + ExpectedColumns(format) + " numbers");
-  }
-  if (format == TrajectoryFormat::kAuto) {
-    if (columns == 12 || columns == 13) {
-      format = TrajectoryFormat::kKitti;
-    } else if (columns == 8 || columns == 7) {
-      format = TrajectoryFormat::kTum;
-    } else {
-      throw InputError(file, first_line,
-                       "found " + NumbersWord(columns) + "; expected " + ExpectedColumns(format) +
-                           " (cannot tell the trajectory format)");
-    }
-  }
-  if (!ColumnsFit(format, columns)) {
-    throw InputError(file, first_line, "found " + NumbersWord(columns) + "; expected " + ExpectedColumns(format));
-  }
-
   Trajectory trajectory;
-  const std::size_t estimate = CountLines(data);
-  trajectory.poses.reserve(estimate);
-  if (format == TrajectoryFormat::kEuroc || (format == TrajectoryFormat::kTum && columns == 8)) {
-    trajectory.t_ns.reserve(estimate);
-  }
-  if (format == TrajectoryFormat::kKitti && columns == 13) trajectory.frame_ids.reserve(estimate);
-
-  LineReader reader(data);
-  std::string_view line;
-  std::size_t previous_line = 0;
   std::vector<std::size_t> dropped;
+  bool euroc_header = false;
+  std::size_t first_line = 0;  // the first data line fixes the column count (and the format on kAuto)
+  std::size_t columns = 0;
+  std::size_t previous_line = 0;
+  std::string_view line;
   while (reader.Next(&line)) {
     const std::size_t number = reader.number();
-    if (number < first_line) continue;  // comments and headers before the first data line
     const std::string_view trimmed = Trim(line);
+    if (first_line == 0 && trimmed.find("p_RS_R_x") != std::string_view::npos) {
+      euroc_header = true;  // an EuRoC header, with or without its '#'
+      continue;
+    }
     if (IsSkipped(trimmed)) continue;
     if (!SplitFields(trimmed, &fields, &split_error)) throw InputError(file, number, split_error);
-    if (fields.size() != columns) {
+    if (first_line == 0) {
+      first_line = number;
+      columns = fields.size();
+      format = ResolveFormat(format, euroc_header || HasCsvExtension(path), columns, file, number);
+      const std::size_t estimate = EstimatedPoses(reader.file_size(), line.size());
+      trajectory.poses.reserve(estimate);
+      if (format == TrajectoryFormat::kEuroc || (format == TrajectoryFormat::kTum && columns == 8)) {
+        trajectory.t_ns.reserve(estimate);
+      }
+      if (format == TrajectoryFormat::kKitti && columns == 13) trajectory.frame_ids.reserve(estimate);
+    } else if (fields.size() != columns) {
       throw InputError(file, number,
                        "found " + NumbersWord(fields.size()) + "; expected " + std::to_string(columns) + " (" +
                            ToString(format) + ", the column count of line " + std::to_string(first_line) + ")");
@@ -602,6 +646,10 @@ Trajectory ReadTrajectory(const fs::path& path, const TrajectoryReadOptions& opt
     trajectory.poses.push_back(parsed.pose);
     previous_line = number;
   }
+  if (first_line == 0) {
+    if (format == TrajectoryFormat::kAuto && (euroc_header || HasCsvExtension(path))) format = TrajectoryFormat::kEuroc;
+    throw InputError(file, 0, "no poses; expected lines of " + ExpectedColumns(format) + " numbers");
+  }
   if (info != nullptr) {
     info->format = format;
     info->columns = static_cast<int>(columns);
@@ -613,17 +661,16 @@ Trajectory ReadTrajectory(const fs::path& path, const TrajectoryReadOptions& opt
 
 std::vector<std::int64_t> ReadKittiTimes(const fs::path& path) {
   const std::string file = path.string();
-  const std::string data = ReadWholeFile(path);
+  FileLineReader reader(path);
   std::vector<std::int64_t> times;
-  times.reserve(CountLines(data));
   std::vector<std::string_view> fields;
   std::string split_error;
-  LineReader reader(data);
   std::string_view line;
   std::size_t previous_line = 0;
   while (reader.Next(&line)) {
     const std::string_view trimmed = Trim(line);
     if (IsSkipped(trimmed)) continue;
+    if (times.empty()) times.reserve(EstimatedPoses(reader.file_size(), line.size()));
     if (!SplitFields(trimmed, &fields, &split_error)) throw InputError(file, reader.number(), split_error);
     if (fields.size() != 1) {
       throw InputError(file, reader.number(),

@@ -536,6 +536,23 @@ TEST_F(BadInput, KittiTimes) {
   EXPECT_EQ(ReadKittiTimes(ok), (std::vector<std::int64_t>{0, 103735900}));
 }
 
+TEST_F(BadInput, BinaryAndOverlongLines) {
+  const fs::path png = File("image.txt", std::string("\x89PNG\r\n\x1a\n\0\0\0\rIHDR", 16));
+  EXPECT_THAT(ReadError(png), HasSubstr(png.string() + ":1: found 1 number; expected 12 or 13 (KITTI)"));
+  const fs::path binary = File("binary.txt", std::string("1 0 0 0 0 1 0 0 0 0 1 \x01\x02", 24) + "\n");
+  EXPECT_THAT(ReadError(binary), HasSubstr(binary.string() + ":1: found \"??\" in column 12; expected a number"));
+  const fs::path wide = File("wide.txt", std::string(kIdentityKitti) + std::string(3 << 20, '1') + "\n");
+  EXPECT_THAT(ReadError(wide), HasSubstr(wide.string() + ":2: found a line longer than 1048576 bytes"));
+}
+
+TEST_F(BadInput, SignsAndUnderflow) {
+  const fs::path tiny = File("tiny.txt", "+1 0 0 1e-400 0 1 0 -0 0 0 1 +2.5\n");
+  const Trajectory t = ReadTrajectory(tiny);
+  EXPECT_EQ(t.poses[0].translation, Eigen::Vector3d(0, 0, 2.5));
+  const fs::path signs = File("signs.txt", "1 0 0 +-1 0 1 0 0 0 0 1 0\n");
+  EXPECT_THAT(ReadError(signs), HasSubstr(signs.string() + ":1: found \"+-1\" in column 4; expected a number"));
+}
+
 TEST_F(BadInput, ErrorCarriesFileAndLine) {
   const fs::path p = File("line.txt", std::string(kIdentityKitti) + "\n\n" + "1 0 0 0 0 1 0 0 0 0 1\n");
   try {
