@@ -16,9 +16,10 @@ vo_bench_add_library(vo_loaders
     arrow_ipc.cc
     calib_parsers.cc
     kitti_odometry.cc
+    kitti_raw.cc
     condition_phrases.cc
     json_rows.cc
     nuscenes_index.cc
     nuscenes.cc
   PUBLIC_LINK_LIBS vo_metrics nlohmann_json::nlohmann_json
-  PRIVATE_LINK_LIBS PkgConfig::LZ4 PkgConfig::ZSTD simdjson::simdjson)
+  PRIVATE_LINK_LIBS PkgConfig::LZ4 PkgConfig::ZSTD simdjson::simdjson ${GeographicLib_LIBRARIES})

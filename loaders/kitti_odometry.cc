@@ -120,6 +120,40 @@ ImageSize ReadPngSize(const fs::path& path) {
   return {static_cast<int>(width), static_cast<int>(height)};
 }
 
+std::string NumberedFileName(std::size_t index, int digits, const std::string& extension) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "%0*zu", digits, index);
+  return name + extension;
+}
+
+void CheckNumberedFiles(const fs::path& dir, int digits, const std::string& extension, std::size_t count,
+                        const fs::path& count_origin) {
+  // One directory listing rather than a stat per frame.
+  std::vector<bool> present(count, false);
+  std::size_t file_count = 0;
+  std::error_code ec;
+  fs::directory_iterator listing(dir, ec);
+  if (ec) throw InputError(dir.string() + ": cannot list (" + ec.message() + "); expected a folder of frames");
+  for (const fs::directory_entry& entry : listing) {
+    const long long index = NumberedFileIndex(entry.path().filename().string(), static_cast<std::size_t>(digits),
+                                              extension);
+    if (index < 0) continue;
+    ++file_count;
+    if (static_cast<std::size_t>(index) < count) present[static_cast<std::size_t>(index)] = true;
+  }
+  if (file_count > count) {
+    throw InputError(count_origin.string() + ": " + std::to_string(count) + " times but " + dir.string() +
+                     " holds " + std::to_string(file_count) + " " + extension + " files; expected one time per file");
+  }
+  for (std::size_t i = 0; i < count; ++i) {
+    if (!present[i]) {
+      throw InputError((dir / NumberedFileName(i, digits, extension)).string() + ": missing; expected frame " +
+                       std::to_string(i) + " of " + std::to_string(count) + " (" +
+                       count_origin.filename().string() + " has " + std::to_string(count) + " rows)");
+    }
+  }
+}
+
 KittiOdometryLoader::KittiOdometryLoader(const fs::path& root, const LoaderOptions& options)
     : root_(fs::weakly_canonical(fs::absolute(root))) {
   for (const auto& [key, value] : options) {
@@ -174,35 +208,12 @@ Sequence KittiOdometryLoader::LoadSequence(const std::string& id) const {
   const std::size_t frame_count = t_ns.size();
   if (frame_count == 0) throw InputError((dir / "times.txt").string() + ": no times; expected one per frame");
 
-  // One directory listing rather than a stat per frame.
   const fs::path image_dir = dir / camera_;
   if (!fs::is_directory(image_dir, ec)) {
     throw InputError(image_dir.string() + ": not a directory; expected the images of camera " + camera_);
   }
-  std::vector<bool> present(frame_count, false);
-  std::size_t image_count = 0;
-  for (const fs::directory_entry& entry : fs::directory_iterator(image_dir)) {
-    const long long index = NumberedFileIndex(entry.path().filename().string(), 6, ".png");
-    if (index < 0) continue;
-    ++image_count;
-    if (static_cast<std::size_t>(index) < frame_count) present[static_cast<std::size_t>(index)] = true;
-  }
-  if (image_count > frame_count) {
-    throw InputError((dir / "times.txt").string() + ": " + std::to_string(frame_count) + " times but " +
-                     image_dir.string() + " holds " + std::to_string(image_count) +
-                     " images; expected one time per image");
-  }
-  auto image_path = [&](std::size_t i) {
-    char name[32];
-    std::snprintf(name, sizeof(name), "%06zu.png", i);
-    return image_dir / name;
-  };
-  for (std::size_t i = 0; i < frame_count; ++i) {
-    if (!present[i]) {
-      throw InputError(image_path(i).string() + ": missing; expected frame " + std::to_string(i) + " of " +
-                       std::to_string(frame_count) + " (times.txt has " + std::to_string(frame_count) + " rows)");
-    }
-  }
+  CheckNumberedFiles(image_dir, 6, ".png", frame_count, dir / "times.txt");
+  auto image_path = [&](std::size_t i) { return image_dir / NumberedFileName(i, 6, ".png"); };
 
   Sequence sequence;
   sequence.dataset = "kitti";

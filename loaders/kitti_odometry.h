@@ -36,6 +36,17 @@ struct ImageSize {
 // above 2^31 - 1.
 ImageSize ReadPngSize(const std::filesystem::path& path);
 
+// "%0<digits>zu<extension>", e.g. NumberedFileName(7, 6, ".png") = "000007.png".
+std::string NumberedFileName(std::size_t index, int digits, const std::string& extension);
+
+// Checks that `dir` holds the files 0..count-1 named by `digits` digits and
+// `extension` (KITTI image and OXTS folders), with one directory listing.
+// Throws InputError naming `count_origin` (the timestamps file that gave
+// `count`) when there are more such files than `count`, or naming the first
+// missing file.
+void CheckNumberedFiles(const std::filesystem::path& dir, int digits, const std::string& extension, std::size_t count,
+                        const std::filesystem::path& count_origin);
+
 class KittiOdometryLoader : public DatasetLoader {
  public:
   // Throws InputError for an unknown option key or camera value.

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "loaders/kitti_odometry.h"
+#include "loaders/kitti_raw.h"
 #include "loaders/nuscenes.h"
 #include "metrics/input_error.h"
 
@@ -12,6 +13,7 @@ const std::vector<LoaderRegistration>& LoaderRegistry() {
   // One line per loader, in detection order (most specific layout first).
   static const std::vector<LoaderRegistration> registry = {
       KittiOdometryRegistration(),
+      KittiRawRegistration(),
       {"nuscenes", "nuScenes / Lyft L5 JSON tables (v1.0-trainval, v1.0-test, v1.0-mini)", DetectNuScenes, OpenNuScenes},
   };
   return registry;
