@@ -1,3 +1,5 @@
 vo_bench_add_test(loaders_arrow_ipc_test SRCS arrow_ipc_test.cc LINK_LIBS vo_loaders)
 vo_bench_add_test(loaders_kitti_test SRCS kitti_test.cc LINK_LIBS vo_loaders ${GeographicLib_LIBRARIES})
-vo_bench_add_test(loaders_nuscenes_test SRCS nuscenes_test.cc LINK_LIBS vo_loaders)
+# nuscenes_test reads tables through loaders/json_rows.h, so it needs simdjson's compile definitions too.
+find_package(simdjson REQUIRED)
+vo_bench_add_test(loaders_nuscenes_test SRCS nuscenes_test.cc LINK_LIBS vo_loaders simdjson::simdjson)
