@@ -5,6 +5,7 @@
 #include "loaders/kitti_odometry.h"
 #include "loaders/kitti_raw.h"
 #include "loaders/nuscenes.h"
+#include "loaders/youtube.h"
 #include "metrics/input_error.h"
 
 namespace vo {
@@ -15,6 +16,7 @@ const std::vector<LoaderRegistration>& LoaderRegistry() {
       KittiOdometryRegistration(),
       KittiRawRegistration(),
       {"nuscenes", "nuScenes / Lyft L5 JSON tables (v1.0-trainval, v1.0-test, v1.0-mini)", DetectNuScenes, OpenNuScenes},
+      YouTubeRegistration(),  // last: its layout is only a list file
   };
   return registry;
 }

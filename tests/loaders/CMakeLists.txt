@@ -3,3 +3,4 @@ vo_bench_add_test(loaders_kitti_test SRCS kitti_test.cc LINK_LIBS vo_loaders ${G
 # nuscenes_test reads tables through loaders/json_rows.h, so it needs simdjson's compile definitions too.
 find_package(simdjson REQUIRED)
 vo_bench_add_test(loaders_nuscenes_test SRCS nuscenes_test.cc LINK_LIBS vo_loaders simdjson::simdjson)
+vo_bench_add_test(loaders_youtube_test SRCS youtube_test.cc LINK_LIBS vo_loaders)
