@@ -34,20 +34,26 @@ Eigen::Matrix3Xd Positions(const Trajectory& trajectory) {
   return points;
 }
 
-Sim3d UmeyamaAlignment(const Eigen::Matrix3Xd& src, const Eigen::Matrix3Xd& dst, bool with_scale) {
-  if (src.cols() != dst.cols()) throw InputError("alignment: point counts differ");
-  const Eigen::Index n = src.cols();
+namespace {
+
+// Umeyama over n point pairs given by accessors, so trajectories need not be
+// copied into matrices first.
+template <typename Src, typename Dst>
+Sim3d Umeyama(Eigen::Index n, const Src& src, const Dst& dst, bool with_scale) {
   if (n < 3) throw InputError("alignment: " + std::to_string(n) + " poses; Umeyama needs at least 3");
   const double inv_n = 1.0 / static_cast<double>(n);
-  const Eigen::Vector3d mean_src = src.rowwise().sum() * inv_n;
-  const Eigen::Vector3d mean_dst = dst.rowwise().sum() * inv_n;
-  // Accumulate the cross-covariance and source variance in one pass without
-  // materialising the centred copies (the 1e6-pose benchmark path).
+  Eigen::Vector3d mean_src = Eigen::Vector3d::Zero(), mean_dst = Eigen::Vector3d::Zero();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    mean_src += src(i);
+    mean_dst += dst(i);
+  }
+  mean_src *= inv_n;
+  mean_dst *= inv_n;
   Eigen::Matrix3d sigma = Eigen::Matrix3d::Zero();
   double var_src = 0.0;
   for (Eigen::Index i = 0; i < n; ++i) {
-    const Eigen::Vector3d a = src.col(i) - mean_src;
-    const Eigen::Vector3d b = dst.col(i) - mean_dst;
+    const Eigen::Vector3d a = src(i) - mean_src;
+    const Eigen::Vector3d b = dst(i) - mean_dst;
     sigma.noalias() += b * a.transpose();
     var_src += a.squaredNorm();
   }
@@ -69,6 +75,15 @@ Sim3d UmeyamaAlignment(const Eigen::Matrix3Xd& src, const Eigen::Matrix3Xd& dst,
   return result;
 }
 
+}  // namespace
+
+Sim3d UmeyamaAlignment(const Eigen::Matrix3Xd& src, const Eigen::Matrix3Xd& dst, bool with_scale) {
+  if (src.cols() != dst.cols()) throw InputError("alignment: point counts differ");
+  return Umeyama(
+      src.cols(), [&](Eigen::Index i) -> Eigen::Vector3d { return src.col(i); },
+      [&](Eigen::Index i) -> Eigen::Vector3d { return dst.col(i); }, with_scale);
+}
+
 double LeastSquaresScale(const Trajectory& gt, const Trajectory& est) {
   double num = 0.0, den = 0.0;
   for (std::size_t i = 0; i < est.size(); ++i) {
@@ -79,43 +94,53 @@ double LeastSquaresScale(const Trajectory& gt, const Trajectory& est) {
   return num / den;
 }
 
-Trajectory PerFrameScaleAligned(const Trajectory& gt, const Trajectory& est) {
-  Trajectory out = est;
+namespace {
+
+void PerFrameScaleInPlace(const Trajectory& gt, Trajectory& est) {
+  if (est.empty()) return;
+  Rigid3d previous_original = est.poses[0];
   for (std::size_t i = 1; i < est.size(); ++i) {
-    Rigid3d step = RelativePose(est.poses[i - 1], est.poses[i]);
+    Rigid3d step = RelativePose(previous_original, est.poses[i]);
+    previous_original = est.poses[i];
     const double gt_length = (gt.poses[i].translation - gt.poses[i - 1].translation).norm();
     const double est_length = step.translation.norm();
     if (est_length > 0.0) step.translation *= gt_length / est_length;
-    out.poses[i] = out.poses[i - 1] * step;
+    est.poses[i] = est.poses[i - 1] * step;
   }
+}
+
+}  // namespace
+
+Trajectory PerFrameScaleAligned(const Trajectory& gt, const Trajectory& est) {
+  Trajectory out = est;
+  PerFrameScaleInPlace(gt, out);
   return out;
 }
 
-AlignmentResult AlignTrajectory(const Trajectory& gt, const Trajectory& est, Alignment mode) {
+AlignmentResult AlignEstimate(const Trajectory& gt, Trajectory& est, Alignment mode) {
   if (gt.size() != est.size()) throw InputError("alignment: GT and estimate have different lengths");
   AlignmentResult result;
   result.mode = mode;
   result.privileged = IsPrivileged(mode);
+  const auto n = static_cast<Eigen::Index>(est.size());
   switch (mode) {
     case Alignment::kNone:
-      result.aligned = est;
-      break;
-    case Alignment::kScale: {
-      result.transform.scale = LeastSquaresScale(gt, est);
-      break;
-    }
+      return result;
     case Alignment::kPerFrameScale:
-      result.aligned = PerFrameScaleAligned(gt, est);
+      PerFrameScaleInPlace(gt, est);
+      return result;
+    case Alignment::kScale:
+      result.transform.scale = LeastSquaresScale(gt, est);
       break;
     case Alignment::kSe3:
     case Alignment::kSim3:
-      result.transform = UmeyamaAlignment(Positions(est), Positions(gt), mode == Alignment::kSim3);
+      result.transform = Umeyama(
+          n, [&](Eigen::Index i) -> const Eigen::Vector3d& { return est.poses[static_cast<std::size_t>(i)].translation; },
+          [&](Eigen::Index i) -> const Eigen::Vector3d& { return gt.poses[static_cast<std::size_t>(i)].translation; },
+          mode == Alignment::kSim3);
       break;
   }
-  if (mode == Alignment::kScale || mode == Alignment::kSe3 || mode == Alignment::kSim3) {
-    result.aligned = est;
-    for (Rigid3d& pose : result.aligned.poses) pose = result.transform.Apply(pose);
-  }
+  for (Rigid3d& pose : est.poses) pose = result.transform.Apply(pose);
   return result;
 }
 

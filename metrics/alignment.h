@@ -37,13 +37,13 @@ Trajectory PerFrameScaleAligned(const Trajectory& gt, const Trajectory& est);
 
 struct AlignmentResult {
   Alignment mode = Alignment::kNone;
-  Trajectory aligned;       // the estimate after alignment
-  Sim3d transform;          // for scale/se3/sim3: the similarity applied
+  Sim3d transform;  // for scale/se3/sim3: the similarity applied
   bool privileged = false;
 };
 
+// Aligns `est` onto `gt` in place (a million-pose estimate is not copied).
 // gt and est must be the same length and already re-based on frame 0.
-AlignmentResult AlignTrajectory(const Trajectory& gt, const Trajectory& est, Alignment mode);
+AlignmentResult AlignEstimate(const Trajectory& gt, Trajectory& est, Alignment mode);
 
 Eigen::Matrix3Xd Positions(const Trajectory& trajectory);
 

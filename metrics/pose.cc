@@ -13,17 +13,6 @@ Rigid3d Rigid3d::FromMatrix(const Eigen::Matrix<double, 3, 4>& m) {
   return Rigid3d(m.leftCols<3>(), m.col(3));
 }
 
-Rigid3d Rigid3d::Inverse() const {
-  Rigid3d inv;
-  inv.rotation = rotation.transpose();
-  inv.translation = -(inv.rotation * translation);
-  return inv;
-}
-
-Rigid3d Rigid3d::operator*(const Rigid3d& other) const {
-  return Rigid3d(rotation * other.rotation, rotation * other.translation + translation);
-}
-
 Eigen::Matrix<double, 3, 4> Rigid3d::ToMatrix3x4() const {
   Eigen::Matrix<double, 3, 4> m;
   m.leftCols<3>() = rotation;

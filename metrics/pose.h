@@ -18,8 +18,13 @@ struct Rigid3d {
   static Rigid3d FromQuaternion(const Eigen::Quaterniond& q, const Eigen::Vector3d& t);
   static Rigid3d FromMatrix(const Eigen::Matrix<double, 3, 4>& m);
 
-  Rigid3d Inverse() const;
-  Rigid3d operator*(const Rigid3d& other) const;
+  Rigid3d Inverse() const {
+    const Eigen::Matrix3d rt = rotation.transpose();
+    return Rigid3d(rt, -(rt * translation));
+  }
+  Rigid3d operator*(const Rigid3d& other) const {
+    return Rigid3d(rotation * other.rotation, rotation * other.translation + translation);
+  }
   Eigen::Vector3d operator*(const Eigen::Vector3d& point) const { return rotation * point + translation; }
   Eigen::Matrix<double, 3, 4> ToMatrix3x4() const;
   Eigen::Quaterniond Quaternion() const { return Eigen::Quaterniond(rotation).normalized(); }

@@ -62,8 +62,8 @@ SequenceEvaluation EvaluateSequence(const Trajectory& gt_in, const Trajectory& e
     throw InputError(sequence + ": " + std::to_string(gt_in.size()) + " pose(s); a sequence needs at least 2");
   }
   const Trajectory gt = RebasedOnFirstFrame(gt_in);
-  const AlignmentResult aligned = AlignTrajectory(gt, RebasedOnFirstFrame(est_in), alignment);
-  const Trajectory& est = aligned.aligned;
+  Trajectory est = RebasedOnFirstFrame(est_in);
+  const AlignmentResult aligned = AlignEstimate(gt, est, alignment);
 
   SequenceEvaluation out;
   out.sequence = sequence;
@@ -75,7 +75,7 @@ SequenceEvaluation EvaluateSequence(const Trajectory& gt_in, const Trajectory& e
   const std::vector<double> distances = PathDistances(gt);
   out.gt_path_length_m = distances.back();
 
-  out.segment_errors = ComputeSegmentErrors(gt, est, protocol.segments);
+  out.segment_errors = ComputeSegmentErrors(gt, est, distances, protocol.segments);
   out.segments = out.segment_errors.size();
   if (out.segments > 0) {
     double t = 0, r = 0;
@@ -91,13 +91,13 @@ SequenceEvaluation EvaluateSequence(const Trajectory& gt_in, const Trajectory& e
   // Per-frame scale makes every step length equal to GT by construction: a
   // scale error would be 0 and say nothing (the paper prints "-" there).
   if (alignment != Alignment::kPerFrameScale) {
-    const double reference = ScaleErrorReference(gt, est, protocol.s_err);
-    out.s_err_printed = ScaleErrorPrinted(gt, est, protocol.s_err.eps);
-    out.s_err = protocol.s_err_form == ScaleErrorForm::kReference ? std::optional<double>(reference)
-                                                                   : out.s_err_printed;
+    const ScaleErrors scale_errors = ComputeScaleErrors(gt, est, protocol.s_err);
+    out.s_err_printed = scale_errors.printed;
+    out.s_err = protocol.s_err_form == ScaleErrorForm::kReference ? std::optional<double>(scale_errors.reference)
+                                                                   : scale_errors.printed;
   }
   out.rpe_frames = RelativePoseErrorFrames(gt, est, protocol.rpe_delta_frames);
-  out.rpe_distance = RelativePoseErrorDistance(gt, est, protocol.rpe_delta_m);
+  out.rpe_distance = RelativePoseErrorDistance(gt, est, distances, protocol.rpe_delta_m);
   return out;
 }
 

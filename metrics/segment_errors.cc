@@ -19,10 +19,13 @@ Rigid3d MatrixInverse(const Rigid3d& pose) {
   return inv;
 }
 
-SegmentError MakeSegmentError(const Trajectory& gt, const Trajectory& est, std::size_t first, std::size_t last,
-                              double length_m, double frame_period_s) {
-  const Rigid3d gt_motion = MatrixInverse(gt.poses[first]) * gt.poses[last];
-  const Rigid3d est_motion = MatrixInverse(est.poses[first]) * est.poses[last];
+// gt_first_inverse / est_first_inverse: MatrixInverse of the start poses,
+// computed once per start and shared by its lengths.
+SegmentError MakeSegmentError(const Rigid3d& gt_first_inverse, const Rigid3d& est_first_inverse, const Trajectory& gt,
+                              const Trajectory& est, std::size_t first, std::size_t last, double length_m,
+                              double frame_period_s) {
+  const Rigid3d gt_motion = gt_first_inverse * gt.poses[last];
+  const Rigid3d est_motion = est_first_inverse * est.poses[last];
   const Rigid3d error = MatrixInverse(est_motion) * gt_motion;
   SegmentError segment;
   segment.first = first;
@@ -62,36 +65,75 @@ std::vector<std::ptrdiff_t> SegmentEnds(const std::vector<double>& distances, co
                                         double length_m) {
   std::vector<std::ptrdiff_t> ends(starts.size(), -1);
   const std::size_t n = distances.size();
+  const double* d = distances.data();
+  constexpr std::size_t kWindow = 16;
   std::size_t j = 0;
   // Starts are increasing and d is non-decreasing, so the end index never
-  // moves backwards: one sweep serves every start.
+  // moves backwards: one sweep serves every start. Because d is sorted, the
+  // frames not beyond the target form a prefix of any window, so counting
+  // them (a branch-free, vectorisable loop) advances j to the first frame
+  // beyond; this avoids a mispredicted exit per start.
   for (std::size_t k = 0; k < starts.size(); ++k) {
     const std::size_t first = starts[k];
     if (j < first) j = first;
-    const double target = distances[first] + length_m;
-    while (j < n && !(distances[j] > target)) ++j;
+    const double target = d[first] + length_m;
+    while (j + kWindow <= n) {
+      std::size_t not_beyond = 0;
+      for (std::size_t i = 0; i < kWindow; ++i) not_beyond += d[j + i] > target ? 0 : 1;
+      j += not_beyond;
+      if (not_beyond < kWindow) break;
+    }
+    if (j + kWindow > n) {
+      while (j < n && !(d[j] > target)) ++j;
+    }
     if (j == n) break;  // later starts have targets at least as far
     ends[k] = static_cast<std::ptrdiff_t>(j);
   }
   return ends;
 }
 
+std::vector<std::ptrdiff_t> SegmentEndsByScan(const std::vector<double>& distances,
+                                              const std::vector<std::size_t>& starts, double length_m) {
+  std::vector<std::ptrdiff_t> ends(starts.size(), -1);
+  for (std::size_t k = 0; k < starts.size(); ++k) {
+    for (std::size_t i = starts[k]; i < distances.size(); ++i) {
+      if (distances[i] > distances[starts[k]] + length_m) {
+        ends[k] = static_cast<std::ptrdiff_t>(i);
+        break;
+      }
+    }
+  }
+  return ends;
+}
+
 std::vector<SegmentError> ComputeSegmentErrors(const Trajectory& gt, const Trajectory& est,
                                                const SegmentOptions& options) {
+  return ComputeSegmentErrors(gt, est, PathDistances(gt), options);
+}
+
+std::vector<SegmentError> ComputeSegmentErrors(const Trajectory& gt, const Trajectory& est,
+                                               const std::vector<double>& distances, const SegmentOptions& options) {
   CheckSameSize(gt, est);
-  const std::vector<double> distances = PathDistances(gt);
+  if (distances.size() != gt.size()) throw InputError("segment errors: one GT distance per pose expected");
   const std::vector<std::size_t> starts = SegmentStarts(gt.size(), options.step, gt.frame_ids);
   std::vector<std::vector<std::ptrdiff_t>> ends_per_length;
   ends_per_length.reserve(options.lengths_m.size());
   for (double length : options.lengths_m) ends_per_length.push_back(SegmentEnds(distances, starts, length));
 
+  std::size_t count = 0;
+  for (const auto& ends : ends_per_length) {
+    for (std::ptrdiff_t e : ends) count += e >= 0 ? 1 : 0;
+  }
   std::vector<SegmentError> segments;
-  segments.reserve(starts.size() * options.lengths_m.size());
+  segments.reserve(count);
   for (std::size_t k = 0; k < starts.size(); ++k) {
+    const Rigid3d gt_first_inverse = MatrixInverse(gt.poses[starts[k]]);
+    const Rigid3d est_first_inverse = MatrixInverse(est.poses[starts[k]]);
     for (std::size_t l = 0; l < options.lengths_m.size(); ++l) {
       const std::ptrdiff_t last = ends_per_length[l][k];
       if (last < 0) continue;
-      segments.push_back(MakeSegmentError(gt, est, starts[k], static_cast<std::size_t>(last), options.lengths_m[l],
+      segments.push_back(MakeSegmentError(gt_first_inverse, est_first_inverse, gt, est, starts[k],
+                                          static_cast<std::size_t>(last), options.lengths_m[l],
                                           options.frame_period_s));
     }
   }
@@ -102,19 +144,22 @@ std::vector<SegmentError> ComputeSegmentErrorsBruteForce(const Trajectory& gt, c
                                                          const SegmentOptions& options) {
   CheckSameSize(gt, est);
   const std::vector<double> distances = PathDistances(gt);
+  const std::vector<std::size_t> starts = SegmentStarts(gt.size(), options.step, gt.frame_ids);
   std::vector<SegmentError> segments;
-  for (std::size_t first : SegmentStarts(gt.size(), options.step, gt.frame_ids)) {
+  for (std::size_t k = 0; k < starts.size(); ++k) {
     for (double length : options.lengths_m) {
+      // One start at a time, as the devkit's lastFrameFromSegmentLength does.
       std::ptrdiff_t last = -1;
-      for (std::size_t i = first; i < distances.size(); ++i) {
-        if (distances[i] > distances[first] + length) {
+      for (std::size_t i = starts[k]; i < distances.size(); ++i) {
+        if (distances[i] > distances[starts[k]] + length) {
           last = static_cast<std::ptrdiff_t>(i);
           break;
         }
       }
       if (last < 0) continue;
-      segments.push_back(
-          MakeSegmentError(gt, est, first, static_cast<std::size_t>(last), length, options.frame_period_s));
+      segments.push_back(MakeSegmentError(MatrixInverse(gt.poses[starts[k]]), MatrixInverse(est.poses[starts[k]]), gt,
+                                          est, starts[k], static_cast<std::size_t>(last), length,
+                                          options.frame_period_s));
     }
   }
   return segments;

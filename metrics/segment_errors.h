@@ -38,10 +38,18 @@ std::vector<std::size_t> SegmentStarts(std::size_t num_poses, std::size_t step,
 std::vector<std::ptrdiff_t> SegmentEnds(const std::vector<double>& distances, const std::vector<std::size_t>& starts,
                                         double length_m);
 
+// The devkit's search: a forward scan from each start, O(starts * F) for F
+// frames per segment. The reference SegmentEnds is tested against.
+std::vector<std::ptrdiff_t> SegmentEndsByScan(const std::vector<double>& distances,
+                                              const std::vector<std::size_t>& starts, double length_m);
+
 // All segment errors in devkit order (start-major, then length).
 // X = (E_f^-1 E_j)^-1 (G_f^-1 G_j). gt and est are associated (same size).
 std::vector<SegmentError> ComputeSegmentErrors(const Trajectory& gt, const Trajectory& est,
                                                const SegmentOptions& options = {});
+// The same with the GT path distances already computed (PathDistances(gt)).
+std::vector<SegmentError> ComputeSegmentErrors(const Trajectory& gt, const Trajectory& est,
+                                               const std::vector<double>& gt_distances, const SegmentOptions& options);
 
 // The devkit's own search, a forward scan from every start: O(N * F). Kept
 // as the reference the fast path is tested and benchmarked against.

@@ -21,7 +21,7 @@ Trajectory RandomDrive(std::size_t frames, std::uint32_t seed) {
   Trajectory t;
   t.poses.reserve(frames);
   Rigid3d pose;
-  double speed = 1.0;
+  double speed = 0.9;
   double yaw_rate = 0.0;
   for (std::size_t i = 0; i < frames; ++i) {
     t.poses.push_back(pose);
@@ -32,7 +32,8 @@ Trajectory RandomDrive(std::size_t frames, std::uint32_t seed) {
     } else if (u < 0.08) {
       step = -speed;  // reversing
     }
-    speed = std::clamp(speed + 0.1 * gauss(rng), 0.0, 3.0);
+    // Mean-reverting around 0.9 m/frame, KITTI's average at 10 Hz.
+    speed = std::clamp(speed + 0.05 * (0.9 - speed) + 0.1 * gauss(rng), 0.0, 3.0);
     yaw_rate = std::clamp(0.95 * yaw_rate + 0.01 * gauss(rng), -0.08, 0.08);
     const Eigen::Matrix3d turn =
         Eigen::AngleAxisd(yaw_rate, Eigen::Vector3d::UnitY()).toRotationMatrix() *

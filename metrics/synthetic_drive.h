@@ -13,7 +13,7 @@ namespace vo {
 Trajectory StraightDrive(std::size_t frames, double step_m);
 
 // A drive with smooth turns, speed changes, stops (zero-length steps) and
-// short reversals; OpenCV camera axes (y down, so yaw is about y).
+// short reversals, at ~0.9 m/frame like KITTI at 10 Hz; OpenCV camera axes (y down, so yaw is about y).
 // Deterministic for a seed.
 Trajectory RandomDrive(std::size_t frames, std::uint32_t seed);
 

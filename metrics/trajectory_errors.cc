@@ -16,17 +16,20 @@ void CheckSameSize(const Trajectory& gt, const Trajectory& est, const char* what
   }
 }
 
+// |t(P_(i-1)^-1 P_i)| = |p_i - p_(i-1)|: a rotation keeps lengths.
 double StepLength(const Trajectory& t, std::size_t i) {
-  return RelativePose(t.poses[i - 1], t.poses[i]).translation.norm();
+  return (t.poses[i].translation - t.poses[i - 1].translation).norm();
 }
 
 void AddPairError(const Trajectory& gt, const Trajectory& est, std::size_t i, std::size_t j,
                   std::vector<double>& translation, std::vector<double>& rotation) {
   const Rigid3d gt_motion = RelativePose(gt.poses[i], gt.poses[j]);
   const Rigid3d est_motion = RelativePose(est.poses[i], est.poses[j]);
-  const Rigid3d error = gt_motion.Inverse() * est_motion;
-  translation.push_back(error.translation.norm());
-  rotation.push_back(RotationAngle(error.rotation) * 180.0 / std::numbers::pi);
+  // E = gt_motion^-1 est_motion; trace(R_g^T R_e) is the elementwise product sum.
+  const Eigen::Vector3d t = gt_motion.rotation.transpose() * (est_motion.translation - gt_motion.translation);
+  const double trace = gt_motion.rotation.cwiseProduct(est_motion.rotation).sum();
+  translation.push_back(t.norm());
+  rotation.push_back(std::acos(std::clamp((trace - 1.0) * 0.5, -1.0, 1.0)) * 180.0 / std::numbers::pi);
 }
 
 }  // namespace
@@ -83,31 +86,33 @@ double AbsoluteTrajectoryError(const Trajectory& gt, const Trajectory& est) {
   return std::sqrt(sum_sq / static_cast<double>(gt.size()));
 }
 
-double ScaleErrorReference(const Trajectory& gt, const Trajectory& est, const ScaleErrorOptions& options) {
+ScaleErrors ComputeScaleErrors(const Trajectory& gt, const Trajectory& est, const ScaleErrorOptions& options) {
   CheckSameSize(gt, est, "s_err");
-  double sum = 0;
-  std::size_t count = 0;
+  double reference_sum = 0, printed_sum = 0;
+  std::size_t reference_count = 0;
   for (std::size_t i = 1; i < gt.size(); ++i) {
     const double a = StepLength(gt, i);
-    if (a <= options.min_step_m) continue;
     const double b = StepLength(est, i);
+    printed_sum += 1.0 - std::min(b / std::max(a, options.eps), a / std::max(b, options.eps));
+    if (a <= options.min_step_m) continue;
     const double ratio = (a + options.eps) / (b + options.eps);
-    sum += 1.0 - std::min(ratio, 1.0 / ratio);
-    ++count;
+    reference_sum += 1.0 - std::min(ratio, 1.0 / ratio);
+    ++reference_count;
   }
-  return count == 0 ? 0.0 : sum / static_cast<double>(count);
+  ScaleErrors out;
+  out.reference = reference_count == 0 ? 0.0 : reference_sum / static_cast<double>(reference_count);
+  if (gt.size() >= 2) out.printed = printed_sum / static_cast<double>(gt.size() - 1);
+  return out;
+}
+
+double ScaleErrorReference(const Trajectory& gt, const Trajectory& est, const ScaleErrorOptions& options) {
+  return ComputeScaleErrors(gt, est, options).reference;
 }
 
 std::optional<double> ScaleErrorPrinted(const Trajectory& gt, const Trajectory& est, double eps) {
-  CheckSameSize(gt, est, "s_err");
-  if (gt.size() < 2) return std::nullopt;
-  double sum = 0;
-  for (std::size_t i = 1; i < gt.size(); ++i) {
-    const double a = StepLength(gt, i);
-    const double b = StepLength(est, i);
-    sum += 1.0 - std::min(b / std::max(a, eps), a / std::max(b, eps));
-  }
-  return sum / static_cast<double>(gt.size() - 1);
+  ScaleErrorOptions options;
+  options.eps = eps;
+  return ComputeScaleErrors(gt, est, options).printed;
 }
 
 RpeResult RelativePoseErrorFrames(const Trajectory& gt, const Trajectory& est, std::size_t delta_frames) {
@@ -129,12 +134,19 @@ RpeResult RelativePoseErrorFrames(const Trajectory& gt, const Trajectory& est, s
 }
 
 RpeResult RelativePoseErrorDistance(const Trajectory& gt, const Trajectory& est, double delta_m, double tolerance) {
+  return RelativePoseErrorDistance(gt, est, PathDistances(gt), delta_m, tolerance);
+}
+
+RpeResult RelativePoseErrorDistance(const Trajectory& gt, const Trajectory& est, const std::vector<double>& d,
+                                    double delta_m, double tolerance) {
   CheckSameSize(gt, est, "RPE");
+  if (d.size() != gt.size()) throw InputError("RPE: one GT distance per pose expected");
   RpeResult result;
   result.delta_unit = RpeDeltaUnit::kMeters;
   result.delta = delta_m;
-  const std::vector<double> d = PathDistances(gt);
   std::vector<double> translation, rotation;
+  translation.reserve(d.size());
+  rotation.reserve(d.size());
   const std::size_t n = d.size();
   std::size_t j = 0;
   for (std::size_t i = 0; i < n; ++i) {

@@ -33,6 +33,13 @@ struct ScaleErrorOptions {
 };
 double ScaleErrorReference(const Trajectory& gt, const Trajectory& est, const ScaleErrorOptions& options = {});
 
+// Both forms in one pass over the steps.
+struct ScaleErrors {
+  double reference = 0;
+  std::optional<double> printed;
+};
+ScaleErrors ComputeScaleErrors(const Trajectory& gt, const Trajectory& est, const ScaleErrorOptions& options = {});
+
 // s_err as the paper's formula is printed: e = 1 - min(b / max(a, eps),
 // a / max(b, eps)) over every consecutive pair, nothing skipped, mean over
 // N - 1 pairs. Undefined (nullopt) for fewer than two poses.
@@ -60,5 +67,7 @@ RpeResult RelativePoseErrorFrames(const Trajectory& gt, const Trajectory& est, s
 // --delta_tol 0.1). Found with one monotone sweep.
 RpeResult RelativePoseErrorDistance(const Trajectory& gt, const Trajectory& est, double delta_m,
                                     double tolerance = 0.1);
+RpeResult RelativePoseErrorDistance(const Trajectory& gt, const Trajectory& est, const std::vector<double>& gt_distances,
+                                    double delta_m, double tolerance = 0.1);
 
 }  // namespace vo

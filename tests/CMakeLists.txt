@@ -1,6 +1,9 @@
 add_library(vo_bench_test_support STATIC support/fixtures.cc)
 target_include_directories(vo_bench_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vo_bench_test_support PUBLIC GTest::gtest)
+# Fallback when a test binary is run by hand instead of through CTest.
+target_compile_definitions(vo_bench_test_support PRIVATE
+  VO_BENCH_DEFAULT_FIXTURES="${PROJECT_SOURCE_DIR}/../shared/fixtures")
 vo_bench_set_warnings(vo_bench_test_support)
 
 add_subdirectory(metrics)

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "benchmark/cli/commands.h"
+#include "benchmark/common/memory_tuning.h"
 #include "metrics/input_error.h"
 #include "vo_bench/version.h"
 
@@ -29,6 +30,7 @@ void PrintUsage(std::FILE* out) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  vo::KeepFreedMemoryInProcess();
   if (argc < 2 || std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0) {
     PrintUsage(argc < 2 ? stderr : stdout);
     return argc < 2 ? vo::cli::kExitUsage : vo::cli::kExitOk;

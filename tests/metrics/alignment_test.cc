@@ -51,9 +51,9 @@ TEST(LeastSquaresScale, RecoversUniformScale) {
   Trajectory est = RebasedOnFirstFrame(gt);
   for (Rigid3d& pose : est.poses) pose.translation *= 0.25;
   EXPECT_NEAR(LeastSquaresScale(RebasedOnFirstFrame(gt), est), 4.0, 1e-12);
-  const AlignmentResult aligned = AlignTrajectory(RebasedOnFirstFrame(gt), est, Alignment::kScale);
+  const AlignmentResult aligned = AlignEstimate(RebasedOnFirstFrame(gt), est, Alignment::kScale);
   EXPECT_TRUE(aligned.privileged);
-  EXPECT_NEAR(aligned.aligned.poses[100].translation.x(), RebasedOnFirstFrame(gt).poses[100].translation.x(), 1e-9);
+  EXPECT_NEAR(est.poses[100].translation.x(), RebasedOnFirstFrame(gt).poses[100].translation.x(), 1e-9);
 }
 
 TEST(PerFrameScale, StepLengthsEqualGtAndRotationsAreKept) {

@@ -10,7 +10,10 @@ std::filesystem::path FixturesDir() {
   if (const char* env = std::getenv("VO_BENCH_FIXTURES"); env != nullptr && *env != '\0') {
     std::error_code ec;
     if (fs::is_directory(env, ec)) return fs::path(env);
+    return {};
   }
+  std::error_code ec;
+  if (fs::is_directory(VO_BENCH_DEFAULT_FIXTURES, ec)) return fs::path(VO_BENCH_DEFAULT_FIXTURES);
   return {};
 }
 
