@@ -125,6 +125,37 @@ TEST(KittiOdometry, LoadsRealSeq06Frames) {
   EXPECT_EQ(OpenDataset(root, "auto", {})->name(), "kitti");
 }
 
+// The real sequence 00 metadata (times, GT, calib) with header-only PNGs: the
+// counts line up and stamps and poses come through exactly.
+TEST(KittiOdometry, RealSeq00TimesPosesAndCalib) {
+  VO_SKIP_WITHOUT_FIXTURES();
+  const fs::path fixtures = testing::FixturesDir() / "kitti";
+  const fs::path root = testing::MakeTempDir("kitti_seq00");
+  const fs::path image_dir = root / "sequences" / "00" / "image_0";
+  fs::create_directories(image_dir);
+  // Signature + IHDR 1241x376: all the loader reads.
+  const unsigned char png[] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n', 0, 0, 0, 13, 'I', 'H', 'D', 'R',
+                               0,    0,   4,   0xd9, 0,    0,    1,    0x78, 8, 0, 0, 0, 0};
+  const std::string header(reinterpret_cast<const char*>(png), sizeof(png));
+  for (std::size_t i = 0; i < 4541; ++i) WriteFile(image_dir / NumberedFileName(i, 6, ".png"), header);
+  WriteFile(root / "sequences" / "00" / "times.txt", ReadFile(fixtures / "times" / "00.txt"));
+  WriteFile(root / "sequences" / "00" / "calib.txt", ReadFile(fixtures / "calib" / "00-02_calib.txt"));
+  WriteFile(root / "poses" / "00.txt", ReadFile(fixtures / "poses" / "00.txt"));
+  const Sequence seq = KittiOdometryLoader(root, {}).LoadSequence("00");
+  ASSERT_EQ(seq.frames.size(), 4541u);
+  EXPECT_EQ(seq.camera.width, 1241);
+  EXPECT_EQ(seq.camera.height, 376);
+  EXPECT_DOUBLE_EQ(seq.camera.fx, 718.856);
+  EXPECT_DOUBLE_EQ(seq.camera.cx, 607.1928);
+  EXPECT_EQ(seq.frames[1].t_ns, 103735900);  // 1.037359e-01 s
+  EXPECT_EQ(seq.frames[2].t_ns, 207338100);  // 2.073381e-01 s
+  EXPECT_EQ(seq.metadata["raw_drive"], "2011_10_03_drive_0027");
+  EXPECT_EQ(seq.frames[4540].t_ns, 470581600000);  // 4.705816e+02 s
+  EXPECT_DOUBLE_EQ(seq.frames[4540].T_world_cam->translation.z(), 9.696153e+01);
+  EXPECT_DOUBLE_EQ(seq.frames[4540].T_world_cam->rotation(0, 2), -4.575093e-02);
+  EXPECT_EQ(seq.GroundTruth().size(), 4541u);
+}
+
 TEST(KittiOdometry, RightCameraPoseIsOffsetByTheBaseline) {
   VO_SKIP_WITHOUT_FIXTURES();
   const fs::path root = BuildSeq06("kitti_seq06_cam1", true);
