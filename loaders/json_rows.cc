@@ -287,6 +287,27 @@ bool GetBool(od::value& value, const RowContext& context, std::string_view field
   return out;
 }
 
+std::string_view RawKey(od::field& field, const RowContext& context) {
+  const char* begin = field.key().raw();
+  const char* end = static_cast<const char*>(std::memchr(begin, '"', 4096));
+  if (end == nullptr) context.Fail("unreadable field name");
+  return std::string_view(begin, static_cast<std::size_t>(end - begin));
+}
+
+std::string_view GetRawString(od::value& value, const RowContext& context, std::string_view field) {
+  simdjson::ondemand::raw_json_string raw;
+  if (auto error = value.get_raw_json_string().get(raw)) {
+    context.Fail("field '" + std::string(field) + "': " + ErrorText(error) + "; expected a string");
+  }
+  const char* begin = raw.raw();
+  const char* p = begin;
+  while (*p != '"') {
+    if (*p == '\\') context.Fail("field '" + std::string(field) + "' has a backslash escape; expected a token");
+    ++p;
+  }
+  return std::string_view(begin, static_cast<std::size_t>(p - begin));
+}
+
 std::string_view GetNumberText(od::value& value, const RowContext& context, std::string_view field) {
   od::json_type type;
   if (auto error = value.type().get(type); error || type != od::json_type::number) {

@@ -46,6 +46,12 @@ std::string_view GetString(simdjson::ondemand::value& value, const RowContext& c
 double GetDouble(simdjson::ondemand::value& value, const RowContext& context, std::string_view field);
 std::uint64_t GetUint(simdjson::ondemand::value& value, const RowContext& context, std::string_view field);
 bool GetBool(simdjson::ondemand::value& value, const RowContext& context, std::string_view field);
+// A field's key as written, without unescaping (keys with escapes do not
+// match plain names; no nuScenes key has one). Fast: no copy.
+std::string_view RawKey(simdjson::ondemand::field& field, const RowContext& context);
+// A string value as written, for tokens: no copy, and InputError when it has
+// a backslash escape (tokens are hex digits).
+std::string_view GetRawString(simdjson::ondemand::value& value, const RowContext& context, std::string_view field);
 // The number's text exactly as written (no surrounding whitespace).
 std::string_view GetNumberText(simdjson::ondemand::value& value, const RowContext& context, std::string_view field);
 // An array of exactly `count` numbers.

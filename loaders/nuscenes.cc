@@ -53,15 +53,84 @@ struct TokenHash {
     return static_cast<std::size_t>(h * 0x94D049BB133111EBull);
   }
 };
+// Open-addressing hash table from token to a small value: the ego_pose and
+// sample lookups run millions of times, and node-based maps chase pointers.
 template <typename V>
-using TokenMap = std::unordered_map<TokenKey, V, TokenHash>;
+class TokenMap {
+ public:
+  struct Entry {
+    TokenKey first;
+    V second;
+  };
+  void reserve(std::size_t n) {
+    if (2 * n > slots_.size()) Rehash(RoundUp(2 * n));
+  }
+  Entry* find(const TokenKey& key) {
+    if (slots_.empty()) return nullptr;
+    for (std::size_t i = TokenHash()(key) & mask_;; i = (i + 1) & mask_) {
+      if (!used_[i]) return nullptr;
+      if (slots_[i].first == key) return &slots_[i];
+    }
+  }
+  Entry* end() const { return nullptr; }
+  // Inserts (key, value) unless the key is there; returns the entry and whether it was inserted.
+  std::pair<Entry*, bool> try_emplace(const TokenKey& key, const V& value) {
+    if (2 * (size_ + 1) > slots_.size()) Rehash(RoundUp(std::max<std::size_t>(16, 4 * (size_ + 1))));
+    for (std::size_t i = TokenHash()(key) & mask_;; i = (i + 1) & mask_) {
+      if (!used_[i]) {
+        used_[i] = 1;
+        slots_[i] = Entry{key, value};
+        ++size_;
+        return {&slots_[i], true};
+      }
+      if (slots_[i].first == key) return {&slots_[i], false};
+    }
+  }
+  V& operator[](const TokenKey& key) { return try_emplace(key, V{}).first->second; }
+  template <typename F>
+  void for_each(F f) const {
+    for (std::size_t i = 0; i < slots_.size(); ++i) {
+      if (used_[i]) f(slots_[i].first, slots_[i].second);
+    }
+  }
 
-int HexValue(char c) {
-  if (c >= '0' && c <= '9') return c - '0';
-  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-  return -1;
-}
+ private:
+  static std::size_t RoundUp(std::size_t n) {
+    std::size_t p = 16;
+    while (p < n) p *= 2;
+    return p;
+  }
+  void Rehash(std::size_t capacity) {
+    std::vector<Entry> old_slots = std::move(slots_);
+    std::vector<std::uint8_t> old_used = std::move(used_);
+    slots_.assign(capacity, Entry{});
+    used_.assign(capacity, 0);
+    mask_ = capacity - 1;
+    size_ = 0;
+    for (std::size_t i = 0; i < old_slots.size(); ++i) {
+      if (old_used[i]) try_emplace(old_slots[i].first, old_slots[i].second);
+    }
+  }
+  std::vector<Entry> slots_;
+  std::vector<std::uint8_t> used_;
+  std::size_t mask_ = 0;
+  std::size_t size_ = 0;
+};
+
+struct HexTable {
+  std::int8_t value[256];
+  constexpr HexTable() : value() {
+    for (int i = 0; i < 256; ++i) value[i] = -1;
+    for (int i = 0; i < 10; ++i) value['0' + i] = static_cast<std::int8_t>(i);
+    for (int i = 0; i < 6; ++i) {
+      value['a' + i] = static_cast<std::int8_t>(10 + i);
+      value['A' + i] = static_cast<std::int8_t>(10 + i);
+    }
+  }
+};
+constexpr HexTable kHex;
+
+int HexValue(char c) { return kHex.value[static_cast<unsigned char>(c)]; }
 
 TokenKey ParseToken(std::string_view text, const RowContext& context, std::string_view field) {
   TokenKey key;
@@ -253,13 +322,13 @@ Built ParseTables(const fs::path& dir) {
       std::string channel, modality;
       for (auto field_result : row) {
         od::field field;
-        std::string_view key;
-        if (std::move(field_result).get(field) || field.unescaped_key().get(key)) c.Fail("unreadable field name");
+        if (std::move(field_result).get(field)) c.Fail("unreadable field");
+        const std::string_view key = json_rows::RawKey(field, c);
         const int bit = fields.Bit(key);
         if (bit < 0) continue;
         seen |= 1u << bit;
         od::value value = field.value();
-        if (bit == 0) token = ParseToken(json_rows::GetString(value, c, key), c, key);
+        if (bit == 0) token = ParseToken(json_rows::GetRawString(value, c, key), c, key);
         if (bit == 1) channel = json_rows::GetString(value, c, key);
         if (bit == 2) modality = json_rows::GetString(value, c, key);
       }
@@ -291,15 +360,15 @@ Built ParseTables(const fs::path& dir) {
       bool k_ok = true;
       for (auto field_result : row) {
         od::field field;
-        std::string_view key;
-        if (std::move(field_result).get(field) || field.unescaped_key().get(key)) c.Fail("unreadable field name");
+        if (std::move(field_result).get(field)) c.Fail("unreadable field");
+        const std::string_view key = json_rows::RawKey(field, c);
         const int bit = fields.Bit(key);
         if (bit < 0) continue;
         seen |= 1u << bit;
         od::value value = field.value();
         switch (bit) {
-          case 0: token = ParseToken(json_rows::GetString(value, c, key), c, key); break;
-          case 1: sensor = ParseToken(json_rows::GetString(value, c, key), c, key); break;
+          case 0: token = ParseToken(json_rows::GetRawString(value, c, key), c, key); break;
+          case 1: sensor = ParseToken(json_rows::GetRawString(value, c, key), c, key); break;
           case 2: json_rows::GetDoubles(value, c, key, calib.translation, 3); break;
           case 3: json_rows::GetDoubles(value, c, key, calib.rotation, 4); break;
           case 4: {
@@ -353,14 +422,14 @@ Built ParseTables(const fs::path& dir) {
       Log log;
       for (auto field_result : row) {
         od::field field;
-        std::string_view key;
-        if (std::move(field_result).get(field) || field.unescaped_key().get(key)) c.Fail("unreadable field name");
+        if (std::move(field_result).get(field)) c.Fail("unreadable field");
+        const std::string_view key = json_rows::RawKey(field, c);
         const int bit = fields.Bit(key);
         if (bit < 0) continue;
         seen |= 1u << bit;
         od::value value = field.value();
         switch (bit) {
-          case 0: token = ParseToken(json_rows::GetString(value, c, key), c, key); break;
+          case 0: token = ParseToken(json_rows::GetRawString(value, c, key), c, key); break;
           case 1: log.logfile = json_rows::GetString(value, c, key); break;
           case 2: log.vehicle = json_rows::GetString(value, c, key); break;
           case 3: log.date_captured = json_rows::GetString(value, c, key); break;
@@ -382,8 +451,8 @@ Built ParseTables(const fs::path& dir) {
       ni::Scene scene;
       for (auto field_result : row) {
         od::field field;
-        std::string_view key;
-        if (std::move(field_result).get(field) || field.unescaped_key().get(key)) c.Fail("unreadable field name");
+        if (std::move(field_result).get(field)) c.Fail("unreadable field");
+        const std::string_view key = json_rows::RawKey(field, c);
         const int bit = fields.Bit(key);
         if (bit < 0) continue;
         seen |= 1u << bit;
@@ -425,14 +494,14 @@ Built ParseTables(const fs::path& dir) {
       TokenKey token, scene;
       for (auto field_result : row) {
         od::field field;
-        std::string_view key;
-        if (std::move(field_result).get(field) || field.unescaped_key().get(key)) c.Fail("unreadable field name");
+        if (std::move(field_result).get(field)) c.Fail("unreadable field");
+        const std::string_view key = json_rows::RawKey(field, c);
         const int bit = fields.Bit(key);
         if (bit < 0) continue;
         seen |= 1u << bit;
         od::value value = field.value();
-        if (bit == 0) token = ParseToken(json_rows::GetString(value, c, key), c, key);
-        if (bit == 1) scene = ParseToken(json_rows::GetString(value, c, key), c, key);
+        if (bit == 0) token = ParseToken(json_rows::GetRawString(value, c, key), c, key);
+        if (bit == 1) scene = ParseToken(json_rows::GetRawString(value, c, key), c, key);
       }
       fields.Require(seen, 0b11, c, seen & 1u ? TokenText(token) : "");
       const auto it = scene_of_token.find(scene);
@@ -452,6 +521,15 @@ Built ParseTables(const fs::path& dir) {
                                         "timestamp", "is_key_frame", "filename", "width", "height"});
     const std::uint32_t any_row = fields.Mask({"token", "calibrated_sensor_token"});
     const std::uint32_t camera_row = (1u << 9) - 1;
+    // Reserve for the camera rows (about half of all, ~500 bytes each): no
+    // regrowth copies; pages never touched cost no memory.
+    std::error_code ec;
+    const std::uintmax_t bytes = fs::file_size(file, ec);
+    if (!ec) {
+      built.rows.reserve(static_cast<std::size_t>(bytes / 600));
+      built.arena.reserve(static_cast<std::size_t>(bytes / 4));
+      row_of_ego.reserve(static_cast<std::size_t>(bytes / 1000));
+    }
     json_rows::ForEachRow(file, [&](od::object& row, const RowContext& c) {
       std::uint32_t seen = 0;
       std::string_view token, sample, ego, calib, time, filename;
@@ -459,17 +537,17 @@ Built ParseTables(const fs::path& dir) {
       bool key_frame = false;
       for (auto field_result : row) {
         od::field field;
-        std::string_view key;
-        if (std::move(field_result).get(field) || field.unescaped_key().get(key)) c.Fail("unreadable field name");
+        if (std::move(field_result).get(field)) c.Fail("unreadable field");
+        const std::string_view key = json_rows::RawKey(field, c);
         const int bit = fields.Bit(key);
         if (bit < 0) continue;
         seen |= 1u << bit;
         od::value value = field.value();
         switch (bit) {
-          case 0: token = json_rows::GetString(value, c, key); break;
-          case 1: sample = json_rows::GetString(value, c, key); break;
-          case 2: ego = json_rows::GetString(value, c, key); break;
-          case 3: calib = json_rows::GetString(value, c, key); break;
+          case 0: token = json_rows::GetRawString(value, c, key); break;
+          case 1: sample = json_rows::GetRawString(value, c, key); break;
+          case 2: ego = json_rows::GetRawString(value, c, key); break;
+          case 3: calib = json_rows::GetRawString(value, c, key); break;
           case 4: time = json_rows::GetNumberText(value, c, key); break;
           case 5: key_frame = json_rows::GetBool(value, c, key); break;
           case 6: filename = json_rows::GetString(value, c, key); break;
@@ -534,14 +612,14 @@ Built ParseTables(const fs::path& dir) {
       double t[3], q[4];
       for (auto field_result : row) {
         od::field field;
-        std::string_view key;
-        if (std::move(field_result).get(field) || field.unescaped_key().get(key)) c.Fail("unreadable field name");
+        if (std::move(field_result).get(field)) c.Fail("unreadable field");
+        const std::string_view key = json_rows::RawKey(field, c);
         const int bit = fields.Bit(key);
         if (bit < 0) continue;
         seen |= 1u << bit;
         od::value value = field.value();
         switch (bit) {
-          case 0: token = json_rows::GetString(value, c, key); break;
+          case 0: token = json_rows::GetRawString(value, c, key); break;
           case 1: json_rows::GetDoubles(value, c, key, t, 3); break;
           case 2: json_rows::GetDoubles(value, c, key, q, 4); break;
         }
@@ -562,11 +640,11 @@ Built ParseTables(const fs::path& dir) {
   for (const Row& r : built.rows) {
     if (!r.has_pose) {
       std::string ego_token = "?";
-      for (const auto& [key, first] : row_of_ego) {
+      row_of_ego.for_each([&](const TokenKey& key, std::uint32_t first) {
         for (std::uint32_t i = first; i != kNone; i = built.rows[i].next_same_ego) {
           if (&built.rows[i] == &r) ego_token = TokenText(key);
         }
-      }
+      });
       throw InputError((dir / "sample_data.json").string() + ": table sample_data, token " +
                        built.arena.substr(r.token, r.token_size) + ": field 'ego_pose_token' " + ego_token +
                        " is not in ego_pose.json; expected an ego_pose token");
