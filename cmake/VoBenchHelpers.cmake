@@ -3,6 +3,11 @@
 
 set(VO_BENCH_WARNING_FLAGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion
     -Wno-sign-conversion -Wnon-virtual-dtor -Wold-style-cast -Woverloaded-virtual)
+# GCC 12 reports -Wrestrict on std::string concatenation at -O3, a known false
+# positive in libstdc++'s inlined char_traits::copy (GCC PR 105329).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  list(APPEND VO_BENCH_WARNING_FLAGS -Wno-restrict)
+endif()
 
 function(vo_bench_set_warnings target)
   target_compile_options(${target} PRIVATE ${VO_BENCH_WARNING_FLAGS})

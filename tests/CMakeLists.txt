@@ -8,3 +8,4 @@ vo_bench_set_warnings(vo_bench_test_support)
 
 add_subdirectory(metrics)
 add_subdirectory(loaders)
+add_subdirectory(cli)

@@ -34,6 +34,7 @@ struct EvalOptions {
   double time_offset_s = 0.0;
   bool with_segments = false;
   bool allow_missing = false;
+  bool strict_stamps = false;
   std::string out;
 };
 
@@ -43,6 +44,10 @@ struct ScoredPair {
   std::string est_path;
   TrajectoryPair pairing;
   SequenceEvaluation evaluation;
+  // Lines dropped because they repeat the previous stamp (published TUM and
+  // EuRoC files have a few); reported, never silent.
+  std::vector<std::size_t> gt_dropped_lines;
+  std::vector<std::size_t> est_dropped_lines;
 };
 
 TrajectoryFormat FormatOption(const std::string& name, const char* option) {
@@ -64,7 +69,11 @@ std::vector<fs::path> TrajectoryFilesIn(const fs::path& dir) {
 
 ScoredPair Score(const std::string& name, const fs::path& gt_path, const fs::path& est_path, const EvalOptions& o,
                  const Protocol& protocol, Alignment alignment) {
-  Trajectory gt = ReadTrajectory(gt_path, FormatOption(o.gt_format, "--gt-format"));
+  TrajectoryReadOptions read;
+  read.duplicate_stamps = o.strict_stamps ? DuplicateStamps::kError : DuplicateStamps::kKeepFirst;
+  read.format = FormatOption(o.gt_format, "--gt-format");
+  TrajectoryReadInfo gt_info, est_info;
+  Trajectory gt = ReadTrajectory(gt_path, read, &gt_info);
   if (!o.gt_times.empty()) {
     gt.t_ns = ReadKittiTimes(o.gt_times);
     if (gt.t_ns.size() != gt.size()) {
@@ -72,7 +81,8 @@ ScoredPair Score(const std::string& name, const fs::path& gt_path, const fs::pat
                        gt_path.string() + " (" + std::to_string(gt.size()) + ")");
     }
   }
-  const Trajectory est = ReadTrajectory(est_path, FormatOption(o.est_format, "--est-format"));
+  read.format = FormatOption(o.est_format, "--est-format");
+  const Trajectory est = ReadTrajectory(est_path, read, &est_info);
   PairingOptions pairing;
   pairing.max_time_difference_ns = static_cast<std::int64_t>(std::llround(o.max_time_diff_s * 1e9));
   pairing.estimate_time_offset_ns = static_cast<std::int64_t>(std::llround(o.time_offset_s * 1e9));
@@ -80,6 +90,8 @@ ScoredPair Score(const std::string& name, const fs::path& gt_path, const fs::pat
   scored.name = name;
   scored.gt_path = gt_path.string();
   scored.est_path = est_path.string();
+  scored.gt_dropped_lines = gt_info.dropped_duplicate_lines;
+  scored.est_dropped_lines = est_info.dropped_duplicate_lines;
   scored.pairing = PairTrajectories(gt, est, pairing, gt_path.string(), est_path.string());
   try {
     scored.evaluation = EvaluateSequence(scored.pairing.gt, scored.pairing.est, protocol, alignment, name);
@@ -98,7 +110,9 @@ nlohmann::json PairingJson(const ScoredPair& s) {
           {"matched", s.pairing.matched()},
           {"largest_gap_s", s.pairing.method == PairingMethod::kTimestamps
                                 ? nlohmann::json(static_cast<double>(s.pairing.largest_gap_ns) * 1e-9)
-                                : nlohmann::json(nullptr)}};
+                                : nlohmann::json(nullptr)},
+          {"gt_dropped_duplicate_stamp_lines", s.gt_dropped_lines},
+          {"estimate_dropped_duplicate_stamp_lines", s.est_dropped_lines}};
 }
 
 std::string Cell(const std::optional<double>& v, int decimals) {
@@ -138,6 +152,13 @@ void PrintTable(std::FILE* out, const std::vector<ScoredPair>& scored, const Dat
                    s.pairing.matched(), s.pairing.est_poses, static_cast<double>(s.pairing.largest_gap_ns) * 1e-9);
     }
   }
+  for (const ScoredPair& s : scored) {
+    for (const auto& [path, lines] : {std::pair{s.gt_path, s.gt_dropped_lines}, std::pair{s.est_path, s.est_dropped_lines}}) {
+      if (lines.empty()) continue;
+      std::fprintf(out, "%s: %zu line(s) repeat the previous timestamp and were skipped (first: line %zu)\n",
+                   path.c_str(), lines.size(), lines.front());
+    }
+  }
   for (const std::string& m : missing) std::fprintf(out, "missing estimate: %s (not scored)\n", m.c_str());
 }
 
@@ -165,6 +186,8 @@ int RunEval(int argc, char** argv) {
   app.add_flag("--segments", o.with_segments, "include every segment error in the JSON output");
   app.add_flag("--allow-missing", o.allow_missing,
                "directory form: score the sequences that have an estimate even if some have none");
+  app.add_flag("--strict-stamps", o.strict_stamps,
+               "reject files with a repeated timestamp instead of keeping its first pose");
   app.add_option("--out", o.out, "write the output to this file instead of standard output");
   try {
     app.parse(argc, argv);

@@ -1,0 +1,169 @@
+#include <filesystem>
+#include <fstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "metrics/synthetic_drive.h"
+#include "metrics/trajectory_io.h"
+#include "tests/cli/cli_runner.h"
+#include "tests/support/fixtures.h"
+
+namespace vo {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using testing::RunVoBench;
+
+std::string Quoted(const fs::path& p) { return "'" + p.string() + "'"; }
+
+void WriteText(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }
+
+// A GT/estimate pair of directories: two long sequences and one shorter than
+// 100 m (no segment: its t_err/r_err must be null, its ATE still counted).
+fs::path MakeDataset() {
+  const fs::path dir = testing::MakeTempDir("eval_cli");
+  fs::create_directories(dir / "gt");
+  fs::create_directories(dir / "est");
+  const std::size_t frames[] = {1500, 1200, 40};
+  for (int s = 0; s < 3; ++s) {
+    const Trajectory gt = RandomDrive(frames[s], static_cast<std::uint32_t>(s + 1));
+    EstimateNoise noise;
+    noise.scale = 0.98;
+    const Trajectory est = NoisyEstimate(gt, static_cast<std::uint32_t>(s + 50), noise);
+    const std::string name = "0" + std::to_string(s) + ".txt";
+    WriteTrajectory(dir / "gt" / name, gt, TrajectoryFormat::kKitti);
+    WriteTrajectory(dir / "est" / name, est, TrajectoryFormat::kKitti);
+  }
+  return dir;
+}
+
+TEST(EvalCommand, DirectoryFormJsonCarriesEveryFieldAndNullForUndefined) {
+  const fs::path dir = MakeDataset();
+  const testing::CommandResult r = RunVoBench("eval " + Quoted(dir / "gt") + " " + Quoted(dir / "est") + " --format json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json j = nlohmann::json::parse(r.output);
+  ASSERT_EQ(j["sequences"].size(), 3u);
+  for (const char* key : {"t_err", "r_err", "ate", "s_err", "segments", "frames", "protocol", "alignment", "privileged"}) {
+    EXPECT_TRUE(j["sequences"][0].contains(key)) << key;
+    EXPECT_TRUE(j["aggregate"].contains(key) || std::string(key) == "frames") << key;
+  }
+  const nlohmann::json& short_seq = j["sequences"][2];
+  EXPECT_EQ(short_seq["segments"], 0);
+  EXPECT_TRUE(short_seq["t_err"].is_null());
+  EXPECT_TRUE(short_seq["r_err"].is_null());
+  EXPECT_TRUE(short_seq["ate"].is_number());
+  // zerovo: t_err over the two sequences with segments, ATE over all three.
+  const double t0 = j["sequences"][0]["t_err"], t1 = j["sequences"][1]["t_err"];
+  EXPECT_NEAR(j["aggregate"]["t_err"].get<double>(), (t0 + t1) / 2, 1e-12);
+  const double a0 = j["sequences"][0]["ate"], a1 = j["sequences"][1]["ate"], a2 = short_seq["ate"];
+  EXPECT_NEAR(j["aggregate"]["ate"].get<double>(), (a0 + a1 + a2) / 3, 1e-12);
+  EXPECT_EQ(j["aggregate"]["protocol"], "zerovo/v1");
+  EXPECT_EQ(j["privileged"], false);
+}
+
+TEST(EvalCommand, KittiProtocolPoolsSegmentsAndAlignmentIsMarkedPrivileged) {
+  const fs::path dir = MakeDataset();
+  const testing::CommandResult r = RunVoBench("eval " + Quoted(dir / "gt") + " " + Quoted(dir / "est") +
+                                              " --protocol kitti --align sim3 --format json --segments");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json j = nlohmann::json::parse(r.output);
+  EXPECT_EQ(j["aggregate"]["aggregation"], "pooled_segments");
+  EXPECT_EQ(j["aggregate"]["privileged"], true);
+  double sum = 0;
+  std::size_t n = 0;
+  for (const auto& s : j["sequences"]) {
+    for (const auto& row : s["segment_errors"]["rows"]) {
+      sum += row[3].get<double>();
+      ++n;
+    }
+  }
+  EXPECT_EQ(j["aggregate"]["segments"].get<std::size_t>(), n);
+  EXPECT_NEAR(j["aggregate"]["t_err"].get<double>(), 100.0 * sum / static_cast<double>(n), 1e-9);
+}
+
+TEST(EvalCommand, TableIsReadableAndSaysUndefinedAsNa) {
+  const fs::path dir = MakeDataset();
+  const testing::CommandResult r = RunVoBench("eval " + Quoted(dir / "gt") + " " + Quoted(dir / "est"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("t_err[%]"));
+  EXPECT_THAT(r.output, HasSubstr("n/a"));
+  EXPECT_THAT(r.output, HasSubstr("mean of sequences"));
+  EXPECT_THAT(r.output, HasSubstr("2 of 3 sequences"));
+}
+
+TEST(EvalCommand, MissingEstimateInDirectoryFormIsAnError) {
+  const fs::path dir = MakeDataset();
+  fs::remove(dir / "est" / "01.txt");
+  testing::CommandResult r = RunVoBench("eval " + Quoted(dir / "gt") + " " + Quoted(dir / "est"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.output, HasSubstr("no estimate for sequence(s) 01"));
+  r = RunVoBench("eval " + Quoted(dir / "gt") + " " + Quoted(dir / "est") + " --allow-missing");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("missing estimate: 01"));
+}
+
+struct BadInputCase {
+  std::string name;
+  std::string estimate_text;  // written as est.txt next to a 3-pose GT
+  std::string expected;       // part of the one-line error
+};
+
+class EvalBadInput : public ::testing::TestWithParam<BadInputCase> {};
+
+TEST_P(EvalBadInput, OneLineErrorNamingFileLineAndExpectationAndNonZeroExit) {
+  const fs::path dir = testing::MakeTempDir("eval_bad");
+  const std::string identity = "1 0 0 0 0 1 0 0 0 0 1 0\n";
+  WriteText(dir / "gt.txt", identity + "1 0 0 1 0 1 0 0 0 0 1 0\n" + "1 0 0 2 0 1 0 0 0 0 1 0\n");
+  WriteText(dir / "est.txt", GetParam().estimate_text);
+  const testing::CommandResult r = RunVoBench("eval " + Quoted(dir / "gt.txt") + " " + Quoted(dir / "est.txt"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("est.txt"));
+  EXPECT_THAT(r.output, HasSubstr(GetParam().expected));
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+}
+
+const std::string kRow = "1 0 0 0 0 1 0 0 0 0 1 0\n";
+INSTANTIATE_TEST_SUITE_P(
+    Cases, EvalBadInput,
+    ::testing::Values(BadInputCase{"wrong_columns", kRow + "1 0 0 0 0 1 0 0 0 0 1\n" + kRow, ":2:"},
+                      BadInputCase{"not_a_number", kRow + "1 0 0 x 0 1 0 0 0 0 1 0\n" + kRow, "found \"x\" in column 4; expected a number"},
+                      BadInputCase{"nan", kRow + "1 0 0 nan 0 1 0 0 0 0 1 0\n" + kRow, ":2:"},
+                      BadInputCase{"not_a_rotation", kRow + "2 0 0 0 0 1 0 0 0 0 1 0\n" + kRow, "rotation"},
+                      BadInputCase{"mismatched_lengths", kRow + kRow, "expected one pose per GT pose"},
+                      BadInputCase{"empty", "", "no poses"}),
+    [](const ::testing::TestParamInfo<BadInputCase>& case_info) { return case_info.param.name; });
+
+TEST(EvalCommand, UnreadablePathAndUnknownOptionsFailCleanly) {
+  const fs::path dir = testing::MakeTempDir("eval_paths");
+  testing::CommandResult r = RunVoBench("eval " + Quoted(dir / "nope.txt") + " " + Quoted(dir / "nope2.txt"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.output, HasSubstr("nope.txt: no such file or directory"));
+  WriteText(dir / "a.txt", kRow + kRow + kRow);
+  r = RunVoBench("eval " + Quoted(dir / "a.txt") + " " + Quoted(dir / "a.txt") + " --protocol tartanair");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.output, HasSubstr("expected zerovo or kitti"));
+  r = RunVoBench("frobnicate");
+  EXPECT_EQ(r.exit_code, 2);
+}
+
+TEST(EvalCommand, TumEstimateAgainstTumGroundTruthByTimestamp) {
+  VO_SKIP_WITHOUT_FIXTURES();
+  const fs::path tum = testing::FixturesDir() / "tum";
+  const testing::CommandResult r = RunVoBench("eval " + Quoted(tum / "fr2_desk_groundtruth.txt") + " " +
+                                              Quoted(tum / "fr2_desk_ORB.txt") +
+                                              " --align se3 --max-time-diff 0.02 --format json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json j = nlohmann::json::parse(r.output);
+  const nlohmann::json& s = j["sequences"][0];
+  EXPECT_EQ(s["pairing"]["method"], "timestamps");
+  EXPECT_EQ(s["pairing"]["matched"], 2215);  // mutual-nearest; the TUM greedy tool keeps 2223
+  EXPECT_EQ(s["pairing"]["gt_dropped_duplicate_stamp_lines"], nlohmann::json::array({10863}));
+  // TUM's evaluate_ate.py: 0.008144 m over its 2223 pairs; evo 0.008146 m at 0.02 s.
+  EXPECT_NEAR(s["ate"].get<double>(), 0.00814, 0.00005);
+}
+
+}  // namespace
+}  // namespace vo
