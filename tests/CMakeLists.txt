@@ -8,4 +8,6 @@ vo_bench_set_warnings(vo_bench_test_support)
 
 add_subdirectory(metrics)
 add_subdirectory(loaders)
+add_subdirectory(fuzz)
 add_subdirectory(cli)
+add_subdirectory(benchmark)

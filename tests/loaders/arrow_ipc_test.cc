@@ -3,6 +3,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <limits>
@@ -548,6 +549,22 @@ TEST(ArrowIpc, RefusesInconsistentBitmapsOffsetsAndUtf8) {
   EXPECT_THAT(ErrorOf(BuildIpcFile(c, {Codec::kNone, {2}})), HasSubstr("column 's' (utf8): row 0 is not valid UTF-8"));
   c = {{"u", 2, IntType(64, false), {{{}, Values<std::uint64_t>({1ull << 63})}}, {0}}};
   EXPECT_THAT(ErrorOf(BuildIpcFile(c, {Codec::kNone, {1}})), HasSubstr("expected at most 2^63-1"));
+}
+
+// With VO_BENCH_FUZZ_SEED_DIR set, also writes the hand-built files there as
+// seeds for tests/fuzz/feather_fuzzer (the fixtures only cover LZ4).
+TEST(ArrowIpc, HandBuiltFilesRoundTripAndSeedTheFuzzer) {
+  const char* dir = std::getenv("VO_BENCH_FUZZ_SEED_DIR");
+  const std::pair<const char*, Codec> codecs[] = {
+      {"none", Codec::kNone}, {"lz4", Codec::kLz4}, {"zstd", Codec::kZstd}, {"lz4raw", Codec::kLz4Raw}};
+  for (const auto& [name, codec] : codecs) {
+    const Bytes bytes = BuildIpcFile(AllTypeColumns(), {codec, {3, 2}});
+    EXPECT_EQ(ReadBytes(bytes).num_rows, 5u) << name;
+    if (dir != nullptr && *dir != '\0') {
+      std::ofstream out(fs::path(dir) / (std::string("all_types_") + name + ".feather"), std::ios::binary);
+      out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+    }
+  }
 }
 
 // ---------------------------------------------------------------------------

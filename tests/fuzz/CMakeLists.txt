@@ -1,0 +1,14 @@
+# libFuzzer targets: only clang has -fsanitize=fuzzer. The reader's source is
+# compiled into the target itself so that only it is instrumented and the
+# target does not depend on the rest of vo_loaders. Build in its own directory:
+#   CXX=clang++-14 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo
+#   cmake --build build-fuzz --target feather_fuzzer
+#   build-fuzz/tests/fuzz/feather_fuzzer -max_total_time=300 CORPUS_DIR SEED_DIR
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  add_executable(feather_fuzzer feather_fuzzer.cc ${PROJECT_SOURCE_DIR}/loaders/arrow_ipc.cc)
+  target_include_directories(feather_fuzzer PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(feather_fuzzer PRIVATE lz4 zstd)
+  target_compile_options(feather_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer)
+  target_link_options(feather_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
+  vo_bench_set_warnings(feather_fuzzer)
+endif()
