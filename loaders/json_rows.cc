@@ -47,6 +47,11 @@ long ReadSome(int fd, char* out, std::size_t size) {
   return static_cast<long>(done);
 }
 
+bool HasByte(std::uint64_t word, std::uint64_t pattern) {
+  const std::uint64_t y = word ^ pattern;
+  return ((y - 0x0101010101010101ull) & ~y & 0x8080808080808080ull) != 0;
+}
+
 // End (one past '}') of the object starting at buf[start] == '{', or npos when
 // the object does not end inside [start, size). Only tracks nesting and
 // strings: simdjson validates the object afterwards.
@@ -56,17 +61,21 @@ std::size_t ScanObject(const char* buf, std::size_t start, std::size_t size) {
   while (p < size) {
     const char c = buf[p];
     if (c == '"') {
-      const std::size_t string_start = p;
       ++p;
       for (;;) {
-        const void* q = std::memchr(buf + p, '"', size - p);
-        if (q == nullptr) return std::string::npos;
-        const std::size_t quote = static_cast<std::size_t>(static_cast<const char*>(q) - buf);
-        std::size_t backslashes = 0;
-        while (quote - backslashes - 1 > string_start && buf[quote - backslashes - 1] == '\\') ++backslashes;
-        p = quote + 1;
-        if (backslashes % 2 == 0) break;
+        // Eight bytes at a time to the next quote or backslash.
+        while (p + 8 <= size) {
+          std::uint64_t word;
+          std::memcpy(&word, buf + p, 8);
+          if (HasByte(word, 0x2222222222222222ull) || HasByte(word, 0x5C5C5C5C5C5C5C5Cull)) break;
+          p += 8;
+        }
+        while (p < size && buf[p] != '"' && buf[p] != '\\') ++p;
+        if (p >= size) return std::string::npos;
+        if (buf[p] == '"') break;
+        p += 2;  // a backslash escapes the next byte
       }
+      ++p;
       continue;
     }
     if (c == '{' || c == '[') {

@@ -55,6 +55,8 @@ struct TokenHash {
 };
 // Open-addressing hash table from token to a small value: the ego_pose and
 // sample lookups run millions of times, and node-based maps chase pointers.
+// Slots are 8 bytes (hash fingerprint, entry index); entries are dense, so
+// that the table touches little memory.
 template <typename V>
 class TokenMap {
  public:
@@ -63,35 +65,46 @@ class TokenMap {
     V second;
   };
   void reserve(std::size_t n) {
+    entries_.reserve(n);
     if (2 * n > slots_.size()) Rehash(RoundUp(2 * n));
   }
+  // The entry of `key`, or nullptr; valid until the next insertion.
   Entry* find(const TokenKey& key) {
     if (slots_.empty()) return nullptr;
-    for (std::size_t i = TokenHash()(key) & mask_;; i = (i + 1) & mask_) {
-      if (!used_[i]) return nullptr;
-      if (slots_[i].first == key) return &slots_[i];
+    const std::uint64_t h = TokenHash()(key);
+    const std::uint64_t fingerprint = h >> 32;
+    for (std::size_t i = h & mask_;; i = (i + 1) & mask_) {
+      const std::uint64_t slot = slots_[i];
+      if (slot == 0) return nullptr;
+      if ((slot >> 32) == fingerprint) {
+        Entry& entry = entries_[(slot & 0xFFFFFFFFu) - 1];
+        if (entry.first == key) return &entry;
+      }
     }
   }
   Entry* end() const { return nullptr; }
   // Inserts (key, value) unless the key is there; returns the entry and whether it was inserted.
   std::pair<Entry*, bool> try_emplace(const TokenKey& key, const V& value) {
-    if (2 * (size_ + 1) > slots_.size()) Rehash(RoundUp(std::max<std::size_t>(16, 4 * (size_ + 1))));
-    for (std::size_t i = TokenHash()(key) & mask_;; i = (i + 1) & mask_) {
-      if (!used_[i]) {
-        used_[i] = 1;
-        slots_[i] = Entry{key, value};
-        ++size_;
-        return {&slots_[i], true};
+    if (2 * (entries_.size() + 1) > slots_.size()) Rehash(RoundUp(4 * (entries_.size() + 1)));
+    const std::uint64_t h = TokenHash()(key);
+    const std::uint64_t fingerprint = h >> 32;
+    for (std::size_t i = h & mask_;; i = (i + 1) & mask_) {
+      const std::uint64_t slot = slots_[i];
+      if (slot == 0) {
+        entries_.push_back(Entry{key, value});
+        slots_[i] = (fingerprint << 32) | entries_.size();
+        return {&entries_.back(), true};
       }
-      if (slots_[i].first == key) return {&slots_[i], false};
+      if ((slot >> 32) == fingerprint) {
+        Entry& entry = entries_[(slot & 0xFFFFFFFFu) - 1];
+        if (entry.first == key) return {&entry, false};
+      }
     }
   }
   V& operator[](const TokenKey& key) { return try_emplace(key, V{}).first->second; }
   template <typename F>
   void for_each(F f) const {
-    for (std::size_t i = 0; i < slots_.size(); ++i) {
-      if (used_[i]) f(slots_[i].first, slots_[i].second);
-    }
+    for (const Entry& entry : entries_) f(entry.first, entry.second);
   }
 
  private:
@@ -101,20 +114,18 @@ class TokenMap {
     return p;
   }
   void Rehash(std::size_t capacity) {
-    std::vector<Entry> old_slots = std::move(slots_);
-    std::vector<std::uint8_t> old_used = std::move(used_);
-    slots_.assign(capacity, Entry{});
-    used_.assign(capacity, 0);
+    slots_.assign(capacity, 0);
     mask_ = capacity - 1;
-    size_ = 0;
-    for (std::size_t i = 0; i < old_slots.size(); ++i) {
-      if (old_used[i]) try_emplace(old_slots[i].first, old_slots[i].second);
+    for (std::size_t e = 0; e < entries_.size(); ++e) {
+      const std::uint64_t h = TokenHash()(entries_[e].first);
+      std::size_t i = h & mask_;
+      while (slots_[i] != 0) i = (i + 1) & mask_;
+      slots_[i] = ((h >> 32) << 32) | (e + 1);
     }
   }
-  std::vector<Entry> slots_;
-  std::vector<std::uint8_t> used_;
+  std::vector<Entry> entries_;
+  std::vector<std::uint64_t> slots_;
   std::size_t mask_ = 0;
-  std::size_t size_ = 0;
 };
 
 struct HexTable {
@@ -290,14 +301,14 @@ struct Log {
 };
 
 struct Row {  // one camera sample_data row
-  std::uint32_t scene, channel, calib, width, height;
-  bool key_frame;
   std::int64_t t_ns;
-  std::size_t token, token_size, time, time_size, filename, filename_size;  // in the arena
-  std::uint32_t next_same_ego = kNone;
-  bool has_pose = false;
   double ego_translation[3];
   double ego_rotation[4];
+  std::uint32_t scene, calib, width, height;
+  std::uint32_t strings;  // arena offset of token, timestamp text and filename, back to back
+  std::uint32_t next_same_ego;
+  std::uint16_t channel, token_size, time_size, filename_size;
+  bool key_frame, has_pose;
 };
 
 struct Built {
@@ -531,6 +542,16 @@ Built ParseTables(const fs::path& dir) {
       row_of_ego.reserve(static_cast<std::size_t>(bytes / 1000));
     }
     json_rows::ForEachRow(file, [&](od::object& row, const RowContext& c) {
+      // Most rows are lidar or radar: look at the sensor first and skip those
+      // whole (a missing or unknown token falls through to the full checks).
+      od::value probe;
+      if (!row.find_field_unordered("calibrated_sensor_token").get(probe)) {
+        const TokenKey calib_key = ParseToken(json_rows::GetRawString(probe, c, "calibrated_sensor_token"), c,
+                                              "calibrated_sensor_token");
+        const auto probe_it = calib_of.find(calib_key);
+        if (probe_it != calib_of.end() && probe_it->second == kNone) return;
+      }
+      if (row.reset().error()) c.Fail("invalid JSON object");
       std::uint32_t seen = 0;
       std::string_view token, sample, ego, calib, time, filename;
       std::uint64_t width = 0, height = 0;
@@ -573,10 +594,16 @@ Built ParseTables(const fs::path& dir) {
         c.Fail("table sample_data, token " + token_text + ": camera image size " + std::to_string(width) + "x" +
                std::to_string(height) + "; expected positive width and height");
       }
+      if (token.size() > 0xFFFF || time.size() > 0xFFFF || filename.size() > 0xFFFF) {
+        c.Fail("table sample_data, token " + token_text + ": a token, timestamp or filename of more than 65535 bytes");
+      }
+      if (built.arena.size() > 0xFFFF0000u) {
+        c.Fail("more camera rows than one index can hold (string storage beyond 4 GB)");
+      }
       Row r{};
       r.scene = scene_it->second;
       r.calib = calib_it->second;
-      r.channel = d.calibs[r.calib].channel;
+      r.channel = static_cast<std::uint16_t>(d.calibs[r.calib].channel);
       r.width = static_cast<std::uint32_t>(width);
       r.height = static_cast<std::uint32_t>(height);
       r.key_frame = key_frame;
@@ -584,14 +611,12 @@ Built ParseTables(const fs::path& dir) {
                                                        token_text + ", field 'timestamp'");
       r.next_same_ego = kNone;
       std::string& arena = built.arena;
-      r.token = arena.size();
-      r.token_size = token.size();
+      r.strings = static_cast<std::uint32_t>(arena.size());
+      r.token_size = static_cast<std::uint16_t>(token.size());
+      r.time_size = static_cast<std::uint16_t>(time.size());
+      r.filename_size = static_cast<std::uint16_t>(filename.size());
       arena.append(token);
-      r.time = arena.size();
-      r.time_size = time.size();
       arena.append(time);
-      r.filename = arena.size();
-      r.filename_size = filename.size();
       arena.append(filename);
       const auto row_index = static_cast<std::uint32_t>(built.rows.size());
       const auto [it, inserted] = row_of_ego.try_emplace(ParseToken(ego, c, "ego_pose_token"), row_index);
@@ -607,6 +632,12 @@ Built ParseTables(const fs::path& dir) {
   {
     const Fields fields("ego_pose", {"token", "translation", "rotation"});
     json_rows::ForEachRow(dir / "ego_pose.json", [&](od::object& row, const RowContext& c) {
+      // Most ego poses belong to lidar/radar rows: look at the token first.
+      od::value probe;
+      if (!row.find_field_unordered("token").get(probe)) {
+        if (row_of_ego.find(ParseToken(json_rows::GetRawString(probe, c, "token"), c, "token")) == nullptr) return;
+      }
+      if (row.reset().error()) c.Fail("invalid JSON object");
       std::uint32_t seen = 0;
       std::string_view token;
       double t[3], q[4];
@@ -646,7 +677,7 @@ Built ParseTables(const fs::path& dir) {
         }
       });
       throw InputError((dir / "sample_data.json").string() + ": table sample_data, token " +
-                       built.arena.substr(r.token, r.token_size) + ": field 'ego_pose_token' " + ego_token +
+                       built.arena.substr(r.strings, r.token_size) + ": field 'ego_pose_token' " + ego_token +
                        " is not in ego_pose.json; expected an ego_pose token");
     }
   }
@@ -692,9 +723,10 @@ std::string EncodeBlock(const Built& built, std::size_t block) {
     f.width = r.width;
     f.height = r.height;
     f.key_frame = r.key_frame;
-    f.token = std::string_view(built.arena).substr(r.token, r.token_size);
-    f.time_text = std::string_view(built.arena).substr(r.time, r.time_size);
-    f.filename = std::string_view(built.arena).substr(r.filename, r.filename_size);
+    const std::string_view strings = std::string_view(built.arena).substr(r.strings);
+    f.token = strings.substr(0, r.token_size);
+    f.time_text = strings.substr(r.token_size, r.time_size);
+    f.filename = strings.substr(r.token_size + r.time_size, r.filename_size);
     ni::AppendFrame(f, out);
   }
   return out;

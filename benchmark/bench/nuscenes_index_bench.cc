@@ -6,6 +6,8 @@
 // repeat in a Google Benchmark loop, so this is a plain program; run it in a
 // fresh process per measurement so that VmHWM belongs to that step alone.
 
+#include <sys/resource.h>
+
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -24,6 +26,15 @@ long StatusKb(const char* key) {
     if (line.rfind(prefix, 0) == 0) return std::stol(line.substr(prefix.size()));
   }
   return -1;
+}
+
+// User + system CPU seconds of this process: on a shared machine the wall
+// time also counts the time other processes held the cores.
+double CpuSeconds() {
+  rusage usage;
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
 }
 
 double Seconds(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
@@ -46,9 +57,11 @@ int main(int argc, char** argv) {
   try {
     vo::LoaderOptions options;
     if (mode == "build") options["rebuild_index"] = "true";
+    const double cpu0 = CpuSeconds();
     const auto t0 = std::chrono::steady_clock::now();
     vo::NuScenesLoader loader(root, options);
     const auto t1 = std::chrono::steady_clock::now();
+    const double open_cpu = CpuSeconds() - cpu0;
     const std::vector<vo::SequenceInfo> infos = loader.ListSequences();
     const auto t2 = std::chrono::steady_clock::now();
     std::size_t frames = 0;
@@ -56,11 +69,11 @@ int main(int argc, char** argv) {
     const vo::Sequence first = loader.LoadSequence(infos.at(0).id);
     const auto t3 = std::chrono::steady_clock::now();
     std::printf(
-        "{\"mode\": \"%s\", \"index_origin\": \"%s\", \"open_s\": %.3f, \"list_s\": %.6f, \"load_one_s\": %.6f, "
+        "{\"mode\": \"%s\", \"index_origin\": \"%s\", \"open_s\": %.3f, \"open_cpu_s\": %.3f, \"list_s\": %.6f, \"load_one_s\": %.6f, "
         "\"sequences\": %zu, \"cam_front_frames\": %zu, \"first_sequence_frames\": %zu, \"peak_rss_kb\": %ld, "
         "\"index\": \"%s\"}\n",
         mode.c_str(), loader.index_origin() == vo::NuScenesLoader::IndexOrigin::kBuilt ? "built" : "cache",
-        Seconds(t0, t1), Seconds(t1, t2), Seconds(t2, t3), infos.size(), frames, first.frames.size(),
+        Seconds(t0, t1), open_cpu, Seconds(t1, t2), Seconds(t2, t3), infos.size(), frames, first.frames.size(),
         StatusKb("VmHWM"), loader.index_path().c_str());
   } catch (const vo::InputError& e) {
     std::fprintf(stderr, "%s\n", e.what());

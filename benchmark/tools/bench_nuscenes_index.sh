@@ -15,6 +15,7 @@ ROWS=${ROWS:-2600000}
 TABLES="$OUT/v1.0-trainval"
 
 df -h "$(dirname "$OUT")"
+uptime
 rm -rf "$OUT"
 trap '[ "${KEEP:-0}" = 1 ] || rm -rf "$OUT"' EXIT
 start=$(date +%s.%N)
@@ -32,4 +33,4 @@ ls -l "$TABLES/.vo_bench_index.bin"
 
 echo "== (b) python3 json.load"
 cd "$TABLES"
-/usr/bin/time -f '{"python_json_load_s": %e, "python_peak_rss_kb": %M}' python3 -c 'import json; [json.load(open(f)) for f in ["sample_data.json", "ego_pose.json", "scene.json", "sample.json", "calibrated_sensor.json", "sensor.json", "log.json"]]'
+/usr/bin/time -f '{"python_json_load_s": %e, "python_cpu_s": %U + %S, "python_peak_rss_kb": %M}' python3 -c 'import json; [json.load(open(f)) for f in ["sample_data.json", "ego_pose.json", "scene.json", "sample.json", "calibrated_sensor.json", "sensor.json", "log.json"]]'

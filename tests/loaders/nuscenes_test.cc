@@ -501,6 +501,43 @@ TEST(NuScenesLoader, IndexCacheIsReusedAndInvalidated) {
   EXPECT_EQ(fifth.index_origin(), NuScenesLoader::IndexOrigin::kBuilt);
 }
 
+TEST(NuScenesLoader, UnwritableDataFolderFallsBackToUserCache) {
+  const Generated g = WriteDataset("nusc_xdg");
+  // The index cannot be renamed into place (a directory holds its name), as
+  // when the data folder is read-only (chmod does not stop root, so this test
+  // blocks the name instead).
+  fs::create_directories(g.tables / ".vo_bench_index.bin");
+  const fs::path xdg = testing::MakeTempDir("nusc_xdg_home");
+  const char* old = std::getenv("XDG_CACHE_HOME");
+  const std::string saved = old != nullptr ? old : "";
+  setenv("XDG_CACHE_HOME", xdg.c_str(), 1);
+  {
+    NuScenesLoader first(g.root, {});
+    EXPECT_EQ(first.index_origin(), NuScenesLoader::IndexOrigin::kBuilt);
+    EXPECT_EQ(first.index_path().parent_path(), xdg / "vo-bench");
+    EXPECT_THAT(first.index_path().filename().string(), ::testing::StartsWith("nuscenes-v1.0-mini-"));
+    EXPECT_THAT(first.index_note(), HasSubstr("cannot rename"));
+    NuScenesLoader second(g.root, {});
+    EXPECT_EQ(second.index_origin(), NuScenesLoader::IndexOrigin::kCache);
+    EXPECT_EQ(second.index_path(), first.index_path());
+    EXPECT_EQ(second.LoadSequence("scene-0002").frames.size(), 3u);
+  }
+  // Nowhere to write: the index stays in memory and everything still works.
+  fs::remove_all(xdg / "vo-bench");
+  WriteAll(xdg / "vo-bench", "a file where the cache folder should be");
+  {
+    NuScenesLoader memory(g.root, {});
+    EXPECT_EQ(memory.index_origin(), NuScenesLoader::IndexOrigin::kBuilt);
+    EXPECT_TRUE(memory.index_path().empty());
+    EXPECT_EQ(memory.LoadSequence("scene-0001").frames.size(), 5u);
+  }
+  if (old != nullptr) {
+    setenv("XDG_CACHE_HOME", saved.c_str(), 1);
+  } else {
+    unsetenv("XDG_CACHE_HOME");
+  }
+}
+
 TEST(NuScenesLoader, CorruptIndexIsRebuiltOrRejectedNeverTrusted) {
   namespace ni = nuscenes_index;
   const Generated g = WriteDataset("nusc_corrupt");
