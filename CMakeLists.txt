@@ -37,6 +37,7 @@ configure_file(${CMAKE_CURRENT_SOURCE_DIR}/cmake/version.h.in
 # Dependency direction (no arrows back):
 # metrics <- gta_capture_format <- loaders <- benchmark <- reports; the CLI sits on top.
 add_subdirectory(metrics)
+add_subdirectory(gta_capture_format)
 add_subdirectory(loaders)
 add_subdirectory(benchmark)
 

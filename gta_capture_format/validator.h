@@ -1,0 +1,58 @@
+#pragma once
+
+// Checks a GTA capture clip folder before anyone trains or evaluates on it.
+// Issues carry the file, the line (frames.csv rows: line = frame row + 2,
+// the header being line 1) or frame index, and a one-line message.
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace vo {
+
+// Pose continuity limits between consecutive frames (finite differences over
+// the clip time). A car in GTA tops out near 60 m/s; a faster jump is a
+// teleport or a camera switch. Speed violations are errors, acceleration and
+// yaw rate violations warnings (crashes and spins are real).
+inline constexpr double kGtaMaxSpeedMps = 100.0;
+inline constexpr double kGtaMaxAccelerationMps2 = 30.0;
+inline constexpr double kGtaMaxYawRateDegPerS = 180.0;
+
+enum class IssueSeverity { kError, kWarning };
+
+struct ValidationIssue {
+  IssueSeverity severity = IssueSeverity::kError;
+  std::string file;
+  std::size_t line = 0;     // 0 when not tied to a line
+  std::int64_t frame = -1;  // frame index, -1 when not tied to a frame
+  std::string message;
+};
+
+struct ValidationReport {
+  std::vector<ValidationIssue> issues;
+  std::size_t errors() const;
+  std::size_t warnings() const;
+  bool ok() const { return errors() == 0; }
+  // "error FILE:LINE: frame N: message", one issue per line.
+  std::string ToText() const;
+};
+
+// Validates clip.json, frames.csv and the images of the clip folder `dir`.
+// Never throws for bad data: every problem is an issue.
+ValidationReport ValidateGtaClip(const std::filesystem::path& dir);
+// dataset.json and every clip it lists.
+ValidationReport ValidateGtaDataset(const std::filesystem::path& root);
+
+// Width and height from a JPEG (SOFn marker) or PNG (IHDR) header, without
+// decoding. Reads at most the markers before the first SOF (bounded by the
+// file size and 4096 segments). nullopt for other formats or a truncated or
+// malformed header; `why` says which.
+struct ImageSize {
+  int width = 0;
+  int height = 0;
+};
+std::optional<ImageSize> ReadImageHeaderSize(const std::filesystem::path& path, std::string* why = nullptr);
+
+}  // namespace vo
