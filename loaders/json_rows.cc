@@ -3,6 +3,10 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
@@ -47,47 +51,76 @@ long ReadSome(int fd, char* out, std::size_t size) {
   return static_cast<long>(done);
 }
 
-bool HasByte(std::uint64_t word, std::uint64_t pattern) {
-  const std::uint64_t y = word ^ pattern;
-  return ((y - 0x0101010101010101ull) & ~y & 0x8080808080808080ull) != 0;
-}
-
 // End (one past '}') of the object starting at buf[start] == '{', or npos when
 // the object does not end inside [start, size). Only tracks nesting and
-// strings: simdjson validates the object afterwards.
+// strings: simdjson validates the object afterwards. With SSE2, 16 bytes at a
+// time: quotes give the in-string mask by a prefix XOR, and only the braces
+// and brackets outside strings are visited (a block with a backslash goes
+// byte by byte).
 std::size_t ScanObject(const char* buf, std::size_t start, std::size_t size) {
   std::size_t depth = 0;
+  bool in_string = false;
   std::size_t p = start;
-  while (p < size) {
-    const char c = buf[p];
-    if (c == '"') {
-      ++p;
-      for (;;) {
-        // Eight bytes at a time to the next quote or backslash.
-        while (p + 8 <= size) {
-          std::uint64_t word;
-          std::memcpy(&word, buf + p, 8);
-          if (HasByte(word, 0x2222222222222222ull) || HasByte(word, 0x5C5C5C5C5C5C5C5Cull)) break;
-          p += 8;
+  // Byte-wise up to `limit`; returns the object's end, npos to go on.
+  const auto bytewise = [&](std::size_t limit) -> std::size_t {
+    while (p < limit) {
+      const char c = buf[p];
+      if (in_string) {
+        if (c == '\\') {
+          p += 2;
+          continue;
         }
-        while (p < size && buf[p] != '"' && buf[p] != '\\') ++p;
-        if (p >= size) return std::string::npos;
-        if (buf[p] == '"') break;
-        p += 2;  // a backslash escapes the next byte
+        if (c == '"') in_string = false;
+      } else if (c == '"') {
+        in_string = true;
+      } else if (c == '{' || c == '[') {
+        ++depth;
+      } else if (c == '}' || c == ']') {
+        if (depth == 0) return p;  // unbalanced: let simdjson report it
+        if (--depth == 0) return p + 1;
       }
       ++p;
+    }
+    return std::string::npos;
+  };
+#if defined(__SSE2__)
+  const __m128i quote = _mm_set1_epi8('"'), backslash = _mm_set1_epi8('\\');
+  const __m128i open_brace = _mm_set1_epi8('{'), close_brace = _mm_set1_epi8('}');
+  const __m128i open_bracket = _mm_set1_epi8('['), close_bracket = _mm_set1_epi8(']');
+  const auto mask = [](__m128i a, __m128i b) { return static_cast<unsigned>(_mm_movemask_epi8(_mm_cmpeq_epi8(a, b))); };
+  while (p + 16 <= size) {
+    __m128i v;
+    std::memcpy(&v, buf + p, 16);
+    if (mask(v, backslash) != 0) {
+      const std::size_t end = bytewise(p + 16);
+      if (end != std::string::npos) return end;
       continue;
     }
-    if (c == '{' || c == '[') {
-      ++depth;
-    } else if (c == '}' || c == ']') {
-      if (depth == 0) return p;  // unbalanced: let simdjson report it
-      --depth;
-      if (depth == 0) return p + 1;
+    unsigned inside = mask(v, quote);
+    inside ^= inside << 1;
+    inside ^= inside << 2;
+    inside ^= inside << 4;
+    inside ^= inside << 8;
+    inside &= 0xFFFFu;
+    if (in_string) inside ^= 0xFFFFu;
+    const unsigned outside = ~inside & 0xFFFFu;
+    const unsigned opens = (mask(v, open_brace) | mask(v, open_bracket)) & outside;
+    unsigned events = ((mask(v, close_brace) | mask(v, close_bracket)) & outside) | opens;
+    while (events != 0) {
+      const unsigned i = static_cast<unsigned>(__builtin_ctz(events));
+      if ((opens >> i) & 1u) {
+        ++depth;
+      } else {
+        if (depth == 0) return p + i;
+        if (--depth == 0) return p + i + 1;
+      }
+      events &= events - 1;
     }
-    ++p;
+    in_string = ((inside >> 15) & 1u) != 0;
+    p += 16;
   }
-  return std::string::npos;
+#endif
+  return bytewise(size);
 }
 
 std::string ErrorText(simdjson::error_code error) { return simdjson::error_message(error); }

@@ -4,8 +4,12 @@
 // nuScenes layout), in bounded memory: the file is read in blocks, a cheap
 // scan finds the boundaries of complete top-level objects, and each batch of
 // complete objects is parsed with simdjson on-demand. Memory is one block plus
-// simdjson's structural index for it, whatever the file size. Internal to
-// vo_loaders (it exposes simdjson types).
+// simdjson's structural index for it, whatever the file size (1 MB blocks: the
+// block stays in cache between the boundary scan and the parse). On-demand
+// parsing validates the structure of every row and the values it reads;
+// fields a callback skips are not checked further. Internal to vo_loaders (it
+// exposes simdjson types: a target that includes it links simdjson::simdjson
+// too, for the same compile definitions).
 
 #include <cstddef>
 #include <cstdint>
@@ -35,7 +39,7 @@ using RowCallback = std::function<void(simdjson::ondemand::object& row, const Ro
 // Throws InputError naming the file (and the line) when the file is missing,
 // truncated, not an array of objects, or not valid JSON.
 void ForEachRow(const std::filesystem::path& file, const RowCallback& callback,
-                std::size_t block_bytes = std::size_t{16} << 20);
+                std::size_t block_bytes = std::size_t{1} << 20);
 
 // 1-based line of `byte_offset` in `file` (0 when the file cannot be read).
 std::size_t LineOfOffset(const std::filesystem::path& file, std::uint64_t byte_offset);
