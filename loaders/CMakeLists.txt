@@ -14,6 +14,7 @@ vo_bench_add_library(vo_loaders
     dataset_paths.cc
     registry.cc
     arrow_ipc.cc
+    argoverse2.cc
     calib_parsers.cc
     kitti_odometry.cc
     kitti_raw.cc

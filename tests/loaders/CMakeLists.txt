@@ -1,4 +1,5 @@
 vo_bench_add_test(loaders_arrow_ipc_test SRCS arrow_ipc_test.cc LINK_LIBS vo_loaders)
+vo_bench_add_test(loaders_argoverse2_test SRCS argoverse2_test.cc LINK_LIBS vo_loaders)
 vo_bench_add_test(loaders_kitti_test SRCS kitti_test.cc LINK_LIBS vo_loaders ${GeographicLib_LIBRARIES})
 # nuscenes_test reads tables through loaders/json_rows.h, so it needs simdjson's compile definitions too.
 find_package(simdjson REQUIRED)
