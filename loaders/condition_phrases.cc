@@ -41,8 +41,8 @@ std::vector<std::string_view> Phrases(std::string_view description) {
 
 const std::vector<DescriptionRule>& NuScenesDescriptionRules() {
   static const std::vector<DescriptionRule> rules = {
-      {"time_of_day", "night", {"night"}, {}, "day"},
-      {"weather", "rain", {"rain", "rainy", "raining"}, {"after"}, "clear"},
+      {"time_of_day", "night", {"night"}, {}, "", "day"},
+      {"weather", "rain", {"rain", "rainy", "raining"}, {"after"}, "wet_after_rain", "clear"},
   };
   return rules;
 }
@@ -67,15 +67,17 @@ std::vector<ConditionTag> TagsFromDescription(std::string_view description) {
   if (Trim(description).empty()) return tags;
   const std::vector<std::string_view> phrases = Phrases(description);
   for (const DescriptionRule& rule : NuScenesDescriptionRules()) {
-    std::string_view fired;
+    std::string_view fired, fired_after;
     for (const std::string_view phrase : phrases) {
       bool negated = false;
       for (const std::string& word : DescriptionWords(phrase)) {
         if (Contains(rule.unless_after, word)) negated = true;
-        if (!negated && Contains(rule.words, word)) {
+        if (!Contains(rule.words, word)) continue;
+        if (!negated) {
           fired = phrase;
           break;
         }
+        if (fired_after.empty()) fired_after = phrase;
       }
       if (!fired.empty()) break;
     }
@@ -85,6 +87,9 @@ std::vector<ConditionTag> TagsFromDescription(std::string_view description) {
     if (!fired.empty()) {
       tag.value = std::string(rule.value);
       tag.evidence = std::string(fired);
+    } else if (!fired_after.empty() && !rule.after_value.empty()) {
+      tag.value = std::string(rule.after_value);
+      tag.evidence = std::string(fired_after);
     } else {
       tag.value = std::string(rule.default_value);
       tag.evidence = "no '" + std::string(rule.words.front()) + "' phrase";

@@ -28,7 +28,8 @@
 // which is kept in Frame::source_time. Camera: calibrated_sensor.camera_intrinsic
 // and sample_data width/height, provenance calibrated.
 //
-// Tags: location (log.location, dataset field); time_of_day and weather from
+// Tags: location (log.location, dataset field); time_of_day (night/day) and
+// weather (rain / wet_after_rain / clear) from
 // scene.description by the rules of loaders/condition_phrases.h.
 // Split: the ZeroVO paper's (train on singapore-onenorth, test on the other
 // three): "zerovo_train", "zerovo_test", or "other" for any other location.

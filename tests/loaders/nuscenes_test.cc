@@ -69,14 +69,14 @@ struct RuleCase {
 TEST(NuScenesDescriptionRules, EveryRuleAndTrap) {
   const RuleCase cases[] = {
       {"Night, big street, bus stop, high speed", "night", "clear"},  // scene-1077
-      {"Night, after rain, many peds, PMD", "night", "clear"},        // scene-1094: wet road, not rain
-      {"after heavy rain, wet road", "day", "clear"},                  // "after" earlier in the phrase
+      {"Night, after rain, many peds, PMD", "night", "wet_after_rain"},  // scene-1094: wet road, not rain
+      {"after heavy rain, wet road", "day", "wet_after_rain"},         // "after" earlier in the phrase
       {"Rain, parking lot, peds", "day", "rain"},
       {"heavy rain, construction", "day", "rain"},
       {"Raining hard, night driving", "night", "rain"},
       {"Train station, terrain, brain, drain", "day", "clear"},       // rain only inside other words
       {"Nightlife district, overnight parking", "day", "clear"},      // night only inside other words
-      {"Parked after rain; rain again later", "day", "rain"},          // second phrase is real rain
+      {"Parked after rain; rain again later", "day", "rain"},          // real rain elsewhere wins
       {"", "", ""},                                                    // empty says nothing
   };
   for (const RuleCase& c : cases) {
@@ -100,6 +100,10 @@ TEST(NuScenesDescriptionRules, EveryRuleAndTrap) {
   EXPECT_EQ(day[0].value, "day");
   EXPECT_EQ(day[0].evidence, "no 'night' phrase");
   EXPECT_EQ(day[1].evidence, "no 'rain' phrase");
+  const std::vector<ConditionTag> wet = TagsFromDescription("Night, after rain, many peds");
+  ASSERT_EQ(wet.size(), 2u);
+  EXPECT_EQ(wet[1].value, "wet_after_rain");
+  EXPECT_EQ(wet[1].evidence, "after rain");
   EXPECT_EQ(NuScenesDescriptionRules().size(), 2u);
 }
 
@@ -150,6 +154,35 @@ TEST(JsonRows, RowsAcrossBlockBoundariesWithTrickyStrings) {
     EXPECT_EQ(rows, (std::vector<std::size_t>{0, 1, 2})) << block;
     EXPECT_EQ(a, (std::vector<std::string>{"x},{\"y", "second", "third"})) << block;
     EXPECT_EQ(b, (std::vector<std::string>{"\\", "{[", ""})) << block;
+  }
+}
+
+TEST(JsonRows, BracesInsideStringsAtEveryAlignment) {
+  // No backslashes: the 16-byte scan path, with strings full of braces and
+  // brackets straddling block edges at every offset.
+  const fs::path dir = testing::MakeTempDir("nusc_rows_align");
+  std::string text = "[";
+  std::vector<std::string> expected;
+  for (int i = 0; i < 60; ++i) {
+    std::string value = std::string(static_cast<std::size_t>(i), ' ') + "}]{[],}" +
+                        std::string(static_cast<std::size_t>(i % 7), 'x');
+    expected.push_back(value);
+    text += (i == 0 ? "" : ",") + std::string(static_cast<std::size_t>(i % 5), ' ') + "{\"v\": \"" + value +
+            "\", \"n\": [[1], {\"k\": [2]}]}";
+  }
+  text += "]";
+  WriteAll(dir / "t.json", text);
+  for (std::size_t block : {std::size_t{1}, std::size_t{4096}, std::size_t{1} << 20}) {
+    std::vector<std::string> values;
+    json_rows::ForEachRow(
+        dir / "t.json",
+        [&](simdjson::ondemand::object& row, const json_rows::RowContext& context) {
+          simdjson::ondemand::value value;
+          ASSERT_FALSE(row.find_field("v").get(value));
+          values.emplace_back(json_rows::GetString(value, context, "v"));
+        },
+        block);
+    EXPECT_EQ(values, expected) << block;
   }
 }
 
@@ -408,7 +441,7 @@ TEST(NuScenesLoader, GeneratedDatasetFramesPosesTagsSplit) {
   EXPECT_EQ(s1.split, "zerovo_train");
   EXPECT_EQ(s1.Tag("location"), "singapore-onenorth");
   EXPECT_EQ(s1.Tag("time_of_day"), "night");
-  EXPECT_EQ(s1.Tag("weather"), "clear");  // "after rain" is not rain
+  EXPECT_EQ(s1.Tag("weather"), "wet_after_rain");  // "after rain" is not rain
   EXPECT_EQ(s1.metadata["keyframe_indices"], json({1, 3}));
   EXPECT_EQ(s1.metadata["logfile"], "n015-2018-07-24-11-22-45+0800");
   EXPECT_EQ(s1.metadata["description"], "Night, after rain, many peds");
