@@ -7,10 +7,9 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <tuple>
-
-#include <nlohmann/json.hpp>
 
 #include "metrics/input_error.h"
 
@@ -36,8 +35,8 @@ std::string ReadSmallFile(const fs::path& path, std::uintmax_t max_bytes) {
   if (!fs::is_regular_file(path, ec)) throw InputError(path.string(), 0, "file missing; expected a regular file");
   const std::uintmax_t size = fs::file_size(path, ec);
   if (ec || size > max_bytes) {
-    throw InputError(path.string(), 0, "file of " + std::to_string(size) + " bytes; expected at most " +
-                                           std::to_string(max_bytes));
+    throw InputError(path.string(), 0,
+                     "file of " + std::to_string(size) + " bytes; expected at most " + std::to_string(max_bytes));
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string(), 0, "cannot open for reading");
@@ -54,8 +53,8 @@ json ParseJsonFile(const fs::path& path) {
   } catch (const json::parse_error& e) {
     // e.byte is a 1-based offset; report the line it falls on.
     const std::size_t upto = std::min<std::size_t>(e.byte, text.size());
-    const std::size_t line = 1 + static_cast<std::size_t>(std::count(text.begin(), text.begin() +
-                                                                         static_cast<std::ptrdiff_t>(upto), '\n'));
+    const std::size_t line =
+        1 + static_cast<std::size_t>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(upto), '\n'));
     throw InputError(path.string(), line, std::string("invalid JSON (") + e.what() + "); expected a JSON object");
   }
 }
@@ -65,7 +64,8 @@ class Fields {
  public:
   Fields(const json& object, const fs::path& file, std::string prefix)
       : object_(object), file_(file.string()), prefix_(std::move(prefix)) {
-    if (!object_.is_object()) throw InputError(file_, 0, Name("") + "is " + object_.type_name() + "; expected an object");
+    if (!object_.is_object())
+      throw InputError(file_, 0, Name("") + "is " + object_.type_name() + "; expected an object");
   }
   bool Has(const char* key) const { return object_.contains(key) && !object_.at(key).is_null(); }
   std::string String(const char* key, bool required, const std::string& fallback = "") const {
@@ -179,8 +179,7 @@ GtaClipTags TagsFromJson(const json& object, const fs::path& file) {
     static const char* const kKnown[] = {"weather", "time_of_day", "road", "terrain", "lens", "lighting", "location"};
     if (std::find_if(std::begin(kKnown), std::end(kKnown), [&](const char* k) { return key == k; }) ==
         std::end(kKnown)) {
-      f.Fail(key.c_str(), "unknown tag key",
-             "one of weather, time_of_day, road, terrain, lens, lighting, location");
+      f.Fail(key.c_str(), "unknown tag key", "one of weather, time_of_day, road, terrain, lens, lighting, location");
     }
     (void)value;
   }
@@ -252,8 +251,8 @@ void ReadFramesCsv(const fs::path& path, GtaClip& clip) {
   if (!fs::is_regular_file(path, ec)) throw InputError(path.string(), 0, "file missing; expected the frame table");
   const std::uintmax_t size = fs::file_size(path, ec);
   if (ec || size > kMaxCsvBytes) {
-    throw InputError(path.string(), 0, "file of " + std::to_string(size) + " bytes; expected at most " +
-                                           std::to_string(kMaxCsvBytes));
+    throw InputError(path.string(), 0,
+                     "file of " + std::to_string(size) + " bytes; expected at most " + std::to_string(kMaxCsvBytes));
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string(), 0, "cannot open for reading");
@@ -277,8 +276,9 @@ void ReadFramesCsv(const fs::path& path, GtaClip& clip) {
       for (auto [prefix, has] : {std::pair{"view_m", has_view}, std::pair{"proj_m", has_proj}}) {
         const std::string name = MatrixColumn(prefix, r, c);
         if (column.count(name) != (has ? 1u : 0u)) {
-          throw InputError(file, 1, "column '" + name + (has ? "' missing" : "' without " + std::string(prefix) + "00") +
-                                        "; expected all 16 " + prefix + "RC columns or none");
+          throw InputError(file, 1,
+                           "column '" + name + (has ? "' missing" : "' without " + std::string(prefix) + "00") +
+                               "; expected all 16 " + prefix + "RC columns or none");
         }
         if (has) ++known;
       }
@@ -299,8 +299,9 @@ void ReadFramesCsv(const fs::path& path, GtaClip& clip) {
     if (line.empty()) continue;
     const std::vector<std::string_view> fields = SplitCsv(line);
     if (fields.size() != header.size()) {
-      throw InputError(file, line_number, std::to_string(fields.size()) + " fields; expected " +
-                                              std::to_string(header.size()) + " (one per header column)");
+      throw InputError(file, line_number,
+                       std::to_string(fields.size()) + " fields; expected " + std::to_string(header.size()) +
+                           " (one per header column)");
     }
     auto field = [&](const std::string& name) { return fields[column.at(name)]; };
     auto fail = [&](const std::string& name, const std::string& expected) -> void {
@@ -323,8 +324,8 @@ void ReadFramesCsv(const fs::path& path, GtaClip& clip) {
     frame.fov_v_deg = number("fov_v_deg");
     if (!field("veh_speed_mps").empty()) frame.vehicle_speed_mps = number("veh_speed_mps");
     frame.vehicle_state = std::string(field("veh_state"));
-    for (auto [prefix, has, target] :
-         {std::tuple{"view_m", has_view, &frame.view_matrix}, std::tuple{"proj_m", has_proj, &frame.projection_matrix}}) {
+    for (auto [prefix, has, target] : {std::tuple{"view_m", has_view, &frame.view_matrix},
+                                       std::tuple{"proj_m", has_proj, &frame.projection_matrix}}) {
       if (!has || field(MatrixColumn(prefix, 0, 0)).empty()) continue;
       Eigen::Matrix4d m;
       for (int r = 0; r < 4; ++r) {
@@ -394,8 +395,7 @@ void WriteGtaClip(const fs::path& dir, const GtaClip& clip) {
   doc["clip_id"] = clip.clip_id;
   doc["split"] = clip.split;
   doc["rate_hz"] = clip.rate_hz;
-  doc["duration_s"] =
-      clip.duration_s > 0 ? clip.duration_s : static_cast<double>(clip.frames.size()) / clip.rate_hz;
+  doc["duration_s"] = clip.duration_s > 0 ? clip.duration_s : static_cast<double>(clip.frames.size()) / clip.rate_hz;
   doc["num_frames"] = clip.frames.size();
   doc["width"] = clip.width;
   doc["height"] = clip.height;
@@ -424,13 +424,15 @@ void WriteGtaClip(const fs::path& dir, const GtaClip& clip) {
   const std::string csv_origin = (dir / "frames.csv").string();
   for (const GtaFrame& frame : clip.frames) {
     if (!IsSafeRelativePath(frame.image)) {
-      throw InputError(csv_origin, 0, "frame " + std::to_string(frame.index) + ": image '" + frame.image +
-                                          "'; expected a relative path inside the clip folder without ',' or '..'");
+      throw InputError(csv_origin, 0,
+                       "frame " + std::to_string(frame.index) + ": image '" + frame.image +
+                           "'; expected a relative path inside the clip folder without ',' or '..'");
     }
     if (frame.vehicle_state.find_first_of(",\n\r\"") != std::string::npos ||
         frame.game_time.find_first_of(",\n\r\"") != std::string::npos) {
-      throw InputError(csv_origin, 0, "frame " + std::to_string(frame.index) +
-                                          ": veh_state/game_time contains ',', '\"' or a line break");
+      throw InputError(
+          csv_origin, 0,
+          "frame " + std::to_string(frame.index) + ": veh_state/game_time contains ',', '\"' or a line break");
     }
     std::ostringstream row;
     row << frame.index << ',' << frame.t_ns << ',' << frame.game_time << ',' << frame.image;
@@ -438,7 +440,8 @@ void WriteGtaClip(const fs::path& dir, const GtaClip& clip) {
     for (int i = 0; i < 3; ++i) row << ',' << FormatDouble(frame.rotation_deg[i]);
     row << ',' << FormatDouble(frame.fov_v_deg) << ','
         << (frame.vehicle_speed_mps ? FormatDouble(*frame.vehicle_speed_mps) : "") << ',' << frame.vehicle_state;
-    for (auto [has, matrix] : {std::pair{has_view, &frame.view_matrix}, std::pair{has_proj, &frame.projection_matrix}}) {
+    for (auto [has, matrix] :
+         {std::pair{has_view, &frame.view_matrix}, std::pair{has_proj, &frame.projection_matrix}}) {
       if (!has) continue;
       for (int r = 0; r < 4; ++r) {
         for (int c = 0; c < 4; ++c) row << ',' << (*matrix ? FormatDouble((**matrix)(r, c)) : "");
@@ -462,7 +465,8 @@ GtaDatasetManifest ReadGtaDatasetManifest(const fs::path& root) {
   }
   manifest.version = static_cast<int>(version);
   manifest.name = f.String("name", false);
-  if (!f.Has("clips") || !doc.at("clips").is_array()) f.Fail("clips", "missing or not an array", "an array of clip ids");
+  if (!f.Has("clips") || !doc.at("clips").is_array())
+    f.Fail("clips", "missing or not an array", "an array of clip ids");
   for (const json& id : doc.at("clips")) {
     if (!id.is_string() || !IsValidGtaClipId(id.get<std::string>())) {
       f.Fail("clips", "entry " + id.dump(), "a clip id [A-Za-z0-9_.-]+ (folder clips/<id>)");

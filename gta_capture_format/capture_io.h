@@ -12,13 +12,12 @@
 // or contain "..". Semantic checks (ranges, monotonic time, pose continuity,
 // vocabulary, images on disk) are the validator's job (validator.h).
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "gta_capture_format/conventions.h"
 
@@ -28,15 +27,15 @@ inline constexpr const char* kGtaFormatName = "vo-gta-capture";
 inline constexpr int kGtaFormatVersion = 1;
 
 struct GtaFrame {
-  std::int64_t index = 0;               // 0-based, row order
-  std::int64_t t_ns = 0;                // capture time since the clip's first frame, nanoseconds
-  std::string game_time;                // game clock "HH:MM:SS", "" when not recorded
-  std::string image;                    // relative to the clip folder, e.g. "images/000000.jpg"
+  std::int64_t index = 0;                                  // 0-based, row order
+  std::int64_t t_ns = 0;                                   // capture time since the clip's first frame, nanoseconds
+  std::string game_time;                                   // game clock "HH:MM:SS", "" when not recorded
+  std::string image;                                       // relative to the clip folder, e.g. "images/000000.jpg"
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();    // camera, GTA world (x east, y north, z up)
   Eigen::Vector3d rotation_deg = Eigen::Vector3d::Zero();  // camera (pitch, roll, yaw), clip's rotation order
-  double fov_v_deg = 50.0;              // vertical field of view, degrees
+  double fov_v_deg = 50.0;                                 // vertical field of view, degrees
   std::optional<double> vehicle_speed_mps;
-  std::string vehicle_state;            // "", driving, stopped, reversing, airborne, crashed
+  std::string vehicle_state;  // "", driving, stopped, reversing, airborne, crashed
   // Game matrices as [row][col] acting on column vectors (view: world -> view, -z forward).
   std::optional<Eigen::Matrix4d> view_matrix;
   std::optional<Eigen::Matrix4d> projection_matrix;
@@ -47,23 +46,24 @@ struct GtaClipTags {
   std::string weather;      // clear, cloudy, rain, snow, fog, wet_after_rain
   std::string time_of_day;  // night, dawn, day, dusk
   std::string road;         // on_road, off_road
-  std::string terrain;      // urban, suburban, highway, rural, desert, mountain, forest, beach, dirt_track, tunnel, snowfield
-  std::string lens;         // clean, raindrops, dirt
-  std::string lighting;     // normal, strong_light, low_sun
-  std::string location;     // free text (map area), e.g. "downtown_los_santos"
+  std::string
+      terrain;       // urban, suburban, highway, rural, desert, mountain, forest, beach, dirt_track, tunnel, snowfield
+  std::string lens;  // clean, raindrops, dirt
+  std::string lighting;  // normal, strong_light, low_sun
+  std::string location;  // free text (map area), e.g. "downtown_los_santos"
 };
 
 struct GtaClip {
-  std::string clip_id;          // [A-Za-z0-9_.-]+, also the folder name
+  std::string clip_id;  // [A-Za-z0-9_.-]+, also the folder name
   std::string split = "test";
   double rate_hz = 10.0;
-  double duration_s = 0.0;      // nominal: num_frames / rate_hz when written by WriteGtaClip with 0
+  double duration_s = 0.0;  // nominal: num_frames / rate_hz when written by WriteGtaClip with 0
   int width = 1920;
   int height = 1080;
   GtaRotationOrder rotation_order = GtaRotationOrder::kZXY;
-  std::string game_weather;     // native name (EXTRASUNNY, RAIN, ...) at the clip start
-  std::string game_clock_start; // "HH:MM:SS" at the first frame
-  std::string capture_tool;     // e.g. "GTAVisionExport", "DeepGTAV", "vo-bench synth"
+  std::string game_weather;      // native name (EXTRASUNNY, RAIN, ...) at the clip start
+  std::string game_clock_start;  // "HH:MM:SS" at the first frame
+  std::string capture_tool;      // e.g. "GTAVisionExport", "DeepGTAV", "vo-bench synth"
   GtaClipTags tags;
   std::vector<GtaFrame> frames;
 };

@@ -1,10 +1,9 @@
 #include "gta_capture_format/conventions.h"
 
+#include <Eigen/Geometry>
 #include <array>
 #include <cctype>
 #include <cmath>
-
-#include <Eigen/Geometry>
 
 #include "metrics/input_error.h"
 
@@ -15,7 +14,7 @@ constexpr std::array<const char*, 6> kOrderNames = {"ZYX", "YZX", "ZXY", "XZY", 
 
 Eigen::Matrix3d AxisRotation(char axis, double degrees) {
   const double radians = degrees * M_PI / 180.0;
-  const Eigen::Vector3d unit = axis == 'X' ? Eigen::Vector3d::UnitX()
+  const Eigen::Vector3d unit = axis == 'X'   ? Eigen::Vector3d::UnitX()
                                : axis == 'Y' ? Eigen::Vector3d::UnitY()
                                              : Eigen::Vector3d::UnitZ();
   return Eigen::AngleAxisd(radians, unit).toRotationMatrix();
@@ -36,17 +35,26 @@ struct WeatherRow {
   const char* tag;
 };
 constexpr WeatherRow kWeatherTable[] = {
-    {"EXTRASUNNY", "EXTRASUNNY", "clear"}, {"CLEAR", "CLEAR", "clear"},
-    {"NEUTRAL", "NEUTRAL", "clear"},       {"CLOUDS", "CLOUDS", "cloudy"},
-    {"OVERCAST", "OVERCAST", "cloudy"},    {"RAIN", "RAIN", "rain"},
-    {"THUNDER", "THUNDER", "rain"},        {"CLEARING", "CLEARING", "wet_after_rain"},
-    {"SMOG", "SMOG", "fog"},               {"FOGGY", "FOGGY", "fog"},
-    {"HALLOWEEN", "HALLOWEEN", "fog"},     {"SNOW", "SNOW", "snow"},
-    {"SNOWLIGHT", "SNOWLIGHT", "snow"},    {"BLIZZARD", "BLIZZARD", "snow"},
+    {"EXTRASUNNY", "EXTRASUNNY", "clear"},
+    {"CLEAR", "CLEAR", "clear"},
+    {"NEUTRAL", "NEUTRAL", "clear"},
+    {"CLOUDS", "CLOUDS", "cloudy"},
+    {"OVERCAST", "OVERCAST", "cloudy"},
+    {"RAIN", "RAIN", "rain"},
+    {"THUNDER", "THUNDER", "rain"},
+    {"CLEARING", "CLEARING", "wet_after_rain"},
+    {"SMOG", "SMOG", "fog"},
+    {"FOGGY", "FOGGY", "fog"},
+    {"HALLOWEEN", "HALLOWEEN", "fog"},
+    {"SNOW", "SNOW", "snow"},
+    {"SNOWLIGHT", "SNOWLIGHT", "snow"},
+    {"BLIZZARD", "BLIZZARD", "snow"},
     {"XMAS", "XMAS", "snow"},
     // ScriptHookVDotNet Weather enum names.
-    {"RAINING", "RAIN", "rain"},           {"THUNDERSTORM", "THUNDER", "rain"},
-    {"SNOWING", "SNOW", "snow"},           {"CHRISTMAS", "XMAS", "snow"},
+    {"RAINING", "RAIN", "rain"},
+    {"THUNDERSTORM", "THUNDER", "rain"},
+    {"SNOWING", "SNOW", "snow"},
+    {"CHRISTMAS", "XMAS", "snow"},
 };
 
 }  // namespace
@@ -93,7 +101,8 @@ Rigid3d GtaCameraToWorldFromViewMatrix(const Eigen::Matrix4d& view, const std::s
   } else if ((view.col(3).transpose() - unit_row).cwiseAbs().maxCoeff() <= 1e-6) {
     v = view.transpose();
   } else {
-    throw InputError(origin + ": view matrix has neither a last row nor a last column (0, 0, 0, 1); "
+    throw InputError(origin +
+                     ": view matrix has neither a last row nor a last column (0, 0, 0, 1); "
                      "expected a rigid world-to-view transform");
   }
   const Eigen::Matrix3d r_view_world = v.topLeftCorner<3, 3>();
@@ -142,7 +151,8 @@ std::string GtaTimeOfDayFromHour(int hour) {
 std::optional<int> ParseGtaGameClock(std::string_view text) {
   if (text.size() != 5 && text.size() != 8) return std::nullopt;
   auto two = [&](std::size_t at, int max) -> std::optional<int> {
-    if (!std::isdigit(static_cast<unsigned char>(text[at])) || !std::isdigit(static_cast<unsigned char>(text[at + 1]))) {
+    if (!std::isdigit(static_cast<unsigned char>(text[at])) ||
+        !std::isdigit(static_cast<unsigned char>(text[at + 1]))) {
       return std::nullopt;
     }
     const int value = (text[at] - '0') * 10 + (text[at + 1] - '0');

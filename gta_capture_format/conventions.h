@@ -19,11 +19,10 @@
 // postprocessing), order 2 (ZXY) to 2.6e-6 there (pitch is 0.015 deg), and the
 // opposite roll sign is 2e-2 off.
 
+#include <Eigen/Core>
 #include <optional>
 #include <string>
 #include <string_view>
-
-#include <Eigen/Core>
 
 #include "metrics/pose.h"
 

@@ -77,12 +77,14 @@ void CheckManifest(const GtaClip& clip, std::size_t num_frames, const fs::path& 
   if (!(clip.rate_hz > 0 && clip.rate_hz <= 1000)) {
     issues.Error(file, 0, -1, "rate_hz " + Fixed(clip.rate_hz, 3) + "; expected a rate in (0, 1000] Hz");
   } else if (std::abs(clip.duration_s - static_cast<double>(num_frames) / clip.rate_hz) > 1.0 / clip.rate_hz) {
-    issues.Warning(file, 0, -1, "duration_s " + Fixed(clip.duration_s, 3) + " but num_frames / rate_hz = " +
-                                    Fixed(static_cast<double>(num_frames) / clip.rate_hz, 3) + " s");
+    issues.Warning(file, 0, -1,
+                   "duration_s " + Fixed(clip.duration_s, 3) + " but num_frames / rate_hz = " +
+                       Fixed(static_cast<double>(num_frames) / clip.rate_hz, 3) + " s");
   }
   if (clip.frames.size() != num_frames) {
-    issues.Error(file, 0, -1, "num_frames " + std::to_string(num_frames) + " but frames.csv has " +
-                                  std::to_string(clip.frames.size()) + " rows");
+    issues.Error(file, 0, -1,
+                 "num_frames " + std::to_string(num_frames) + " but frames.csv has " +
+                     std::to_string(clip.frames.size()) + " rows");
   }
   if (clip.game_weather.empty()) {
     issues.Warning(file, 0, -1, "game_weather not recorded");
@@ -92,18 +94,19 @@ void CheckManifest(const GtaClip& clip, std::size_t num_frames, const fs::path& 
                      "' is not a GTA weather name; expected one of EXTRASUNNY, CLEAR, NEUTRAL, CLOUDS, OVERCAST, "
                      "RAIN, THUNDER, CLEARING, SMOG, FOGGY, HALLOWEEN, SNOW, SNOWLIGHT, BLIZZARD, XMAS");
   } else if (!clip.tags.weather.empty() && clip.tags.weather != weather->weather_tag) {
-    issues.Warning(file, 0, -1, "tags.weather '" + clip.tags.weather + "' but game_weather " + weather->native_name +
-                                    " maps to '" + weather->weather_tag + "'");
+    issues.Warning(file, 0, -1,
+                   "tags.weather '" + clip.tags.weather + "' but game_weather " + weather->native_name + " maps to '" +
+                       weather->weather_tag + "'");
   }
   if (!clip.game_clock_start.empty() && !ParseGtaGameClock(clip.game_clock_start)) {
     issues.Error(file, 0, -1, "game_clock_start '" + clip.game_clock_start + "'; expected HH:MM:SS");
   }
   const std::array<std::pair<const char*, const std::string*>, 6> tags = {{{"weather", &clip.tags.weather},
-                                                                          {"time_of_day", &clip.tags.time_of_day},
-                                                                          {"road", &clip.tags.road},
-                                                                          {"terrain", &clip.tags.terrain},
-                                                                          {"lens", &clip.tags.lens},
-                                                                          {"lighting", &clip.tags.lighting}}};
+                                                                           {"time_of_day", &clip.tags.time_of_day},
+                                                                           {"road", &clip.tags.road},
+                                                                           {"terrain", &clip.tags.terrain},
+                                                                           {"lens", &clip.tags.lens},
+                                                                           {"lighting", &clip.tags.lighting}}};
   for (const auto& [key, value] : tags) {
     if (value->empty()) continue;
     for (const Vocabulary& v : TagVocabulary()) {
@@ -138,8 +141,9 @@ void CheckFrames(const GtaClip& clip, const fs::path& dir, Issues& issues) {
     for (int a = 0; a < 3; ++a) {
       if (std::abs(f.rotation_deg[a]) > 720) {
         static const char* const kNames[] = {"cam_pitch_deg", "cam_roll_deg", "cam_yaw_deg"};
-        issues.Warning(csv, line, f.index, std::string(kNames[a]) + " " + Fixed(f.rotation_deg[a], 3) +
-                                               "; expected degrees within [-720, 720]");
+        issues.Warning(
+            csv, line, f.index,
+            std::string(kNames[a]) + " " + Fixed(f.rotation_deg[a], 3) + "; expected degrees within [-720, 720]");
       }
     }
     if (f.vehicle_speed_mps && *f.vehicle_speed_mps < 0) {
@@ -147,15 +151,15 @@ void CheckFrames(const GtaClip& clip, const fs::path& dir, Issues& issues) {
     }
     if (std::find(kStates.begin(), kStates.end(), f.vehicle_state) == kStates.end()) {
       issues.Error(csv, line, f.index,
-                   "veh_state '" + f.vehicle_state + "'; expected empty or one of driving, stopped, reversing, "
-                   "airborne, crashed");
+                   "veh_state '" + f.vehicle_state +
+                       "'; expected empty or one of driving, stopped, reversing, "
+                       "airborne, crashed");
     }
     if (f.view_matrix) {
       try {
         const Rigid3d from_view = GtaCameraToWorldFromViewMatrix(*f.view_matrix, "view matrix");
         const Rigid3d from_euler = GtaCameraToWorld(f.position_m, f.rotation_deg, clip.rotation_order);
-        const double angle_deg =
-            RotationAngle(from_view.rotation.transpose() * from_euler.rotation) * 180.0 / M_PI;
+        const double angle_deg = RotationAngle(from_view.rotation.transpose() * from_euler.rotation) * 180.0 / M_PI;
         const double offset_m = (from_view.translation - from_euler.translation).norm();
         if (angle_deg > 0.05 || offset_m > 0.05) {
           issues.Warning(csv, line, f.index,
@@ -229,9 +233,9 @@ void CheckFrames(const GtaClip& clip, const fs::path& dir, Issues& issues) {
     has_previous_velocity = true;
     const double yaw_rate = std::abs(WrapDegrees(b.rotation_deg[2] - a.rotation_deg[2])) / dt;
     if (yaw_rate > kGtaMaxYawRateDegPerS) {
-      issues.Warning(csv, line, b.index,
-                     "yaw rate " + Fixed(yaw_rate) + " deg/s; expected at most " + Fixed(kGtaMaxYawRateDegPerS) +
-                         " deg/s");
+      issues.Warning(
+          csv, line, b.index,
+          "yaw rate " + Fixed(yaw_rate) + " deg/s; expected at most " + Fixed(kGtaMaxYawRateDegPerS) + " deg/s");
     }
   }
 }
@@ -245,9 +249,8 @@ std::uint32_t BigEndian(const unsigned char* p, int bytes) {
 }  // namespace
 
 std::size_t ValidationReport::errors() const {
-  return static_cast<std::size_t>(std::count_if(issues.begin(), issues.end(), [](const ValidationIssue& i) {
-    return i.severity == IssueSeverity::kError;
-  }));
+  return static_cast<std::size_t>(std::count_if(
+      issues.begin(), issues.end(), [](const ValidationIssue& i) { return i.severity == IssueSeverity::kError; }));
 }
 
 std::size_t ValidationReport::warnings() const { return issues.size() - errors(); }

@@ -19,9 +19,10 @@ vo_bench_add_library(vo_loaders
     kitti_odometry.cc
     kitti_raw.cc
     youtube.cc
+    gta.cc
     condition_phrases.cc
     json_rows.cc
     nuscenes_index.cc
     nuscenes.cc
-  PUBLIC_LINK_LIBS vo_metrics nlohmann_json::nlohmann_json ${OpenCV_LIBS}
+  PUBLIC_LINK_LIBS vo_metrics vo_gta_capture_format nlohmann_json::nlohmann_json ${OpenCV_LIBS}
   PRIVATE_LINK_LIBS PkgConfig::LZ4 PkgConfig::ZSTD simdjson::simdjson ${GeographicLib_LIBRARIES})

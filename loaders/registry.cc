@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "loaders/argoverse2.h"
+#include "loaders/gta.h"
 #include "loaders/kitti_odometry.h"
 #include "loaders/kitti_raw.h"
 #include "loaders/nuscenes.h"
@@ -18,6 +19,7 @@ const std::vector<LoaderRegistration>& LoaderRegistry() {
       KittiRawRegistration(),
       {"nuscenes", "nuScenes / Lyft L5 JSON tables (v1.0-trainval, v1.0-test, v1.0-mini)", DetectNuScenes, OpenNuScenes},
       {"argoverse2", "Argoverse 2 sensor logs: <split>/<log>/*.feather, sensors/", DetectArgoverse2, OpenArgoverse2},
+      {"gta", "GTA V captures (vo-gta-capture): dataset.json, clips/<id>/clip.json, frames.csv", DetectGta, OpenGta},
       YouTubeRegistration(),  // last: its layout is only a list file
   };
   return registry;

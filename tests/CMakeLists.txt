@@ -7,6 +7,7 @@ target_compile_definitions(vo_bench_test_support PRIVATE
 vo_bench_set_warnings(vo_bench_test_support)
 
 add_subdirectory(metrics)
+add_subdirectory(gta_capture_format)
 add_subdirectory(loaders)
 add_subdirectory(fuzz)
 add_subdirectory(cli)
