@@ -628,14 +628,26 @@ Built ParseTables(const fs::path& dir) {
     });
   }
 
-  // ego_pose: only the rows camera frames reference.
+  // ego_pose: only the rows camera frames reference. Most rows are not
+  // referenced (lidar, radar): a 4 MB bit filter over the wanted tokens turns
+  // most of those lookups away without touching the big table.
   {
+    constexpr unsigned kFilterBits = 25;
+    std::vector<std::uint64_t> wanted(std::size_t{1} << (kFilterBits - 6), 0);
+    const auto filter_bit = [](const TokenKey& key) { return TokenHash()(key) >> (64 - kFilterBits); };
+    row_of_ego.for_each([&](const TokenKey& key, std::uint32_t) {
+      const std::uint64_t bit = filter_bit(key);
+      wanted[bit >> 6] |= std::uint64_t{1} << (bit & 63);
+    });
     const Fields fields("ego_pose", {"token", "translation", "rotation"});
     json_rows::ForEachRow(dir / "ego_pose.json", [&](od::object& row, const RowContext& c) {
       // Most ego poses belong to lidar/radar rows: look at the token first.
       od::value probe;
       if (!row.find_field_unordered("token").get(probe)) {
-        if (row_of_ego.find(ParseToken(json_rows::GetRawString(probe, c, "token"), c, "token")) == nullptr) return;
+        const TokenKey key = ParseToken(json_rows::GetRawString(probe, c, "token"), c, "token");
+        const std::uint64_t bit = filter_bit(key);
+        if (((wanted[bit >> 6] >> (bit & 63)) & 1u) == 0) return;
+        if (row_of_ego.find(key) == nullptr) return;
       }
       if (row.reset().error()) c.Fail("invalid JSON object");
       std::uint32_t seen = 0;
