@@ -541,15 +541,26 @@ Built ParseTables(const fs::path& dir) {
       built.arena.reserve(static_cast<std::size_t>(bytes / 4));
       row_of_ego.reserve(static_cast<std::size_t>(bytes / 1000));
     }
+    // Rows of one sensor often follow each other: remember the last sensor
+    // and sample seen (their text is in the file buffer, so copy it).
+    std::string last_calib_text, last_sample_text;
+    std::uint32_t last_calib = kNone, last_scene = kNone;
     json_rows::ForEachRow(file, [&](od::object& row, const RowContext& c) {
       // Most rows are lidar or radar: look at the sensor first and skip those
       // whole (a missing or unknown token falls through to the full checks).
       od::value probe;
       if (!row.find_field_unordered("calibrated_sensor_token").get(probe)) {
-        const TokenKey calib_key = ParseToken(json_rows::GetRawString(probe, c, "calibrated_sensor_token"), c,
-                                              "calibrated_sensor_token");
-        const auto probe_it = calib_of.find(calib_key);
-        if (probe_it != calib_of.end() && probe_it->second == kNone) return;
+        const std::string_view text = json_rows::GetRawString(probe, c, "calibrated_sensor_token");
+        if (text != last_calib_text) {
+          const auto probe_it = calib_of.find(ParseToken(text, c, "calibrated_sensor_token"));
+          if (probe_it == calib_of.end()) {
+            last_calib_text.clear();
+          } else {
+            last_calib_text = text;
+            last_calib = probe_it->second;
+          }
+        }
+        if (text == last_calib_text && last_calib == kNone) return;
       }
       if (row.reset().error()) c.Fail("invalid JSON object");
       std::uint32_t seen = 0;
@@ -585,10 +596,14 @@ Built ParseTables(const fs::path& dir) {
       }
       if (calib_it->second == kNone) return;  // lidar / radar
       fields.Require(seen, camera_row, c, token_text);
-      const auto scene_it = scene_of_sample.find(ParseToken(sample, c, "sample_token"));
-      if (scene_it == scene_of_sample.end()) {
-        c.Fail("table sample_data, token " + token_text + ": field 'sample_token' " + std::string(sample) +
-               " is not in sample.json; expected a sample token");
+      if (sample != last_sample_text) {
+        const auto scene_it = scene_of_sample.find(ParseToken(sample, c, "sample_token"));
+        if (scene_it == scene_of_sample.end()) {
+          c.Fail("table sample_data, token " + token_text + ": field 'sample_token' " + std::string(sample) +
+                 " is not in sample.json; expected a sample token");
+        }
+        last_sample_text = sample;
+        last_scene = scene_it->second;
       }
       if (width == 0 || height == 0 || width > 100000 || height > 100000) {
         c.Fail("table sample_data, token " + token_text + ": camera image size " + std::to_string(width) + "x" +
@@ -601,7 +616,7 @@ Built ParseTables(const fs::path& dir) {
         c.Fail("more camera rows than one index can hold (string storage beyond 4 GB)");
       }
       Row r{};
-      r.scene = scene_it->second;
+      r.scene = last_scene;
       r.calib = calib_it->second;
       r.channel = static_cast<std::uint16_t>(d.calibs[r.calib].channel);
       r.width = static_cast<std::uint32_t>(width);
@@ -725,6 +740,12 @@ Built ParseTables(const fs::path& dir) {
 
 std::string EncodeBlock(const Built& built, std::size_t block) {
   std::string out;
+  std::size_t bytes = 0;
+  for (const std::uint32_t i : built.block_rows[block]) {
+    const Row& r = built.rows[i];
+    bytes += 100 + r.token_size + r.time_size + r.filename_size;
+  }
+  out.reserve(bytes);
   for (const std::uint32_t i : built.block_rows[block]) {
     const Row& r = built.rows[i];
     ni::Frame f;
