@@ -307,7 +307,9 @@ std::vector<SequenceInfo> Argoverse2Loader::ListSequences() const {
     const fs::path dir = ResolveInsideRoot(root_, rel_dir, "argoverse2 camera folder " + (root_ / rel_dir).string());
     info.frames = IsDirectory(dir) ? CountImages(dir) : 0;
     info.has_gt = info.frames > 0 && Exists(root_ / log.split / log.log_id / kPoseFile);
-    const auto [city, map_file] = FindCity(root_ / log.split / log.log_id / "map");
+    const std::string rel_map = Rel(log.split, log.log_id, "map");
+    const auto [city, map_file] =
+        FindCity(ResolveInsideRoot(root_, rel_map, "argoverse2 map folder " + (root_ / rel_map).string()));
     info.tags = LocationTags(city, map_file);
     infos.push_back(std::move(info));
   }
