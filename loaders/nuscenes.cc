@@ -589,12 +589,15 @@ Built ParseTables(const fs::path& dir) {
       }
       const std::string token_text(token);
       fields.Require(seen, any_row, c, token_text);
-      const auto calib_it = calib_of.find(ParseToken(calib, c, "calibrated_sensor_token"));
-      if (calib_it == calib_of.end()) {
+      const auto calib_it =
+          calib == last_calib_text ? nullptr : calib_of.find(ParseToken(calib, c, "calibrated_sensor_token"));
+      const std::uint32_t calib_index = calib == last_calib_text ? last_calib : calib_it == nullptr ? kNone
+                                                                                                    : calib_it->second;
+      if (calib != last_calib_text && calib_it == calib_of.end()) {
         c.Fail("table sample_data, token " + token_text + ": field 'calibrated_sensor_token' " + std::string(calib) +
                " is not in calibrated_sensor.json; expected a calibrated_sensor token");
       }
-      if (calib_it->second == kNone) return;  // lidar / radar
+      if (calib_index == kNone) return;  // lidar / radar
       fields.Require(seen, camera_row, c, token_text);
       if (sample != last_sample_text) {
         const auto scene_it = scene_of_sample.find(ParseToken(sample, c, "sample_token"));
@@ -617,7 +620,7 @@ Built ParseTables(const fs::path& dir) {
       }
       Row r{};
       r.scene = last_scene;
-      r.calib = calib_it->second;
+      r.calib = calib_index;
       r.channel = static_cast<std::uint16_t>(d.calibs[r.calib].channel);
       r.width = static_cast<std::uint32_t>(width);
       r.height = static_cast<std::uint32_t>(height);

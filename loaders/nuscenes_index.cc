@@ -156,16 +156,31 @@ std::uint64_t Checksum(const char* data, std::size_t size) {
 }
 
 void AppendFrame(const Frame& frame, std::string& out) {
-  Put(out, frame.t_ns);
-  for (double x : frame.ego_translation) Put(out, x);
-  for (double x : frame.ego_rotation) Put(out, x);
-  Put(out, frame.calib);
-  Put(out, frame.width);
-  Put(out, frame.height);
-  Put<std::uint32_t>(out, frame.key_frame ? 1u : 0u);
-  PutString(out, frame.token);
-  PutString(out, frame.time_text);
-  PutString(out, frame.filename);
+  // One resize and fixed-size copies: this runs for every camera frame of the
+  // dataset, and per-field appends cost a library call each.
+  const std::size_t size = kMinFrameBytes + frame.token.size() + frame.time_text.size() + frame.filename.size();
+  const std::size_t start = out.size();
+  out.resize(start + size);
+  char* p = out.data() + start;
+  const auto put = [&p](auto value) {
+    std::memcpy(p, &value, sizeof(value));
+    p += sizeof(value);
+  };
+  const auto put_string = [&](std::string_view s) {
+    put(static_cast<std::uint32_t>(s.size()));
+    std::memcpy(p, s.data(), s.size());
+    p += s.size();
+  };
+  put(frame.t_ns);
+  for (double x : frame.ego_translation) put(x);
+  for (double x : frame.ego_rotation) put(x);
+  put(frame.calib);
+  put(frame.width);
+  put(frame.height);
+  put(static_cast<std::uint32_t>(frame.key_frame ? 1u : 0u));
+  put_string(frame.token);
+  put_string(frame.time_text);
+  put_string(frame.filename);
 }
 
 DecodedBlock DecodeFrames(std::string bytes, std::size_t count, std::size_t calibs, const std::string& origin) {
