@@ -1,6 +1,7 @@
 #include "gta_capture_format/conventions.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <array>
 #include <cctype>
 #include <cmath>
@@ -91,6 +92,37 @@ Rigid3d GtaCameraToWorld(const Eigen::Vector3d& position_m, const Eigen::Vector3
       0, 0, 1,   //
       0, -1, 0;
   return Rigid3d(GtaLocalToWorldRotation(rotation_deg, order) * m, position_m);
+}
+
+Eigen::Vector3d GtaEulerFromLocalToWorld(const Eigen::Matrix3d& r, GtaRotationOrder order) {
+  // For R = A(a) B(b) C(c) with distinct axes (i, j, k) = axis indices of A, B, C:
+  // sin b = s * R(i, k), where s = +1 for a cyclic (i, j, k) and -1 otherwise;
+  // a = atan2(-s R(j, k), R(k, k)), c = atan2(-s R(i, j), R(i, i)).
+  const std::string name = GtaRotationOrderName(order);
+  const int i = name[0] - 'X', j = name[1] - 'X', k = name[2] - 'X';
+  const double s = ((j - i + 3) % 3 == 1) ? 1.0 : -1.0;
+  const double sin_b = std::clamp(s * r(i, k), -1.0, 1.0);
+  double a = 0, b = std::asin(sin_b), c = 0;
+  if (std::abs(sin_b) < 1.0 - 1e-12) {
+    a = std::atan2(-s * r(j, k), r(k, k));
+    c = std::atan2(-s * r(i, j), r(i, i));
+  } else {
+    // Gimbal lock: only a +- c is defined; put it all in a.
+    a = std::atan2(s * r(k, j), r(j, j));
+  }
+  Eigen::Vector3d angles_deg;
+  angles_deg[i] = a * 180.0 / M_PI;
+  angles_deg[j] = b * 180.0 / M_PI;
+  angles_deg[k] = c * 180.0 / M_PI;
+  return angles_deg;
+}
+
+Eigen::Vector3d GtaEulerFromCameraToWorld(const Rigid3d& T_world_cam, GtaRotationOrder order) {
+  Eigen::Matrix3d m;
+  m << 1, 0, 0,  //
+      0, 0, 1,   //
+      0, -1, 0;
+  return GtaEulerFromLocalToWorld(T_world_cam.rotation * m.transpose(), order);
 }
 
 Rigid3d GtaCameraToWorldFromViewMatrix(const Eigen::Matrix4d& view, const std::string& origin) {

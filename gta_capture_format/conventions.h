@@ -48,6 +48,14 @@ Eigen::Matrix3d GtaLocalToWorldRotation(const Eigen::Vector3d& rotation_deg, Gta
 Rigid3d GtaCameraToWorld(const Eigen::Vector3d& position_m, const Eigen::Vector3d& rotation_deg,
                          GtaRotationOrder order);
 
+// The inverse of GtaLocalToWorldRotation (for writers that plan poses in
+// toolkit axes): (pitch, roll, yaw) in degrees with the middle angle of the
+// order in [-90, 90] and the others in (-180, 180]. At the gimbal lock (middle
+// angle +-90) the last angle of the order is set to 0.
+Eigen::Vector3d GtaEulerFromLocalToWorld(const Eigen::Matrix3d& r_world_local, GtaRotationOrder order);
+// Same from a camera-to-world pose in OpenCV camera axes (undoes the axis change M).
+Eigen::Vector3d GtaEulerFromCameraToWorld(const Rigid3d& T_world_cam, GtaRotationOrder order);
+
 // The same pose from a game-style view matrix V (world -> view space, view x
 // right, y up, looking down -z; V acts on column vectors [x y z 1]^T). The
 // layout is taken from the data: a matrix whose last row is (0, 0, 0, 1) is

@@ -1,4 +1,5 @@
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <functional>
 #include <sstream>
@@ -99,6 +100,27 @@ TEST(GtaConventions, RotationOrdersComposeLeftToRight) {
   EXPECT_EQ(GtaRotationOrderFromName("XYZ"), GtaRotationOrder::kXYZ);
 }
 
+TEST(GtaConventions, EulerInverseRoundTripsEveryOrder) {
+  for (int o = 0; o < 6; ++o) {
+    const GtaRotationOrder order = *GtaRotationOrderFromInt(o);
+    const int middle = GtaRotationOrderName(order)[1] - 'X';
+    const double middle_angles[] = {-20, 30, 0.25};
+    int t = 0;
+    for (Eigen::Vector3d rot : {Eigen::Vector3d(10, 150, 170), Eigen::Vector3d(-45, -130, -100),
+                                Eigen::Vector3d(0.5, 179.5, -179.5)}) {
+      rot[middle] = middle_angles[t++];  // the middle angle comes back in [-90, 90]
+      const Rigid3d pose = GtaCameraToWorld({1, 2, 3}, rot, order);
+      const Eigen::Vector3d back = GtaEulerFromCameraToWorld(pose, order);
+      EXPECT_LT((back - rot).cwiseAbs().maxCoeff(), 1e-9) << GtaRotationOrderName(order) << " " << back.transpose();
+    }
+    // Gimbal lock (the order's middle angle at 90 deg): the rotation is still reproduced.
+    Eigen::Vector3d locked(20, 30, 40);
+    locked[GtaRotationOrderName(order)[1] - 'X'] = 90;
+    const Eigen::Matrix3d r = GtaLocalToWorldRotation(locked, order);
+    EXPECT_LT(MaxAbs(GtaLocalToWorldRotation(GtaEulerFromLocalToWorld(r, order), order), r), 1e-12);
+  }
+}
+
 TEST(GtaConventions, IntrinsicsFromVerticalFov) {
   const GtaIntrinsics k50 = GtaIntrinsicsFromVerticalFov(50, 1920, 1080, "test");
   EXPECT_NEAR(k50.fy, 1158.0337370751618, 1e-9);
@@ -157,8 +179,19 @@ TEST(GtaConventions, RealRecordEulerMatchesViewMatrix) {
   EXPECT_GT(zxy, 1e-6);  // the two orders differ only by pitch*roll terms; pitch is 0.015 deg here
   EXPECT_GT(zyx_flipped_roll, 1e-2);
   EXPECT_GT(xyz, 1e-2);
-  RecordProperty("zyx_max_abs", std::to_string(zyx));
-  RecordProperty("zxy_max_abs", std::to_string(zxy));
+  const auto sci = [](double v) {
+    char buffer[32];
+    std::snprintf(buffer, sizeof(buffer), "%.3e", v);
+    return std::string(buffer);
+  };
+  RecordProperty("zyx_max_abs", sci(zyx));
+  RecordProperty("zxy_max_abs", sci(zxy));
+  RecordProperty("zyx_negated_roll_max_abs", sci(zyx_flipped_roll));
+  RecordProperty("xyz_max_abs", sci(xyz));
+
+  // Decomposing the view-matrix pose with order ZYX gives back the stored angles.
+  const Eigen::Vector3d angles = GtaEulerFromCameraToWorld(from_view, GtaRotationOrder::kZYX);
+  EXPECT_LT((angles - record.camera_rot).cwiseAbs().maxCoeff(), 1e-9);
 
   // The projection matrix is the vertical-FOV one: P11 = 1/tan(fov/2), P00 = P11 * H / W.
   ASSERT_TRUE(record.proj_matrix.has_value());
@@ -449,6 +482,19 @@ TEST(GtaValidator, ImageOfTheWrongSize) {
   EXPECT_THAT(Messages(report, IssueSeverity::kError),
               ::testing::ElementsAre("image images/000002.jpg is 32x18; expected 64x36 (clip.json width x height)"));
   EXPECT_EQ(report.issues[0].frame, 2);
+}
+
+TEST(GtaValidator, DatasetListsEveryClipOnce) {
+  const fs::path root = testing::MakeTempDir("gta_validate_dataset");
+  GtaDataset dataset;
+  dataset.clips = {MakeClip("a", 3), MakeClip("b", 3)};
+  WriteGtaDataset(root, dataset);
+  for (const GtaClip& clip : dataset.clips) WriteImages(GtaClipDir(root, clip.clip_id), clip);
+  EXPECT_EQ(ValidateGtaDataset(root).issues.size(), 0u) << ValidateGtaDataset(root).ToText();
+  ReplaceInFile(root / "dataset.json", "\"b\"", "\"a\"");
+  const ValidationReport report = ValidateGtaDataset(root);
+  EXPECT_THAT(Messages(report, IssueSeverity::kError), ::testing::ElementsAre("clip 'a' listed twice"));
+  EXPECT_EQ(report.issues[0].file, (root / "dataset.json").string());
 }
 
 TEST(GtaValidator, MissingFilesAreStructureErrors) {
