@@ -26,3 +26,42 @@ if(VO_BENCH_BENCHMARKS)
   target_link_libraries(vo_bench_nuscenes_index PRIVATE vo_loaders)
   vo_bench_set_warnings(vo_bench_nuscenes_index)
 endif()
+
+# VO backends: oracle, classical, shared-library (C ABI) and external-process.
+# Their own library so that backend tests build without the runner; the
+# harness target links it.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d video)
+find_package(Ceres REQUIRED)
+vo_bench_add_library(vo_benchmark_backends
+  SRCS
+    backends/backend_common.cc
+    backends/oracle_backend.cc
+    backends/classical_backend.cc
+    backends/shared_library_backend.cc
+    backends/process_backend.cc
+  PUBLIC_LINK_LIBS vo_loaders vo_metrics nlohmann_json::nlohmann_json ${OpenCV_LIBS} Threads::Threads
+  PRIVATE_LINK_LIBS Ceres::ceres ${CMAKE_DL_LIBS})
+target_include_directories(vo_benchmark_backends PUBLIC ${OpenCV_INCLUDE_DIRS})
+if(TARGET vo_benchmark)
+  target_link_libraries(vo_benchmark PUBLIC vo_benchmark_backends)
+endif()
+
+# The example C plugin (the oracle behind the C ABI), plus two broken builds of
+# it that the backend tests load: one for another ABI version, one without
+# the entry symbol.
+enable_language(C)
+set(VO_BENCH_C_WARNING_FLAGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -Wstrict-prototypes)
+foreach(variant example_oracle_plugin example_oracle_plugin_abi99 example_oracle_plugin_no_entry)
+  add_library(${variant} MODULE plugins/example_oracle_plugin.c)
+  set_target_properties(${variant} PROPERTIES PREFIX "" C_STANDARD 99 C_STANDARD_REQUIRED ON C_VISIBILITY_PRESET hidden)
+  target_include_directories(${variant} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${variant} PRIVATE m)
+  target_compile_options(${variant} PRIVATE ${VO_BENCH_C_WARNING_FLAGS} $<$<BOOL:${VO_BENCH_WERROR}>:-Werror>)
+endforeach()
+target_compile_definitions(example_oracle_plugin_abi99 PRIVATE EXAMPLE_PLUGIN_ABI_VERSION=99u)
+target_compile_definitions(example_oracle_plugin_no_entry PRIVATE EXAMPLE_PLUGIN_NO_ENTRY)
+
+if(VO_BENCH_BENCHMARKS)
+  vo_bench_add_benchmark(vo_bench_backend_bench SRCS bench/backend_bench.cc LINK_LIBS vo_benchmark_backends)
+  target_compile_definitions(vo_bench_backend_bench PRIVATE VO_PYTHON_DIR="${PROJECT_SOURCE_DIR}/python")
+endif()

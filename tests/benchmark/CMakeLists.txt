@@ -1,0 +1,10 @@
+vo_bench_add_test(benchmark_backends_test SRCS backends_test.cc LINK_LIBS vo_benchmark_backends)
+add_dependencies(benchmark_backends_test example_oracle_plugin example_oracle_plugin_abi99 example_oracle_plugin_no_entry)
+target_compile_definitions(benchmark_backends_test PRIVATE
+  VO_EXAMPLE_PLUGIN="$<TARGET_FILE:example_oracle_plugin>"
+  VO_EXAMPLE_PLUGIN_ABI99="$<TARGET_FILE:example_oracle_plugin_abi99>"
+  VO_EXAMPLE_PLUGIN_NO_ENTRY="$<TARGET_FILE:example_oracle_plugin_no_entry>"
+  VO_PYTHON_DIR="${PROJECT_SOURCE_DIR}/python")
+
+vo_bench_add_test(benchmark_runner_test SRCS runner_test.cc LINK_LIBS vo_benchmark)
+target_compile_definitions(benchmark_runner_test PRIVATE VO_BENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
