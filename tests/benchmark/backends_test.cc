@@ -606,6 +606,25 @@ TEST(ClassicalBackend, Kitti06First51FramesWithoutIntrinsics) {
   EXPECT_LT(score.mean_rotation_error_deg, 0.15);
 }
 
+TEST(ClassicalBackend, Kitti06TwoViewOnlyWithoutTheWindowAdjustment) {
+  VO_SKIP_WITHOUT_FIXTURES();
+  const KittiClip clip = LoadKitti06Clip();
+  ClassicalOptions options;
+  options.window = 0;  // essential matrix + recoverPose only
+  auto backend = MakeClassicalBackend(options);
+  const std::vector<Rigid3d> relative = RunSequence(*backend, clip.sequence, false);
+  ASSERT_EQ(relative.size(), 50u);
+  EXPECT_EQ(backend->stats().refinements, 0u);
+  const ClassicalScore score = ScoreClassical(clip, relative);
+  std::cout << "classical KITTI 06 (0-50), two-view only (window 0): t_err " << score.t_err_percent << " %, r_err "
+            << score.r_err_deg_per_100m << " deg/100m; rotation error per frame mean " << score.mean_rotation_error_deg
+            << " deg, max " << score.max_rotation_error_deg << " deg\n";
+  // Measured: t_err 0.94 %, rotation error mean 0.102 deg, max 0.27 deg: the
+  // window adjustment halves the per-frame rotation error.
+  EXPECT_LT(score.t_err_percent, 2.5);
+  EXPECT_LT(score.mean_rotation_error_deg, 0.3);
+}
+
 TEST(ClassicalBackend, ParsesOptions) {
   const ClassicalOptions options = ParseClassicalOptions({{"window", "7"}, {"huber_px", "2.5"}});
   EXPECT_EQ(options.window, 7);
