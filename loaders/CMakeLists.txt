@@ -24,5 +24,7 @@ vo_bench_add_library(vo_loaders
     json_rows.cc
     nuscenes_index.cc
     nuscenes.cc
+    condition_vocabulary.cc
+    sequence_validation.cc
   PUBLIC_LINK_LIBS vo_metrics vo_gta_capture_format nlohmann_json::nlohmann_json ${OpenCV_LIBS}
   PRIVATE_LINK_LIBS PkgConfig::LZ4 PkgConfig::ZSTD simdjson::simdjson ${GeographicLib_LIBRARIES})

@@ -17,6 +17,9 @@ struct Command {
 int RunEval(int argc, char** argv);
 int RunProtocols(int argc, char** argv);
 int RunSimulateTrajectories(int argc, char** argv);
+int RunDatasets(int argc, char** argv);
+int RunConvert(int argc, char** argv);
+int RunValidate(int argc, char** argv);
 
 // Exit codes shared by every command.
 inline constexpr int kExitOk = 0;

@@ -5,3 +5,4 @@ vo_bench_add_test(loaders_kitti_test SRCS kitti_test.cc LINK_LIBS vo_loaders ${G
 find_package(simdjson REQUIRED)
 vo_bench_add_test(loaders_nuscenes_test SRCS nuscenes_test.cc LINK_LIBS vo_loaders simdjson::simdjson)
 vo_bench_add_test(loaders_youtube_test SRCS youtube_test.cc LINK_LIBS vo_loaders)
+vo_bench_add_test(loaders_sequence_validation_test SRCS sequence_validation_test.cc LINK_LIBS vo_loaders)

@@ -1,0 +1,385 @@
+// `vo-bench datasets list|info` and `vo-bench convert`: what a dataset holds,
+// and the dataset in one plain layout other tools read (docs/datasets.md).
+
+#include <cerrno>
+#include <cinttypes>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "benchmark/cli/commands.h"
+#include "benchmark/cli/table.h"
+#include "loaders/loader.h"
+#include "loaders/youtube.h"
+#include "metrics/input_error.h"
+#include "metrics/trajectory_io.h"
+#include "vo_bench/version.h"
+
+namespace vo::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Options every dataset command shares: which dataset and which sequences.
+struct DatasetArgs {
+  std::string path;
+  std::string kind = "auto";
+  std::vector<std::string> loader_options;
+  std::vector<std::string> splits;
+  std::vector<std::string> sequences;
+  std::vector<std::string> tags;
+};
+
+void AddDatasetOptions(CLI::App& app, DatasetArgs& a) {
+  app.add_option("path", a.path, "dataset root folder")->required();
+  app.add_option("--kind", a.kind, "loader name (`vo-bench datasets list`), or auto to detect")->capture_default_str();
+  app.add_option("--loader-option", a.loader_options, "loader option KEY=VALUE (repeatable), e.g. camera=image_2");
+  app.add_option("--split", a.splits, "only sequences of this split (repeatable)");
+  app.add_option("--sequence", a.sequences, "only this sequence id (repeatable)");
+  app.add_option("--tag", a.tags, "only sequences with this tag KEY=VALUE (repeatable, all must match)");
+}
+
+std::pair<std::string, std::string> KeyValue(const std::string& text, const char* option) {
+  const std::size_t eq = text.find('=');
+  if (eq == std::string::npos || eq == 0) throw InputError(std::string(option) + " " + text + ": expected KEY=VALUE");
+  return {text.substr(0, eq), text.substr(eq + 1)};
+}
+
+struct OpenedDataset {
+  std::unique_ptr<DatasetLoader> loader;
+  std::vector<SequenceInfo> selected;
+};
+
+OpenedDataset Open(const DatasetArgs& a) {
+  LoaderOptions options;
+  for (const std::string& o : a.loader_options) {
+    const auto [key, value] = KeyValue(o, "--loader-option");
+    options[key] = value;
+  }
+  SequenceSelection selection;
+  selection.splits = a.splits;
+  selection.ids = a.sequences;
+  for (const std::string& t : a.tags) selection.tags.push_back(KeyValue(t, "--tag"));
+  OpenedDataset opened;
+  opened.loader = OpenDataset(a.path, a.kind, options);
+  const std::vector<SequenceInfo> all = opened.loader->ListSequences();
+  for (const std::string& id : a.sequences) {
+    const bool known = std::any_of(all.begin(), all.end(), [&](const SequenceInfo& s) { return s.id == id; });
+    if (!known) throw InputError("--sequence " + id + ": no such sequence in " + a.path + " (" + opened.loader->name() + ")");
+  }
+  opened.selected = SelectSequences(all, selection);
+  return opened;
+}
+
+std::string Fixed(double value, int decimals) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.*f", decimals, value);
+  return buffer;
+}
+
+double DurationSeconds(const Sequence& s) {
+  if (s.frames.size() < 2) return 0.0;
+  return static_cast<double>(s.frames.back().t_ns - s.frames.front().t_ns) * 1e-9;
+}
+
+double PathLength(const Sequence& s) {
+  const std::vector<double> d = PathDistances(s.GroundTruth());
+  return d.empty() ? 0.0 : d.back();
+}
+
+nlohmann::json CameraJson(const Camera& c) {
+  return {{"width", c.width}, {"height", c.height}, {"fx", c.fx},   {"fy", c.fy},
+          {"cx", c.cx},       {"cy", c.cy},         {"provenance", ToString(c.provenance)}};
+}
+
+nlohmann::json TagsJson(const std::vector<ConditionTag>& tags) {
+  nlohmann::json j = nlohmann::json::array();
+  for (const ConditionTag& t : tags) {
+    j.push_back({{"key", t.key}, {"value", t.value}, {"source", ToString(t.source)}, {"evidence", t.evidence}});
+  }
+  return j;
+}
+
+std::string TagsText(const std::vector<ConditionTag>& tags) {
+  std::string text;
+  for (const ConditionTag& t : tags) text += (text.empty() ? "" : " ") + t.key + "=" + t.value;
+  return text;
+}
+
+int RunList(int argc, char** argv) {
+  std::string format = "table";
+  CLI::App app{"List the registered dataset loaders (the names --kind takes).", argv[0]};
+  app.add_option("--format", format, "output: table or json")->capture_default_str();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+  }
+  if (format == "json") {
+    nlohmann::json j = nlohmann::json::array();
+    for (const LoaderRegistration& r : LoaderRegistry()) j.push_back({{"name", r.name}, {"description", r.description}});
+    std::printf("%s\n", j.dump(2).c_str());
+    return kExitOk;
+  }
+  if (format != "table") throw InputError("--format: '" + format + "'; expected table or json");
+  for (const LoaderRegistration& r : LoaderRegistry()) std::printf("%-12s %s\n", r.name.c_str(), r.description.c_str());
+  return kExitOk;
+}
+
+int RunInfo(int argc, char** argv) {
+  DatasetArgs a;
+  std::string format = "table";
+  CLI::App app{"Sequences of a dataset: frames, duration, GT path length, camera, tags.", argv[0]};
+  AddDatasetOptions(app, a);
+  app.add_option("--format", format, "output: table or json")->capture_default_str();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+  }
+  if (format != "table" && format != "json") throw InputError("--format: '" + format + "'; expected table or json");
+  const OpenedDataset opened = Open(a);
+
+  nlohmann::json sequences = nlohmann::json::array();
+  TextTable table({"sequence", "split", "frames", "duration[s]", "GT length[m]", "camera", "fx", "provenance", "tags"});
+  std::size_t total_frames = 0, with_gt = 0;
+  double total_duration = 0, total_length = 0;
+  for (const SequenceInfo& info : opened.selected) {
+    const Sequence s = opened.loader->LoadSequence(info.id);
+    const double duration = DurationSeconds(s);
+    const double length = s.has_gt ? PathLength(s) : 0.0;
+    total_frames += s.frames.size();
+    total_duration += duration;
+    total_length += length;
+    with_gt += s.has_gt ? 1 : 0;
+    sequences.push_back({{"id", s.id},
+                         {"split", s.split},
+                         {"frames", s.frames.size()},
+                         {"duration_s", duration},
+                         {"has_gt", s.has_gt},
+                         {"gt_path_length_m", s.has_gt ? nlohmann::json(length) : nlohmann::json(nullptr)},
+                         {"camera", CameraJson(s.camera)},
+                         {"tags", TagsJson(s.tags)}});
+    const std::string size = std::to_string(s.camera.width) + "x" + std::to_string(s.camera.height);
+    table.AddRow({s.id, s.split, std::to_string(s.frames.size()), Fixed(duration, 3), s.has_gt ? Fixed(length, 3) : "n/a",
+                  size, s.camera.has_intrinsics() ? Fixed(s.camera.fx, 2) : "n/a", ToString(s.camera.provenance),
+                  TagsText(s.tags)});
+  }
+  if (format == "json") {
+    const nlohmann::json j = {{"dataset", opened.loader->name()},
+                              {"root", opened.loader->root().string()},
+                              {"sequences", sequences},
+                              {"totals",
+                               {{"sequences", opened.selected.size()},
+                                {"sequences_with_gt", with_gt},
+                                {"frames", total_frames},
+                                {"duration_s", total_duration},
+                                {"gt_path_length_m", total_length}}}};
+    std::printf("%s\n", j.dump(2).c_str());
+    return kExitOk;
+  }
+  table.AddSeparator();
+  table.AddRow({"total (" + std::to_string(opened.selected.size()) + ")", "", std::to_string(total_frames),
+                Fixed(total_duration, 3), Fixed(total_length, 3), "", "", "", ""});
+  std::printf("dataset %s at %s\n%s", opened.loader->name().c_str(), opened.loader->root().string().c_str(),
+              table.Render().c_str());
+  return kExitOk;
+}
+
+// Seconds since the first frame, exact from the integer nanoseconds.
+std::string RelativeSeconds(std::int64_t ns) {
+  const bool negative = ns < 0;
+  const std::uint64_t magnitude = negative ? 0u - static_cast<std::uint64_t>(ns) : static_cast<std::uint64_t>(ns);
+  char buffer[48];
+  std::snprintf(buffer, sizeof buffer, "%s%" PRIu64 ".%09" PRIu64, negative ? "-" : "", magnitude / 1000000000u,
+                magnitude % 1000000000u);
+  return buffer;
+}
+
+void WriteTextFile(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  out.close();
+  if (!out) throw InputError(path.string() + ": cannot write (" + std::strerror(errno) + ")");
+}
+
+// Sequence ids become file names by this rule: every character outside
+// [A-Za-z0-9_.-] becomes '_', and a leading '.' becomes '_' (no hidden files,
+// no "." or ".."). Ids that collide after this are refused.
+std::string SanitizedSequenceName(const std::string& id) {
+  std::string name = id;
+  for (char& c : name) {
+    const bool keep = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' ||
+                      c == '.' || c == '-';
+    if (!keep) c = '_';
+  }
+  if (name.empty()) return "_";
+  if (name[0] == '.') name[0] = '_';
+  return name;
+}
+
+}  // namespace
+
+int RunDatasets(int argc, char** argv) {
+  const std::string usage =
+      "usage: vo-bench datasets list [--format table|json]\n"
+      "       vo-bench datasets info PATH [--kind K] [--loader-option K=V ...] [--split S] [--sequence ID ...]\n"
+      "                                   [--tag K=V ...] [--format table|json]\n";
+  if (argc < 2 || std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0) {
+    std::fprintf(argc < 2 ? stderr : stdout, "%s", usage.c_str());
+    return argc < 2 ? kExitUsage : kExitOk;
+  }
+  std::string program = std::string(argv[0]) + " " + argv[1];
+  std::vector<char*> args;
+  args.push_back(program.data());
+  for (int i = 2; i < argc; ++i) args.push_back(argv[i]);
+  const int n = static_cast<int>(args.size());
+  if (std::strcmp(argv[1], "list") == 0) return RunList(n, args.data());
+  if (std::strcmp(argv[1], "info") == 0) return RunInfo(n, args.data());
+  std::fprintf(stderr, "vo-bench datasets: unknown subcommand '%s'\n%s", argv[1], usage.c_str());
+  return kExitUsage;
+}
+
+int RunConvert(int argc, char** argv) {
+  DatasetArgs a;
+  std::string out_dir;
+  CLI::App app{"Write a dataset in the plain layout (manifest.json, KITTI poses, times, intrinsics, image links)\n"
+               "that evo, the KITTI devkit and the ZeroVO/XVO code read. See docs/datasets.md.",
+               argv[0]};
+  AddDatasetOptions(app, a);
+  app.add_option("--out", out_dir, "output folder (created; must be empty if it exists)")->required();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+  }
+  const OpenedDataset opened = Open(a);
+  if (opened.selected.empty()) throw InputError(a.path + ": no sequence matches the selection; nothing to convert");
+
+  // File names first, so a collision is refused before anything is written.
+  std::map<std::string, std::string> name_owner;  // sanitized name -> id
+  std::vector<std::string> names;
+  for (const SequenceInfo& info : opened.selected) {
+    const std::string name = SanitizedSequenceName(info.id);
+    const auto [it, inserted] = name_owner.emplace(name, info.id);
+    if (!inserted) {
+      throw InputError("sequence ids '" + it->second + "' and '" + info.id + "' both become the file name '" + name +
+                       "'; expected ids that stay distinct after replacing characters outside [A-Za-z0-9_.-] with '_'");
+    }
+    names.push_back(name);
+  }
+
+  const fs::path out = fs::absolute(out_dir);
+  std::error_code ec;
+  if (fs::exists(out, ec) && (!fs::is_directory(out, ec) || !fs::is_empty(out, ec))) {
+    throw InputError(out.string() + ": exists and is not an empty folder; expected a new or empty output folder");
+  }
+  for (const char* sub : {"poses", "times", "intrinsics", "images"}) {
+    fs::create_directories(out / sub, ec);
+    if (ec) throw InputError((out / sub).string() + ": cannot create (" + ec.message() + ")");
+  }
+
+  nlohmann::json manifest_sequences = nlohmann::json::array();
+  std::size_t total_frames = 0;
+  for (std::size_t k = 0; k < opened.selected.size(); ++k) {
+    const Sequence s = opened.loader->LoadSequence(opened.selected[k].id);
+    const std::string& name = names[k];
+    nlohmann::json files = {{"times", "times/" + name + ".txt"}, {"intrinsics", "intrinsics/" + name + ".txt"}};
+    total_frames += s.frames.size();
+
+    std::string times;
+    nlohmann::json t_ns = nlohmann::json::array();
+    nlohmann::json image_sources = nlohmann::json::array();
+    const std::int64_t t0 = s.frames.empty() ? 0 : s.frames.front().t_ns;
+    for (const Frame& f : s.frames) {
+      times += RelativeSeconds(f.t_ns - t0) + "\n";
+      t_ns.push_back(f.t_ns);
+      image_sources.push_back(f.image_path);
+    }
+    WriteTextFile(out / "times" / (name + ".txt"), times);
+
+    char intrinsics[256];
+    std::snprintf(intrinsics, sizeof intrinsics, "%.17g %.17g %.17g %.17g %d %d\n", s.camera.fx, s.camera.fy,
+                  s.camera.cx, s.camera.cy, s.camera.width, s.camera.height);
+    WriteTextFile(out / "intrinsics" / (name + ".txt"), intrinsics);
+
+    // GT: KITTI 12 columns re-based on frame 0 when every frame has a pose;
+    // the 13-column form (frame index first) when some lack one.
+    std::string poses_form = "none";
+    if (s.has_gt) {
+      Trajectory gt = RebasedOnFirstFrame(s.GroundTruth());
+      const bool complete = gt.size() == s.frames.size();
+      gt.t_ns.clear();
+      if (complete) gt.frame_ids.clear();
+      if (!gt.empty()) {
+        WriteTrajectory(out / "poses" / (name + ".txt"), gt, TrajectoryFormat::kKitti);
+        files["poses"] = "poses/" + name + ".txt";
+        poses_form = complete ? "kitti12" : "kitti13";
+      }
+    }
+    if (!files.contains("poses")) files["poses"] = nullptr;
+
+    // Image links: absolute targets; a sampled video frame has no file to link.
+    const fs::path image_dir = out / "images" / name;
+    fs::create_directories(image_dir, ec);
+    if (ec) throw InputError(image_dir.string() + ": cannot create (" + ec.message() + ")");
+    const int digits = s.frames.size() > 1000000 ? 9 : 6;
+    std::size_t links = 0;
+    nlohmann::json link_names = nlohmann::json::array();
+    for (std::size_t i = 0; i < s.frames.size(); ++i) {
+      const Frame& f = s.frames[i];
+      if (f.image_path.empty() || ParseVideoFrameImagePath(f.image_path)) {
+        link_names.push_back(nullptr);
+        continue;
+      }
+      const fs::path target = fs::absolute(f.image_path);
+      char number[32];
+      std::snprintf(number, sizeof number, "%0*zu", digits, i);
+      const std::string link_name = number + target.extension().string();
+      fs::create_symlink(target, image_dir / link_name, ec);
+      if (ec) throw InputError((image_dir / link_name).string() + ": cannot create link (" + ec.message() + ")");
+      link_names.push_back(link_name);
+      ++links;
+    }
+    files["images"] = "images/" + name;
+
+    nlohmann::json entry = {{"id", s.id},
+                            {"name", name},
+                            {"split", s.split},
+                            {"frames", s.frames.size()},
+                            {"has_gt", s.has_gt},
+                            {"poses_form", poses_form},
+                            {"camera", CameraJson(s.camera)},
+                            {"tags", TagsJson(s.tags)},
+                            {"metadata", s.metadata},
+                            {"files", files},
+                            {"image_links", links},
+                            {"image_files", link_names},
+                            {"image_sources", image_sources},
+                            {"t_ns", t_ns}};
+    manifest_sequences.push_back(std::move(entry));
+  }
+  const nlohmann::json manifest = {{"format", "vo-bench-plain"},
+                                   {"format_version", 1},
+                                   {"tool_version", kToolVersion},
+                                   {"dataset", opened.loader->name()},
+                                   {"source_root", opened.loader->root().string()},
+                                   {"conventions",
+                                    {{"poses", "KITTI 3x4 row-major T_world_cam, OpenCV camera axes, re-based on frame 0"},
+                                     {"times", "seconds since the first frame; absolute t_ns here"},
+                                     {"intrinsics", "fx fy cx cy width height"}}},
+                                   {"sequences", manifest_sequences}};
+  WriteTextFile(out / "manifest.json", manifest.dump(2) + "\n");
+  std::printf("wrote %zu sequences (%zu frames) of %s to %s\n", opened.selected.size(), total_frames,
+              opened.loader->name().c_str(), out.string().c_str());
+  return kExitOk;
+}
+
+}  // namespace vo::cli

@@ -1,0 +1,160 @@
+// `vo-bench validate PATH`: every check a dataset builder needs before anyone
+// trains or evaluates on a dataset. Exit 0 when there is no error (warnings
+// allowed), 1 when there is one.
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "benchmark/cli/commands.h"
+#include "gta_capture_format/validator.h"
+#include "loaders/loader.h"
+#include "loaders/sequence_validation.h"
+#include "metrics/input_error.h"
+
+namespace vo::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Finding {
+  std::string sequence;  // "" for dataset-level issues
+  ValidationIssue issue;
+};
+
+ValidationIssue IssueFromError(const InputError& e) {
+  // The message already starts with "FILE:LINE:" when the error names them.
+  return {IssueSeverity::kError, e.file(), e.line(), -1, e.what()};
+}
+
+std::pair<std::string, std::string> KeyValue(const std::string& text, const char* option) {
+  const std::size_t eq = text.find('=');
+  if (eq == std::string::npos || eq == 0) throw InputError(std::string(option) + " " + text + ": expected KEY=VALUE");
+  return {text.substr(0, eq), text.substr(eq + 1)};
+}
+
+std::string IssueLine(const Finding& f) {
+  const ValidationIssue& i = f.issue;
+  std::string line = i.severity == IssueSeverity::kError ? "error" : "warning";
+  if (!f.sequence.empty()) line += " [" + f.sequence + "]";
+  // InputError messages carry their own FILE:LINE prefix.
+  const bool prefixed = !i.file.empty() && i.message.rfind(i.file, 0) == 0;
+  if (!i.file.empty() && !prefixed) {
+    line += " " + i.file;
+    if (i.line > 0) line += ":" + std::to_string(i.line);
+    line += ":";
+  }
+  if (i.frame >= 0 && i.message.rfind("frame ", 0) != 0) line += " frame " + std::to_string(i.frame) + ":";
+  return line + " " + i.message;
+}
+
+}  // namespace
+
+int RunValidate(int argc, char** argv) {
+  std::string path, kind = "auto", format = "table";
+  std::vector<std::string> loader_options, sequences;
+  SequenceValidationOptions options;
+  std::size_t max_print = 200;
+  CLI::App app{"Check a dataset: files present and decodable, timestamps, poses, motion, intrinsics, tags.\n"
+               "Exit 0 when there is no error, 1 when there is one. Thresholds: docs/datasets.md.",
+               argv[0]};
+  app.add_option("path", path, "dataset root folder")->required();
+  app.add_option("--kind", kind, "loader name (`vo-bench datasets list`), or auto to detect")->capture_default_str();
+  app.add_option("--loader-option", loader_options, "loader option KEY=VALUE (repeatable)");
+  app.add_option("--sequence", sequences, "only this sequence id (repeatable)");
+  app.add_flag("--decode-all", options.decode_all, "decode every image (default: first, last and every N-th)");
+  app.add_option("--decode-every", options.decode_every, "N for the decoded sample")->capture_default_str();
+  app.add_option("--max-print", max_print, "table output: print at most this many issues")->capture_default_str();
+  app.add_option("--format", format, "output: table or json")->capture_default_str();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+  }
+  if (format != "table" && format != "json") throw InputError("--format: '" + format + "'; expected table or json");
+  LoaderOptions loader_opts;
+  for (const std::string& o : loader_options) {
+    const auto [key, value] = KeyValue(o, "--loader-option");
+    loader_opts[key] = value;
+  }
+
+  std::vector<Finding> findings;
+  std::size_t checked = 0, failed_to_load = 0;
+  std::string dataset_name = kind;
+  try {
+    const std::unique_ptr<DatasetLoader> loader = OpenDataset(path, kind, loader_opts);
+    dataset_name = loader->name();
+    SequenceSelection selection;
+    selection.ids = sequences;
+    const std::vector<SequenceInfo> all = loader->ListSequences();
+    for (const std::string& id : sequences) {
+      if (std::none_of(all.begin(), all.end(), [&](const SequenceInfo& s) { return s.id == id; })) {
+        throw InputError("--sequence " + id + ": no such sequence in " + path + " (" + loader->name() + ")");
+      }
+    }
+    const std::vector<SequenceInfo> selected = SelectSequences(all, selection);
+    if (all.empty()) findings.push_back({"", {IssueSeverity::kError, path, 0, -1, "no sequences found"}});
+
+    // The GTA capture format has its own, deeper checks of the files (frames.csv rows, clip.json).
+    if (loader->name() == "gta") {
+      for (const ValidationIssue& issue : ValidateGtaDataset(loader->root()).issues) findings.push_back({"", issue});
+    }
+    for (const SequenceInfo& info : selected) {
+      ++checked;
+      Sequence sequence;
+      try {
+        sequence = loader->LoadSequence(info.id);
+      } catch (const InputError& e) {
+        ++failed_to_load;
+        findings.push_back({info.id, IssueFromError(e)});
+        continue;
+      }
+      for (const ValidationIssue& issue : ValidateSequence(sequence, options).issues) {
+        findings.push_back({info.id, issue});
+      }
+    }
+  } catch (const InputError& e) {
+    findings.push_back({"", IssueFromError(e)});
+  }
+
+  std::size_t errors = 0, warnings = 0;
+  for (const Finding& f : findings) (f.issue.severity == IssueSeverity::kError ? errors : warnings) += 1;
+
+  if (format == "json") {
+    nlohmann::json issues = nlohmann::json::array();
+    for (const Finding& f : findings) {
+      issues.push_back({{"severity", f.issue.severity == IssueSeverity::kError ? "error" : "warning"},
+                        {"sequence", f.sequence},
+                        {"file", f.issue.file},
+                        {"line", f.issue.line},
+                        {"frame", f.issue.frame},
+                        {"message", f.issue.message}});
+    }
+    const nlohmann::json j = {{"dataset", dataset_name},
+                              {"root", path},
+                              {"sequences_checked", checked},
+                              {"sequences_failed_to_load", failed_to_load},
+                              {"errors", errors},
+                              {"warnings", warnings},
+                              {"ok", errors == 0},
+                              {"issues", issues}};
+    std::printf("%s\n", j.dump(2).c_str());
+  } else {
+    std::size_t printed = 0;
+    for (const Finding& f : findings) {
+      if (printed++ >= max_print) break;
+      std::printf("%s\n", IssueLine(f).c_str());
+    }
+    if (findings.size() > max_print) std::printf("... %zu more issues (--max-print)\n", findings.size() - max_print);
+    std::printf("%s %s: %zu sequences checked, %zu errors, %zu warnings%s\n", errors == 0 ? "OK" : "FAILED",
+                dataset_name.c_str(), checked, errors, warnings,
+                failed_to_load > 0 ? (" (" + std::to_string(failed_to_load) + " failed to load)").c_str() : "");
+  }
+  return errors == 0 ? kExitOk : kExitInputError;
+}
+
+}  // namespace vo::cli
