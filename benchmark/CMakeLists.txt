@@ -4,15 +4,29 @@ add_library(vo_bench_memory_tuning STATIC common/memory_tuning.cc)
 target_include_directories(vo_bench_memory_tuning PUBLIC ${PROJECT_SOURCE_DIR})
 vo_bench_set_warnings(vo_bench_memory_tuning)
 
+find_package(SQLite3 REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+
+# The harness: results store, method manifests, runner (and, in backends/,
+# the VO backends). Add backend sources to this one target.
+vo_bench_add_library(vo_benchmark
+  SRCS
+    results_store.cc
+    method_manifest.cc
+    runner.cc
+    backend_factory.cc
+  PUBLIC_LINK_LIBS vo_loaders vo_metrics nlohmann_json::nlohmann_json ${OpenCV_LIBS} SQLite::SQLite3 Threads::Threads)
+target_include_directories(vo_benchmark PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_compile_definitions(vo_benchmark PRIVATE VO_BENCH_METHODS_DIR="${PROJECT_SOURCE_DIR}/methods")
+
 add_executable(vo-bench
   cli/main.cc
   cli/table.cc
   cli/eval_command.cc
   cli/simulate_command.cc
-  cli/datasets_command.cc
-  cli/validate_command.cc)
+  cli/run_command.cc)
 target_include_directories(vo-bench PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)
-target_link_libraries(vo-bench PRIVATE vo_loaders vo_metrics vo_bench_memory_tuning CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(vo-bench PRIVATE vo_benchmark vo_loaders vo_metrics vo_bench_memory_tuning CLI11::CLI11 nlohmann_json::nlohmann_json)
 vo_bench_set_warnings(vo-bench)
 
 if(VO_BENCH_BENCHMARKS)

@@ -56,9 +56,10 @@ std::unique_ptr<DatasetLoader> OpenDataset(const std::filesystem::path& root, co
 bool SequenceSelection::Matches(const SequenceInfo& info) const {
   if (!splits.empty() && std::find(splits.begin(), splits.end(), info.split) == splits.end()) return false;
   if (!ids.empty() && std::find(ids.begin(), ids.end(), info.id) == ids.end()) return false;
-  for (const auto& [key, value] : tags) {
-    const bool found = std::any_of(info.tags.begin(), info.tags.end(),
-                                   [&](const ConditionTag& t) { return t.key == key && t.value == value; });
+  for (const auto& wanted : tags) {
+    const bool found = std::any_of(info.tags.begin(), info.tags.end(), [&](const ConditionTag& t) {
+      return t.key == wanted.first && t.value == wanted.second;
+    });
     if (!found) return false;
   }
   return true;

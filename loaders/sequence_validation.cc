@@ -66,7 +66,16 @@ double Seconds(std::int64_t ns) { return static_cast<double>(ns) * 1e-9; }
 void ValidateTimestamps(const Sequence& sequence, const std::string& origin, ValidationReport& report) {
   const std::vector<Frame>& frames = sequence.frames;
   if (frames.empty()) {
-    report.issues.push_back({IssueSeverity::kError, origin, 0, -1, "sequence " + sequence.id + " has no frames"});
+    // A loader that knows why (an AV2 log without the camera's folder) says so
+    // in metadata: that is a gap in the download, not broken data.
+    const auto why = sequence.metadata.find("missing_camera");
+    if (why != sequence.metadata.end()) {
+      report.issues.push_back({IssueSeverity::kWarning, origin, 0, -1,
+                               "sequence " + sequence.id + " has no frames: missing camera (" +
+                                   (why->is_string() ? why->get<std::string>() : why->dump()) + ")"});
+    } else {
+      report.issues.push_back({IssueSeverity::kError, origin, 0, -1, "sequence " + sequence.id + " has no frames"});
+    }
     return;
   }
   std::vector<std::int64_t> steps;

@@ -13,11 +13,9 @@ namespace {
 
 const std::vector<vo::cli::Command>& Commands() {
   static const std::vector<vo::cli::Command> commands = {
-      {"datasets", "list the dataset loaders; summarise a dataset (datasets info PATH)", &vo::cli::RunDatasets},
-      {"convert", "write a dataset in the plain layout (manifest, KITTI poses, times, intrinsics, image links)",
-       &vo::cli::RunConvert},
-      {"validate", "check a dataset: files, timestamps, poses, motion, intrinsics, tags (exit 1 on errors)",
-       &vo::cli::RunValidate},
+      {"run", "run a VO method over a dataset, score it, store the results", &vo::cli::RunRun},
+      {"methods", "list the method manifests", &vo::cli::RunMethods},
+      {"merge", "merge result stores (shards) into one", &vo::cli::RunMerge},
       {"eval", "score trajectory files against ground truth (KITTI, TUM, EuRoC)", &vo::cli::RunEval},
       {"protocols", "list the evaluation protocols and their definitions", &vo::cli::RunProtocols},
       {"simulate-trajectories", "write a generated GT/estimate trajectory set (the built-in demo)",

@@ -74,6 +74,19 @@ TEST(SequenceValidation, RepeatedAndBackwardsTimestampsAreErrorsNamingBothFrames
   EXPECT_THAT(errors[1].message, HasSubstr("timestamp goes backwards: frames 8 and 9 at t_ns 800000000 then 799999999"));
 }
 
+TEST(SequenceValidation, NoFramesIsAnErrorUnlessTheLoaderSaysTheCameraIsMissing) {
+  Sequence s = CleanDrive(0);
+  ValidationReport r = ValidateSequence(s, NoImages());
+  ASSERT_EQ(r.issues.size(), 1u) << r.ToText();
+  EXPECT_EQ(r.issues[0].severity, IssueSeverity::kError);
+  EXPECT_EQ(r.issues[0].message, "sequence drive has no frames");
+  s.metadata["missing_camera"] = "sensors/cameras/stereo_front_left";
+  r = ValidateSequence(s, NoImages());
+  ASSERT_EQ(r.issues.size(), 1u) << r.ToText();
+  EXPECT_EQ(r.issues[0].severity, IssueSeverity::kWarning);
+  EXPECT_EQ(r.issues[0].message, "sequence drive has no frames: missing camera (sensors/cameras/stereo_front_left)");
+}
+
 TEST(SequenceValidation, GapAndImplausibleRateAreWarnings) {
   Sequence s = CleanDrive();
   // 0.6 s before frame 10 (6x the 0.1 s median); positions keep 10 m/s.

@@ -1,0 +1,223 @@
+#include <unistd.h>
+
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "benchmark/backend_factory.h"
+#include "benchmark/cli/commands.h"
+#include "benchmark/cli/table.h"
+#include "benchmark/method_manifest.h"
+#include "benchmark/results_store.h"
+#include "benchmark/runner.h"
+#include "metrics/input_error.h"
+
+namespace vo::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+void OnInterrupt(int) {
+  StopRequested() = true;
+  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the process at once
+}
+
+// --dataset takes a path, or a registry name whose root comes from
+// VO_BENCH_<NAME>_ROOT (e.g. VO_BENCH_KITTI_ROOT).
+fs::path ResolveDataset(const std::string& dataset, std::string& kind) {
+  std::error_code ec;
+  if (fs::is_directory(dataset, ec)) return dataset;
+  const LoaderRegistration* registration = FindLoader(dataset);
+  if (registration == nullptr) {
+    throw InputError("--dataset " + dataset + ": not a directory and not a dataset name (`vo-bench datasets list`)");
+  }
+  kind = dataset;
+  std::string var = "VO_BENCH_" + dataset + "_ROOT";
+  for (char& c : var) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  const char* root = std::getenv(var.c_str());
+  if (root == nullptr || *root == '\0') {
+    throw InputError("--dataset " + dataset + ": set " + var + " to the dataset's folder, or pass the folder itself");
+  }
+  if (!fs::is_directory(root, ec)) throw InputError(var + "=" + root + ": not a directory");
+  return root;
+}
+
+std::pair<std::string, std::string> SplitKeyValue(const std::string& text, const char* option) {
+  const std::size_t eq = text.find('=');
+  if (eq == std::string::npos || eq == 0) throw InputError(std::string(option) + " " + text + ": expected KEY=VALUE");
+  return {text.substr(0, eq), text.substr(eq + 1)};
+}
+
+std::string Cell(const std::optional<double>& v) {
+  if (!v) return "n/a";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4f", *v);
+  return b;
+}
+
+}  // namespace
+
+int RunRun(int argc, char** argv) {
+  CLI::App app{"Run a VO method over every selected sequence of a dataset, score it and store the results.", argv[0]};
+  std::string dataset, method_name, db = "vo-bench.db", protocol_name = "zerovo", intrinsics = "gt", shard, predictions;
+  std::vector<std::string> splits, ids, tags, loader_options;
+  RunOptions options;
+  app.add_option("--dataset", dataset, "dataset folder, or a name (kitti, nuscenes, argoverse2, youtube, gta) with VO_BENCH_<NAME>_ROOT set")->required();
+  app.add_option("--method", method_name, "method manifest name (`vo-bench methods`) or path")->required();
+  app.add_option("--db", db, "results store (SQLite)")->capture_default_str();
+  app.add_flag("--resume", options.resume, "continue the unfinished run with the same configuration in --db");
+  app.add_option("--protocol", protocol_name, "zerovo or kitti")->capture_default_str();
+  app.add_option("--intrinsics", intrinsics, "what the method is given: gt, none, or noisy:LEVEL (relative sigma)")->capture_default_str();
+  app.add_option("--snippet", options.snippet_frames, "restart the method every K frames and chain the snippets");
+  app.add_option("--split", splits, "only sequences of these splits");
+  app.add_option("--sequence", ids, "only these sequence ids");
+  app.add_option("--tag", tags, "only sequences with tag KEY=VALUE (all must match)");
+  app.add_option("--loader-option", loader_options, "loader option KEY=VALUE (camera=CAM_FRONT, ...)");
+  app.add_option("--jobs", options.jobs, "sequences in parallel")->capture_default_str();
+  app.add_option("--shard", shard, "i/n: score only sequences with index % n == i");
+  app.add_option("--predictions", predictions, "score trajectory files in DIR (one per sequence) instead of running");
+  app.add_option("--seed", options.seed, "seed for noise models")->capture_default_str();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+  }
+
+  options.dataset_root = ResolveDataset(dataset, options.dataset_kind);
+  options.protocol = FindProtocol(protocol_name);
+  if (options.protocol == nullptr) throw InputError("--protocol " + protocol_name + ": expected zerovo or kitti");
+  if (intrinsics == "gt") {
+    options.intrinsics = IntrinsicsMode::kGroundTruth;
+  } else if (intrinsics == "none") {
+    options.intrinsics = IntrinsicsMode::kNone;
+  } else if (intrinsics.rfind("noisy:", 0) == 0) {
+    options.intrinsics = IntrinsicsMode::kNoisy;
+    try {
+      options.intrinsics_noise = std::stod(intrinsics.substr(6));
+    } catch (const std::exception&) {
+      throw InputError("--intrinsics " + intrinsics + ": expected noisy:LEVEL, e.g. noisy:0.1");
+    }
+    if (!(options.intrinsics_noise >= 0)) throw InputError("--intrinsics: the noise level must be >= 0");
+  } else {
+    throw InputError("--intrinsics " + intrinsics + ": expected gt, none or noisy:LEVEL");
+  }
+  if (!shard.empty()) {
+    const std::size_t slash = shard.find('/');
+    try {
+      if (slash == std::string::npos) throw std::invalid_argument("no slash");
+      options.shard_index = std::stoul(shard.substr(0, slash));
+      options.shard_count = std::stoul(shard.substr(slash + 1));
+    } catch (const std::exception&) {
+      throw InputError("--shard " + shard + ": expected i/n, e.g. 0/4");
+    }
+  }
+  options.selection.splits = splits;
+  options.selection.ids = ids;
+  for (const std::string& t : tags) options.selection.tags.push_back(SplitKeyValue(t, "--tag"));
+  for (const std::string& l : loader_options) options.loader_options.insert(SplitKeyValue(l, "--loader-option"));
+
+  MethodManifest method = FindMethodManifest(method_name);
+  options.predictions_dir = predictions;
+  if (!predictions.empty()) {
+    if (!fs::is_directory(predictions)) throw InputError("--predictions " + predictions + ": not a directory");
+    method.kind = "predictions";
+  } else if (method.kind == "predictions") {
+    if (method.predictions.empty()) throw InputError("method " + method.name + " scores files: give --predictions DIR");
+    options.predictions_dir = method.file.parent_path() / method.predictions;
+  }
+  const BackendFactory factory = MakeBackendFactory(method);  // fails here, before any work, if something is missing
+
+  ResultsStore store(db);
+  const bool tty = isatty(STDERR_FILENO) != 0;
+  options.progress = [tty](const std::string& line, bool transient) {
+    if (transient && !tty) return;
+    std::fprintf(stderr, "%s\n", line.c_str());
+  };
+  std::signal(SIGINT, OnInterrupt);
+  std::fprintf(stderr, "vo-bench run: %s on %s (%s), protocol %s, results in %s\n", method.name.c_str(),
+               options.dataset_root.c_str(), options.dataset_kind.c_str(), options.protocol->Id().c_str(),
+               fs::absolute(db).c_str());
+  const RunSummary summary = RunBenchmark(options, method, factory, store);
+  std::signal(SIGINT, SIG_DFL);
+
+  // Run summary: this run's sequences as stored (resumed ones included).
+  std::vector<SequenceEvaluation> scored;
+  std::size_t failed = 0;
+  TextTable table({"sequence", "status", "frames", "t_err[%]", "r_err[deg/100m]", "ATE[m]", "s_err"});
+  for (const SequenceRecord& r : store.Sequences(summary.run_id)) {
+    table.AddRow({r.sequence_id, r.status == SequenceStatus::kOk ? "ok" : ToString(r.status), std::to_string(r.frames),
+                  Cell(r.t_err), Cell(r.r_err), Cell(r.ate), Cell(r.s_err)});
+    if (r.status != SequenceStatus::kOk) {
+      ++failed;
+      continue;
+    }
+    SequenceEvaluation e;
+    e.t_err = r.t_err;
+    e.r_err = r.r_err;
+    e.ate = r.ate;
+    e.s_err = r.s_err;
+    e.segments = r.segments;
+    e.privileged = r.privileged;
+    e.alignment = ParseAlignment(r.alignment).value_or(Alignment::kNone);
+    scored.push_back(e);
+  }
+  if (!scored.empty()) {
+    const DatasetEvaluation d = AggregateDataset(scored, *options.protocol);
+    table.AddSeparator();
+    table.AddRow({"mean", std::to_string(scored.size()) + " ok", "", Cell(d.t_err), Cell(d.r_err), Cell(d.ate),
+                  Cell(d.s_err)});
+  }
+  std::printf("%s", table.Render().c_str());
+  std::printf("run %lld: %zu scored, %zu failed, %zu resumed of %zu selected in %.1f s%s; alignment %s%s; store %s\n",
+              static_cast<long long>(summary.run_id), summary.scored, summary.failed, summary.resumed, summary.selected,
+              summary.elapsed_s, summary.interrupted ? " (interrupted: --resume continues)" : "",
+              method.translation == "metric" ? "none" : "per-frame-scale",
+              method.translation == "metric" ? "" : " (privileged)", fs::absolute(db).c_str());
+  (void)failed;
+  return summary.interrupted ? 130 : kExitOk;
+}
+
+int RunMethods(int argc, char** argv) {
+  CLI::App app{"List the method manifests vo-bench finds.", argv[0]};
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+  }
+  TextTable table({"method", "kind", "translation", "intrinsics", "manifest"});
+  for (const MethodManifest& m : ListMethodManifests()) {
+    table.AddRow({m.name, m.kind, m.translation, m.intrinsics, m.file.string()});
+  }
+  std::printf("%s", table.Render().c_str());
+  std::printf("searched: ");
+  for (const fs::path& d : MethodSearchPath()) std::printf("%s ", d.c_str());
+  std::printf("\n");
+  return kExitOk;
+}
+
+int RunMerge(int argc, char** argv) {
+  CLI::App app{"Merge result stores (e.g. one per shard) into one.", argv[0]};
+  std::string out;
+  std::vector<std::string> inputs;
+  app.add_option("out", out, "the store to merge into (created if absent)")->required();
+  app.add_option("inputs", inputs, "stores to copy from")->required();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+  }
+  ResultsStore store(out);
+  for (const std::string& in : inputs) {
+    if (!fs::is_regular_file(in)) throw InputError(in + ": no such results store");
+    const std::size_t n = store.MergeFrom(in);
+    std::printf("%s: %zu run(s) merged into %s\n", in.c_str(), n, out.c_str());
+  }
+  return kExitOk;
+}
+
+}  // namespace vo::cli

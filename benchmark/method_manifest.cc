@@ -1,0 +1,174 @@
+#include "benchmark/method_manifest.h"
+
+#include <cstdlib>
+#include <fstream>
+#include <set>
+
+#include "metrics/input_error.h"
+
+#ifndef VO_BENCH_METHODS_DIR
+#define VO_BENCH_METHODS_DIR "methods"
+#endif
+
+namespace vo {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string RequireString(const nlohmann::json& j, const char* key, const fs::path& file) {
+  if (!j.contains(key) || !j[key].is_string() || j[key].get<std::string>().empty()) {
+    throw InputError(file.string() + ": field '" + key + "' missing or not a non-empty string");
+  }
+  return j[key].get<std::string>();
+}
+
+std::string OptionalString(const nlohmann::json& j, const char* key, const fs::path& file, const std::string& fallback) {
+  if (!j.contains(key)) return fallback;
+  if (!j[key].is_string()) throw InputError(file.string() + ": field '" + key + "' must be a string");
+  return j[key].get<std::string>();
+}
+
+}  // namespace
+
+MethodManifest ReadMethodManifest(const fs::path& file) {
+  std::ifstream in(file);
+  if (!in) throw InputError(file.string() + ": cannot read the method manifest");
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) throw InputError(file.string() + ": not a JSON object; expected a method manifest");
+  static const std::set<std::string> known = {"name",       "kind",       "builtin",    "library",     "command",
+                                              "predictions", "translation", "intrinsics", "options",    "timeouts",
+                                              "requires",   "description"};
+  for (const auto& [key, value] : j.items()) {
+    if (known.count(key) == 0) throw InputError(file.string() + ": unknown field '" + key + "'");
+  }
+  MethodManifest m;
+  m.file = fs::absolute(file);
+  m.name = RequireString(j, "name", file);
+  m.kind = RequireString(j, "kind", file);
+  m.description = OptionalString(j, "description", file, "");
+  m.translation = OptionalString(j, "translation", file, "metric");
+  if (m.translation != "metric" && m.translation != "up-to-scale") {
+    throw InputError(file.string() + ": field 'translation' is '" + m.translation + "'; expected metric or up-to-scale");
+  }
+  m.intrinsics = OptionalString(j, "intrinsics", file, "gt");
+  if (m.intrinsics != "gt" && m.intrinsics != "estimated" && m.intrinsics != "none") {
+    throw InputError(file.string() + ": field 'intrinsics' is '" + m.intrinsics + "'; expected gt, estimated or none");
+  }
+  if (m.kind == "builtin") {
+    m.builtin = RequireString(j, "builtin", file);
+  } else if (m.kind == "shared_library") {
+    m.library = RequireString(j, "library", file);
+  } else if (m.kind == "process") {
+    if (!j.contains("command") || !j["command"].is_array() || j["command"].empty()) {
+      throw InputError(file.string() + ": field 'command' must be a non-empty list of arguments (no shell)");
+    }
+    for (const auto& arg : j["command"]) {
+      if (!arg.is_string()) throw InputError(file.string() + ": field 'command' must hold only strings");
+      m.command.push_back(arg.get<std::string>());
+    }
+  } else if (m.kind == "predictions") {
+    m.predictions = OptionalString(j, "predictions", file, "");
+  } else {
+    throw InputError(file.string() + ": field 'kind' is '" + m.kind +
+                     "'; expected builtin, shared_library, process or predictions");
+  }
+  if (j.contains("options")) {
+    if (!j["options"].is_object()) throw InputError(file.string() + ": field 'options' must be an object");
+    m.options = j["options"];
+  }
+  if (j.contains("timeouts")) {
+    const nlohmann::json& t = j["timeouts"];
+    if (!t.is_object()) throw InputError(file.string() + ": field 'timeouts' must be an object");
+    if (t.contains("frame_s")) m.frame_timeout_s = t["frame_s"].get<double>();
+    if (t.contains("sequence_s")) m.sequence_timeout_s = t["sequence_s"].get<double>();
+    if (!(m.frame_timeout_s > 0) || !(m.sequence_timeout_s > 0)) {
+      throw InputError(file.string() + ": timeouts must be positive seconds");
+    }
+  }
+  if (j.contains("requires")) {
+    if (!j["requires"].is_object()) {
+      throw InputError(file.string() + ": field 'requires' must map environment variables to descriptions");
+    }
+    for (const auto& [var, what] : j["requires"].items()) m.requires_env.emplace_back(var, what.get<std::string>());
+  }
+  return m;
+}
+
+std::vector<fs::path> MethodSearchPath() {
+  std::vector<fs::path> dirs;
+  if (const char* env = std::getenv("VO_BENCH_METHODS_PATH"); env != nullptr) {
+    std::string s(env);
+    std::size_t start = 0;
+    while (start <= s.size()) {
+      const std::size_t end = s.find(':', start);
+      const std::string part = s.substr(start, end == std::string::npos ? std::string::npos : end - start);
+      if (!part.empty()) dirs.emplace_back(part);
+      if (end == std::string::npos) break;
+      start = end + 1;
+    }
+  }
+  dirs.emplace_back(VO_BENCH_METHODS_DIR);
+  return dirs;
+}
+
+MethodManifest FindMethodManifest(const std::string& name) {
+  if (name.find('/') != std::string::npos && fs::is_regular_file(name)) return ReadMethodManifest(name);
+  std::string searched;
+  for (const fs::path& dir : MethodSearchPath()) {
+    const fs::path file = dir / (name + ".json");
+    std::error_code ec;
+    if (fs::is_regular_file(file, ec)) return ReadMethodManifest(file);
+    searched += (searched.empty() ? "" : ", ") + dir.string();
+  }
+  throw InputError("--method " + name + ": no manifest " + name + ".json in " + searched +
+                   " (add a folder with VO_BENCH_METHODS_PATH; `vo-bench methods` lists what is there)");
+}
+
+std::vector<MethodManifest> ListMethodManifests() {
+  std::vector<MethodManifest> out;
+  std::set<std::string> seen;
+  for (const fs::path& dir : MethodSearchPath()) {
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec)) continue;
+    std::vector<fs::path> files;
+    for (const auto& entry : fs::directory_iterator(dir)) {
+      if (entry.path().extension() == ".json") files.push_back(entry.path());
+    }
+    std::sort(files.begin(), files.end());
+    for (const fs::path& f : files) {
+      MethodManifest m = ReadMethodManifest(f);
+      if (seen.insert(m.name).second) out.push_back(std::move(m));
+    }
+  }
+  return out;
+}
+
+std::string ExpandEnvironment(const std::string& text, const MethodManifest& manifest) {
+  std::string out;
+  std::size_t i = 0;
+  while (i < text.size()) {
+    const std::size_t open = text.find("${", i);
+    if (open == std::string::npos) {
+      out += text.substr(i);
+      break;
+    }
+    const std::size_t close = text.find('}', open);
+    if (close == std::string::npos) throw InputError(manifest.file.string() + ": unclosed ${ in '" + text + "'");
+    out += text.substr(i, open - i);
+    const std::string var = text.substr(open + 2, close - open - 2);
+    const char* value = std::getenv(var.c_str());
+    if (value == nullptr || *value == '\0') {
+      std::string what = "a value";
+      for (const auto& [name, description] : manifest.requires_env) {
+        if (name == var) what = description;
+      }
+      throw InputError("method " + manifest.name + " needs " + var + " (" + what + "): set it, e.g. export " + var +
+                       "=/path, or edit " + manifest.file.string());
+    }
+    out += value;
+    i = close + 1;
+  }
+  return out;
+}
+
+}  // namespace vo

@@ -1,0 +1,55 @@
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace vo {
+
+// One small JSON file per method (`methods/<name>.json`), found by
+// `--method NAME` in the repository's methods folder and in user folders
+// (VO_BENCH_METHODS_PATH, colon-separated, searched first).
+//
+//   {"name": "classical", "kind": "builtin", "builtin": "classical",
+//    "translation": "up-to-scale", "intrinsics": "gt",
+//    "options": {...}, "timeouts": {"frame_s": 30, "sequence_s": 3600}}
+//
+// kind: builtin | shared_library ("library": path) | process ("command":
+// [argv...]) | predictions ("predictions": folder of trajectory files).
+// Relative paths are relative to the manifest's folder. `requires` lists
+// environment variables that must name existing paths before any work starts.
+struct MethodManifest {
+  std::filesystem::path file;
+  std::string name;
+  std::string kind;
+  std::string builtin;
+  std::string library;
+  std::vector<std::string> command;
+  std::string predictions;
+  std::string translation = "metric";  // metric | up-to-scale
+  std::string intrinsics = "gt";       // gt | estimated | none: what the method needs
+  nlohmann::json options = nlohmann::json::object();
+  double frame_timeout_s = 60;
+  double sequence_timeout_s = 6 * 3600;
+  std::vector<std::pair<std::string, std::string>> requires_env;  // variable, what it must point to
+  std::string description;
+};
+
+// Parses and checks a manifest; throws InputError naming the file and field.
+MethodManifest ReadMethodManifest(const std::filesystem::path& file);
+
+// Folders searched for manifests, in order.
+std::vector<std::filesystem::path> MethodSearchPath();
+// Throws InputError listing the searched folders when no manifest has the name.
+MethodManifest FindMethodManifest(const std::string& name);
+std::vector<MethodManifest> ListMethodManifests();
+
+// Replaces ${VAR} in manifest strings by the environment's value; throws
+// InputError saying exactly which variable is missing and what it is for.
+std::string ExpandEnvironment(const std::string& text, const MethodManifest& manifest);
+
+}  // namespace vo

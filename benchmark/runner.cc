@@ -1,0 +1,418 @@
+#include "benchmark/runner.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <fstream>
+#include <mutex>
+#include <random>
+#include <thread>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "metrics/input_error.h"
+#include "metrics/trajectory_io.h"
+#include "metrics/trajectory_pairing.h"
+#include "vo_bench/version.h"
+
+namespace vo {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+std::string UtcNow() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buffer[32];
+  std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buffer;
+}
+
+std::string HostName() {
+  char buffer[256] = {};
+  if (gethostname(buffer, sizeof buffer - 1) != 0) return "unknown";
+  return buffer;
+}
+
+double FrameRate(const Sequence& s) {
+  if (s.frames.size() < 2) return 0;
+  const double span = static_cast<double>(s.frames.back().t_ns - s.frames.front().t_ns) * 1e-9;
+  return span > 0 ? static_cast<double>(s.frames.size() - 1) / span : 0;
+}
+
+std::optional<Camera> CameraForBackend(const Sequence& s, const RunOptions& o, std::uint32_t seed) {
+  if (o.intrinsics == IntrinsicsMode::kNone || !s.camera.has_intrinsics()) return std::nullopt;
+  Camera c = s.camera;
+  if (o.intrinsics == IntrinsicsMode::kNoisy) {
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> g(0.0, o.intrinsics_noise);
+    c.fx *= 1.0 + g(rng);
+    c.fy *= 1.0 + g(rng);
+    c.cx *= 1.0 + g(rng);
+    c.cy *= 1.0 + g(rng);
+    c.provenance = CameraProvenance::kEstimated;
+  }
+  return c;
+}
+
+// Decodes the next images on a second thread while the backend works, so
+// decoding stays off the critical path; bounded to a few frames of memory.
+class ImagePrefetcher {
+ public:
+  ImagePrefetcher(const Sequence& sequence, bool decode, std::size_t depth = 8)
+      : sequence_(sequence), decode_(decode), depth_(depth), worker_([this] { Work(); }) {}
+  ~ImagePrefetcher() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    changed_.notify_all();
+    worker_.join();
+  }
+  // Frames in order; throws InputError for an image that cannot be decoded.
+  FrameInput Next() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    changed_.wait(lock, [&] { return !ready_.empty(); });
+    Item item = std::move(ready_.front());
+    ready_.pop_front();
+    changed_.notify_all();
+    if (!item.error.empty()) throw InputError(item.error);
+    return std::move(item.frame);
+  }
+
+ private:
+  struct Item {
+    FrameInput frame;
+    std::string error;
+  };
+  void Work() {
+    for (const Frame& f : sequence_.frames) {
+      Item item;
+      item.frame.index = f.index;
+      item.frame.t_ns = f.t_ns;
+      item.frame.image_path = f.image_path;
+      if (decode_ && !f.image_path.empty()) {
+        item.frame.image = cv::imread(f.image_path, cv::IMREAD_UNCHANGED);
+        if (item.frame.image.empty()) item.error = f.image_path + ": cannot read or decode the image";
+      }
+      std::unique_lock<std::mutex> lock(mutex_);
+      changed_.wait(lock, [&] { return stop_ || ready_.size() < depth_; });
+      if (stop_) return;
+      ready_.push_back(std::move(item));
+      changed_.notify_all();
+    }
+  }
+  const Sequence& sequence_;
+  const bool decode_;
+  const std::size_t depth_;
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::deque<Item> ready_;
+  bool stop_ = false;
+  std::thread worker_;
+};
+
+void CheckPose(const Rigid3d& pose, std::int64_t frame) {
+  if (!pose.rotation.allFinite() || !pose.translation.allFinite()) {
+    throw BackendError(BackendFailure::kInvalidPose, "frame " + std::to_string(frame) + ": pose is not finite");
+  }
+  if (!IsRotation(pose.rotation, kRotationTolerance)) {
+    throw BackendError(BackendFailure::kInvalidPose,
+                       "frame " + std::to_string(frame) + ": rotation is not a rotation (|R^T R - I| = " +
+                           std::to_string(OrthonormalityError(pose.rotation)) + ")");
+  }
+}
+
+// Runs the backend over a sequence (restarting every K frames in snippet
+// mode) and returns the relative poses T_(i-1,i), one per frame after the first.
+std::vector<Rigid3d> RunBackend(Backend& backend, const Sequence& sequence, const RunOptions& o,
+                                const MethodManifest& method, std::uint32_t seed) {
+  SequenceBegin begin;
+  begin.sequence_id = sequence.id;
+  begin.width = sequence.camera.width;
+  begin.height = sequence.camera.height;
+  begin.rate_hz = FrameRate(sequence);
+  begin.camera = CameraForBackend(sequence, o, seed);
+  if (method.kind == "builtin") begin.sequence = &sequence;
+
+  const bool decode = method.kind != "process";  // a process reads the image file itself
+  ImagePrefetcher prefetch(sequence, decode);
+  std::vector<Rigid3d> relative;
+  relative.reserve(sequence.frames.size());
+  const auto start = Clock::now();
+  FrameInput previous;
+  for (std::size_t i = 0; i < sequence.frames.size(); ++i) {
+    if (StopRequested()) throw BackendError(BackendFailure::kError, "interrupted");
+    FrameInput frame = prefetch.Next();
+    const bool restart = o.snippet_frames > 0 && i > 0 && i % o.snippet_frames == 0;
+    if (i == 0 || restart) {
+      if (restart) {
+        backend.EndSequence();
+        backend.BeginSequence(begin);
+        // The new snippet starts from the previous frame, so its first
+        // answer is the motion into this frame.
+        if (backend.ProcessFrame(previous)) {
+          throw BackendError(BackendFailure::kProtocol, "answered a pose for the first frame of a snippet");
+        }
+      } else {
+        backend.BeginSequence(begin);
+      }
+    }
+    const std::optional<Rigid3d> pose = backend.ProcessFrame(frame);
+    if (i == 0) {
+      if (pose) throw BackendError(BackendFailure::kProtocol, "answered a pose for the first frame");
+    } else {
+      if (!pose) throw BackendError(BackendFailure::kProtocol, "no pose for frame " + std::to_string(frame.index));
+      CheckPose(*pose, frame.index);
+      relative.push_back(*pose);
+    }
+    const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+    if (elapsed > method.sequence_timeout_s) {
+      throw BackendError(BackendFailure::kTimeout, "sequence took longer than " +
+                                                       std::to_string(method.sequence_timeout_s) + " s");
+    }
+    previous = std::move(frame);
+  }
+  backend.EndSequence();
+  return relative;
+}
+
+std::string SafeFileName(const std::string& id) {
+  std::string out = id;
+  for (char& c : out) {
+    if (c == '/' || c == '\\' || c == '\0') c = '_';
+  }
+  return out;
+}
+
+Trajectory ReadPrediction(const fs::path& dir, const Sequence& sequence) {
+  for (const char* ext : {".txt", ".csv", ".tum", ".kitti"}) {
+    const fs::path file = dir / (SafeFileName(sequence.id) + ext);
+    std::error_code ec;
+    if (fs::is_regular_file(file, ec)) {
+      TrajectoryReadOptions read;
+      read.duplicate_stamps = DuplicateStamps::kKeepFirst;
+      return ReadTrajectory(file, read);
+    }
+  }
+  throw BackendError(BackendFailure::kError,
+                     "no prediction file " + (dir / (SafeFileName(sequence.id) + ".txt")).string());
+}
+
+nlohmann::json TagsJson(const Sequence& s) {
+  nlohmann::json tags = nlohmann::json::object();
+  for (const ConditionTag& t : s.tags) {
+    if (!tags.contains(t.key)) tags[t.key] = t.value;
+  }
+  return tags;
+}
+
+}  // namespace
+
+std::atomic<bool>& StopRequested() {
+  static std::atomic<bool> stop{false};
+  return stop;
+}
+
+std::string RunConfigKey(const RunOptions& o, const MethodManifest& method) {
+  nlohmann::json j = {{"method", method.name},
+                      {"manifest", method.file.string()},
+                      {"dataset_root", fs::absolute(o.dataset_root).string()},
+                      {"dataset_kind", o.dataset_kind},
+                      {"loader_options", o.loader_options},
+                      {"protocol", o.protocol->Id()},
+                      {"intrinsics", static_cast<int>(o.intrinsics)},
+                      {"intrinsics_noise", o.intrinsics_noise},
+                      {"seed", o.seed},
+                      {"snippet", o.snippet_frames},
+                      {"predictions", o.predictions_dir.string()},
+                      {"options", method.options}};
+  const std::size_t h = std::hash<std::string>{}(j.dump());
+  char buffer[20];
+  std::snprintf(buffer, sizeof buffer, "%016zx", h);
+  return buffer;
+}
+
+RunSummary RunBenchmark(const RunOptions& o, const MethodManifest& method, const BackendFactory& factory,
+                        ResultsStore& store) {
+  const auto started = Clock::now();
+  auto report = [&](const std::string& line, bool transient) {
+    if (o.progress) o.progress(line, transient);
+  };
+  if (o.shard_count == 0 || o.shard_index >= o.shard_count) {
+    throw InputError("--shard: expected i/n with 0 <= i < n");
+  }
+  const std::unique_ptr<DatasetLoader> loader = OpenDataset(o.dataset_root, o.dataset_kind, o.loader_options);
+  std::vector<SequenceInfo> selected = SelectSequences(loader->ListSequences(), o.selection);
+  std::vector<SequenceInfo> mine;
+  for (std::size_t i = 0; i < selected.size(); ++i) {
+    if (i % o.shard_count == o.shard_index) mine.push_back(selected[i]);
+  }
+  const bool predictions = method.kind == "predictions";
+  if (predictions && o.predictions_dir.empty()) {
+    throw InputError("method " + method.name + " scores trajectory files: give --predictions DIR");
+  }
+
+  RunRecord run;
+  run.method = method.name;
+  run.method_kind = predictions ? "predictions" : method.kind;
+  run.translation_scale = method.translation;
+  run.dataset = loader->name();
+  run.dataset_root = fs::absolute(o.dataset_root).string();
+  run.protocol = o.protocol->Id();
+  const Alignment alignment = method.translation == "metric" ? Alignment::kNone : Alignment::kPerFrameScale;
+  run.alignment = ToString(alignment);
+  run.intrinsics = o.intrinsics == IntrinsicsMode::kGroundTruth ? "gt"
+                   : o.intrinsics == IntrinsicsMode::kNone      ? "none"
+                                                                : "noisy:" + std::to_string(o.intrinsics_noise);
+  run.options = {{"snippet_frames", o.snippet_frames}, {"seed", o.seed}, {"loader_options", o.loader_options},
+                 {"method_options", method.options}, {"jobs", o.jobs}};
+  if (!o.predictions_dir.empty()) run.options["predictions"] = fs::absolute(o.predictions_dir).string();
+  run.config_key = RunConfigKey(o, method);
+  run.shard = o.shard_count > 1 ? std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count) : "";
+  run.tool_version = kToolVersion;
+  run.host = HostName();
+  run.started_at = UtcNow();
+
+  RunSummary summary;
+  summary.selected = mine.size();
+  std::vector<std::string> done;
+  if (o.resume) {
+    if (std::optional<RunRecord> previous = store.FindResumableRun(run.config_key, run.shard)) {
+      summary.run_id = previous->id;
+      done = store.StoredSequences(previous->id);
+      report("resuming run " + std::to_string(previous->id) + ": " + std::to_string(done.size()) +
+                 " sequence(s) already stored",
+             false);
+    }
+  }
+  if (summary.run_id == 0) summary.run_id = store.BeginRun(run);
+
+  std::vector<SequenceInfo> todo;
+  for (const SequenceInfo& info : mine) {
+    if (std::find(done.begin(), done.end(), info.id) != done.end()) {
+      ++summary.resumed;
+    } else {
+      todo.push_back(info);
+    }
+  }
+
+  std::mutex mutex;  // store writes, summary and progress
+  std::atomic<std::size_t> next{0};
+  std::exception_ptr store_failure;  // a result that cannot be stored stops the run: never lose results silently
+  auto worker = [&] {
+    while (!StopRequested()) {
+      const std::size_t k = next.fetch_add(1);
+      if (k >= todo.size()) return;
+      const SequenceInfo& info = todo[k];
+      SequenceRecord record;
+      record.run_id = summary.run_id;
+      record.sequence_id = info.id;
+      record.alignment = ToString(alignment);
+      record.privileged = IsPrivileged(alignment);
+      std::vector<SegmentError> segments;
+      Trajectory gt, estimate;
+      const auto t0 = Clock::now();
+      bool interrupted = false;
+      try {
+        const Sequence sequence = loader->LoadSequence(info.id);
+        record.frames = sequence.frames.size();
+        record.tags = TagsJson(sequence);
+        record.metadata = sequence.metadata;
+        const std::uint32_t seed = o.seed + static_cast<std::uint32_t>(std::hash<std::string>{}(info.id) & 0xffff);
+        if (predictions) {
+          estimate = ReadPrediction(o.predictions_dir, sequence);
+        } else {
+          std::unique_ptr<Backend> backend = factory();
+          estimate = ChainRelativePoses(RunBackend(*backend, sequence, o, method, seed));
+          for (const Frame& f : sequence.frames) {
+            estimate.t_ns.push_back(f.t_ns);
+            estimate.frame_ids.push_back(f.index);
+          }
+        }
+        if (sequence.has_gt) {
+          gt = sequence.GroundTruth();
+          Trajectory gt_for_pairing = gt, est_for_pairing = estimate;
+          gt_for_pairing.t_ns.clear();  // pair by frame index: the estimate shares the sequence's frames
+          est_for_pairing.t_ns.clear();
+          if (predictions && !estimate.has_frame_ids()) gt_for_pairing.frame_ids.clear();
+          const TrajectoryPair pair =
+              PairTrajectories(gt_for_pairing, est_for_pairing, PairingOptions{}, "GT of " + info.id, "estimate");
+          const SequenceEvaluation e = EvaluateSequence(pair.gt, pair.est, *o.protocol, alignment, info.id);
+          record.t_err = e.t_err;
+          record.r_err = e.r_err;
+          record.ate = e.ate;
+          record.s_err = e.s_err;
+          record.s_err_printed = e.s_err_printed;
+          record.segments = e.segments;
+          segments = e.segment_errors;
+        }
+      } catch (const BackendError& e) {
+        interrupted = StopRequested();
+        record.status = e.kind() == BackendFailure::kTimeout ? SequenceStatus::kTimeout : SequenceStatus::kFailed;
+        record.reason = ToString(e.kind()) + ": " + e.what();
+      } catch (const InputError& e) {
+        record.status = SequenceStatus::kFailed;
+        record.reason = std::string("input: ") + e.what();
+      } catch (const std::exception& e) {
+        record.status = SequenceStatus::kFailed;
+        record.reason = std::string("error: ") + e.what();
+      }
+      if (interrupted) return;  // in flight when stopped: not stored, --resume redoes it
+      record.elapsed_s = std::chrono::duration<double>(Clock::now() - t0).count();
+      record.frames_per_s = record.elapsed_s > 0 ? static_cast<double>(record.frames) / record.elapsed_s : 0;
+      std::lock_guard<std::mutex> lock(mutex);
+      if (store_failure) return;
+      try {
+        store.RecordSequence(record, segments, gt, estimate);
+      } catch (const InputError&) {
+        store_failure = std::current_exception();
+        StopRequested() = true;
+        return;
+      }
+      summary.frames += record.frames;
+      if (record.status == SequenceStatus::kOk) {
+        ++summary.scored;
+      } else {
+        ++summary.failed;
+      }
+      const std::size_t finished = summary.scored + summary.failed;
+      const double elapsed = std::chrono::duration<double>(Clock::now() - started).count();
+      const double eta = finished > 0 ? elapsed / static_cast<double>(finished) *
+                                            static_cast<double>(todo.size() - finished)
+                                      : 0;
+      char line[512];
+      if (record.status == SequenceStatus::kOk) {
+        std::snprintf(line, sizeof line, "[%zu/%zu] %s: %zu frames, %.1f frames/s, ATE %s m, t_err %s %%  (ETA %.0f s)",
+                      finished, todo.size(), info.id.c_str(), record.frames, record.frames_per_s,
+                      record.ate ? std::to_string(*record.ate).c_str() : "n/a",
+                      record.t_err ? std::to_string(*record.t_err).c_str() : "n/a", eta);
+      } else {
+        std::snprintf(line, sizeof line, "[%zu/%zu] %s: %s (%s)", finished, todo.size(), info.id.c_str(),
+                      ToString(record.status).c_str(), record.reason.c_str());
+      }
+      report(line, false);
+    }
+  };
+  const int jobs = std::max(1, o.jobs);
+  std::vector<std::thread> threads;
+  for (int j = 1; j < jobs; ++j) threads.emplace_back(worker);
+  worker();
+  for (std::thread& t : threads) t.join();
+  if (store_failure) {
+    store.FinishRun(summary.run_id, "interrupted");
+    std::rethrow_exception(store_failure);
+  }
+
+  summary.interrupted = StopRequested();
+  store.FinishRun(summary.run_id, summary.interrupted ? "interrupted" : "finished");
+  summary.elapsed_s = std::chrono::duration<double>(Clock::now() - started).count();
+  return summary;
+}
+
+}  // namespace vo

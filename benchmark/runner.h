@@ -1,0 +1,75 @@
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "benchmark/backend.h"
+#include "benchmark/method_manifest.h"
+#include "benchmark/results_store.h"
+#include "loaders/loader.h"
+#include "metrics/protocol.h"
+
+namespace vo {
+
+// What the backend is told about the camera (the paper's settings).
+enum class IntrinsicsMode {
+  kGroundTruth,  // the dataset's calibration
+  kNone,         // nothing: the method estimates or does without
+  kNoisy,        // calibration with Gaussian noise of a relative level on fx, fy, cx, cy
+};
+
+struct RunOptions {
+  std::string dataset_kind = "auto";  // registry name, or auto-detect
+  std::filesystem::path dataset_root;
+  LoaderOptions loader_options;
+  SequenceSelection selection;
+  const Protocol* protocol = &ZeroVoProtocol();
+  IntrinsicsMode intrinsics = IntrinsicsMode::kGroundTruth;
+  double intrinsics_noise = 0;  // relative sigma for kNoisy (0.1 = 10 %)
+  std::uint32_t seed = 1;
+  // Restart the backend every K frames and chain the snippets (0: never).
+  // Snippet k begins at the last frame of snippet k-1 so the chain stays
+  // continuous.
+  std::size_t snippet_frames = 0;
+  int jobs = 1;
+  std::size_t shard_index = 0;  // this process scores sequences with index % count == index
+  std::size_t shard_count = 1;
+  bool resume = false;
+  std::filesystem::path predictions_dir;  // for predictions methods (or --predictions)
+  // Progress output; the runner never writes to stdout/stderr itself.
+  std::function<void(const std::string& line, bool transient)> progress;
+};
+
+struct RunSummary {
+  std::int64_t run_id = 0;
+  std::size_t selected = 0;   // sequences in this shard
+  std::size_t scored = 0;     // stored ok in this invocation
+  std::size_t failed = 0;     // stored failed/timeout in this invocation
+  std::size_t resumed = 0;    // already in the store, skipped
+  std::size_t frames = 0;
+  double elapsed_s = 0;
+  bool interrupted = false;
+};
+
+// Creates one backend per sequence (per worker thread); null for predictions.
+using BackendFactory = std::function<std::unique_ptr<Backend>()>;
+
+// Set by the command line's SIGINT handler: the runner stops between frames,
+// keeps the sequences already stored and marks the run interrupted.
+std::atomic<bool>& StopRequested();
+
+// Runs `method` over every selected sequence, scores each under the protocol
+// (metric output: no alignment; up-to-scale: per-frame GT scale, privileged)
+// and stores it. A backend failure costs only that sequence. Throws
+// InputError only for problems found before any work (dataset, manifest).
+RunSummary RunBenchmark(const RunOptions& options, const MethodManifest& method, const BackendFactory& factory,
+                        ResultsStore& store);
+
+// A stable key for "the same configuration" (resume and shard merging).
+std::string RunConfigKey(const RunOptions& options, const MethodManifest& method);
+
+}  // namespace vo
