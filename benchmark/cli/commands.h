@@ -20,6 +20,9 @@ int RunSimulateTrajectories(int argc, char** argv);
 int RunRun(int argc, char** argv);
 int RunMethods(int argc, char** argv);
 int RunMerge(int argc, char** argv);
+int RunDatasets(int argc, char** argv);
+int RunConvert(int argc, char** argv);
+int RunValidate(int argc, char** argv);
 
 // Exit codes shared by every command.
 inline constexpr int kExitOk = 0;
