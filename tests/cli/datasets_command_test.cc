@@ -338,8 +338,8 @@ TEST(ValidateCommand, NegativeFocalLengthIsAnError) {
   WriteText(calib, "P0: -7.070912e+02 0 6.018873e+02 0 0 7.070912e+02 1.831104e+02 0 0 0 1 0\n");
   const testing::CommandResult r = RunVoBench("validate " + Quoted(root));
   EXPECT_EQ(r.exit_code, 1) << r.output;
-  EXPECT_THAT(r.output, HasSubstr("error [06]"));
-  EXPECT_THAT(r.output, HasSubstr(calib.string()));
+  // The KITTI calib parser refuses it at load time, with the file and line.
+  EXPECT_THAT(r.output, HasSubstr("error [06] " + calib.string() + ":1: P0: K = P[:, 0:3] has fx -707.091"));
   EXPECT_THAT(r.output, Not(HasSubstr("OK kitti")));
 }
 
