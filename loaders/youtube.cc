@@ -1,5 +1,7 @@
 #include "loaders/youtube.h"
 
+#include "loaders/dataset_paths.h"
+
 #include <algorithm>
 #include <cctype>
 #include <charconv>
@@ -525,8 +527,12 @@ Sequence YouTubeLoader::LoadSequence(const std::string& id) const {
     sequence.frames.push_back(std::move(frame));
   };
 
+  // Folders and files found by the walk may be symlinks: none may lead out of the root.
+  auto inside_root = [&](const fs::path& p) {
+    return ResolveInsideRoot(root_, p.lexically_relative(root_).string(), p.string());
+  };
   if (!clip->second.frames_dir.empty()) {
-    const fs::path& dir = clip->second.frames_dir;
+    const fs::path dir = inside_root(clip->second.frames_dir);
     std::map<std::int64_t, fs::path> files;
     std::error_code ec;
     for (const fs::directory_entry& entry : fs::directory_iterator(dir, ec)) {
@@ -549,7 +555,7 @@ Sequence YouTubeLoader::LoadSequence(const std::string& id) const {
                          " without gaps");
       }
       ++expected;
-      if (in_range(number)) add_frame(number, path.string());
+      if (in_range(number)) add_frame(number, inside_root(path).string());
     }
     if (sequence.frames.empty()) throw InputError(dir.string() + ": no frames in the range of '" + id + "'");
     const ImageSize size = ReadImageSize(sequence.frames.front().image_path);
@@ -557,7 +563,7 @@ Sequence YouTubeLoader::LoadSequence(const std::string& id) const {
     sequence.camera.height = size.height;
     sequence.metadata["frames_dir"] = dir.string();
   } else {
-    const fs::path& path = clip->second.video;
+    const fs::path path = inside_root(clip->second.video);
     cv::VideoCapture capture(path.string());
     if (!capture.isOpened()) {
       throw InputError(path.string() + ": OpenCV cannot open this video; expected a video its backends read");

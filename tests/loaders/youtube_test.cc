@@ -185,6 +185,18 @@ TEST(YouTube, FrameFolderLoadsItsFrames) {
   EXPECT_THAT(ErrorOf([&] { loader->LoadSequence("frames00001:5-2"); }), HasSubstr("expected <videoid> or"));
 }
 
+TEST(YouTube, SymlinkedClipFolderOutsideTheRootIsRefused) {
+  const fs::path root = testing::MakeTempDir("youtube_hostile");
+  const fs::path outside = testing::MakeTempDir("youtube_outside");
+  WriteFile(root / "meta" / "OpenDV-YouTube.json", kTwoVideoList);
+  const cv::Mat image(24, 32, CV_8UC3, cv::Scalar(1, 2, 3));
+  ASSERT_TRUE(cv::imwrite((outside / "000000000.jpg").string(), image));
+  fs::create_directories(root / "val_images");
+  fs::create_directory_symlink(outside, root / "val_images" / "frames00001");
+  const std::unique_ptr<DatasetLoader> loader = OpenDataset(root, "youtube", {});
+  EXPECT_THAT(ErrorOf([&] { loader->LoadSequence("frames00001"); }), HasSubstr("outside the dataset root"));
+}
+
 TEST(YouTube, VideoIsSampledAt10HzAfterTheDiscards) {
   const fs::path root = testing::MakeTempDir("youtube_video");
   const fs::path list = root / "lists" / "mine.json";
