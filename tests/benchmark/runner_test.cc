@@ -34,7 +34,7 @@ fs::path MakeKittiDataset(const std::vector<std::size_t>& frames) {
     std::ofstream times(dir / "times.txt");
     const cv::Mat image(32, 64, CV_8UC1, cv::Scalar(128));
     for (std::size_t i = 0; i < frames[s]; ++i) {
-      char name[16];
+      char name[32];
       std::snprintf(name, sizeof name, "%06zu.png", i);
       cv::imwrite((dir / "image_0" / name).string(), image);
       times << static_cast<double>(i) * 0.1 << "\n";
