@@ -1,6 +1,8 @@
 // Cost of a full evaluation and of the segment search, on generated drives.
-//   vo_bench_metrics_bench --benchmark_filter=FullZerovo   (1e3..1e6 poses)
-//   vo_bench_metrics_bench --benchmark_filter=Segments     (fast vs devkit scan)
+//   vo_bench_metrics_bench --benchmark_filter=FullZerovo --benchmark_repetitions=3   (1e3..1e6 poses)
+//   vo_bench_metrics_bench --benchmark_filter=Segment      (sweep vs the devkit's scan)
+// Read the median of the repetitions: the first 1e6-pose iteration pays for
+// first-touch page faults (see memory_tuning.h), later ones reuse the heap.
 #include <map>
 
 #include <benchmark/benchmark.h>
