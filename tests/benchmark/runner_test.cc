@@ -14,35 +14,15 @@
 #include "metrics/synthetic_drive.h"
 #include "metrics/trajectory_io.h"
 #include "tests/support/fixtures.h"
+#include "tests/support/generated_kitti.h"
 
 namespace vo {
 namespace {
 
 namespace fs = std::filesystem;
 
-// A KITTI odometry layout with generated drives and tiny images.
 fs::path MakeKittiDataset(const std::vector<std::size_t>& frames) {
-  const fs::path root = testing::MakeTempDir("runner_kitti");
-  fs::create_directories(root / "poses");
-  for (std::size_t s = 0; s < frames.size(); ++s) {
-    const std::string id = "0" + std::to_string(s);
-    const fs::path dir = root / "sequences" / id;
-    fs::create_directories(dir / "image_0");
-    std::ofstream(dir / "calib.txt") << "P0: 100 0 32 0 0 100 16 0 0 0 1 0\nP1: 100 0 32 -50 0 100 16 0 0 0 1 0\n"
-                                        "P2: 100 0 32 0 0 100 16 0 0 0 1 0\nP3: 100 0 32 0 0 100 16 0 0 0 1 0\n"
-                                        "Tr: 1 0 0 0 0 1 0 0 0 0 1 0\n";
-    std::ofstream times(dir / "times.txt");
-    const cv::Mat image(32, 64, CV_8UC1, cv::Scalar(128));
-    for (std::size_t i = 0; i < frames[s]; ++i) {
-      char name[32];
-      std::snprintf(name, sizeof name, "%06zu.png", i);
-      cv::imwrite((dir / "image_0" / name).string(), image);
-      times << static_cast<double>(i) * 0.1 << "\n";
-    }
-    WriteTrajectory(root / "poses" / (id + ".txt"), RandomDrive(frames[s], static_cast<std::uint32_t>(s + 3)),
-                    TrajectoryFormat::kKitti);
-  }
-  return root;
+  return testing::MakeGeneratedKittiDataset("runner_kitti", frames, 3);
 }
 
 MethodManifest OracleManifest() {

@@ -10,6 +10,7 @@
 #include "metrics/trajectory_io.h"
 #include "tests/cli/cli_runner.h"
 #include "tests/support/fixtures.h"
+#include "tests/support/generated_kitti.h"
 
 namespace vo {
 namespace {
@@ -21,27 +22,7 @@ using testing::RunVoBench;
 std::string Quoted(const fs::path& p) { return "'" + p.string() + "'"; }
 
 fs::path MakeKittiDataset(std::size_t sequences, std::size_t frames) {
-  const fs::path root = testing::MakeTempDir("run_cli_kitti");
-  fs::create_directories(root / "poses");
-  for (std::size_t s = 0; s < sequences; ++s) {
-    const std::string id = "0" + std::to_string(s);
-    const fs::path dir = root / "sequences" / id;
-    fs::create_directories(dir / "image_0");
-    std::ofstream(dir / "calib.txt") << "P0: 100 0 32 0 0 100 16 0 0 0 1 0\nP1: 100 0 32 -50 0 100 16 0 0 0 1 0\n"
-                                        "P2: 100 0 32 0 0 100 16 0 0 0 1 0\nP3: 100 0 32 0 0 100 16 0 0 0 1 0\n"
-                                        "Tr: 1 0 0 0 0 1 0 0 0 0 1 0\n";
-    std::ofstream times(dir / "times.txt");
-    const cv::Mat image(32, 64, CV_8UC1, cv::Scalar(100));
-    for (std::size_t i = 0; i < frames; ++i) {
-      char name[32];
-      std::snprintf(name, sizeof name, "%06zu.png", i);
-      cv::imwrite((dir / "image_0" / name).string(), image);
-      times << static_cast<double>(i) * 0.1 << "\n";
-    }
-    WriteTrajectory(root / "poses" / (id + ".txt"), RandomDrive(frames, static_cast<std::uint32_t>(s + 1)),
-                    TrajectoryFormat::kKitti);
-  }
-  return root;
+  return testing::MakeGeneratedKittiDataset("run_cli_kitti", std::vector<std::size_t>(sequences, frames), 1);
 }
 
 TEST(RunCommand, OracleOverAKittiLayoutStoresAndSummarises) {
