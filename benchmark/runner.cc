@@ -293,12 +293,12 @@ RunSummary RunBenchmark(const RunOptions& o, const MethodManifest& method, const
   }
   if (summary.run_id == 0) summary.run_id = store.BeginRun(run);
 
-  std::vector<SequenceInfo> todo;
+  std::vector<SequenceInfo> pending;
   for (const SequenceInfo& info : mine) {
     if (std::find(done.begin(), done.end(), info.id) != done.end()) {
       ++summary.resumed;
     } else {
-      todo.push_back(info);
+      pending.push_back(info);
     }
   }
 
@@ -308,8 +308,8 @@ RunSummary RunBenchmark(const RunOptions& o, const MethodManifest& method, const
   auto worker = [&] {
     while (!StopRequested()) {
       const std::size_t k = next.fetch_add(1);
-      if (k >= todo.size()) return;
-      const SequenceInfo& info = todo[k];
+      if (k >= pending.size()) return;
+      const SequenceInfo& info = pending[k];
       SequenceRecord record;
       record.run_id = summary.run_id;
       record.sequence_id = info.id;
@@ -384,16 +384,16 @@ RunSummary RunBenchmark(const RunOptions& o, const MethodManifest& method, const
       const std::size_t finished = summary.scored + summary.failed;
       const double elapsed = std::chrono::duration<double>(Clock::now() - started).count();
       const double eta = finished > 0 ? elapsed / static_cast<double>(finished) *
-                                            static_cast<double>(todo.size() - finished)
+                                            static_cast<double>(pending.size() - finished)
                                       : 0;
       char line[512];
       if (record.status == SequenceStatus::kOk) {
         std::snprintf(line, sizeof line, "[%zu/%zu] %s: %zu frames, %.1f frames/s, ATE %s m, t_err %s %%  (ETA %.0f s)",
-                      finished, todo.size(), info.id.c_str(), record.frames, record.frames_per_s,
+                      finished, pending.size(), info.id.c_str(), record.frames, record.frames_per_s,
                       record.ate ? std::to_string(*record.ate).c_str() : "n/a",
                       record.t_err ? std::to_string(*record.t_err).c_str() : "n/a", eta);
       } else {
-        std::snprintf(line, sizeof line, "[%zu/%zu] %s: %s (%s)", finished, todo.size(), info.id.c_str(),
+        std::snprintf(line, sizeof line, "[%zu/%zu] %s: %s (%s)", finished, pending.size(), info.id.c_str(),
                       ToString(record.status).c_str(), record.reason.c_str());
       }
       report(line, false);
