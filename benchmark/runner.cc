@@ -337,10 +337,20 @@ RunSummary RunBenchmark(const RunOptions& o, const MethodManifest& method, const
         }
         if (sequence.has_gt) {
           gt = sequence.GroundTruth();
+          // A backend's estimate has the sequence's frame indices: pair by
+          // frame. A prediction file pairs by what it carries: frame ids
+          // (13-column KITTI), stamps (TUM/EuRoC, same clock as the
+          // dataset), or rows.
           Trajectory gt_for_pairing = gt, est_for_pairing = estimate;
-          gt_for_pairing.t_ns.clear();  // pair by frame index: the estimate shares the sequence's frames
-          est_for_pairing.t_ns.clear();
-          if (predictions && !estimate.has_frame_ids()) gt_for_pairing.frame_ids.clear();
+          if (estimate.has_frame_ids()) {
+            gt_for_pairing.t_ns.clear();
+            est_for_pairing.t_ns.clear();
+          } else if (estimate.has_stamps()) {
+            gt_for_pairing.frame_ids.clear();
+          } else {
+            gt_for_pairing.t_ns.clear();
+            gt_for_pairing.frame_ids.clear();
+          }
           const TrajectoryPair pair =
               PairTrajectories(gt_for_pairing, est_for_pairing, PairingOptions{}, "GT of " + info.id, "estimate");
           const SequenceEvaluation e = EvaluateSequence(pair.gt, pair.est, *o.protocol, alignment, info.id);
