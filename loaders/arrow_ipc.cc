@@ -482,7 +482,7 @@ std::size_t TypeWidth(Type type) {
   return 0;
 }
 
-double HalfToDouble(std::uint16_t h) {
+double DoubleFromFloat16(std::uint16_t h) {
   const int exponent = (h >> 10) & 0x1f;
   const int mantissa = h & 0x3ff;
   double value = 0;
@@ -639,7 +639,7 @@ void DecodeColumn(const BatchMeta& meta, std::size_t field_index, std::size_t fi
         column.ints.push_back(static_cast<std::int64_t>(v));
         break;
       }
-      case Type::kFloat16: column.doubles.push_back(HalfToDouble(Load<std::uint16_t>(p))); break;
+      case Type::kFloat16: column.doubles.push_back(DoubleFromFloat16(Load<std::uint16_t>(p))); break;
       case Type::kFloat32: column.doubles.push_back(Load<float>(p)); break;
       case Type::kFloat64: column.doubles.push_back(Load<double>(p)); break;
       case Type::kUtf8: case Type::kLargeUtf8: case Type::kBool: break;  // handled above
