@@ -59,12 +59,7 @@ std::size_t CountNonEmptyLines(const fs::path& path) {
   return count;
 }
 
-std::vector<ConditionTag> KittiTags() {
-  const std::string evidence = "KITTI odometry is daytime dry Karlsruhe";
-  return {{"time_of_day", "day", TagSource::kDatasetField, evidence},
-          {"weather", "clear", TagSource::kDatasetField, evidence},
-          {"location", "karlsruhe", TagSource::kDatasetField, evidence}};
-}
+std::vector<ConditionTag> KittiTags() { return KittiKarlsruheTags("KITTI odometry is daytime dry Karlsruhe"); }
 
 // times.txt with each line's text kept for Frame::source_time.
 std::vector<std::int64_t> ReadTimesWithText(const fs::path& path, std::vector<std::string>* source_times) {
@@ -270,6 +265,12 @@ LoaderRegistration KittiOdometryRegistration() {
           [](const fs::path& root, const LoaderOptions& options) -> std::unique_ptr<DatasetLoader> {
             return std::make_unique<KittiOdometryLoader>(root, options);
           }};
+}
+
+std::vector<ConditionTag> KittiKarlsruheTags(const std::string& evidence) {
+  return {{"time_of_day", "day", TagSource::kDatasetField, evidence},
+          {"weather", "clear", TagSource::kDatasetField, evidence},
+          {"location", "karlsruhe", TagSource::kDatasetField, evidence}};
 }
 
 }  // namespace vo

@@ -69,4 +69,8 @@ class KittiOdometryLoader : public DatasetLoader {
 bool DetectKittiOdometry(const std::filesystem::path& root);
 LoaderRegistration KittiOdometryRegistration();
 
+// The fixed condition tags of every KITTI recording (odometry and raw): daytime,
+// dry weather, Karlsruhe; `evidence` says which dataset the rule is for.
+std::vector<ConditionTag> KittiKarlsruheTags(const std::string& evidence);
+
 }  // namespace vo

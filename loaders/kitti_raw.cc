@@ -51,12 +51,7 @@ int ParseFixedDigits(std::string_view text) {
   return value;
 }
 
-std::vector<ConditionTag> KittiRawTags() {
-  const std::string evidence = "KITTI raw drives are daytime dry Karlsruhe";
-  return {{"time_of_day", "day", TagSource::kDatasetField, evidence},
-          {"weather", "clear", TagSource::kDatasetField, evidence},
-          {"location", "karlsruhe", TagSource::kDatasetField, evidence}};
-}
+std::vector<ConditionTag> KittiRawTags() { return KittiKarlsruheTags("KITTI raw drives are daytime dry Karlsruhe"); }
 
 // timestamps.txt: one wall-clock string per line.
 std::vector<std::int64_t> ReadTimestamps(const fs::path& path, std::vector<std::string>* texts) {
