@@ -37,7 +37,7 @@ MethodManifest ReadMethodManifest(const fs::path& file) {
   if (j.is_discarded() || !j.is_object()) throw InputError(file.string() + ": not a JSON object; expected a method manifest");
   static const std::set<std::string> known = {"name",       "kind",       "builtin",    "library",     "command",
                                               "predictions", "translation", "intrinsics", "options",    "timeouts",
-                                              "requires",   "description"};
+                                              "requires",   "description", "images"};
   for (const auto& [key, value] : j.items()) {
     if (known.count(key) == 0) throw InputError(file.string() + ": unknown field '" + key + "'");
   }
@@ -53,6 +53,10 @@ MethodManifest ReadMethodManifest(const fs::path& file) {
   m.intrinsics = OptionalString(j, "intrinsics", file, "gt");
   if (m.intrinsics != "gt" && m.intrinsics != "estimated" && m.intrinsics != "none") {
     throw InputError(file.string() + ": field 'intrinsics' is '" + m.intrinsics + "'; expected gt, estimated or none");
+  }
+  m.images = OptionalString(j, "images", file, m.kind == "process" ? "paths" : "decoded");
+  if (m.images != "decoded" && m.images != "paths") {
+    throw InputError(file.string() + ": field 'images' is '" + m.images + "'; expected decoded or paths");
   }
   if (m.kind == "builtin") {
     m.builtin = RequireString(j, "builtin", file);
@@ -79,6 +83,12 @@ MethodManifest ReadMethodManifest(const fs::path& file) {
   if (j.contains("timeouts")) {
     const nlohmann::json& t = j["timeouts"];
     if (!t.is_object()) throw InputError(file.string() + ": field 'timeouts' must be an object");
+    for (const auto& [key, value] : t.items()) {
+      if (key != "frame_s" && key != "sequence_s") {
+        throw InputError(file.string() + ": unknown field 'timeouts." + key + "'; expected frame_s or sequence_s");
+      }
+      if (!value.is_number()) throw InputError(file.string() + ": field 'timeouts." + key + "' must be a number of seconds");
+    }
     if (t.contains("frame_s")) m.frame_timeout_s = t["frame_s"].get<double>();
     if (t.contains("sequence_s")) m.sequence_timeout_s = t["sequence_s"].get<double>();
     if (!(m.frame_timeout_s > 0) || !(m.sequence_timeout_s > 0)) {
@@ -89,7 +99,10 @@ MethodManifest ReadMethodManifest(const fs::path& file) {
     if (!j["requires"].is_object()) {
       throw InputError(file.string() + ": field 'requires' must map environment variables to descriptions");
     }
-    for (const auto& [var, what] : j["requires"].items()) m.requires_env.emplace_back(var, what.get<std::string>());
+    for (const auto& [var, what] : j["requires"].items()) {
+      if (!what.is_string()) throw InputError(file.string() + ": field 'requires." + var + "' must be a description string");
+      m.requires_env.emplace_back(var, what.get<std::string>());
+    }
   }
   return m;
 }

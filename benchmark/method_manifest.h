@@ -15,7 +15,7 @@ namespace vo {
 // (VO_BENCH_METHODS_PATH, colon-separated, searched first).
 //
 //   {"name": "classical", "kind": "builtin", "builtin": "classical",
-//    "translation": "up-to-scale", "intrinsics": "gt",
+//    "translation": "up-to-scale", "intrinsics": "gt", "images": "decoded",
 //    "options": {...}, "timeouts": {"frame_s": 30, "sequence_s": 3600}}
 //
 // kind: builtin | shared_library ("library": path) | process ("command":
@@ -32,6 +32,11 @@ struct MethodManifest {
   std::string predictions;
   std::string translation = "metric";  // metric | up-to-scale
   std::string intrinsics = "gt";       // gt | estimated | none: what the method needs
+  // decoded: the runner decodes each image (off the critical path, in a
+  // prefetch thread) and hands the pixels over; paths: the method reads the
+  // files itself or needs no pixels (the oracle), so nothing is decoded.
+  // Default: paths for process backends, decoded otherwise.
+  std::string images = "decoded";
   nlohmann::json options = nlohmann::json::object();
   double frame_timeout_s = 60;
   double sequence_timeout_s = 6 * 3600;
