@@ -131,7 +131,8 @@ void CheckPose(const Rigid3d& pose, std::int64_t frame) {
 // Runs the backend over a sequence (restarting every K frames in snippet
 // mode) and returns the relative poses T_(i-1,i), one per frame after the first.
 std::vector<Rigid3d> RunBackend(Backend& backend, const Sequence& sequence, const RunOptions& o,
-                                const MethodManifest& method, std::uint32_t seed) {
+                                const MethodManifest& method, std::uint32_t seed,
+                                std::atomic<std::size_t>& frames_done) {
   SequenceBegin begin;
   begin.sequence_id = sequence.id;
   begin.width = sequence.camera.width;
@@ -140,7 +141,7 @@ std::vector<Rigid3d> RunBackend(Backend& backend, const Sequence& sequence, cons
   begin.camera = CameraForBackend(sequence, o, seed);
   if (method.kind == "builtin") begin.sequence = &sequence;
 
-  const bool decode = method.kind != "process";  // a process reads the image file itself
+  const bool decode = method.images == "decoded";
   ImagePrefetcher prefetch(sequence, decode);
   std::vector<Rigid3d> relative;
   relative.reserve(sequence.frames.size());
@@ -177,6 +178,7 @@ std::vector<Rigid3d> RunBackend(Backend& backend, const Sequence& sequence, cons
                                                        std::to_string(method.sequence_timeout_s) + " s");
     }
     previous = std::move(frame);
+    frames_done.fetch_add(1, std::memory_order_relaxed);
   }
   backend.EndSequence();
   return relative;
@@ -202,6 +204,37 @@ Trajectory ReadPrediction(const fs::path& dir, const Sequence& sequence) {
   }
   throw BackendError(BackendFailure::kError,
                      "no prediction file " + (dir / (SafeFileName(sequence.id) + ".txt")).string());
+}
+
+std::string Duration(double seconds) {
+  char buffer[32];
+  const long s = std::lround(std::max(0.0, seconds));
+  if (s >= 3600) {
+    std::snprintf(buffer, sizeof buffer, "%ldh%02ldm", s / 3600, (s / 60) % 60);
+  } else if (s >= 60) {
+    std::snprintf(buffer, sizeof buffer, "%ldm%02lds", s / 60, s % 60);
+  } else {
+    std::snprintf(buffer, sizeof buffer, "%lds", s);
+  }
+  return buffer;
+}
+
+// The live line: sequences done, frames/s over the run, ETA. The ETA comes
+// from frames when the loader knows every sequence's length, else from
+// sequences.
+std::string LiveProgressLine(std::size_t finished, std::size_t total, std::size_t frames, std::size_t total_frames,
+                             double elapsed_s) {
+  const double fps = elapsed_s > 0 ? static_cast<double>(frames) / elapsed_s : 0;
+  std::string eta = "?";
+  if (total_frames > 0 && fps > 0) {
+    eta = Duration(static_cast<double>(total_frames > frames ? total_frames - frames : 0) / fps);
+  } else if (finished > 0) {
+    eta = Duration(elapsed_s / static_cast<double>(finished) * static_cast<double>(total - finished));
+  }
+  char line[160];
+  std::snprintf(line, sizeof line, "[%zu/%zu sequences] %zu frames, %.1f frames/s, ETA %s", finished, total, frames,
+                fps, eta.c_str());
+  return line;
 }
 
 nlohmann::json TagsJson(const Sequence& s) {
@@ -302,8 +335,19 @@ RunSummary RunBenchmark(const RunOptions& o, const MethodManifest& method, const
     }
   }
 
+  std::size_t total_frames = 0;  // 0: some length unknown
+  for (const SequenceInfo& info : pending) {
+    if (info.frames == 0) {
+      total_frames = 0;
+      break;
+    }
+    total_frames += info.frames;
+  }
+
   std::mutex mutex;  // store writes, summary and progress
   std::atomic<std::size_t> next{0};
+  std::atomic<std::size_t> frames_done{0};     // frames through the backend in this invocation
+  std::atomic<std::size_t> sequences_done{0};  // stored in this invocation
   std::exception_ptr store_failure;  // a result that cannot be stored stops the run: never lose results silently
   auto worker = [&] {
     while (!StopRequested()) {
@@ -329,7 +373,7 @@ RunSummary RunBenchmark(const RunOptions& o, const MethodManifest& method, const
           estimate = ReadPrediction(o.predictions_dir, sequence);
         } else {
           std::unique_ptr<Backend> backend = factory();
-          estimate = ChainRelativePoses(RunBackend(*backend, sequence, o, method, seed));
+          estimate = ChainRelativePoses(RunBackend(*backend, sequence, o, method, seed, frames_done));
           for (const Frame& f : sequence.frames) {
             estimate.t_ns.push_back(f.t_ns);
             estimate.frame_ids.push_back(f.index);
@@ -386,6 +430,7 @@ RunSummary RunBenchmark(const RunOptions& o, const MethodManifest& method, const
         return;
       }
       summary.frames += record.frames;
+      sequences_done.fetch_add(1);
       if (record.status == SequenceStatus::kOk) {
         ++summary.scored;
       } else {
@@ -409,11 +454,38 @@ RunSummary RunBenchmark(const RunOptions& o, const MethodManifest& method, const
       report(line, false);
     }
   };
+  // The live line, refreshed while the workers run (transient: a terminal
+  // overwrites it, a log drops it).
+  std::mutex ticker_mutex;
+  std::condition_variable ticker_wake;
+  bool workers_done = false;
+  std::thread ticker;
+  if (o.progress && o.progress_interval_s > 0) {
+    ticker = std::thread([&] {
+      std::unique_lock<std::mutex> lock(ticker_mutex);
+      while (!ticker_wake.wait_for(lock, std::chrono::duration<double>(o.progress_interval_s),
+                                   [&] { return workers_done; })) {
+        const double elapsed = std::chrono::duration<double>(Clock::now() - started).count();
+        const std::string line =
+            LiveProgressLine(sequences_done.load(), pending.size(), frames_done.load(), total_frames, elapsed);
+        std::lock_guard<std::mutex> report_lock(mutex);
+        report(line, true);
+      }
+    });
+  }
   const int jobs = std::max(1, o.jobs);
   std::vector<std::thread> threads;
   for (int j = 1; j < jobs; ++j) threads.emplace_back(worker);
   worker();
   for (std::thread& t : threads) t.join();
+  if (ticker.joinable()) {
+    {
+      std::lock_guard<std::mutex> lock(ticker_mutex);
+      workers_done = true;
+    }
+    ticker_wake.notify_all();
+    ticker.join();
+  }
   if (store_failure) {
     store.FinishRun(summary.run_id, "interrupted");
     std::rethrow_exception(store_failure);

@@ -40,8 +40,13 @@ struct RunOptions {
   std::size_t shard_count = 1;
   bool resume = false;
   std::filesystem::path predictions_dir;  // for predictions methods (or --predictions)
-  // Progress output; the runner never writes to stdout/stderr itself.
+  // Progress output; the runner never writes to stdout/stderr itself. A
+  // line per stored sequence (transient = false) and, every
+  // progress_interval_s while sequences run, a live line (transient = true:
+  // sequences done, frames/s, ETA) that a terminal overwrites in place.
+  // Calls are serialised.
   std::function<void(const std::string& line, bool transient)> progress;
+  double progress_interval_s = 0.5;  // 0: no live line
 };
 
 struct RunSummary {

@@ -1,7 +1,10 @@
 #include "benchmark/runner.h"
 
 #include <filesystem>
+#include <chrono>
 #include <fstream>
+#include <iostream>
+#include <thread>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -193,6 +196,137 @@ TEST(MethodManifest, ShippedManifestsParseAndZerovoSaysWhatIsMissing) {
   EXPECT_EQ(ReadMethodManifest(fs::path(VO_BENCH_SOURCE_DIR) / "methods" / "classical.json").translation,
             "up-to-scale");
   EXPECT_EQ(ReadMethodManifest(fs::path(VO_BENCH_SOURCE_DIR) / "methods" / "oracle.json").builtin, "oracle");
+}
+
+
+// Wraps the oracle and records what the runner hands over per frame.
+class RecordingOracle : public Backend {
+ public:
+  RecordingOracle(std::vector<bool>* decoded, std::chrono::microseconds delay)
+      : decoded_(decoded), delay_(delay), oracle_(MakeOracleBackend(OracleOptions{})) {}
+  std::string name() const override { return "recording"; }
+  TranslationScale scale() const override { return TranslationScale::kMetric; }
+  void BeginSequence(const SequenceBegin& b) override { oracle_->BeginSequence(b); }
+  std::optional<Rigid3d> ProcessFrame(const FrameInput& f) override {
+    if (decoded_ != nullptr) decoded_->push_back(!f.image.empty());
+    std::this_thread::sleep_for(delay_);
+    return oracle_->ProcessFrame(f);
+  }
+  void EndSequence() override { oracle_->EndSequence(); }
+
+ private:
+  std::vector<bool>* decoded_;
+  std::chrono::microseconds delay_;
+  std::unique_ptr<Backend> oracle_;
+};
+
+TEST(Runner, DecodesImagesOnlyForMethodsThatAskForPixels) {
+  const fs::path root = MakeKittiDataset({20});
+  for (const char* images : {"decoded", "paths"}) {
+    ResultsStore store(testing::MakeTempDir("runner_db") / "results.db");
+    MethodManifest method = OracleManifest();
+    method.images = images;
+    std::vector<bool> decoded;
+    RunOptions o = Options(root);
+    o.progress_interval_s = 0;
+    RunBenchmark(o, method, [&] { return std::make_unique<RecordingOracle>(&decoded, std::chrono::microseconds(0)); },
+                 store);
+    ASSERT_EQ(decoded.size(), 20u);
+    const bool expected = std::string(images) == "decoded";
+    for (bool d : decoded) EXPECT_EQ(d, expected) << images;
+  }
+}
+
+// While sequences run the runner emits a live line (sequences done, frames/s,
+// ETA) at the set interval, and one line per stored sequence.
+TEST(Runner, LiveProgressLineCountsSequencesFramesAndEta) {
+  const fs::path root = MakeKittiDataset({60, 60});
+  ResultsStore store(testing::MakeTempDir("runner_db") / "results.db");
+  RunOptions o = Options(root);
+  o.progress_interval_s = 0.02;
+  std::vector<std::string> live, stored;
+  o.progress = [&](const std::string& line, bool transient) { (transient ? live : stored).push_back(line); };
+  RunBenchmark(o, OracleManifest(),
+               [] { return std::make_unique<RecordingOracle>(nullptr, std::chrono::microseconds(3000)); }, store);
+  ASSERT_EQ(stored.size(), 2u);
+  EXPECT_THAT(stored[0], ::testing::StartsWith("[1/2] 0"));
+  EXPECT_THAT(stored[1], ::testing::StartsWith("[2/2] 0"));
+  // 120 frames x 3 ms = 0.36 s at a 20 ms interval: several live lines.
+  ASSERT_GE(live.size(), 3u);
+  for (const std::string& line : live) {
+    EXPECT_THAT(line, ::testing::MatchesRegex(R"(\[[0-2]/2 sequences\] [0-9]+ frames, [0-9.]+ frames/s, ETA ([0-9hms]+|\?))"))
+        << line;
+  }
+  EXPECT_THAT(live.front(), ::testing::StartsWith("[0/2 sequences]"));
+}
+
+// The classical backend end to end through the runner on the 51 real KITTI
+// 06 frames: loader, prefetch, backend, per-frame GT scale, store.
+TEST(Runner, ClassicalOnRealKitti06FramesScoresWithinTheMeasuredBound) {
+  VO_SKIP_WITHOUT_FIXTURES();
+  const fs::path fixture = testing::FixturesDir() / "kitti" / "seq06_first51";
+  const fs::path root = testing::MakeTempDir("runner_kitti06");
+  const fs::path seq = root / "sequences" / "06";
+  fs::create_directories(seq / "image_0");
+  fs::create_directories(root / "poses");
+  std::ofstream times(seq / "times.txt");
+  for (int i = 0; i < 51; ++i) {
+    char name[32];
+    std::snprintf(name, sizeof name, "%06d.png", i);
+    fs::create_symlink(fixture / "image_l" / name, seq / "image_0" / name);
+    times << i * 0.1 << "\n";
+  }
+  times.close();
+  fs::copy_file(fixture / "calib.txt", seq / "calib.txt");
+  fs::copy_file(fixture / "poses.txt", root / "poses" / "06.txt");
+
+  // The clip is 50 m long: the paper's 100-800 m segments do not fit, so
+  // score 10-40 m segments (the same protocol otherwise).
+  Protocol short_segments = ZeroVoProtocol();
+  short_segments.name = "zerovo-short";
+  short_segments.segments.lengths_m = {10, 20, 30, 40};
+  RunOptions o = Options(root);
+  o.protocol = &short_segments;
+  const MethodManifest method = ReadMethodManifest(fs::path(VO_BENCH_SOURCE_DIR) / "methods" / "classical.json");
+  ResultsStore store(testing::MakeTempDir("runner_db") / "results.db");
+  const RunSummary summary = RunBenchmark(o, method, MakeBackendFactory(method), store);
+  ASSERT_EQ(summary.scored, 1u);
+  const SequenceRecord r = store.Sequences(summary.run_id).at(0);
+  ASSERT_EQ(r.status, SequenceStatus::kOk) << r.reason;
+  EXPECT_TRUE(r.privileged);
+  EXPECT_EQ(r.alignment, "per-frame-scale");
+  EXPECT_EQ(r.segments, 14u);
+  ASSERT_TRUE(r.t_err && r.r_err && r.ate);
+  std::cout << "classical through the runner, KITTI 06 frames 0-50: t_err " << *r.t_err << " %, r_err " << *r.r_err
+            << " deg/100m, ATE " << *r.ate << " m, " << r.frames_per_s << " frames/s\n";
+  // The backend test measured t_err 0.76 %, r_err 2.05 deg/100 m on these
+  // frames; the runner must hand over the same images and score the same.
+  EXPECT_LT(*r.t_err, 2.0);
+  EXPECT_LT(*r.r_err, 5.0);
+  EXPECT_LT(*r.ate, 1.0);
+}
+
+TEST(MethodManifest, ImagesFieldSaysWhetherTheRunnerDecodes) {
+  const fs::path dir = testing::MakeTempDir("manifest_images");
+  std::ofstream(dir / "p.json") << R"({"name": "p", "kind": "process", "command": ["x"]})";
+  std::ofstream(dir / "b.json") << R"({"name": "b", "kind": "builtin", "builtin": "classical"})";
+  std::ofstream(dir / "bad.json") << R"({"name": "bad", "kind": "builtin", "builtin": "oracle", "images": "pixels"})";
+  std::ofstream(dir / "t.json") << R"({"name": "t", "kind": "builtin", "builtin": "oracle", "timeouts": {"frame_s": "5"}})";
+  EXPECT_EQ(ReadMethodManifest(dir / "p.json").images, "paths");
+  EXPECT_EQ(ReadMethodManifest(dir / "b.json").images, "decoded");
+  EXPECT_EQ(ReadMethodManifest(fs::path(VO_BENCH_SOURCE_DIR) / "methods" / "oracle.json").images, "paths");
+  try {
+    ReadMethodManifest(dir / "bad.json");
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("field 'images' is 'pixels'; expected decoded or paths"));
+  }
+  try {
+    ReadMethodManifest(dir / "t.json");
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("field 'timeouts.frame_s' must be a number of seconds"));
+  }
 }
 
 }  // namespace
