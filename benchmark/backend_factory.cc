@@ -35,7 +35,7 @@ fs::path RelativeToManifest(const MethodManifest& m, const std::string& path) {
 
 }  // namespace
 
-BackendFactory MakeBackendFactory(const MethodManifest& m) {
+BackendFactory MakeBackendFactory(const MethodManifest& m, const fs::path& log) {
   if (m.kind == "predictions") return {};  // files produced elsewhere: the method's own needs do not apply
   for (const auto& [var, what] : m.requires_env) ExpandEnvironment("${" + var + "}", m);
   if (m.kind == "builtin") {
@@ -76,6 +76,7 @@ BackendFactory MakeBackendFactory(const MethodManifest& m) {
     options.frame_timeout = std::chrono::milliseconds(static_cast<std::int64_t>(m.frame_timeout_s * 1000));
     options.sequence_timeout = std::chrono::milliseconds(static_cast<std::int64_t>(m.sequence_timeout_s * 1000));
     options.working_directory = m.file.parent_path();
+    options.stderr_log = log.empty() ? log : fs::absolute(log);
     return [argv, options] { return StartProcessBackend(argv, options); };
   }
   throw InputError(m.file.string() + ": kind '" + m.kind + "' has no backend");

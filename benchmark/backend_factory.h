@@ -1,5 +1,7 @@
 #pragma once
 
+#include <filesystem>
+
 #include "benchmark/method_manifest.h"
 #include "benchmark/runner.h"
 
@@ -9,6 +11,7 @@ namespace vo {
 // (environment variables, library and command paths) before any work and
 // throws InputError saying exactly what is missing and how to provide it.
 // Predictions methods get an empty factory.
-BackendFactory MakeBackendFactory(const MethodManifest& method);
+// `log`: where external processes' stderr goes (appended; empty: nowhere).
+BackendFactory MakeBackendFactory(const MethodManifest& method, const std::filesystem::path& log = {});
 
 }  // namespace vo

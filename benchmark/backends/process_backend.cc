@@ -263,7 +263,11 @@ void ProcessBackend::HandleStderrBytes(const char* data, std::size_t size) {
     }
     if (!line.empty() && line.back() == '\r') line.pop_back();
     ++stats_.stderr_lines;
-    if (child_ && child_->log.is_open()) child_->log << line << '\n' << std::flush;
+    if (child_ && child_->log.is_open()) {
+      // Several sequences may share one log (--jobs): say whose line it is.
+      if (!sequence_id_.empty()) child_->log << '[' << sequence_id_ << "] ";
+      child_->log << line << '\n' << std::flush;
+    }
     if (options_.on_stderr_line) options_.on_stderr_line(line);
     stderr_tail_.push_back(line);
     if (stderr_tail_.size() > kStderrTailLines) stderr_tail_.erase(stderr_tail_.begin());
@@ -353,6 +357,7 @@ std::string ProcessBackend::ReadLine(Clock::time_point deadline, const std::stri
 }
 
 void ProcessBackend::BeginSequence(const SequenceBegin& begin) {
+  sequence_id_ = begin.sequence_id;
   if (!child_) Start();  // a fresh child after an earlier failure
   nlohmann::json camera = nullptr;
   if (begin.camera && begin.camera->has_intrinsics()) {

@@ -35,7 +35,7 @@ struct ProcessOptions {
   std::chrono::milliseconds sequence_timeout{0};      // sequence_begin to the last reply; 0 = none
   std::chrono::milliseconds kill_grace{2000};         // SIGTERM to SIGKILL, and bye to SIGTERM
   std::filesystem::path working_directory;            // empty: inherit
-  std::filesystem::path stderr_log;                   // empty: no file; else appended to
+  std::filesystem::path stderr_log;                   // empty: no file; else appended to, "[sequence] line"
   std::function<void(const std::string&)> on_stderr_line;  // called from the runner's thread
 };
 
@@ -89,6 +89,7 @@ class ProcessBackend : public Backend {
   std::chrono::steady_clock::time_point sequence_deadline_ = std::chrono::steady_clock::time_point::max();
   bool in_sequence_ = false;
   bool first_frame_ = true;
+  std::string sequence_id_;  // for the log lines
 };
 
 std::unique_ptr<Backend> StartProcessBackend(const std::vector<std::string>& argv, const ProcessOptions& options = {});

@@ -64,7 +64,7 @@ std::string Cell(const std::optional<double>& v) {
 
 int RunRun(int argc, char** argv) {
   CLI::App app{"Run a VO method over every selected sequence of a dataset, score it and store the results.", argv[0]};
-  std::string dataset, method_name, db = "vo-bench.db", protocol_name = "zerovo", intrinsics = "gt", shard, predictions;
+  std::string dataset, method_name, db = "vo-bench.db", protocol_name = "zerovo", intrinsics, shard, predictions, log;
   std::vector<std::string> splits, ids, tags, loader_options;
   RunOptions options;
   app.add_option("--dataset", dataset, "dataset folder, or a name (kitti, nuscenes, argoverse2, youtube, gta) with VO_BENCH_<NAME>_ROOT set")->required();
@@ -72,7 +72,9 @@ int RunRun(int argc, char** argv) {
   app.add_option("--db", db, "results store (SQLite)")->capture_default_str();
   app.add_flag("--resume", options.resume, "continue the unfinished run with the same configuration in --db");
   app.add_option("--protocol", protocol_name, "zerovo or kitti")->capture_default_str();
-  app.add_option("--intrinsics", intrinsics, "what the method is given: gt, none, or noisy:LEVEL (relative sigma)")->capture_default_str();
+  app.add_option("--intrinsics", intrinsics,
+                 "what the method is given: gt, none, or noisy:LEVEL (relative sigma); default from the manifest "
+                 "(gt when it needs calibration, none when it estimates intrinsics itself or needs none)");
   app.add_option("--snippet", options.snippet_frames, "restart the method every K frames and chain the snippets");
   app.add_option("--split", splits, "only sequences of these splits");
   app.add_option("--sequence", ids, "only these sequence ids");
@@ -82,12 +84,15 @@ int RunRun(int argc, char** argv) {
   app.add_option("--shard", shard, "i/n: score only sequences with index % n == i");
   app.add_option("--predictions", predictions, "score trajectory files in DIR (one per sequence) instead of running");
   app.add_option("--seed", options.seed, "seed for noise models")->capture_default_str();
+  app.add_option("--log", log, "run log: external methods' stderr, one line per message (default: the store's name with .log)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? kExitOk : kExitUsage;
   }
 
+  MethodManifest method = FindMethodManifest(method_name);
+  if (intrinsics.empty()) intrinsics = method.intrinsics == "gt" ? "gt" : "none";
   options.dataset_root = ResolveDataset(dataset, options.dataset_kind);
   options.protocol = FindProtocol(protocol_name);
   if (options.protocol == nullptr) throw InputError("--protocol " + protocol_name + ": expected zerovo or kitti");
@@ -121,7 +126,6 @@ int RunRun(int argc, char** argv) {
   for (const std::string& t : tags) options.selection.tags.push_back(SplitKeyValue(t, "--tag"));
   for (const std::string& l : loader_options) options.loader_options.insert(SplitKeyValue(l, "--loader-option"));
 
-  MethodManifest method = FindMethodManifest(method_name);
   options.predictions_dir = predictions;
   if (!predictions.empty()) {
     if (!fs::is_directory(predictions)) throw InputError("--predictions " + predictions + ": not a directory");
@@ -130,20 +134,30 @@ int RunRun(int argc, char** argv) {
     if (method.predictions.empty()) throw InputError("method " + method.name + " scores files: give --predictions DIR");
     options.predictions_dir = method.file.parent_path() / method.predictions;
   }
-  const BackendFactory factory = MakeBackendFactory(method);  // fails here, before any work, if something is missing
+  if (log.empty()) log = fs::path(db).replace_extension(".log").string();
+  // Fails here, before any work, if something the method needs is missing.
+  const BackendFactory factory = MakeBackendFactory(method, log);
 
   ResultsStore store(db);
   const bool tty = isatty(STDERR_FILENO) != 0;
+  // On a terminal the live line is rewritten in place and the per-sequence
+  // lines scroll above it; in a log only the per-sequence lines appear.
   options.progress = [tty](const std::string& line, bool transient) {
-    if (transient && !tty) return;
-    std::fprintf(stderr, "%s\n", line.c_str());
+    if (!tty) {
+      if (!transient) std::fprintf(stderr, "%s\n", line.c_str());
+      return;
+    }
+    std::fprintf(stderr, "\r\033[K%s%s", line.c_str(), transient ? "" : "\n");
+    std::fflush(stderr);
   };
   std::signal(SIGINT, OnInterrupt);
-  std::fprintf(stderr, "vo-bench run: %s on %s (%s), protocol %s, results in %s\n", method.name.c_str(),
-               options.dataset_root.c_str(), options.dataset_kind.c_str(), options.protocol->Id().c_str(),
-               fs::absolute(db).c_str());
+  std::fprintf(stderr, "vo-bench run: %s on %s (%s), protocol %s, intrinsics %s, results in %s%s%s\n",
+               method.name.c_str(), options.dataset_root.c_str(), options.dataset_kind.c_str(),
+               options.protocol->Id().c_str(), intrinsics.c_str(), fs::absolute(db).c_str(),
+               method.kind == "process" ? ", log " : "", method.kind == "process" ? fs::absolute(log).c_str() : "");
   const RunSummary summary = RunBenchmark(options, method, factory, store);
   std::signal(SIGINT, SIG_DFL);
+  if (tty) std::fprintf(stderr, "\r\033[K");
 
   // Run summary: this run's sequences as stored (resumed ones included).
   std::vector<SequenceEvaluation> scored;

@@ -489,7 +489,9 @@ TEST(ProcessBackend, StderrGoesToTheLogAndTheNextSequenceRestartsTheChild) {
   std::ifstream in(log);
   std::stringstream text;
   text << in.rdbuf();
-  EXPECT_EQ(text.str(), "model loaded\nmodel loaded\n");
+  // The first child spoke at start-up, before any sequence; the restarted
+  // one for sequence "s".
+  EXPECT_EQ(text.str(), "model loaded\n[s] model loaded\n");
 }
 
 // ---- classical, on the real KITTI 06 frames ----

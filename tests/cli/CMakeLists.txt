@@ -7,5 +7,5 @@ add_dependencies(cli_datasets_command_test vo-bench)
 
 vo_bench_add_test(cli_run_command_test SRCS run_command_test.cc LINK_LIBS vo_benchmark)
 target_compile_definitions(cli_run_command_test PRIVATE VO_BENCH_EXECUTABLE="$<TARGET_FILE:vo-bench>"
-  VO_BENCH_PYTHON_DIR="${PROJECT_SOURCE_DIR}/python")
-add_dependencies(cli_run_command_test vo-bench)
+  VO_BENCH_PYTHON_DIR="${PROJECT_SOURCE_DIR}/python" VO_EXAMPLE_PLUGIN="$<TARGET_FILE:example_oracle_plugin>")
+add_dependencies(cli_run_command_test vo-bench example_oracle_plugin)

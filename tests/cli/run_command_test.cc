@@ -1,5 +1,6 @@
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -109,6 +110,134 @@ TEST(RunCommand, KillNineLosesOnlyTheSequencesInFlightAndResumeCompletes) {
   const std::vector<SequenceRecord> all = store.Sequences(store.Runs()[0].id);
   ASSERT_EQ(all.size(), 5u);
   for (const SequenceRecord& s : all) EXPECT_EQ(s.status, SequenceStatus::kOk) << s.reason;
+}
+
+
+// The Python backend of the kill test, slowed to `delay_s` per frame.
+void WriteSlowPythonMethod(const fs::path& dir, double delay_s) {
+  std::ofstream(dir / "slow.py") << "import sys, time\nsys.path.insert(0, " << Quoted(VO_BENCH_PYTHON_DIR)
+                                 << ")\nimport vo_bench_backend as vb\n"
+                                    "class Slow(vb.Backend):\n"
+                                    "    name = 'slow'\n"
+                                    "    translation = 'up-to-scale'\n"
+                                    "    def begin(self, info):\n        self.first = True\n"
+                                    "    def step(self, image_path, t_ns):\n"
+                                    "        time.sleep(" << delay_s << ")\n"
+                                    "        if self.first:\n            self.first = False\n            return None\n"
+                                    "        return [[1,0,0,0],[0,1,0,0],[0,0,1,0.9]]\n"
+                                    "if __name__ == '__main__':\n    vb.run(Slow)\n";
+  std::ofstream(dir / "slow.json") << R"({"name": "slow", "kind": "process", "command": ["python3", "slow.py"],
+                                       "translation": "up-to-scale", "intrinsics": "none"})";
+}
+
+// Ctrl-C on a terminal signals the whole foreground process group: vo-bench
+// and the backend's child. The run stops, keeps the finished sequences, is
+// marked interrupted and exits 130; --resume completes it.
+TEST(RunCommand, CtrlCKeepsFinishedSequencesMarksTheRunInterruptedAndExits130) {
+  const fs::path root = MakeKittiDataset(5, 30);
+  const fs::path dir = testing::MakeTempDir("run_cli_sigint");
+  WriteSlowPythonMethod(dir, 0.05);
+  const fs::path db = dir / "r.db";
+  const std::string run = "run --dataset " + Quoted(root) + " --method slow --db " + Quoted(db);
+  const std::string env = "VO_BENCH_METHODS_PATH=" + Quoted(dir) + " ";
+  // setsid makes vo-bench the leader of its own group, so `kill -INT -PID`
+  // reaches it and its child as a terminal's Ctrl-C would.
+  // 5 sequences x 30 frames x 50 ms: ~7.5 s; interrupted after 3.5 s.
+  const testing::CommandResult interrupted =
+      RunVoBench("--version && " + env + "setsid " + std::string(VO_BENCH_EXECUTABLE) + " " + run +
+                 " > " + Quoted(dir / "out.txt") + " 2>&1 & pid=$!; sleep 3.5; kill -INT -$pid; wait $pid; "
+                 "echo exit=$?; cat " + Quoted(dir / "out.txt"));
+  EXPECT_THAT(interrupted.output, HasSubstr("exit=130")) << interrupted.output;
+  EXPECT_THAT(interrupted.output, HasSubstr("interrupted: --resume continues")) << interrupted.output;
+  std::size_t stored = 0;
+  {
+    ResultsStore store(db);
+    ASSERT_EQ(store.Runs().size(), 1u);
+    EXPECT_EQ(store.Runs()[0].status, "interrupted");
+    EXPECT_FALSE(store.Runs()[0].finished_at.empty());
+    const std::vector<SequenceRecord> kept = store.Sequences(store.Runs()[0].id);
+    stored = kept.size();
+    // The sequence in flight when the signal came is not stored as a failure.
+    for (const SequenceRecord& s : kept) EXPECT_EQ(s.status, SequenceStatus::kOk) << s.sequence_id << ": " << s.reason;
+  }
+  EXPECT_GE(stored, 1u);
+  EXPECT_LT(stored, 5u);
+  const testing::CommandResult resumed =
+      RunVoBench("--version && " + env + std::string(VO_BENCH_EXECUTABLE) + " " + run + " --resume");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_THAT(resumed.output, HasSubstr(std::to_string(stored) + " resumed of 5"));
+  ResultsStore store(db);
+  ASSERT_EQ(store.Runs().size(), 1u);
+  EXPECT_EQ(store.Runs()[0].status, "finished");
+  EXPECT_EQ(store.Sequences(store.Runs()[0].id).size(), 5u);
+}
+
+std::string Number(double value) {
+  std::ostringstream s;
+  s.precision(17);
+  s << value;
+  return s.str();
+}
+
+// The same noisy oracle three ways, each through `vo-bench run` with its own
+// manifest: built in, the example C plugin behind the shared-library ABI, and
+// the Python example behind the external-process protocol. The stored
+// metrics and trajectories agree.
+TEST(RunCommand, PluginAndPythonBackendsGiveTheBuiltInOraclesNumbers) {
+  if (std::system("python3 -c 'import json' > /dev/null 2>&1") != 0) GTEST_SKIP() << "python3 is not installed";
+  const fs::path root = MakeKittiDataset(1, 300);
+  const fs::path gt = root / "poses" / "00.txt";
+  const fs::path dir = testing::MakeTempDir("run_cli_parity");
+  const double rotation_sigma = 0.002, translation_sigma = 0.03, scale = 1.05, yaw_drift = 0.0005;
+  const int seed = 42;
+  const std::string noise = "\"seed\": " + std::to_string(seed) + ", \"rotation_sigma\": " + Number(rotation_sigma) +
+                            ", \"translation_sigma\": " + Number(translation_sigma) + ", \"scale\": " + Number(scale) +
+                            ", \"yaw_drift\": " + Number(yaw_drift);
+  std::ofstream(dir / "noisy_oracle.json") << R"({"name": "noisy_oracle", "kind": "builtin", "builtin": "oracle",
+      "translation": "metric", "intrinsics": "none", "images": "paths", "options": {)" << noise << "}}";
+  std::ofstream(dir / "plugin_oracle.json") << R"({"name": "plugin_oracle", "kind": "shared_library", "library": ")"
+                                            << VO_EXAMPLE_PLUGIN << R"(", "translation": "metric", "intrinsics": "none",
+      "images": "paths", "options": {"gt_path": ")" << gt.string() << "\", " << noise << "}}";
+  std::ofstream(dir / "python_oracle.json")
+      << R"({"name": "python_oracle", "kind": "process", "translation": "metric", "intrinsics": "none", "command": ["python3", ")"
+      << VO_BENCH_PYTHON_DIR << R"(/example_oracle_backend.py", ")" << gt.string() << R"(", "--seed", ")" << seed
+      << R"(", "--rotation-sigma", ")" << Number(rotation_sigma) << R"(", "--translation-sigma", ")"
+      << Number(translation_sigma) << R"(", "--scale", ")" << Number(scale) << R"(", "--yaw-drift", ")"
+      << Number(yaw_drift) << "\"]}";
+  const fs::path db = dir / "r.db";
+  const std::string env = "VO_BENCH_METHODS_PATH=" + Quoted(dir) + " ";
+  for (const char* method : {"noisy_oracle", "plugin_oracle", "python_oracle"}) {
+    const testing::CommandResult r = RunVoBench("--version && " + env + std::string(VO_BENCH_EXECUTABLE) +
+                                                " run --dataset " + Quoted(root) + " --method " + method + " --db " +
+                                                Quoted(db));
+    ASSERT_EQ(r.exit_code, 0) << method << "\n" << r.output;
+  }
+  ResultsStore store(db);
+  const std::vector<RunRecord> runs = store.Runs();
+  ASSERT_EQ(runs.size(), 3u);
+  const SequenceRecord builtin = store.Sequences(runs[0].id).at(0);
+  ASSERT_EQ(builtin.status, SequenceStatus::kOk) << builtin.reason;
+  ASSERT_TRUE(builtin.ate && builtin.s_err);
+  EXPECT_GT(*builtin.ate, 0.1);  // the noise is real
+  const Trajectory expected = store.LoadTrajectory(runs[0].id, "00", "estimate");
+  for (std::size_t k = 1; k < 3; ++k) {
+    const SequenceRecord other = store.Sequences(runs[k].id).at(0);
+    ASSERT_EQ(other.status, SequenceStatus::kOk) << runs[k].method << ": " << other.reason;
+    EXPECT_NEAR(*other.ate, *builtin.ate, 1e-9) << runs[k].method;
+    EXPECT_NEAR(*other.s_err, *builtin.s_err, 1e-9) << runs[k].method;
+    EXPECT_EQ(other.t_err.has_value(), builtin.t_err.has_value()) << runs[k].method;
+    if (other.t_err && builtin.t_err) {
+      EXPECT_NEAR(*other.t_err, *builtin.t_err, 1e-9) << runs[k].method;
+      EXPECT_NEAR(*other.r_err, *builtin.r_err, 1e-9) << runs[k].method;
+    }
+    const Trajectory got = store.LoadTrajectory(runs[k].id, "00", "estimate");
+    ASSERT_EQ(got.size(), expected.size());
+    double worst = 0;
+    for (std::size_t i = 0; i < got.size(); ++i) {
+      worst = std::max(worst, (got.poses[i].translation - expected.poses[i].translation).norm());
+    }
+    EXPECT_LT(worst, 1e-9) << runs[k].method;
+  }
 }
 
 }  // namespace
