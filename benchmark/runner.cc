@@ -443,10 +443,10 @@ RunSummary RunBenchmark(const RunOptions& o, const MethodManifest& method, const
                                       : 0;
       char line[512];
       if (record.status == SequenceStatus::kOk) {
-        std::snprintf(line, sizeof line, "[%zu/%zu] %s: %zu frames, %.1f frames/s, ATE %s m, t_err %s %%  (ETA %.0f s)",
+        std::snprintf(line, sizeof line, "[%zu/%zu] %s: %zu frames, %.1f frames/s, ATE %s, t_err %s  (ETA %.0f s)",
                       finished, pending.size(), info.id.c_str(), record.frames, record.frames_per_s,
-                      record.ate ? std::to_string(*record.ate).c_str() : "n/a",
-                      record.t_err ? std::to_string(*record.t_err).c_str() : "n/a", eta);
+                      record.ate ? (std::to_string(*record.ate) + " m").c_str() : "n/a",
+                      record.t_err ? (std::to_string(*record.t_err) + " %").c_str() : "n/a", eta);
       } else {
         std::snprintf(line, sizeof line, "[%zu/%zu] %s: %s (%s)", finished, pending.size(), info.id.c_str(),
                       ToString(record.status).c_str(), record.reason.c_str());

@@ -40,6 +40,14 @@ def normal_at(seed, k):
     return math.sqrt(-2.0 * math.log(u1)) * math.cos(6.283185307179586 * u2)
 
 
+def sequence_seed(seed, sequence_id):
+    """seed XOR FNV-1a-64 of the sequence id's UTF-8 bytes."""
+    h = 0xCBF29CE484222325
+    for byte in sequence_id.encode("utf-8"):
+        h = ((h ^ byte) * 0x100000001B3) & MASK
+    return seed ^ h
+
+
 def mat_mul(a, b):
     return [[a[r][0] * b[0][c] + a[r][1] * b[1][c] + a[r][2] * b[2][c] for c in range(3)] for r in range(3)]
 
@@ -57,13 +65,13 @@ def rodrigues(w):
     return [[out[r][c] + s * kx[r][c] + v * kx2[r][c] for c in range(3)] for r in range(3)]
 
 
-def noisy_relative_pose(a, b, index, o):
+def noisy_relative_pose(a, b, index, o, seed):
     ra = [[a[4 * r + c] for c in range(3)] for r in range(3)]
     rb = [[b[4 * r + c] for c in range(3)] for r in range(3)]
     d = [b[4 * r + 3] - a[4 * r + 3] for r in range(3)]
     rg = [[ra[0][r] * rb[0][c] + ra[1][r] * rb[1][c] + ra[2][r] * rb[2][c] for c in range(3)] for r in range(3)]
     tg = [ra[0][r] * d[0] + ra[1][r] * d[1] + ra[2][r] * d[2] for r in range(3)]
-    n = [normal_at(o.seed, 6 * index + j) for j in range(6)]
+    n = [normal_at(seed, 6 * index + j) for j in range(6)]
     w = [o.rotation_sigma * n[0], o.rotation_sigma * n[1], o.rotation_sigma * n[2]]
     cy, sy = math.cos(o.yaw_drift), math.sin(o.yaw_drift)
     yaw = [[cy, 0.0, sy], [0.0, 1.0, 0.0], [-sy, 0.0, cy]]
@@ -90,13 +98,14 @@ class Oracle(vb.Backend):
 
     def begin(self, info):
         self.previous = None
+        self.seed = sequence_seed(self.options.seed, info["id"])
 
     def step(self, image_path, t_ns):
         index = self.frame_index
         previous, self.previous = self.previous, index
         if previous is None:
             return None
-        return noisy_relative_pose(self.poses[previous], self.poses[index], index, self.options)
+        return noisy_relative_pose(self.poses[previous], self.poses[index], index, self.options, self.seed)
 
 
 if __name__ == "__main__":

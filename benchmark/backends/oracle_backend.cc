@@ -61,6 +61,8 @@ class OracleBackend : public Backend {
                          "oracle: sequence '" + begin.sequence_id + "' has no ground truth; the oracle needs GT poses");
     }
     sequence_ = begin.sequence;
+    sequence_options_ = options_;
+    sequence_options_.seed = OracleSequenceSeed(options_.seed, begin.sequence_id);
     position_.clear();
     for (std::size_t k = 0; k < sequence_->frames.size(); ++k) position_[sequence_->frames[k].index] = k;
     previous_.reset();
@@ -75,7 +77,7 @@ class OracleBackend : public Backend {
     }
     const Rigid3d& current = *sequence_->frames[it->second].T_world_cam;
     std::optional<Rigid3d> result;
-    if (previous_) result = OracleRelativePose(*previous_, current, frame.index, options_);
+    if (previous_) result = OracleRelativePose(*previous_, current, frame.index, sequence_options_);
     previous_ = current;
     return result;
   }
@@ -87,6 +89,7 @@ class OracleBackend : public Backend {
 
  private:
   OracleOptions options_;
+  OracleOptions sequence_options_;  // options_ with this sequence's seed
   const Sequence* sequence_ = nullptr;
   std::unordered_map<std::int64_t, std::size_t> position_;
   std::optional<Rigid3d> previous_;
@@ -138,6 +141,15 @@ std::uint64_t SplitMix64At(std::uint64_t seed, std::uint64_t counter) {
 
 double OracleUniform(std::uint64_t seed, std::uint64_t counter) {
   return (static_cast<double>(SplitMix64At(seed, counter) >> 12) + 0.5) * 0x1p-52;
+}
+
+std::uint64_t OracleSequenceSeed(std::uint64_t seed, std::string_view sequence_id) {
+  std::uint64_t hash = 0xcbf29ce484222325ull;
+  for (const char ch : sequence_id) {
+    hash ^= static_cast<unsigned char>(ch);
+    hash *= 0x100000001b3ull;
+  }
+  return seed ^ hash;
 }
 
 double OracleNormal(std::uint64_t seed, std::uint64_t k) {

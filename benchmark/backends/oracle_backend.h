@@ -11,13 +11,17 @@
 //   R = (Rg Exp(w)) Ry(yaw_drift),      t = scale * tg + tau
 // Exp is Rodrigues' formula, Ry the rotation about the camera y axis (down in
 // OpenCV axes, so a yaw). n_j is a standard normal that depends only on the
-// seed and the frame index i (not on earlier frames, so a restarted backend
-// draws the same noise): n_j = OracleNormal(seed, 6 i + j).
+// sequence's seed and the frame index i (not on earlier frames, so a
+// restarted backend draws the same noise): n_j = OracleNormal(s, 6 i + j)
+// with s = OracleSequenceSeed(seed, sequence id), so every sequence of a
+// dataset gets its own draws and a sequence gets the same draws in any run,
+// shard or order.
 
 #include <cstdint>
 #include <map>
 #include <memory>
 #include <string>
+#include <string_view>
 
 #include "benchmark/backend.h"
 
@@ -48,8 +52,11 @@ double OracleUniform(std::uint64_t seed, std::uint64_t counter);
 // Box-Muller (cosine branch only): sqrt(-2 ln u1) cos(2 pi u2) with
 // u1 = OracleUniform(seed, 2 k), u2 = OracleUniform(seed, 2 k + 1).
 double OracleNormal(std::uint64_t seed, std::uint64_t k);
+// seed XOR FNV-1a-64(sequence id bytes): offset 0xcbf29ce484222325, prime 0x100000001b3.
+std::uint64_t OracleSequenceSeed(std::uint64_t seed, std::string_view sequence_id);
 
-// The noisy T_(i-1,i) for frame `index` (the index of the later frame).
+// The noisy T_(i-1,i) for frame `index` (the index of the later frame),
+// drawn with options.seed as it is (callers pass the sequence's seed).
 Rigid3d OracleRelativePose(const Rigid3d& T_world_prev, const Rigid3d& T_world_cur, std::int64_t index,
                            const OracleOptions& options);
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "benchmark/backend_factory.h"
 #include "benchmark/cli/commands.h"
@@ -65,7 +66,7 @@ std::string Cell(const std::optional<double>& v) {
 int RunRun(int argc, char** argv) {
   CLI::App app{"Run a VO method over every selected sequence of a dataset, score it and store the results.", argv[0]};
   std::string dataset, method_name, db = "vo-bench.db", protocol_name = "zerovo", intrinsics, shard, predictions, log;
-  std::vector<std::string> splits, ids, tags, loader_options;
+  std::vector<std::string> splits, ids, tags, loader_options, method_options;
   RunOptions options;
   app.add_option("--dataset", dataset, "dataset folder, or a name (kitti, nuscenes, argoverse2, youtube, gta) with VO_BENCH_<NAME>_ROOT set")->required();
   app.add_option("--method", method_name, "method manifest name (`vo-bench methods`) or path")->required();
@@ -80,6 +81,8 @@ int RunRun(int argc, char** argv) {
   app.add_option("--sequence", ids, "only these sequence ids");
   app.add_option("--tag", tags, "only sequences with tag KEY=VALUE (all must match)");
   app.add_option("--loader-option", loader_options, "loader option KEY=VALUE (camera=CAM_FRONT, ...)");
+  app.add_option("--method-option", method_options,
+                 "set or override an option of the method's manifest, KEY=VALUE (rotation_sigma=0.01, ...)");
   app.add_option("--jobs", options.jobs, "sequences in parallel")->capture_default_str();
   app.add_option("--shard", shard, "i/n: score only sequences with index % n == i");
   app.add_option("--predictions", predictions, "score trajectory files in DIR (one per sequence) instead of running");
@@ -93,6 +96,12 @@ int RunRun(int argc, char** argv) {
 
   MethodManifest method = FindMethodManifest(method_name);
   if (intrinsics.empty()) intrinsics = method.intrinsics == "gt" ? "gt" : "none";
+  for (const std::string& text : method_options) {
+    const auto [key, value] = SplitKeyValue(text, "--method-option");
+    // Numbers and booleans keep their JSON type, anything else is a string.
+    nlohmann::json parsed = nlohmann::json::parse(value, nullptr, false);
+    method.options[key] = parsed.is_discarded() || parsed.is_structured() || parsed.is_null() ? nlohmann::json(value) : parsed;
+  }
   options.dataset_root = ResolveDataset(dataset, options.dataset_kind);
   options.protocol = FindProtocol(protocol_name);
   if (options.protocol == nullptr) throw InputError("--protocol " + protocol_name + ": expected zerovo or kitti");

@@ -27,6 +27,7 @@
 
 struct vo_bench_handle {
   uint64_t seed;
+  uint64_t sequence_seed; /* seed ^ FNV-1a-64(sequence id), set when a sequence begins */
   double rotation_sigma, translation_sigma, scale, yaw_drift;
   double* poses; /* 12 per frame */
   size_t num_poses;
@@ -99,7 +100,7 @@ static void noisy_relative_pose(const vo_bench_handle* h, const double* a, const
     for (c = 0; c < 3; ++c) rg[r][c] = ra[0][r] * rb[0][c] + ra[1][r] * rb[1][c] + ra[2][r] * rb[2][c];
     tg[r] = ra[0][r] * d[0] + ra[1][r] * d[1] + ra[2][r] * d[2];
   }
-  for (j = 0; j < 6; ++j) n[j] = normal_at(h->seed, base + (uint64_t)j);
+  for (j = 0; j < 6; ++j) n[j] = normal_at(h->sequence_seed, base + (uint64_t)j);
   w[0] = h->rotation_sigma * n[0];
   w[1] = h->rotation_sigma * n[1];
   w[2] = h->rotation_sigma * n[2];
@@ -257,7 +258,13 @@ static void example_destroy(vo_bench_handle* h) {
 }
 
 static int32_t example_begin_sequence(vo_bench_handle* h, const vo_bench_sequence_info* info) {
-  (void)info;
+  uint64_t hash = UINT64_C(0xcbf29ce484222325);
+  const unsigned char* id = (const unsigned char*)info->sequence_id;
+  for (; *id != 0; ++id) {
+    hash ^= *id;
+    hash *= UINT64_C(0x100000001b3);
+  }
+  h->sequence_seed = h->seed ^ hash;
   h->previous = -1;
   return VO_BENCH_OK;
 }

@@ -164,6 +164,26 @@ TEST(OracleBackend, NoiseHasTheStatedSizeAndIsDeterministic) {
   EXPECT_GT(MaxDifference(RunSequence(*other, sequence, true), relative), 1e-3);
 }
 
+// FNV-1a-64 test vectors (Fowler/Noll/Vo): "" -> 0xcbf29ce484222325, "a" -> 0xaf63dc4c8601ec8c.
+TEST(OracleNoise, SequenceSeedIsTheSeedXorFnv1aOfTheId) {
+  EXPECT_EQ(OracleSequenceSeed(0, ""), 0xcbf29ce484222325ull);
+  EXPECT_EQ(OracleSequenceSeed(0, "a"), 0xaf63dc4c8601ec8cull);
+  EXPECT_EQ(OracleSequenceSeed(5, "a"), 0xaf63dc4c8601ec8cull ^ 5u);
+}
+
+// Each sequence draws its own noise, the same whatever runs before it.
+TEST(OracleBackend, NoiseDependsOnTheSequenceIdNotOnTheOrder) {
+  const Trajectory gt = StraightDrive(50, 1.0);
+  const Sequence a = SequenceFrom(gt, "00"), b = SequenceFrom(gt, "01");
+  auto oracle = MakeOracleBackend(NoisyOptions());
+  const std::vector<Rigid3d> a_first = RunSequence(*oracle, a, true);
+  const std::vector<Rigid3d> b_second = RunSequence(*oracle, b, true);
+  EXPECT_GT(MaxDifference(a_first, b_second), 1e-3);
+  auto fresh = MakeOracleBackend(NoisyOptions());
+  EXPECT_EQ(MaxDifference(RunSequence(*fresh, b, true), b_second), 0.0);
+  EXPECT_EQ(MaxDifference(RunSequence(*fresh, a, true), a_first), 0.0);
+}
+
 TEST(OracleBackend, RefusesSequencesWithoutGroundTruth) {
   const Sequence sequence = SequenceFrom(StraightDrive(3, 1.0), "s");
   auto oracle = MakeOracleBackend(OracleOptions{});

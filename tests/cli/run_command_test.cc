@@ -39,6 +39,24 @@ TEST(RunCommand, OracleOverAKittiLayoutStoresAndSummarises) {
   EXPECT_EQ(store.Sequences(store.Runs()[0].id).size(), 2u);
 }
 
+TEST(RunCommand, MethodOptionsOverrideTheManifestAndBadOnesStopBeforeAnyWork) {
+  const fs::path root = MakeKittiDataset(1, 120);
+  const fs::path db = testing::MakeTempDir("run_cli_db") / "r.db";
+  const testing::CommandResult noisy = RunVoBench("run --dataset " + Quoted(root) +
+                                                  " --method oracle --method-option translation_sigma=0.05 --db " +
+                                                  Quoted(db));
+  ASSERT_EQ(noisy.exit_code, 0) << noisy.output;
+  ResultsStore store(db);
+  ASSERT_EQ(store.Runs().size(), 1u);
+  EXPECT_EQ(store.Runs()[0].options["method_options"]["translation_sigma"], 0.05);
+  EXPECT_GT(*store.Sequences(store.Runs()[0].id).at(0).ate, 0.01);
+  const testing::CommandResult bad =
+      RunVoBench("run --dataset " + Quoted(root) + " --method oracle --method-option sigma=1 --db " + Quoted(db));
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_THAT(bad.output, HasSubstr("unknown oracle option 'sigma'"));
+  EXPECT_EQ(store.Runs().size(), 1u);
+}
+
 TEST(RunCommand, MethodsListsTheShippedManifests) {
   const testing::CommandResult r = RunVoBench("methods");
   ASSERT_EQ(r.exit_code, 0) << r.output;
