@@ -1,5 +1,6 @@
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include <gmock/gmock.h>
@@ -188,6 +189,66 @@ TEST(RunCommand, CtrlCKeepsFinishedSequencesMarksTheRunInterruptedAndExits130) {
   ASSERT_EQ(store.Runs().size(), 1u);
   EXPECT_EQ(store.Runs()[0].status, "finished");
   EXPECT_EQ(store.Sequences(store.Runs()[0].id).size(), 5u);
+}
+
+// One external backend, a different fault per sequence (real child
+// processes): each costs its own sequence only, with the reason stored, and
+// the run finishes.
+TEST(RunCommand, EachBackendFaultCostsOnlyItsSequenceAndTheRunFinishes) {
+  const fs::path root = MakeKittiDataset(7, 20);
+  const fs::path dir = testing::MakeTempDir("run_cli_faults");
+  std::ofstream(dir / "faulty.py") << R"(import json, os, signal, sys, time
+sequence = None
+def send(m):
+    sys.stdout.write(json.dumps(m) + "\n"); sys.stdout.flush()
+for line in sys.stdin:
+    m = json.loads(line)
+    if m["type"] == "hello":
+        send({"type": "hello", "protocol": 1, "name": "faulty", "translation": "metric"})
+    elif m["type"] == "sequence_begin":
+        sequence = m["id"]
+    elif m["type"] == "frame":
+        i = m["index"]
+        if i == 5:
+            if sequence == "01": os.kill(os.getpid(), signal.SIGSEGV)
+            if sequence == "02": time.sleep(60)
+            if sequence == "03": sys.stdout.write('{"type":"pose","index":5,"T":[NaN,0,0,0,0,1,0,0,0,0,1,0]}\n'); sys.stdout.flush(); continue
+            if sequence == "04": sys.stdout.write("loading weights... 100%\n"); sys.stdout.flush(); continue
+            if sequence == "05": sys.exit(3)
+        send({"type": "pose", "index": i, "T": None if i == 0 else [1,0,0,0, 0,1,0,0, 0,0,1,0.9]})
+    elif m["type"] == "bye":
+        break
+)";
+  std::ofstream(dir / "faulty.json") << R"({"name": "faulty", "kind": "process", "command": ["python3", "faulty.py"],
+      "translation": "metric", "intrinsics": "none", "timeouts": {"frame_s": 1.5}})";
+  const fs::path db = dir / "r.db";
+  const testing::CommandResult r =
+      RunVoBench("--version && VO_BENCH_METHODS_PATH=" + Quoted(dir) + " " + std::string(VO_BENCH_EXECUTABLE) +
+                 " run --dataset " + Quoted(root) + " --method faulty --db " + Quoted(db));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("2 scored, 5 failed"));
+  ResultsStore store(db);
+  ASSERT_EQ(store.Runs().size(), 1u);
+  EXPECT_EQ(store.Runs()[0].status, "finished");
+  std::map<std::string, SequenceRecord> by_id;
+  for (const SequenceRecord& s : store.Sequences(store.Runs()[0].id)) by_id[s.sequence_id] = s;
+  ASSERT_EQ(by_id.size(), 7u);
+  EXPECT_EQ(by_id["00"].status, SequenceStatus::kOk) << by_id["00"].reason;
+  EXPECT_EQ(by_id["06"].status, SequenceStatus::kOk) << by_id["06"].reason;  // a fresh child after the faults
+  EXPECT_EQ(by_id["01"].status, SequenceStatus::kFailed);
+  EXPECT_THAT(by_id["01"].reason, HasSubstr("crashed:"));
+  EXPECT_THAT(by_id["01"].reason, HasSubstr("signal 11"));
+  EXPECT_EQ(by_id["02"].status, SequenceStatus::kTimeout);
+  EXPECT_THAT(by_id["02"].reason, HasSubstr("timeout:"));
+  EXPECT_EQ(by_id["03"].status, SequenceStatus::kFailed);
+  EXPECT_THAT(by_id["03"].reason, HasSubstr("invalid_pose:"));
+  EXPECT_EQ(by_id["04"].status, SequenceStatus::kFailed);
+  EXPECT_THAT(by_id["04"].reason, HasSubstr("protocol:"));
+  EXPECT_THAT(by_id["04"].reason, HasSubstr("loading weights"));
+  EXPECT_EQ(by_id["05"].status, SequenceStatus::kFailed);
+  EXPECT_THAT(by_id["05"].reason, HasSubstr("crashed:"));
+  EXPECT_THAT(by_id["05"].reason, HasSubstr("status 3"));
+  for (const char* id : {"01", "02", "03", "04", "05"}) EXPECT_FALSE(by_id[id].ate.has_value()) << id;
 }
 
 std::string Number(double value) {
