@@ -8,3 +8,13 @@ target_compile_definitions(benchmark_backends_test PRIVATE
 
 vo_bench_add_test(benchmark_runner_test SRCS runner_test.cc LINK_LIBS vo_benchmark)
 target_compile_definitions(benchmark_runner_test PRIVATE VO_BENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# python/zerovo_backend.py without PyTorch or weights: output-to-pose conversion, set-up
+# messages, protocol with a fake model (tests/python). Stdlib only.
+find_program(VO_BENCH_PYTHON3 NAMES python3)
+if(VO_BENCH_PYTHON3)
+  add_test(NAME python_zerovo_backend_test
+           COMMAND ${VO_BENCH_PYTHON3} -m unittest discover -s ${PROJECT_SOURCE_DIR}/tests/python -p "test_*.py" -v)
+else()
+  message(STATUS "python3 not found: python_zerovo_backend_test is not registered")
+endif()
