@@ -77,13 +77,17 @@ def parse_arguments(argv):
     return options
 
 
+def _where(path):
+    return "" if os.path.isabs(path) else " (relative to %s; give an absolute path)" % os.getcwd()
+
+
 def check_paths(code, checkpoint):
     """Raises AdapterError naming what is missing and how to provide it."""
     if not os.path.isdir(code):
         what = "does not exist" if not os.path.exists(code) else "is not a folder"
         raise AdapterError(
             "--code %s %s: point ZEROVO_CODE at a clone of the ZeroVO/XVO repository "
-            "(the folder that holds model/__init__.py)" % (code, what))
+            "(the folder that holds model/__init__.py)" % (code + _where(code), what))
     if not os.path.isfile(os.path.join(code, "model", "__init__.py")):
         raise AdapterError(
             "--code %s has no model/__init__.py: ZEROVO_CODE must be the top folder of the ZeroVO/XVO "
@@ -92,7 +96,7 @@ def check_paths(code, checkpoint):
         what = "does not exist" if not os.path.exists(checkpoint) else "is not a file"
         raise AdapterError(
             "--checkpoint %s %s: point ZEROVO_CHECKPOINT at the ZeroVO/XVO checkpoint file (.pt/.pth)"
-            % (checkpoint, what))
+            % (checkpoint + _where(checkpoint), what))
 
 
 def import_torch():

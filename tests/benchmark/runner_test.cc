@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <chrono>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <thread>
@@ -184,15 +185,27 @@ TEST(MethodManifest, ShippedManifestsParseAndZerovoSaysWhatIsMissing) {
   const MethodManifest zerovo = ReadMethodManifest(fs::path(VO_BENCH_SOURCE_DIR) / "methods" / "zerovo.json");
   EXPECT_EQ(zerovo.kind, "process");
   EXPECT_EQ(zerovo.translation, "metric");
+  // The adapter ships: the command names it relative to the manifest's folder (the child's working directory).
+  ASSERT_GE(zerovo.command.size(), 2u);
+  EXPECT_EQ(zerovo.command[1], "../python/zerovo_backend.py");
+  EXPECT_TRUE(fs::is_regular_file(zerovo.file.parent_path() / zerovo.command[1]));
+  const auto expect_message = [&zerovo](const std::string& what) {
+    try {
+      MakeBackendFactory(zerovo);
+      ADD_FAILURE() << "expected InputError saying " << what;
+    } catch (const InputError& e) {
+      EXPECT_THAT(e.what(), ::testing::HasSubstr(what));
+    }
+  };
   unsetenv("ZEROVO_CHECKPOINT");
   unsetenv("ZEROVO_CODE");
-  unsetenv("VO_BENCH_ZEROVO_ADAPTER");
-  try {
-    MakeBackendFactory(zerovo);
-    FAIL() << "expected InputError";
-  } catch (const InputError& e) {
-    EXPECT_THAT(e.what(), ::testing::HasSubstr("needs VO_BENCH_ZEROVO_ADAPTER"));
-  }
+  expect_message("needs ZEROVO_CHECKPOINT (absolute path of the ZeroVO/XVO checkpoint file");  // requires: name order
+  setenv("ZEROVO_CHECKPOINT", "/nonexistent-vo-bench/xvo.pt", 1);
+  expect_message("needs ZEROVO_CODE (absolute path of the folder of the ZeroVO/XVO model code");
+  setenv("ZEROVO_CODE", "/nonexistent-vo-bench/XVO", 1);
+  expect_message("--code /nonexistent-vo-bench/XVO does not exist");
+  unsetenv("ZEROVO_CHECKPOINT");
+  unsetenv("ZEROVO_CODE");
   EXPECT_EQ(ReadMethodManifest(fs::path(VO_BENCH_SOURCE_DIR) / "methods" / "classical.json").translation,
             "up-to-scale");
   EXPECT_EQ(ReadMethodManifest(fs::path(VO_BENCH_SOURCE_DIR) / "methods" / "oracle.json").builtin, "oracle");

@@ -69,7 +69,7 @@ TEST(RunCommand, ZerovoWithoutModelStopsBeforeAnyWorkSayingWhatIsMissing) {
   const testing::CommandResult r =
       RunVoBench("run --dataset " + Quoted(root) + " --method zerovo --db " + Quoted(db));
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_THAT(r.output, HasSubstr("needs VO_BENCH_ZEROVO_ADAPTER"));
+  EXPECT_THAT(r.output, HasSubstr("needs ZEROVO_CHECKPOINT"));  // the first of the manifest's requires, by name
   EXPECT_FALSE(fs::exists(db));  // nothing was started
 }
 

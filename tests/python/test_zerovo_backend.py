@@ -160,6 +160,10 @@ class SetUpChecks(unittest.TestCase):
         self.assertIn("--code " + missing + " does not exist", m)
         self.assertIn("ZEROVO_CODE", m)
 
+    def test_relative_path_says_where_it_was_looked_for(self):
+        m = self.message("no-such-XVO-folder", self.checkpoint)
+        self.assertIn("--code no-such-XVO-folder (relative to %s; give an absolute path) does not exist" % os.getcwd(), m)
+
     def test_code_folder_without_model_package_is_named(self):
         m = self.message(self.tmp.name, self.checkpoint)
         self.assertIn("has no model/__init__.py", m)
