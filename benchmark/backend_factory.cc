@@ -1,6 +1,8 @@
 #include "benchmark/backend_factory.h"
 
 #include <filesystem>
+#include <memory>
+#include <mutex>
 
 #include "benchmark/backends/classical_backend.h"
 #include "benchmark/backends/oracle_backend.h"
@@ -77,7 +79,24 @@ BackendFactory MakeBackendFactory(const MethodManifest& m, const fs::path& log) 
     options.sequence_timeout = std::chrono::milliseconds(static_cast<std::int64_t>(m.sequence_timeout_s * 1000));
     options.working_directory = m.file.parent_path();
     options.stderr_log = log.empty() ? log : fs::absolute(log);
-    return [argv, options] { return StartProcessBackend(argv, options); };
+    // Start the method once now: a child that cannot start (its own checks
+    // fail, an import is missing, the handshake is wrong) stops the run
+    // before any work with the child's message. The first sequence then uses
+    // this child, so a model is not loaded twice.
+    auto first = std::make_shared<std::unique_ptr<Backend>>();
+    try {
+      *first = StartProcessBackend(argv, options);
+    } catch (const BackendError& e) {
+      throw InputError("method " + m.name + " did not start (" + ToString(e.kind()) + "): " + e.what());
+    }
+    auto mutex = std::make_shared<std::mutex>();
+    return [argv, options, first, mutex]() -> std::unique_ptr<Backend> {
+      {
+        std::lock_guard<std::mutex> lock(*mutex);
+        if (*first) return std::move(*first);
+      }
+      return StartProcessBackend(argv, options);
+    };
   }
   throw InputError(m.file.string() + ": kind '" + m.kind + "' has no backend");
 }

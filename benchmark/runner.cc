@@ -350,6 +350,9 @@ RunSummary RunBenchmark(const RunOptions& o, const MethodManifest& method, const
   std::atomic<std::size_t> sequences_done{0};  // stored in this invocation
   std::exception_ptr store_failure;  // a result that cannot be stored stops the run: never lose results silently
   auto worker = [&] {
+    // One backend per worker, reused across sequences (a model loads once);
+    // after a failure the next sequence gets a fresh one.
+    std::unique_ptr<Backend> backend;
     while (!StopRequested()) {
       const std::size_t k = next.fetch_add(1);
       if (k >= pending.size()) return;
@@ -372,7 +375,7 @@ RunSummary RunBenchmark(const RunOptions& o, const MethodManifest& method, const
         if (predictions) {
           estimate = ReadPrediction(o.predictions_dir, sequence);
         } else {
-          std::unique_ptr<Backend> backend = factory();
+          if (!backend) backend = factory();
           estimate = ChainRelativePoses(RunBackend(*backend, sequence, o, method, seed, frames_done));
           for (const Frame& f : sequence.frames) {
             estimate.t_ns.push_back(f.t_ns);
@@ -407,13 +410,16 @@ RunSummary RunBenchmark(const RunOptions& o, const MethodManifest& method, const
           segments = e.segment_errors;
         }
       } catch (const BackendError& e) {
+        backend.reset();
         interrupted = StopRequested();
         record.status = e.kind() == BackendFailure::kTimeout ? SequenceStatus::kTimeout : SequenceStatus::kFailed;
         record.reason = ToString(e.kind()) + ": " + e.what();
       } catch (const InputError& e) {
+        backend.reset();
         record.status = SequenceStatus::kFailed;
         record.reason = std::string("input: ") + e.what();
       } catch (const std::exception& e) {
+        backend.reset();
         record.status = SequenceStatus::kFailed;
         record.reason = std::string("error: ") + e.what();
       }

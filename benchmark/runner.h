@@ -60,7 +60,8 @@ struct RunSummary {
   bool interrupted = false;
 };
 
-// Creates one backend per sequence (per worker thread); null for predictions.
+// Creates a backend: one per worker thread, reused for its sequences and
+// replaced after a failure; null for predictions. Called from worker threads.
 using BackendFactory = std::function<std::unique_ptr<Backend>()>;
 
 // Set by the command line's SIGINT handler: the runner stops between frames,

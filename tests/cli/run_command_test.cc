@@ -74,6 +74,26 @@ TEST(RunCommand, ZerovoWithoutModelStopsBeforeAnyWorkSayingWhatIsMissing) {
   EXPECT_FALSE(fs::exists(db));  // nothing was started
 }
 
+// What only the adapter can check (here: a code folder without the model
+// package) also stops the run before any work: vo-bench starts the method
+// once before the first sequence.
+TEST(RunCommand, ZerovoAdapterThatCannotStartStopsBeforeAnyWork) {
+  if (std::system("python3 -c 'import json' > /dev/null 2>&1") != 0) GTEST_SKIP() << "python3 is not installed";
+  const fs::path root = MakeKittiDataset(1, 20);
+  const fs::path dir = testing::MakeTempDir("run_cli_zerovo");
+  fs::create_directories(dir / "not_xvo");
+  std::ofstream(dir / "zerovo.pth") << "not a checkpoint";
+  const fs::path db = dir / "r.db";
+  const testing::CommandResult r =
+      RunVoBench("--version && ZEROVO_CODE=" + Quoted(dir / "not_xvo") + " ZEROVO_CHECKPOINT=" +
+                 Quoted(dir / "zerovo.pth") + " " + std::string(VO_BENCH_EXECUTABLE) + " run --dataset " +
+                 Quoted(root) + " --method zerovo --db " + Quoted(db));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("method zerovo did not start (crashed)"));
+  EXPECT_THAT(r.output, HasSubstr("has no model/__init__.py"));
+  EXPECT_FALSE(fs::exists(db));
+}
+
 TEST(RunCommand, ZerovoPredictionsAreScoredWithoutTheModel) {
   const fs::path root = MakeKittiDataset(2, 150);
   const fs::path predictions = testing::MakeTempDir("run_cli_pred");
