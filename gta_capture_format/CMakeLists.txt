@@ -5,3 +5,4 @@ vo_bench_add_library(vo_gta_capture_format
     validator.cc
     gtavision_import.cc
   PUBLIC_LINK_LIBS vo_metrics nlohmann_json::nlohmann_json)
+add_subdirectory(synth)

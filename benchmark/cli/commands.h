@@ -23,6 +23,7 @@ int RunMerge(int argc, char** argv);
 int RunDatasets(int argc, char** argv);
 int RunConvert(int argc, char** argv);
 int RunValidate(int argc, char** argv);
+int RunSynth(int argc, char** argv);
 
 // Exit codes shared by every command.
 inline constexpr int kExitOk = 0;

@@ -21,6 +21,8 @@ const std::vector<vo::cli::Command>& Commands() {
        &vo::cli::RunConvert},
       {"validate", "check a dataset: files, timestamps, poses, motion, intrinsics, tags (exit 1 on errors)",
        &vo::cli::RunValidate},
+      {"synth", "render the built-in sample: procedural street clips under 9 conditions, GTA capture format",
+       &vo::cli::RunSynth},
       {"eval", "score trajectory files against ground truth (KITTI, TUM, EuRoC)", &vo::cli::RunEval},
       {"protocols", "list the evaluation protocols and their definitions", &vo::cli::RunProtocols},
       {"simulate-trajectories", "write a generated GT/estimate trajectory set (the built-in demo)",

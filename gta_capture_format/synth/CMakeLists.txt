@@ -1,0 +1,12 @@
+# The built-in rendered sample (`vo-bench synth`): procedural scene, camera
+# paths, CPU ray caster, condition effects, clip planning and writing.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+vo_bench_add_library(vo_gta_synth
+  SRCS
+    scene.cc
+    camera_path.cc
+    render.cc
+    conditions.cc
+    sample.cc
+  PUBLIC_LINK_LIBS vo_gta_capture_format vo_metrics opencv_core opencv_imgproc opencv_imgcodecs Threads::Threads)
+target_include_directories(vo_gta_synth PUBLIC ${OpenCV_INCLUDE_DIRS})
