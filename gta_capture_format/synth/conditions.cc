@@ -42,7 +42,7 @@ std::vector<Condition> MakeConditions() {
   night.sky_horizon = {0.012, 0.012, 0.02};
   night.clouds = 0.2;
   night.night = true;
-  night.exposure = 2.2;
+  night.exposure = 1.2;
   night.noise_sigma = 0.035;
   all.push_back(night);
 
@@ -59,7 +59,7 @@ std::vector<Condition> MakeConditions() {
   rain.fog_distance_m = 110;
   rain.fog_color = {0.45, 0.47, 0.50};
   rain.wet_road = true;
-  rain.rain_streaks = 700;
+  rain.rain_streaks = 450;
   rain.blur_sigma_px = 1.1;
   rain.noise_sigma = 0.01;
   all.push_back(rain);
@@ -131,6 +131,11 @@ std::vector<Condition> MakeConditions() {
   return all;
 }
 
+double SmoothStepLocal(double a, double b, double x) {
+  const double t = std::clamp((x - a) / (b - a), 0.0, 1.0);
+  return t * t * (3 - 2 * t);
+}
+
 double Scale(int width) { return static_cast<double>(width) / 640.0; }
 
 }  // namespace
@@ -163,6 +168,8 @@ LensLayer MakeLensLayer(const Condition& condition, int width, int height, std::
       }
     }
     layer.drop_alpha = cv::Mat::zeros(height, width, CV_32F);
+    layer.drop_shade = cv::Mat::ones(height, width, CV_32F);
+    layer.drop_glint = cv::Mat::zeros(height, width, CV_32F);
     const int drops = 34;
     for (int k = 0; k < drops; ++k) {
       const double cx = u01(rng) * width, cy = u01(rng) * height;
@@ -178,6 +185,11 @@ LensLayer MakeLensLayer(const Condition& condition, int width, int height, std::
           layer.map_x.at<float>(y, x) = static_cast<float>(std::clamp(cx + shrink * dx * r * 1.6, 0.0, width - 1.0));
           layer.map_y.at<float>(y, x) = static_cast<float>(std::clamp(cy + shrink * dy * r * squash * 1.6 - 0.4 * r, 0.0, height - 1.0));
           layer.drop_alpha.at<float>(y, x) = static_cast<float>(std::min(1.0, 5.0 * (1.0 - q)));
+          // The rim darkens (light leaves the drop sideways), a glint sits upper left.
+          const double rim = SmoothStepLocal(0.6, 0.95, q) * (1.0 - SmoothStepLocal(0.95, 1.0, q));
+          const double glint = std::exp(-((dx + 0.35) * (dx + 0.35) + (dy + 0.4) * (dy + 0.4)) / 0.02);
+          layer.drop_shade.at<float>(y, x) = static_cast<float>(1.0 - 0.55 * rim);
+          layer.drop_glint.at<float>(y, x) = static_cast<float>(0.5 * glint);
         }
       }
     }
@@ -217,7 +229,7 @@ cv::Mat FinishFrame(const Condition& c, const cv::Mat& linear_bgr, const std::op
     for (int k = 0; k < c.rain_streaks; ++k) {
       const double x = u01(rng) * w, y = u01(rng) * h;
       const double len = s * (10.0 + 35.0 * u01(rng));
-      const double bright = 0.12 + 0.25 * u01(rng);
+      const double bright = 0.08 + 0.17 * u01(rng);
       cv::line(streaks, cv::Point(static_cast<int>(x), static_cast<int>(y)),
                cv::Point(static_cast<int>(x + slant * len), static_cast<int>(y + len)), cv::Scalar(bright),
                std::max(1, static_cast<int>(s)), cv::LINE_AA);
@@ -256,14 +268,16 @@ cv::Mat FinishFrame(const Condition& c, const cv::Mat& linear_bgr, const std::op
     const cv::Scalar energy = cv::mean(bright);
     img += 0.5 * bloom_wide + 0.35 * bloom_near;
     img += cv::Scalar(0.55, 0.75, 1.0) * std::min(0.35, 4.0 * energy[1]);
-    if (sun_px) {
+    // Ghosts only while the sun itself is in view (scaled by how much of it is).
+    const double visible = std::min(1.0, energy[1] / 0.03);
+    if (sun_px && visible > 0.05 && sun_px->x > -0.1 * w && sun_px->x < 1.1 * w && sun_px->y > -0.1 * h && sun_px->y < 1.1 * h) {
       const cv::Point2d centre(w / 2.0, h / 2.0);
       const double ghosts[4] = {0.4, 0.75, 1.3, 1.8};
       cv::Mat flare = cv::Mat::zeros(h, w, CV_32FC3);
       for (int k = 0; k < 4; ++k) {
         const cv::Point2d g = *sun_px + (centre - *sun_px) * ghosts[k];
         cv::circle(flare, cv::Point(static_cast<int>(g.x), static_cast<int>(g.y)), static_cast<int>(s * (10.0 + 14.0 * k)),
-                   cv::Scalar(0.10 + 0.05 * k, 0.18, 0.22 - 0.04 * k), -1, cv::LINE_AA);
+                   cv::Scalar(0.10 + 0.05 * k, 0.18, 0.22 - 0.04 * k) * visible, -1, cv::LINE_AA);
       }
       cv::GaussianBlur(flare, flare, cv::Size(0, 0), 2.0 * s);
       img += flare;
@@ -281,6 +295,10 @@ cv::Mat FinishFrame(const Condition& c, const cv::Mat& linear_bgr, const std::op
     cv::Mat a3;
     cv::merge(std::vector<cv::Mat>{lens.drop_alpha, lens.drop_alpha, lens.drop_alpha}, a3);
     img = img.mul(cv::Scalar(1, 1, 1) - a3) + (refracted * 1.08).mul(a3);
+    cv::Mat shade3, glint3;
+    cv::merge(std::vector<cv::Mat>{lens.drop_shade, lens.drop_shade, lens.drop_shade}, shade3);
+    cv::merge(std::vector<cv::Mat>{lens.drop_glint, lens.drop_glint, lens.drop_glint}, glint3);
+    img = img.mul(shade3) + glint3;
   }
   if (!lens.dirt_alpha.empty()) {
     cv::Mat a3;
@@ -295,8 +313,10 @@ cv::Mat FinishFrame(const Condition& c, const cv::Mat& linear_bgr, const std::op
       for (int x = 0; x < w; ++x) {
         // Shot-like noise: stronger in the darks after the gain, plus a read floor.
         const double n = c.noise_sigma * gauss(rng);
-        const double chroma = 0.4 * c.noise_sigma;
-        for (int ch = 0; ch < 3; ++ch) row[x][ch] += static_cast<float>(n + chroma * gauss(rng));
+        const double chroma = 0.4 * c.noise_sigma * gauss(rng);  // blue-red opponent
+        row[x][0] += static_cast<float>(n + chroma);
+        row[x][1] += static_cast<float>(n);
+        row[x][2] += static_cast<float>(n - chroma);
       }
     }
   }

@@ -77,6 +77,8 @@ const Condition* FindSynthCondition(const std::string& name);
 struct LensLayer {
   cv::Mat map_x, map_y;  // CV_32F: where each pixel samples the (blurred) image inside a drop
   cv::Mat drop_alpha;    // CV_32F 0..1: weight of the refracted sample
+  cv::Mat drop_shade;    // CV_32F: darkening of the drop rims (1 = none)
+  cv::Mat drop_glint;    // CV_32F: added highlight
   cv::Mat dirt_alpha;    // CV_32F 0..1: dirt opacity
   cv::Vec3f dirt_color{0.10f, 0.12f, 0.14f};  // BGR
   bool empty() const { return drop_alpha.empty() && dirt_alpha.empty(); }

@@ -90,7 +90,7 @@ Shade Facade(const Hit& hit, double w, const Condition& c) {
   s.albedo *= 0.6 + 0.4 * Clamp01(v / 1.2);  // dirt and occlusion at the base
   s.specular = 0.25 * glass;
   if (c.night && Hash01(wh + 3) < (fi == 0 ? 0.55 : 0.3)) {
-    s.emissive = glass * V3(0.95, 0.75, 0.45) * (0.25 + 0.6 * Hash01(wh + 4));
+    s.emissive = glass * V3(0.95, 0.75, 0.45) * (0.08 + 0.3 * Hash01(wh + 4));
   }
   return s;
 }
@@ -138,7 +138,7 @@ Shade CityGround(const Hit& hit, double w, const Condition& c, std::uint64_t see
     if (c.wet_road) {
       s.albedo *= 0.45;
       const double puddle = SmoothStep(0.55, 0.65, ValueNoise2(x / 3.0, y / 3.0, seed + 50));
-      s.specular = 0.08 + 0.35 * puddle;
+      s.specular = 0.03 + 0.2 * puddle;
     }
     return s;
   }
@@ -291,13 +291,13 @@ class Shader {
       const double ca = ld.dot(forward_);
       const double cone = SmoothStep(std::cos(32 * M_PI / 180), std::cos(12 * M_PI / 180), ca) +
                           0.12 * SmoothStep(std::cos(60 * M_PI / 180), std::cos(32 * M_PI / 180), ca);
-      e += V3(1.0, 0.95, 0.85) * (40.0 * cone * std::max(0.0, -n.dot(ld)) / (dist2 + 1.0));
+      e += V3(1.0, 0.95, 0.85) * (12.0 * cone * std::max(0.0, -n.dot(ld)) / (dist2 + 1.0));
       lamps.clear();
       scene_.LampsNear(hit.point, 24.0, &lamps);
       for (const V3& lamp : lamps) {
         const V3 to = lamp - hit.point;
         const double d2 = to.squaredNorm();
-        e += V3(1.0, 0.72, 0.38) * (55.0 * std::max(0.0, n.dot(to) / std::sqrt(d2)) / (d2 + 1.0));
+        e += V3(1.0, 0.72, 0.38) * (8.0 * std::max(0.0, n.dot(to) / std::sqrt(d2)) / (d2 + 4.0));
       }
     }
     V3 col = s.albedo.cwiseProduct(e) + s.emissive;

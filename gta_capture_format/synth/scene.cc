@@ -8,7 +8,9 @@ namespace vo::synth {
 namespace {
 
 constexpr double kMargin = 260.0;  // objects generated this far around the trajectory
-constexpr double kTerrainSlope = 0.65;  // Lipschitz bound of the off-road heightfield (ray-march step)
+constexpr double kTerrainSlope = 0.45;  // typical steepest slope of the off-road heightfield (ray-march step)
+constexpr double kTerrainStep = 0.3;    // terrain sample spacing, m
+constexpr double kTerrainReach = 90.0;  // sampled this far around the trajectory's region
 
 double Smooth(double t) { return t * t * (3.0 - 2.0 * t); }
 
@@ -97,8 +99,13 @@ double ValueNoise2(double x, double y, std::uint64_t salt) {
   const double fx = std::floor(x), fy = std::floor(y);
   const auto ix = static_cast<std::int64_t>(fx), iy = static_cast<std::int64_t>(fy);
   const double tx = Smooth(x - fx), ty = Smooth(y - fy);
-  auto h = [salt](std::int64_t a, std::int64_t b) {
-    return Hash01(HashCombine(salt, static_cast<std::uint64_t>(a) * 0x100000001b3ULL ^ static_cast<std::uint64_t>(b)));
+  // One SplitMix64 finalisation per lattice point.
+  const std::uint64_t base = Hash64(salt);
+  auto h = [base](std::int64_t a, std::int64_t b) {
+    std::uint64_t m = base ^ (static_cast<std::uint64_t>(a) * 0x9e3779b97f4a7c15ULL) ^ (static_cast<std::uint64_t>(b) * 0xc2b2ae3d27d4eb4fULL);
+    m = (m ^ (m >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    m = (m ^ (m >> 27)) * 0x94d049bb133111ebULL;
+    return static_cast<double>((m ^ (m >> 31)) >> 11) * (1.0 / 9007199254740992.0);
   };
   const double v00 = h(ix, iy), v10 = h(ix + 1, iy), v01 = h(ix, iy + 1), v11 = h(ix + 1, iy + 1);
   return (v00 + (v10 - v00) * tx) + ((v01 + (v11 - v01) * tx) - (v00 + (v10 - v00) * tx)) * ty;
@@ -127,6 +134,7 @@ Scene::Scene(SceneKind kind, std::uint64_t seed, const Eigen::Vector2d& lo, cons
   } else {
     cell_ = 10.0;
     BuildOffRoad();
+    SampleTerrain();
   }
   Bin();
 }
@@ -318,19 +326,48 @@ double Scene::TrackSlope(double x) const {
   return 14.0 / 47.0 * std::cos(x / 47.0 + track_phase_[0]) + 6.0 / 19.0 * std::cos(x / 19.0 + track_phase_[1]);
 }
 
+double Scene::Hills(double x, double y) const {
+  return 3.0 * std::sin(x / 41.0 + hill_phase_[0]) * std::cos(y / 33.0 + hill_phase_[1]) +
+         1.6 * std::sin((x + y) / 23.0 + hill_phase_[2]) + 0.7 * std::sin((x - y) / 13.0 + hill_phase_[3]);
+}
+
+void Scene::SampleTerrain() {
+  terrain_lo_ = lo_ + Eigen::Vector2d::Constant(kMargin - kTerrainReach);
+  const Eigen::Vector2d extent = hi_ - lo_ - Eigen::Vector2d::Constant(2 * (kMargin - kTerrainReach));
+  terrain_nx_ = static_cast<int>(std::ceil(extent.x() / kTerrainStep)) + 1;
+  terrain_ny_ = static_cast<int>(std::ceil(extent.y() / kTerrainStep)) + 1;
+  terrain_.resize(static_cast<std::size_t>(terrain_nx_) * static_cast<std::size_t>(terrain_ny_));
+  for (int j = 0; j < terrain_ny_; ++j) {
+    for (int i = 0; i < terrain_nx_; ++i) {
+      terrain_[static_cast<std::size_t>(j) * static_cast<std::size_t>(terrain_nx_) + static_cast<std::size_t>(i)] =
+          static_cast<float>(GroundHeight(terrain_lo_.x() + i * kTerrainStep, terrain_lo_.y() + j * kTerrainStep));
+    }
+  }
+}
+
+double Scene::RenderedGroundHeight(double x, double y) const {
+  if (kind_ == SceneKind::kCity) return 0.0;
+  const double gx = (x - terrain_lo_.x()) / kTerrainStep, gy = (y - terrain_lo_.y()) / kTerrainStep;
+  if (!(gx >= 0 && gy >= 0 && gx < terrain_nx_ - 1 && gy < terrain_ny_ - 1)) return Hills(x, y);
+  const int i = static_cast<int>(gx), j = static_cast<int>(gy);
+  const double fx = gx - i, fy = gy - j;
+  const float* row = terrain_.data() + static_cast<std::size_t>(j) * static_cast<std::size_t>(terrain_nx_) + static_cast<std::size_t>(i);
+  const float* up = row + terrain_nx_;
+  return (1 - fy) * ((1 - fx) * row[0] + fx * row[1]) + fy * ((1 - fx) * up[0] + fx * up[1]);
+}
+
 double Scene::GroundHeight(double x, double y) const {
   if (kind_ == SceneKind::kCity) return 0.0;
-  const double hills = 3.0 * std::sin(x / 41.0 + hill_phase_[0]) * std::cos(y / 33.0 + hill_phase_[1]) +
-                       1.6 * std::sin((x + y) / 23.0 + hill_phase_[2]) + 0.7 * std::sin((x - y) / 13.0 + hill_phase_[3]);
+  const double hills = Hills(x, y);
   const double bumps = 0.32 * (ValueNoise2(x / 3.2, y / 3.2, seed_ + 11) - 0.5) + 0.10 * (ValueNoise2(x / 1.1, y / 1.1, seed_ + 12) - 0.5);
   return hills + bumps;
 }
 
 Eigen::Vector3d Scene::GroundNormal(double x, double y) const {
   if (kind_ == SceneKind::kCity) return Eigen::Vector3d::UnitZ();
-  const double e = 0.05;
-  const double dx = (GroundHeight(x + e, y) - GroundHeight(x - e, y)) / (2 * e);
-  const double dy = (GroundHeight(x, y + e) - GroundHeight(x, y - e)) / (2 * e);
+  const double e = kTerrainStep;
+  const double dx = (RenderedGroundHeight(x + e, y) - RenderedGroundHeight(x - e, y)) / (2 * e);
+  const double dy = (RenderedGroundHeight(x, y + e) - RenderedGroundHeight(x, y - e)) / (2 * e);
   return Eigen::Vector3d(-dx, -dy, 1.0).normalized();
 }
 
@@ -343,26 +380,26 @@ bool Scene::IntersectGround(const Eigen::Vector3d& o, const Eigen::Vector3d& d, 
     return true;
   }
   // Ray march with steps bounded by the terrain's slope, then bisection.
-  constexpr double kTerrainTop = 7.0;
+  constexpr double kTerrainTop = 5.6;  // above every hill and bump
   const double dxy = std::sqrt(d.x() * d.x() + d.y() * d.y());
   const double approach = kTerrainSlope * dxy - d.z();  // fastest closing rate of ray and terrain
   double t = 0.0, prev = 0.0;
-  double gap = o.z() - GroundHeight(o.x(), o.y());
+  double gap = o.z() - RenderedGroundHeight(o.x(), o.y());
   if (gap <= 0) return false;
   while (t < t_max) {
     const double z = o.z() + t * d.z();
     if (d.z() > 0 && z > kTerrainTop) return false;
-    const double step = std::max(0.02 + 0.003 * t, approach > 1e-6 ? 0.9 * gap / approach : 5.0);
+    const double step = std::max(0.03 + 0.006 * t, approach > 1e-6 ? 0.9 * gap / approach : 5.0);
     prev = t;
     t = std::min(t + step, t_max);
     const Eigen::Vector3d p = o + t * d;
-    gap = p.z() - GroundHeight(p.x(), p.y());
+    gap = p.z() - RenderedGroundHeight(p.x(), p.y());
     if (gap <= 0) {
       double a = prev, b = t;
-      for (int k = 0; k < 10; ++k) {
+      for (int k = 0; k < 8; ++k) {
         const double m = 0.5 * (a + b);
         const Eigen::Vector3d q = o + m * d;
-        (q.z() - GroundHeight(q.x(), q.y()) > 0 ? a : b) = m;
+        (q.z() - RenderedGroundHeight(q.x(), q.y()) > 0 ? a : b) = m;
       }
       *t_out = b;
       return true;

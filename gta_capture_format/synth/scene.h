@@ -92,8 +92,11 @@ class Scene {
   // Nearest hit of origin + t dir with t in (0, t_max], or false (sky).
   bool Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double t_max, Hit* hit) const;
 
-  // Ground height and the off-road track line.
+  // Ground height (analytic; the vehicle's wheels) and the off-road track line.
   double GroundHeight(double x, double y) const;
+  // The surface the renderer intersects: off-road, GroundHeight sampled on a
+  // 0.3 m grid around the track (bilinear), the smooth hills alone further out.
+  double RenderedGroundHeight(double x, double y) const;
   Eigen::Vector3d GroundNormal(double x, double y) const;
   double TrackY(double x) const;
   double TrackSlope(double x) const;  // dTrackY/dx
@@ -106,6 +109,8 @@ class Scene {
   void BuildCity();
   void BuildOffRoad();
   void Bin();
+  void SampleTerrain();
+  double Hills(double x, double y) const;
 
   SceneKind kind_;
   std::uint64_t seed_;
@@ -124,6 +129,9 @@ class Scene {
   // Off-road terrain parameters.
   double track_phase_[3] = {0, 0, 0};
   double hill_phase_[4] = {0, 0, 0, 0};
+  std::vector<float> terrain_;  // RenderedGroundHeight samples, row-major
+  Eigen::Vector2d terrain_lo_ = Eigen::Vector2d::Zero();
+  int terrain_nx_ = 0, terrain_ny_ = 0;
 };
 
 }  // namespace vo::synth
