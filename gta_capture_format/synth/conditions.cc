@@ -307,7 +307,12 @@ cv::Mat FinishFrame(const Condition& c, const cv::Mat& linear_bgr, const std::op
     img = img.mul(cv::Scalar(1, 1, 1) - a3) + dirt.mul(a3);
   }
   if (c.noise_sigma > 0) {
-    std::normal_distribution<double> gauss(0.0, 1.0);
+    // Unit-variance, near-Gaussian (Irwin-Hall of four 16-bit uniforms): one engine draw per sample.
+    auto gauss = [](std::mt19937_64& g) {
+      const std::uint64_t r = g();
+      const double sum = static_cast<double>((r & 0xffff) + ((r >> 16) & 0xffff) + ((r >> 32) & 0xffff) + (r >> 48));
+      return (sum / 65535.0 - 2.0) * 1.7320508075688772;
+    };
     for (int y = 0; y < h; ++y) {
       auto* row = img.ptr<cv::Vec3f>(y);
       for (int x = 0; x < w; ++x) {

@@ -9,6 +9,8 @@ namespace {
 
 using V3 = Eigen::Vector3d;
 
+constexpr double kFarM = 420.0;  // the far end of the rendered geometry
+
 double Clamp01(double x) { return std::clamp(x, 0.0, 1.0); }
 double SmoothStep(double a, double b, double x) {
   const double t = Clamp01((x - a) / (b - a));
@@ -54,7 +56,7 @@ Shade Facade(const Hit& hit, double w, const Condition& c) {
   const double win_w = spacing * (0.42 + 0.25 * H(id, 2)), win_h = floor_h * (0.42 + 0.18 * H(id, 3));
   const double sill = 0.85;
   V3 wall = Palette(H(id, 5)) * (0.85 + 0.3 * H(id, 6));
-  wall *= 1.0 + 0.25 * FilteredNoise(u, v * 1.7, 3.0, 5, w, id * 7 + 1);
+  wall *= 1.0 + 0.25 * FilteredNoise(u, v * 1.7, 3.0, 3, w, id * 7 + 1);
   if (H(id, 4) < 0.5) {  // brick
     const double row = std::floor(v / 0.075);
     const double offset = std::fmod(row, 2.0) * 0.11;
@@ -96,7 +98,7 @@ Shade Facade(const Hit& hit, double w, const Condition& c) {
 }
 
 V3 Asphalt(double x, double y, double w, std::uint64_t seed) {
-  double g = 0.15 * (1.0 + 0.45 * FilteredNoise(x, y, 2.5, 6, w, seed + 31));
+  double g = 0.15 * (1.0 + 0.45 * FilteredNoise(x, y, 2.5, 4, w, seed + 31));
   const double patch = ValueNoise2(x / 9.0, y / 9.0, seed + 32);
   g *= 1.0 - 0.25 * SmoothStep(0.68, 0.72, patch);
   return V3(g, g, g * 1.04);
@@ -146,7 +148,7 @@ Shade CityGround(const Hit& hit, double w, const Condition& c, std::uint64_t see
     const double tile = std::floor(x / 0.6) * 31 + std::floor(y / 0.6);
     double g = 0.42 * (0.85 + 0.3 * Hash01(HashCombine(seed + 60, static_cast<std::uint64_t>(static_cast<std::int64_t>(tile)))));
     if (w > 0.3) g = 0.42;
-    g *= 1.0 + 0.2 * FilteredNoise(x, y, 1.2, 4, w, seed + 61);
+    g *= 1.0 + 0.2 * FilteredNoise(x, y, 1.2, 3, w, seed + 61);
     const double grout = std::max(Lines(x, 0.6, 0.03, w), Lines(y, 0.6, 0.03, w));
     const double kerb = (ax < kSidewalkEdge && !road_y ? Band(ax, 6.0, 6.3, w) : 0.0) +
                         (ay < kSidewalkEdge && !road_x ? Band(ay, 6.0, 6.3, w) : 0.0);
@@ -160,7 +162,7 @@ Shade CityGround(const Hit& hit, double w, const Condition& c, std::uint64_t see
   // Courtyards between buildings: gravel and grass.
   const double mix = SmoothStep(0.4, 0.6, ValueNoise2(x / 6.0, y / 6.0, seed + 70));
   const V3 gravel = V3(0.25, 0.23, 0.20), grass = V3(0.10, 0.18, 0.06);
-  s.albedo = ((1 - mix) * gravel + mix * grass) * (1.0 + 0.4 * FilteredNoise(x, y, 1.0, 5, w, seed + 71));
+  s.albedo = ((1 - mix) * gravel + mix * grass) * (1.0 + 0.4 * FilteredNoise(x, y, 1.0, 3, w, seed + 71));
   if (c.snow_ground) s.albedo = V3(0.85, 0.85, 0.88);
   return s;
 }
@@ -170,13 +172,13 @@ Shade OffRoadGround(const Scene& scene, const Hit& hit, double w, const Conditio
   const double slope = scene.TrackSlope(x);
   const double dl = (y - scene.TrackY(x)) / std::sqrt(1.0 + slope * slope);
   const double on_track = SmoothStep(2.8, 2.0, std::abs(dl));
-  V3 dirt = V3(0.36, 0.28, 0.19) * (1.0 + 0.35 * FilteredNoise(x, y, 1.6, 6, w, seed + 80));
+  V3 dirt = V3(0.36, 0.28, 0.19) * (1.0 + 0.35 * FilteredNoise(x, y, 1.6, 4, w, seed + 80));
   dirt *= 1.0 - 0.3 * Band(std::abs(dl), 0.55, 1.05, w + 0.1);  // ruts
   const double stones = SmoothStep(0.78, 0.85, ValueNoise2(x / 0.25, y / 0.25, seed + 81));
   if (w < 0.12) dirt = (1 - 0.6 * stones) * dirt + 0.6 * stones * V3(0.55, 0.52, 0.48);
   const double dry = SmoothStep(0.3, 0.7, ValueNoise2(x / 9.0, y / 9.0, seed + 82));
   V3 grass = (1 - dry) * V3(0.11, 0.19, 0.06) + dry * V3(0.30, 0.27, 0.13);
-  grass *= 1.0 + 0.5 * FilteredNoise(x, y, 0.9, 6, w, seed + 83);
+  grass *= 1.0 + 0.5 * FilteredNoise(x, y, 0.9, 4, w, seed + 83);
   Shade s;
   s.albedo = on_track * dirt + (1 - on_track) * grass;
   if (c.snow_ground) s.albedo = V3(0.82, 0.82, 0.85);
@@ -257,7 +259,7 @@ class Shader {
     if (e > 0.02 && c_.clouds > 0) {
       const double qx = d.x() / e * 1000.0, qy = d.y() / e * 1000.0;
       const double footprint = 1000.0 / (e * e * fy_);
-      const double n = 0.5 + FilteredNoise(qx, qy, 2500.0, 5, footprint, scene_.seed() + 7);
+      const double n = 0.5 + FilteredNoise(qx, qy, 2500.0, 3, footprint, scene_.seed() + 7);
       const double cover = Clamp01((n - 0.75 + 0.6 * c_.clouds) * 3.0) * SmoothStep(0.02, 0.15, e);
       const V3 cloud = c_.night ? V3(0.01, 0.01, 0.015) : (c_.clouds >= 1.0 ? c_.sky_horizon * (0.8 + 0.4 * n) : V3(0.9, 0.9, 0.9));
       col = (1 - cover) * col + cover * cloud;
@@ -309,6 +311,8 @@ class Shader {
       const double a = std::exp(-hit.t / c_.fog_distance_m);
       col = a * col + (1 - a) * c_.fog_color;
     }
+    const double haze = SmoothStep(0.55 * kFarM, kFarM, hit.t);
+    if (haze > 0) col = (1 - haze) * col + haze * Sky(V3(d.x(), d.y(), 0.0).normalized());
     return col;
   }
 
@@ -328,7 +332,8 @@ RenderedFrame RenderFrame(const Scene& scene, const Condition& condition, const 
   const Shader shader(scene, condition, sun_dir, T_world_cam, K.fy);
   const Eigen::Matrix3d& R = T_world_cam.rotation;
   const V3& o = T_world_cam.translation;
-  const double t_max = scene.kind() == SceneKind::kCity ? 900.0 : 300.0;
+  // Geometry ends at kFarM; aerial haze blends it into the horizon colour before that.
+  const double t_max = kFarM;
   std::vector<V3> lamps;
   for (int v = 0; v < height; ++v) {
     auto* row = out.linear_bgr.ptr<cv::Vec3f>(v);

@@ -8,7 +8,7 @@ namespace vo::synth {
 namespace {
 
 constexpr double kMargin = 260.0;  // objects generated this far around the trajectory
-constexpr double kTerrainSlope = 0.45;  // typical steepest slope of the off-road heightfield (ray-march step)
+constexpr double kTerrainSlope = 0.35;  // typical steepest slope of the off-road heightfield (ray-march step)
 constexpr double kTerrainStep = 0.3;    // terrain sample spacing, m
 constexpr double kTerrainReach = 90.0;  // sampled this far around the trajectory's region
 
@@ -129,7 +129,7 @@ Scene::Scene(SceneKind kind, std::uint64_t seed, const Eigen::Vector2d& lo, cons
   for (int i = 0; i < 3; ++i) track_phase_[i] = 6.283185307179586 * Hash01(HashCombine(seed, 100 + static_cast<std::uint64_t>(i)));
   for (int i = 0; i < 4; ++i) hill_phase_[i] = 6.283185307179586 * Hash01(HashCombine(seed, 200 + static_cast<std::uint64_t>(i)));
   if (kind_ == SceneKind::kCity) {
-    cell_ = kBlock / 4.0;
+    cell_ = kBlock / 8.0;
     BuildCity();
   } else {
     cell_ = 10.0;
@@ -315,6 +315,14 @@ void Scene::Bin() {
     for (const auto& v : in) refs.insert(refs.end(), v.begin(), v.end());
   };
   flatten(bins, cell_start_, cell_refs_);
+  cell_top_.assign(cells, -1e9);
+  for (std::size_t c = 0; c < cells; ++c) {
+    for (std::uint32_t r = cell_start_[c]; r < cell_start_[c + 1]; ++r) {
+      const std::uint32_t kind = cell_refs_[r] >> 30, index = cell_refs_[r] & 0x3fffffffu;
+      const double top = kind == 0 ? boxes_[index].hi.z() : kind == 1 ? cylinders_[index].z1 : spheres_[index].centre.z() + spheres_[index].radius;
+      cell_top_[c] = std::max(cell_top_[c], top);
+    }
+  }
   flatten(lamp_bins, lamp_start_, lamp_refs_);
 }
 
@@ -389,7 +397,7 @@ bool Scene::IntersectGround(const Eigen::Vector3d& o, const Eigen::Vector3d& d, 
   while (t < t_max) {
     const double z = o.z() + t * d.z();
     if (d.z() > 0 && z > kTerrainTop) return false;
-    const double step = std::max(0.03 + 0.006 * t, approach > 1e-6 ? 0.9 * gap / approach : 5.0);
+    const double step = std::max(0.05 + 0.015 * t, approach > 1e-6 ? 0.9 * gap / approach : 5.0);
     prev = t;
     t = std::min(t + step, t_max);
     const Eigen::Vector3d p = o + t * d;
@@ -440,9 +448,14 @@ bool Scene::Intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double
     const double dt_x = std::abs(d.x()) < 1e-15 ? inf : cell_ * std::abs(inv.x());
     const double dt_y = std::abs(d.y()) < 1e-15 ? inf : cell_ * std::abs(inv.y());
     Hit candidate;
+    double cell_entry = t_enter;
     while (true) {
       const std::size_t c = static_cast<std::size_t>(iy) * static_cast<std::size_t>(nx_) + static_cast<std::size_t>(ix);
-      for (std::uint32_t r = cell_start_[c]; r < cell_start_[c + 1]; ++r) {
+      const double cell_exit_t = std::min(next_x, next_y);
+      // The ray's lowest point inside the cell is above everything in it: nothing to test.
+      const double z_low = o.z() + (d.z() > 0 ? cell_entry : std::min(cell_exit_t, best)) * d.z();
+      const bool skip = z_low > cell_top_[c];
+      for (std::uint32_t r = skip ? cell_start_[c + 1] : cell_start_[c]; r < cell_start_[c + 1]; ++r) {
         const std::uint32_t ref = cell_refs_[r];
         const std::uint32_t kind = ref >> 30, index = ref & 0x3fffffffu;
         bool hit_it = false;
@@ -459,6 +472,7 @@ bool Scene::Intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double
       if (found && best <= cell_exit) break;
       if (cell_exit > best || cell_exit > t_max) break;
       if (d.z() > 0 && o.z() + cell_exit * d.z() > z_top_) break;
+      cell_entry = cell_exit;
       if (next_x < next_y) {
         ix += step_x;
         next_x += dt_x;

@@ -125,6 +125,7 @@ class Scene {
   // CSR grid: cell c holds refs [cell_start_[c], cell_start_[c + 1]); a ref
   // is (kind << 30) | index with kind 0 box, 1 cylinder, 2 sphere.
   std::vector<std::uint32_t> cell_start_, cell_refs_;
+  std::vector<double> cell_top_;  // highest object point in each cell
   std::vector<std::uint32_t> lamp_start_, lamp_refs_;
   // Off-road terrain parameters.
   double track_phase_[3] = {0, 0, 0};
