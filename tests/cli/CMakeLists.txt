@@ -9,3 +9,7 @@ vo_bench_add_test(cli_run_command_test SRCS run_command_test.cc LINK_LIBS vo_ben
 target_compile_definitions(cli_run_command_test PRIVATE VO_BENCH_EXECUTABLE="$<TARGET_FILE:vo-bench>"
   VO_BENCH_PYTHON_DIR="${PROJECT_SOURCE_DIR}/python")
 add_dependencies(cli_run_command_test vo-bench)
+
+vo_bench_add_test(cli_synth_command_test SRCS synth_command_test.cc LINK_LIBS vo_gta_capture_format)
+target_compile_definitions(cli_synth_command_test PRIVATE VO_BENCH_EXECUTABLE="$<TARGET_FILE:vo-bench>")
+add_dependencies(cli_synth_command_test vo-bench)
