@@ -84,3 +84,7 @@ if(VO_BENCH_BENCHMARKS)
   vo_bench_add_benchmark(vo_bench_backend_bench SRCS bench/backend_bench.cc LINK_LIBS vo_benchmark_backends)
   target_compile_definitions(vo_bench_backend_bench PRIVATE VO_PYTHON_DIR="${PROJECT_SOURCE_DIR}/python")
 endif()
+
+if(VO_BENCH_BENCHMARKS)
+  vo_bench_add_benchmark(vo_bench_synth_bench SRCS bench/synth_bench.cc LINK_LIBS vo_gta_synth)
+endif()
