@@ -43,7 +43,8 @@ std::vector<Condition> MakeConditions() {
   night.clouds = 0.2;
   night.night = true;
   night.exposure = 1.2;
-  night.noise_sigma = 0.035;
+  night.noise_sigma = 0.05;
+  night.blur_sigma_px = 0.8;  // long exposure
   all.push_back(night);
 
   Condition rain = day;
@@ -56,11 +57,11 @@ std::vector<Condition> MakeConditions() {
   rain.sky_zenith = {0.38, 0.40, 0.43};
   rain.sky_horizon = {0.50, 0.52, 0.55};
   rain.clouds = 1.0;
-  rain.fog_distance_m = 110;
+  rain.fog_distance_m = 70;
   rain.fog_color = {0.45, 0.47, 0.50};
   rain.wet_road = true;
-  rain.rain_streaks = 450;
-  rain.blur_sigma_px = 1.1;
+  rain.rain_streaks = 600;
+  rain.blur_sigma_px = 1.3;
   rain.noise_sigma = 0.01;
   all.push_back(rain);
 
@@ -72,9 +73,10 @@ std::vector<Condition> MakeConditions() {
   fog.sun_color = {0.25, 0.25, 0.24};
   fog.sky_light = {0.50, 0.51, 0.53};
   fog.clouds = 1.0;
-  fog.fog_distance_m = 24;
+  fog.fog_distance_m = 16;
+  fog.blur_sigma_px = 0.6;  // forward scattering
   fog.fog_color = {0.66, 0.68, 0.70};
-  fog.noise_sigma = 0.008;
+  fog.noise_sigma = 0.012;
   all.push_back(fog);
 
   Condition snow = day;
@@ -205,7 +207,8 @@ LensLayer MakeLensLayer(const Condition& condition, int width, int height, std::
                   cv::Scalar(opacity), -1, cv::LINE_AA);
     }
     // Fine specks.
-    for (int k = 0; k < 400; ++k) {
+    const int specks = static_cast<int>(std::lround(400 * s * s));
+    for (int k = 0; k < specks; ++k) {
       cv::circle(layer.dirt_alpha, cv::Point(static_cast<int>(u01(rng) * width), static_cast<int>(u01(rng) * height)),
                  std::max(1, static_cast<int>(s * (1.0 + 2.0 * u01(rng)))), cv::Scalar(0.3 + 0.4 * u01(rng)), -1, cv::LINE_AA);
     }
@@ -226,7 +229,8 @@ cv::Mat FinishFrame(const Condition& c, const cv::Mat& linear_bgr, const std::op
   if (c.rain_streaks > 0) {
     cv::Mat streaks = cv::Mat::zeros(h, w, CV_32F);
     const double slant = 0.18;
-    for (int k = 0; k < c.rain_streaks; ++k) {
+    const int streaks_n = std::max(1, static_cast<int>(std::lround(c.rain_streaks * s * s)));  // per 640 px frame area
+    for (int k = 0; k < streaks_n; ++k) {
       const double x = u01(rng) * w, y = u01(rng) * h;
       const double len = s * (10.0 + 35.0 * u01(rng));
       const double bright = 0.08 + 0.17 * u01(rng);
@@ -241,7 +245,8 @@ cv::Mat FinishFrame(const Condition& c, const cv::Mat& linear_bgr, const std::op
   }
   if (c.snow_flakes > 0) {
     cv::Mat near = cv::Mat::zeros(h, w, CV_32F), far = cv::Mat::zeros(h, w, CV_32F);
-    for (int k = 0; k < c.snow_flakes; ++k) {
+    const int flakes_n = std::max(1, static_cast<int>(std::lround(c.snow_flakes * s * s)));
+    for (int k = 0; k < flakes_n; ++k) {
       const bool big = u01(rng) < 0.25;
       const cv::Point p(static_cast<int>(u01(rng) * w), static_cast<int>(u01(rng) * h));
       const int r = std::max(1, static_cast<int>(s * (big ? 2.5 + 3.0 * u01(rng) : 0.8 + 1.2 * u01(rng))));

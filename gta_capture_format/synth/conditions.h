@@ -6,11 +6,13 @@
 //
 //   day             clear noon sun (baseline)                 EXTRASUNNY 12:00
 //   night           no sun, headlights (cone, 1/d^2), sodium street-light
-//                   pools, lit windows, auto-exposure gain and sensor noise
+//                   pools, lit windows, auto-exposure gain, sensor noise and
+//                   long-exposure blur
 //                                                             CLEAR 23:00
 //   rain            overcast, wet dark road with a sky reflection, haze,
 //                   rain streaks per frame, blur               RAIN 14:00
-//   fog             depth attenuation exp(-t / 24 m) to a grey fog colour
+//   fog             depth attenuation exp(-t / 16 m) to a grey fog colour,
+//                   forward-scattering blur
 //                                                             FOGGY 10:00
 //   snow            white ground (lane markings covered, slush tyre tracks),
 //                   white haze, flakes per frame               SNOW 13:00
@@ -59,7 +61,7 @@ struct Condition {
   bool wet_road = false;
   bool snow_ground = false;
   // Sensor stage (display units, 0..1).
-  int rain_streaks = 0;
+  int rain_streaks = 0;  // per frame at 640 px width; scaled with the image area
   int snow_flakes = 0;
   double blur_sigma_px = 0;    // at 640 px width, scaled with the image
   double noise_sigma = 0.004;
