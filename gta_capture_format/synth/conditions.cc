@@ -44,7 +44,7 @@ std::vector<Condition> MakeConditions() {
   night.night = true;
   night.exposure = 1.2;
   night.noise_sigma = 0.05;
-  night.blur_sigma_px = 0.8;  // long exposure
+  night.shutter_s = 0.04;  // long exposure: motion blur
   all.push_back(night);
 
   Condition rain = day;

@@ -7,7 +7,7 @@
 //   day             clear noon sun (baseline)                 EXTRASUNNY 12:00
 //   night           no sun, headlights (cone, 1/d^2), sodium street-light
 //                   pools, lit windows, auto-exposure gain, sensor noise and
-//                   long-exposure blur
+//                   40 ms exposure motion blur
 //                                                             CLEAR 23:00
 //   rain            overcast, wet dark road with a sky reflection, haze,
 //                   rain streaks per frame, blur               RAIN 14:00
@@ -66,6 +66,7 @@ struct Condition {
   double blur_sigma_px = 0;    // at 640 px width, scaled with the image
   double noise_sigma = 0.004;
   double exposure = 1.0;
+  double shutter_s = 0;        // exposure time for motion blur; 0 = none (short daylight exposures)
   bool glare = false;
   std::string lens = "clean";  // clean, raindrops, dirt
 };

@@ -329,6 +329,7 @@ RenderedFrame RenderFrame(const Scene& scene, const Condition& condition, const 
                           const Rigid3d& T_world_cam, const GtaIntrinsics& K, int width, int height) {
   RenderedFrame out;
   out.linear_bgr.create(height, width, CV_32FC3);
+  out.depth = cv::Mat::zeros(height, width, CV_32F);
   const Shader shader(scene, condition, sun_dir, T_world_cam, K.fy);
   const Eigen::Matrix3d& R = T_world_cam.rotation;
   const V3& o = T_world_cam.translation;
@@ -340,13 +341,55 @@ RenderedFrame RenderFrame(const Scene& scene, const Condition& condition, const 
     for (int u = 0; u < width; ++u) {
       const V3 d = (R * V3((u + 0.5 - K.cx) / K.fx, (v + 0.5 - K.cy) / K.fy, 1.0)).normalized();
       Hit hit;
-      const V3 col = scene.Intersect(o, d, t_max, &hit) ? shader.Surface(hit, d, lamps) : shader.Sky(d);
+      const bool surface = scene.Intersect(o, d, t_max, &hit);
+      const V3 col = surface ? shader.Surface(hit, d, lamps) : shader.Sky(d);
       row[u] = cv::Vec3f(static_cast<float>(col.z()), static_cast<float>(col.y()), static_cast<float>(col.x()));
+      if (surface) out.depth.at<float>(v, u) = static_cast<float>(hit.t);
     }
   }
   const V3 sun_cam = R.transpose() * sun_dir;
   if (sun_cam.z() > 1e-3 && condition.sun_disc > 0) {
     out.sun_px = cv::Point2d(K.fx * sun_cam.x() / sun_cam.z() + K.cx, K.fy * sun_cam.y() / sun_cam.z() + K.cy);
+  }
+  return out;
+}
+
+cv::Mat MotionBlur(const RenderedFrame& frame, const Rigid3d& T_world_cam, const Rigid3d& T_world_cam_open,
+                   const GtaIntrinsics& K) {
+  constexpr int kSamples = 8;
+  const cv::Mat& img = frame.linear_bgr;
+  const int w = img.cols, h = img.rows;
+  cv::Mat out(h, w, CV_32FC3);
+  const Eigen::Matrix3d R_then_now = T_world_cam_open.rotation.transpose() * T_world_cam.rotation;
+  const V3 t_then_now = T_world_cam_open.rotation.transpose() * (T_world_cam.translation - T_world_cam_open.translation);
+  auto sample = [&](double x, double y) {
+    x = std::clamp(x - 0.5, 0.0, w - 1.0);
+    y = std::clamp(y - 0.5, 0.0, h - 1.0);
+    const int x0 = std::min(static_cast<int>(x), w - 2), y0 = std::min(static_cast<int>(y), h - 2);
+    const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
+    const cv::Vec3f* r0 = img.ptr<cv::Vec3f>(y0);
+    const cv::Vec3f* r1 = img.ptr<cv::Vec3f>(y0 + 1);
+    return (1 - fy) * ((1 - fx) * r0[x0] + fx * r0[x0 + 1]) + fy * ((1 - fx) * r1[x0] + fx * r1[x0 + 1]);
+  };
+  for (int v = 0; v < h; ++v) {
+    cv::Vec3f* row = out.ptr<cv::Vec3f>(v);
+    const float* depth = frame.depth.ptr<float>(v);
+    for (int u = 0; u < w; ++u) {
+      const V3 ray((u + 0.5 - K.cx) / K.fx, (v + 0.5 - K.cy) / K.fy, 1.0);
+      // Where this pixel's scene point was when the shutter opened (sky: at infinity).
+      const V3 p = depth[u] > 0 ? V3(R_then_now * (ray.normalized() * depth[u]) + t_then_now) : V3(R_then_now * ray);
+      if (p.z() < 1e-3) {
+        row[u] = img.ptr<cv::Vec3f>(v)[u];
+        continue;
+      }
+      const double du = K.fx * p.x() / p.z() + K.cx - (u + 0.5), dv = K.fy * p.y() / p.z() + K.cy - (v + 0.5);
+      cv::Vec3f sum(0, 0, 0);
+      for (int k = 0; k < kSamples; ++k) {
+        const double a = (k + 0.5) / kSamples;
+        sum += sample(u + 0.5 + a * du, v + 0.5 + a * dv);
+      }
+      row[u] = sum * (1.0f / kSamples);
+    }
   }
   return out;
 }

@@ -21,11 +21,18 @@ namespace vo::synth {
 struct RenderedFrame {
   cv::Mat linear_bgr;                 // CV_32FC3
   std::optional<cv::Point2d> sun_px;  // where the sun is in the image, when it is in front of the camera
+  cv::Mat depth;                      // CV_32F: ray length to the surface, m; 0 for the sky
 };
 
 // `sun_dir`: unit vector towards the sun, GTA world. Rows are independent,
 // the result does not depend on how the caller schedules frames.
 RenderedFrame RenderFrame(const Scene& scene, const Condition& condition, const Eigen::Vector3d& sun_dir,
                           const Rigid3d& T_world_cam, const GtaIntrinsics& K, int width, int height);
+
+// Exposure motion blur of a static scene: each pixel averages the image along
+// the path its scene point (from `depth`) takes between the camera pose when
+// the shutter opened and `T_world_cam` (when it closed).
+cv::Mat MotionBlur(const RenderedFrame& frame, const Rigid3d& T_world_cam, const Rigid3d& T_world_cam_open,
+                   const GtaIntrinsics& K);
 
 }  // namespace vo::synth

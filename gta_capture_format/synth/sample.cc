@@ -9,6 +9,7 @@
 #include <mutex>
 #include <thread>
 
+#include <Eigen/Geometry>
 #include <opencv2/imgcodecs.hpp>
 
 #include "gta_capture_format/synth/camera_path.h"
@@ -126,7 +127,21 @@ cv::Mat RenderSynthFrame(const SynthClipPlan& plan, const Scene& scene, const Le
                          const SynthOptions& options) {
   const GtaIntrinsics K = GtaIntrinsicsFromVerticalFov(plan.clip.frames[frame].fov_v_deg, options.width, options.height, plan.clip.clip_id);
   const RenderedFrame r = RenderFrame(scene, *plan.condition, plan.sun_dir, plan.T_world_cam[frame], K, options.width, options.height);
-  return FinishFrame(*plan.condition, r.linear_bgr, r.sun_px, lens, HashCombine(plan.noise_seed, 1 + frame));
+  cv::Mat linear = r.linear_bgr;
+  if (plan.condition->shutter_s > 0) {
+    // The pose when the shutter opened, interpolated towards the previous frame
+    // (the first frame: extrapolated back from the second). Images are stamped
+    // at the end of the exposure.
+    const std::size_t other = frame > 0 ? frame - 1 : std::min<std::size_t>(1, plan.T_world_cam.size() - 1);
+    const Rigid3d& now = plan.T_world_cam[frame];
+    const Rigid3d& ref = plan.T_world_cam[other];
+    const double a = std::min(1.0, plan.condition->shutter_s * options.rate_hz) * (other < frame ? 1.0 : -1.0);
+    const Eigen::Quaterniond q_now(now.rotation), q_ref(ref.rotation);
+    const Eigen::Quaterniond q = a >= 0 ? q_now.slerp(a, q_ref) : q_now * q_now.slerp(-a, q_ref).inverse() * q_now;
+    const Rigid3d open(q.normalized().toRotationMatrix(), now.translation + a * (ref.translation - now.translation));
+    linear = MotionBlur(r, now, open, K);
+  }
+  return FinishFrame(*plan.condition, linear, r.sun_px, lens, HashCombine(plan.noise_seed, 1 + frame));
 }
 
 SynthSummary WriteSynthDataset(const std::filesystem::path& out, const SynthOptions& options) {
