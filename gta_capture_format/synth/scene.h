@@ -13,7 +13,8 @@
 //             (boxes) away from the track.
 //
 // Objects are generated once from the seed and binned into a uniform 2D grid
-// (cell kCell metres) that the ray walks with a 2D DDA. Every texture is a
+// (9 m cells in the city, 10 m off road, each with its top height) that the
+// ray walks with a 2D DDA. Every texture is a
 // deterministic function of world coordinates (hash-based value noise), so a
 // surface looks the same in every frame.
 

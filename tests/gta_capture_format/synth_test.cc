@@ -13,6 +13,7 @@
 
 #include "gta_capture_format/capture_io.h"
 #include "gta_capture_format/conventions.h"
+#include "gta_capture_format/synth/render.h"
 #include "gta_capture_format/synth/sample.h"
 #include "gta_capture_format/validator.h"
 #include "loaders/gta.h"
@@ -157,6 +158,27 @@ TEST(SynthDeterminism, SameSeedSameBytesWithOneOrTwoThreadsOtherSeedOtherBytes) 
     const fs::path rows = fs::path("clips") / ("synth_" + c + "_00") / "frames.csv";
     EXPECT_EQ(Bytes(one / rows), Bytes(two / rows));
   }
+}
+
+TEST(SynthMotionBlur, StillCameraKeepsTheImageMovingCameraSmearsIt) {
+  SynthOptions o = SmallOptions();
+  o.conditions = {"day"};
+  const SynthClipPlan plan = PlanSynthDataset(o).front();
+  const Scene scene = MakeSynthScene(plan, o);
+  const GtaIntrinsics k = GtaIntrinsicsFromVerticalFov(o.fov_v_deg, o.width, o.height, "test");
+  const Rigid3d& now = plan.T_world_cam[5];
+  const RenderedFrame frame = RenderFrame(scene, *plan.condition, plan.sun_dir, now, k, o.width, o.height);
+  cv::Mat diff;
+  cv::absdiff(MotionBlur(frame, now, now, k), frame.linear_bgr, diff);
+  double max_diff = 0;
+  cv::minMaxLoc(diff.reshape(1), nullptr, &max_diff);
+  EXPECT_LT(max_diff, 1e-5);
+  // Half a frame of motion: the image changes, most near the bottom (the road close by).
+  cv::absdiff(MotionBlur(frame, now, plan.T_world_cam[4], k), frame.linear_bgr, diff);
+  const cv::Scalar top = cv::mean(diff(cv::Rect(0, 0, o.width, o.height / 4)));
+  const cv::Scalar bottom = cv::mean(diff(cv::Rect(0, 3 * o.height / 4, o.width, o.height / 4)));
+  EXPECT_GT(bottom[1], 0.002);
+  EXPECT_GT(bottom[1], top[1]);
 }
 
 TEST(SynthOptionsCheck, RejectsBadValuesNamingTheOption) {
