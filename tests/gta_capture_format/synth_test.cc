@@ -225,7 +225,7 @@ TEST_F(SynthSample, WetRoadIsDarkerSnowyRoadIsWhite) {
   const cv::Rect road(40, 80, 80, 16);  // bottom centre: the lane ahead
   const double day = cv::mean(Gray("day", 0)(road))[0];
   EXPECT_GT(cv::mean(Gray("snow", 0)(road))[0], day + 60);
-  // Rain: darker road under a brighter sky, plus streaks; compare without the streaks' bias.
+  // Rain: the wet road is darker than the dry one, streaks and sky reflections included.
   EXPECT_LT(cv::mean(Gray("rain", 0)(road))[0], day);
 }
 
