@@ -40,6 +40,7 @@ add_subdirectory(metrics)
 add_subdirectory(gta_capture_format)
 add_subdirectory(loaders)
 add_subdirectory(benchmark)
+add_subdirectory(reports)
 
 if(VO_BENCH_TESTS)
   add_subdirectory(tests)

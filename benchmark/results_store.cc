@@ -339,12 +339,10 @@ std::vector<SequenceRecord> ResultsStore::Sequences(std::int64_t run_id) {
   return out;
 }
 
-std::vector<SegmentError> ResultsStore::Segments(std::int64_t run_id, const std::string& sequence_id) {
-  Statement q(db_, "SELECT rows FROM segment_errors WHERE run_id = ? AND sequence_id = ?", path_.string());
-  q.Bind(1, run_id).Bind(2, sequence_id);
+namespace {
+std::vector<SegmentError> UnpackSegments(const std::vector<double>& rows) {
   std::vector<SegmentError> out;
-  if (!q.Step()) return out;
-  const std::vector<double> rows = q.Blob<double>(0);
+  out.reserve(rows.size() / 6);
   for (std::size_t i = 0; i + 6 <= rows.size(); i += 6) {
     SegmentError s;
     s.first = static_cast<std::size_t>(rows[i]);
@@ -355,6 +353,22 @@ std::vector<SegmentError> ResultsStore::Segments(std::int64_t run_id, const std:
     s.speed_mps = rows[i + 5];
     out.push_back(s);
   }
+  return out;
+}
+}  // namespace
+
+std::vector<SegmentError> ResultsStore::Segments(std::int64_t run_id, const std::string& sequence_id) {
+  Statement q(db_, "SELECT rows FROM segment_errors WHERE run_id = ? AND sequence_id = ?", path_.string());
+  q.Bind(1, run_id).Bind(2, sequence_id);
+  if (!q.Step()) return {};
+  return UnpackSegments(q.Blob<double>(0));
+}
+
+std::map<std::string, std::vector<SegmentError>> ResultsStore::SegmentsOfRun(std::int64_t run_id) {
+  Statement q(db_, "SELECT sequence_id, rows FROM segment_errors WHERE run_id = ?", path_.string());
+  q.Bind(1, run_id);
+  std::map<std::string, std::vector<SegmentError>> out;
+  while (q.Step()) out[q.Text(0)] = UnpackSegments(q.Blob<double>(1));
   return out;
 }
 

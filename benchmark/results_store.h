@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -89,6 +90,8 @@ class ResultsStore {
   std::vector<RunRecord> Runs();
   std::vector<SequenceRecord> Sequences(std::int64_t run_id);
   std::vector<SegmentError> Segments(std::int64_t run_id, const std::string& sequence_id);
+  // Every stored segment list of a run in one query: sequence id -> segments.
+  std::map<std::string, std::vector<SegmentError>> SegmentsOfRun(std::int64_t run_id);
   // kind: "gt" or "estimate"; empty when not stored.
   Trajectory LoadTrajectory(std::int64_t run_id, const std::string& sequence_id, const std::string& kind);
 

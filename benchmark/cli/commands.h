@@ -23,6 +23,8 @@ int RunMerge(int argc, char** argv);
 int RunDatasets(int argc, char** argv);
 int RunConvert(int argc, char** argv);
 int RunValidate(int argc, char** argv);
+int RunReport(int argc, char** argv);
+int RunImport(int argc, char** argv);
 
 // Exit codes shared by every command.
 inline constexpr int kExitOk = 0;

@@ -1,0 +1,112 @@
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "benchmark/cli/commands.h"
+#include "benchmark/results_store.h"
+#include "metrics/input_error.h"
+#include "reports/report.h"
+
+namespace vo::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+// "a,b" and repeated options alike.
+std::vector<std::string> SplitCommas(const std::vector<std::string>& values) {
+  std::vector<std::string> out;
+  for (const std::string& v : values) {
+    std::size_t start = 0;
+    while (start <= v.size()) {
+      const std::size_t comma = v.find(',', start);
+      const std::string item = v.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+      if (!item.empty()) out.push_back(item);
+      if (comma == std::string::npos) break;
+      start = comma + 1;
+    }
+  }
+  return out;
+}
+
+void CheckKnown(const std::vector<std::string>& wanted, const std::vector<std::string>& known, const char* option) {
+  for (const std::string& w : wanted) {
+    if (std::find(known.begin(), known.end(), w) != known.end()) continue;
+    std::string list;
+    for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
+    throw InputError(std::string(option) + " " + w + ": no run of that name in the store; expected one of: " +
+                     (list.empty() ? "(the store has no runs)" : list));
+  }
+}
+
+}  // namespace
+
+int RunReport(int argc, char** argv) {
+  CLI::App app{"Leaderboard (the paper's Table 1 layout), condition breakdown, per-sequence tables and plots from a "
+               "results store.",
+               argv[0]};
+  std::string db, protocol_name = "zerovo", format_name = "md", out, metric = "ate";
+  std::vector<std::string> datasets, methods, by;
+  bool sequences = false;
+  std::size_t max_plots = 12;
+  app.add_option("--db", db, "results store (SQLite) to read")->required();
+  app.add_option("--protocol", protocol_name, "aggregation: zerovo (per-sequence means) or kitti (pooled segments)")
+      ->capture_default_str();
+  app.add_option("--format", format_name, "md, tex, html, csv or json")->capture_default_str();
+  app.add_option("--datasets", datasets, "only these datasets, in this order (comma-separated or repeated)");
+  app.add_option("--methods", methods, "only these methods, in this order (comma-separated or repeated)");
+  app.add_option("--out", out, "write here instead of standard output");
+  app.add_option("--by", by, "condition breakdown over these sequence tags (TAG[,TAG])");
+  app.add_option("--metric", metric, "metric of the condition breakdown: ate, t_err, r_err or s_err")->capture_default_str();
+  app.add_flag("--sequences", sequences, "per-sequence tables too (always in html)");
+  app.add_option("--max-plots", max_plots, "html: sequences per dataset with a trajectory plot")->capture_default_str();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+  }
+  reports::ReportOptions options;
+  options.leaderboard.protocol = FindProtocol(protocol_name);
+  if (options.leaderboard.protocol == nullptr) throw InputError("--protocol " + protocol_name + ": expected zerovo or kitti");
+  const std::optional<reports::Format> format = reports::ParseFormat(format_name);
+  if (!format) throw InputError("--format " + format_name + ": expected md, tex, html, csv or json");
+  if (!reports::IsMetricName(metric)) throw InputError("--metric " + metric + ": expected ate, t_err, r_err or s_err");
+  options.metric = metric;
+  options.by_tags = SplitCommas(by);
+  options.sequences = sequences || *format == reports::Format::kHtml;
+  options.max_plotted_sequences = max_plots;
+  options.leaderboard.datasets = SplitCommas(datasets);
+  options.leaderboard.methods = SplitCommas(methods);
+  if (!fs::is_regular_file(db)) throw InputError("--db " + db + ": no such results store");
+
+  ResultsStore store(db);
+  std::vector<std::string> known_methods, known_datasets;
+  for (const RunRecord& r : store.Runs()) {
+    if (std::find(known_methods.begin(), known_methods.end(), r.method) == known_methods.end()) known_methods.push_back(r.method);
+    if (std::find(known_datasets.begin(), known_datasets.end(), r.dataset) == known_datasets.end()) known_datasets.push_back(r.dataset);
+  }
+  CheckKnown(options.leaderboard.methods, known_methods, "--methods");
+  CheckKnown(options.leaderboard.datasets, known_datasets, "--datasets");
+
+  const reports::ReportDocument document = reports::BuildReport(store, options, *format == reports::Format::kHtml);
+  const std::string text = reports::Render(document, *format);
+  if (out.empty()) {
+    std::fwrite(text.data(), 1, text.size(), stdout);
+    return kExitOk;
+  }
+  {
+    std::ofstream file(out, std::ios::binary);
+    if (!file) throw InputError("--out " + out + ": cannot open for writing");
+    file << text;
+    if (!file) throw InputError("--out " + out + ": write failed");
+  }
+  std::fprintf(stderr, "vo-bench report: %zu methods x %zu datasets (%zu runs) under %s written to %s\n",
+               document.leaderboard.methods.size(), document.leaderboard.datasets.size(),
+               document.leaderboard.runs.size(), document.leaderboard.protocol->Id().c_str(), out.c_str());
+  return kExitOk;
+}
+
+}  // namespace vo::cli

@@ -1,0 +1,21 @@
+# Reports over the results store: leaderboards (the paper's Table 1 layout),
+# condition breakdowns, per-sequence drill-downs and plots, in md, tex, html,
+# csv and json; and importers of published per-sequence results.
+vo_bench_add_library(vo_reports
+  SRCS
+    escaping.cc
+    leaderboard.cc
+    condition_breakdown.cc
+    svg_plots.cc
+    report.cc
+    markdown_writer.cc
+    latex_writer.cc
+    html_writer.cc
+    csv_writer.cc
+    json_writer.cc
+    import.cc
+  PUBLIC_LINK_LIBS vo_benchmark vo_metrics nlohmann_json::nlohmann_json)
+
+if(VO_BENCH_BENCHMARKS)
+  vo_bench_add_benchmark(vo_bench_report_bench SRCS bench/report_bench.cc LINK_LIBS vo_reports)
+endif()

@@ -1,0 +1,92 @@
+#include "reports/condition_breakdown.h"
+
+#include <algorithm>
+#include <map>
+
+namespace vo::reports {
+namespace {
+
+std::string TagText(const nlohmann::json& value) {
+  if (value.is_string()) return value.get<std::string>();
+  return value.dump();
+}
+
+}  // namespace
+
+std::string ConditionKey(const SequenceRecord& record, const std::vector<std::string>& tags) {
+  std::string key;
+  for (const std::string& tag : tags) {
+    if (!key.empty()) key += ", ";
+    if (record.tags.is_object() && record.tags.contains(tag)) {
+      key += TagText(record.tags[tag]);
+    } else {
+      key += "(untagged)";
+    }
+  }
+  return key;
+}
+
+std::vector<ConditionTable> BuildConditionBreakdown(const Leaderboard& lb, const std::vector<std::string>& tags,
+                                                    const std::string& metric) {
+  std::vector<ConditionTable> tables;
+  for (const std::string& dataset : lb.datasets) {
+    ConditionTable table;
+    table.dataset = dataset;
+    table.tags = tags;
+    table.metric = metric;
+    bool tagged = false;
+    // method -> value -> sequences
+    std::map<std::string, std::map<std::string, std::vector<const SequenceRow*>>> groups;
+    std::map<std::string, std::size_t> value_count;
+    for (const std::string& method : lb.methods) {
+      const LeaderboardRow* row = lb.Find(method, dataset);
+      if (row == nullptr) continue;
+      table.methods.push_back(method);
+      table.privileged.push_back(row->privileged);
+      auto& by_value = groups[method];
+      for (const SequenceRow& s : row->per_sequence) {
+        if (s.record.status != SequenceStatus::kOk) continue;
+        for (const std::string& tag : tags) tagged = tagged || (s.record.tags.is_object() && s.record.tags.contains(tag));
+        by_value[ConditionKey(s.record, tags)].push_back(&s);
+      }
+      for (const auto& [value, seqs] : by_value) value_count[value] = std::max(value_count[value], seqs.size());
+    }
+    if (!tagged) continue;
+    for (const auto& [value, n] : value_count) table.values.push_back(value);
+    std::stable_sort(table.values.begin(), table.values.end(),
+                     [&](const std::string& a, const std::string& b) { return value_count[a] > value_count[b]; });
+    for (const std::string& v : table.values) table.value_sequences.push_back(value_count[v]);
+    for (const std::string& method : table.methods) {
+      std::vector<ConditionCell> row;
+      for (const std::string& value : table.values) {
+        ConditionCell cell;
+        const auto& by_value = groups[method];
+        if (const auto it = by_value.find(value); it != by_value.end()) {
+          cell.sequences = it->second.size();
+          for (const SequenceRow* s : it->second) cell.defined += MetricOf(s->record, metric).has_value() ? 1 : 0;
+          std::string note;
+          const DatasetEvaluation d = AggregateRows(it->second, *lb.protocol, &note);
+          if (metric == "t_err") cell.value = d.t_err;
+          if (metric == "r_err") cell.value = d.r_err;
+          if (metric == "ate") cell.value = d.ate;
+          if (metric == "s_err") cell.value = d.s_err;
+          if (!note.empty() && std::find(table.notes.begin(), table.notes.end(), method + ": " + note) == table.notes.end()) {
+            table.notes.push_back(method + ": " + note);
+          }
+        }
+        row.push_back(cell);
+      }
+      table.cells.push_back(std::move(row));
+    }
+    for (std::size_t i = 0; i < table.values.size(); ++i) {
+      if (table.value_sequences[i] < kFewSequences) {
+        table.notes.push_back("'" + table.values[i] + "' is on only " + std::to_string(table.value_sequences[i]) +
+                              " sequence(s): a small sample");
+      }
+    }
+    tables.push_back(std::move(table));
+  }
+  return tables;
+}
+
+}  // namespace vo::reports

@@ -1,0 +1,22 @@
+#pragma once
+
+#include <optional>
+#include <string>
+#include <string_view>
+
+namespace vo::reports {
+
+// The one place where strings from datasets and methods (sequence ids,
+// descriptions, method names, failure reasons) become safe for an output
+// format. Writers never paste such a string without one of these.
+std::string EscapeHtml(std::string_view text);      // & < > " ' ; newlines kept (inside <pre>) or as is
+std::string EscapeLatex(std::string_view text);     // \ { } $ & # ^ _ % ~ < > |, newlines -> space
+std::string EscapeMarkdown(std::string_view text);  // table-cell safe: | \ * _ ` [ ] < > & #, newlines -> <br>
+std::string EscapeCsv(std::string_view text);       // RFC 4180: quoted when it holds , " CR LF, quotes doubled
+
+// Numbers. Full: shortest text that reads back to the same double (for csv,
+// json). Fixed: printf %.Nf ("n/a" for nullopt is the writers' business).
+std::string FormatFull(double value);
+std::string FormatFixed(double value, int decimals);
+
+}  // namespace vo::reports

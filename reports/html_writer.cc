@@ -1,0 +1,303 @@
+#include <map>
+
+#include "reports/escaping.h"
+#include "reports/report.h"
+#include "vo_bench/version.h"
+
+namespace vo::reports {
+namespace {
+
+std::string H(const std::string& s) { return EscapeHtml(s); }
+
+const char* kStyle = R"css(
+:root{--fg:#1d2330;--muted:#5b6474;--line:#d9dee7;--head:#f3f5f9;--accent:#2457a6;--priv:#8a8f99}
+*{box-sizing:border-box}
+body{margin:0;font:14px/1.45 -apple-system,"Segoe UI",Roboto,"Helvetica Neue",Arial,sans-serif;color:var(--fg);background:#fff}
+header{background:#1f2a44;color:#fff;padding:22px 40px}
+header h1{margin:0;font-size:22px;font-weight:600}
+header p{margin:4px 0 0;color:#c9d2e3;font-size:13px}
+main{padding:8px 40px 40px;max-width:1500px}
+h2{font-size:17px;margin:30px 0 10px;padding-bottom:4px;border-bottom:2px solid var(--line)}
+h3{font-size:15px;margin:18px 0 8px}
+nav{margin:14px 0 0;font-size:13px}
+nav a{color:var(--accent);margin-right:16px;text-decoration:none}
+.wrap{overflow-x:auto}
+table{border-collapse:collapse;font-variant-numeric:tabular-nums;margin:6px 0}
+th,td{padding:4px 10px;border-bottom:1px solid var(--line);white-space:nowrap}
+thead th{background:var(--head);font-weight:600;text-align:center}
+thead tr:first-child th{border-bottom:1px solid #b9c1cf}
+th.method,td.method{text-align:left}
+td.num{text-align:right}
+th.sortable{cursor:pointer;user-select:none}
+th.sortable:hover{background:#e6eaf2}
+th.sorted-asc::after{content:" \25B2";font-size:9px}
+th.sorted-desc::after{content:" \25BC";font-size:9px}
+td.group-start,th.group-start{border-left:1px solid var(--line)}
+tbody.privileged td{color:var(--priv);font-style:italic}
+tbody.privileged tr:first-child td{border-top:2px solid #b9c1cf}
+td.best{font-weight:700}
+td.na{color:#a0a6b0}
+.few{color:#b35c00}
+.notes{font-size:12.5px;color:var(--muted);margin:6px 0 2px;padding-left:18px}
+.prov{font-size:12px;color:var(--muted);background:#f8f9fb;border:1px solid var(--line);border-radius:4px;padding:6px 10px;margin:8px 0 4px}
+.prov div{margin:1px 0}
+.figs{display:flex;flex-wrap:wrap;gap:14px}
+figure{margin:0;border:1px solid var(--line);border-radius:4px;padding:4px;background:#fff}
+svg.plot .grid{stroke:#eceff4;stroke-width:1}
+svg.plot .tick{font-size:10px;fill:#5b6474}
+svg.plot .al{font-size:11px;fill:#333}
+svg.plot .pt{font-size:12px;font-weight:600;fill:#1d2330}
+svg.plot .lg{font-size:10.5px;fill:#333}
+details{margin:6px 0;border:1px solid var(--line);border-radius:4px;padding:4px 10px}
+summary{cursor:pointer;font-weight:600}
+.status-failed,.status-timeout{color:#b00020;font-weight:600}
+.reason{white-space:pre-wrap;max-width:700px}
+)css";
+
+const char* kScript = R"js(
+(function(){
+  function value(td){var v=td.getAttribute('data-v');if(v===null)return td.textContent.trim();if(v==='')return null;return parseFloat(v);}
+  document.querySelectorAll('table.sortable').forEach(function(table){
+    table.querySelectorAll('th.sortable').forEach(function(th){
+      th.addEventListener('click',function(){
+        var col=parseInt(th.getAttribute('data-col'),10);
+        var asc=!th.classList.contains('sorted-asc');
+        table.querySelectorAll('th.sortable').forEach(function(o){o.classList.remove('sorted-asc','sorted-desc');});
+        th.classList.add(asc?'sorted-asc':'sorted-desc');
+        table.querySelectorAll('tbody').forEach(function(tb){
+          var rows=Array.prototype.slice.call(tb.rows);
+          rows.sort(function(a,b){
+            var x=value(a.cells[col]),y=value(b.cells[col]);
+            if(x===null&&y===null)return 0;if(x===null)return 1;if(y===null)return -1;
+            var c=(typeof x==='number'&&typeof y==='number')?x-y:String(x).localeCompare(String(y),undefined,{numeric:true});
+            return asc?c:-c;
+          });
+          rows.forEach(function(r){tb.appendChild(r);});
+        });
+      });
+    });
+  });
+})();
+)js";
+
+std::string NumCell(const std::optional<double>& v, bool best, bool group_start, const std::string& suffix = "") {
+  std::string cls = "num";
+  if (group_start) cls += " group-start";
+  if (!v) cls += " na";
+  if (best) cls += " best";
+  return "<td class=\"" + cls + "\" data-v=\"" + (v ? FormatFull(*v) : "") + "\">" + Cell(v) + suffix + "</td>";
+}
+
+void Provenance(std::string& out, const ReportDocument& doc, const std::vector<std::int64_t>& runs) {
+  out += "<div class=\"prov\"><b>Provenance</b>";
+  for (const std::string& line : ProvenanceLines(doc, runs)) out += "<div>" + H(line) + "</div>";
+  out += "</div>\n";
+}
+
+std::string MetricHeader(const std::string& m) {
+  if (m == "t_err") return "t<sub>err</sub> [%]";
+  if (m == "r_err") return "r<sub>err</sub> [&deg;/100m]";
+  if (m == "ate") return "ATE [m]";
+  return "s<sub>err</sub>";
+}
+
+void LeaderboardSection(std::string& out, const ReportDocument& doc) {
+  const auto& lb = doc.leaderboard;
+  out += "<h2 id=\"leaderboard\">Leaderboard</h2>\n<div class=\"wrap\"><table class=\"sortable leaderboard\"><thead><tr>"
+         "<th class=\"method\" rowspan=\"2\">Method</th>";
+  for (const std::string& d : lb.datasets) out += "<th colspan=\"4\" class=\"group-start\">" + H(DatasetTitle(d)) + "</th>";
+  out += "</tr><tr>";
+  int col = 1;
+  for (std::size_t i = 0; i < lb.datasets.size(); ++i) {
+    for (const std::string& m : MetricNames()) {
+      out += "<th class=\"sortable" + std::string(m == "t_err" ? " group-start" : "") + "\" data-col=\"" +
+             std::to_string(col++) + "\">" + MetricHeader(m) + "</th>";
+    }
+  }
+  out += "</tr></thead>\n";
+  for (bool privileged : {false, true}) {
+    const std::vector<std::string> methods = OrderedMethods(lb, privileged);
+    if (methods.empty()) continue;
+    out += privileged ? "<tbody class=\"privileged\">" : "<tbody>";
+    for (const std::string& method : methods) {
+      out += "<tr><td class=\"method\">" + H(method) + (privileged ? " &dagger;" : "") + "</td>";
+      for (const std::string& d : lb.datasets) {
+        const LeaderboardRow* row = lb.Find(method, d);
+        for (const std::string& m : MetricNames()) {
+          if (row == nullptr) {
+            out += "<td class=\"num na" + std::string(m == "t_err" ? " group-start" : "") + "\" data-v=\"\">&ndash;</td>";
+            continue;
+          }
+          const std::optional<double> v = MetricOf(*row, m);
+          const std::optional<double> best = lb.Best(d, m);
+          out += NumCell(v, !privileged && v && best && *v == *best, m == "t_err");
+        }
+      }
+      out += "</tr>\n";
+    }
+    out += "</tbody>\n";
+  }
+  out += "</table></div>\n<ul class=\"notes\"><li>Lower is better. <b>Bold</b>: best among methods that used no ground "
+         "truth. n/a: undefined (no segment of 100 m or more, no stored segments&hellip;); &ndash;: no run. Click a "
+         "column to sort.</li>";
+  for (const std::string& n : LeaderboardFootnotes(lb)) out += "<li>&dagger; " + H(n) + "</li>";
+  out += "</ul>\n";
+  Provenance(out, doc, AllRunIds(lb));
+}
+
+void Conditions(std::string& out, const ReportDocument& doc) {
+  if (doc.conditions.empty()) return;
+  out += "<h2 id=\"conditions\">Condition breakdown</h2>\n";
+  for (const ConditionTable& t : doc.conditions) {
+    std::string by;
+    for (const std::string& tag : t.tags) by += (by.empty() ? "" : ", ") + tag;
+    out += "<h3>" + H(MetricLabel(t.metric)) + " on " + H(DatasetTitle(t.dataset)) + " by " + H(by) + "</h3>\n";
+    out += "<div class=\"wrap\"><table class=\"sortable\"><thead><tr><th class=\"method\">Method</th>";
+    for (std::size_t c = 0; c < t.values.size(); ++c) {
+      const bool few = t.value_sequences[c] < kFewSequences;
+      out += "<th class=\"sortable\" data-col=\"" + std::to_string(c + 1) + "\">" + H(t.values[c]) + " <span" +
+             (few ? " class=\"few\" title=\"few sequences\"" : "") + ">(" + std::to_string(t.value_sequences[c]) +
+             ")</span></th>";
+    }
+    out += "</tr></thead>\n";
+    for (bool privileged : {false, true}) {
+      std::string body;
+      for (std::size_t r = 0; r < t.methods.size(); ++r) {
+        if (t.privileged[r] != privileged) continue;
+        body += "<tr><td class=\"method\">" + H(t.methods[r]) + (privileged ? " &dagger;" : "") + "</td>";
+        for (std::size_t c = 0; c < t.values.size(); ++c) {
+          const ConditionCell& cell = t.cells[r][c];
+          bool best = !privileged && cell.value;
+          for (std::size_t o = 0; best && o < t.methods.size(); ++o) {
+            if (!t.privileged[o] && t.cells[o][c].value && *t.cells[o][c].value < *cell.value) best = false;
+          }
+          body += NumCell(cell.value, best, false, " <span class=\"few\">(" + std::to_string(cell.sequences) + ")</span>");
+        }
+        body += "</tr>\n";
+      }
+      if (!body.empty()) out += std::string(privileged ? "<tbody class=\"privileged\">" : "<tbody>") + body + "</tbody>\n";
+    }
+    out += "</table></div>\n<ul class=\"notes\"><li>Each cell: value (scored sequences with that tag value); headers "
+           "give the most sequences any method has there.</li>";
+    for (const std::string& n : t.notes) out += "<li>" + H(n) + "</li>";
+    out += "</ul>\n";
+    Provenance(out, doc, RunIdsOf(doc.leaderboard, t.dataset));
+  }
+}
+
+void Plots(std::string& out, const ReportDocument& doc) {
+  if (!doc.per_length.empty()) {
+    out += "<h2 id=\"per-length\">Errors per segment length</h2>\n<div class=\"figs\">";
+    for (const PerLengthFigure& f : doc.per_length) out += "<figure>" + f.t_svg + "</figure><figure>" + f.r_svg + "</figure>";
+    out += "</div>\n";
+  }
+  out += "<h2 id=\"trajectories\">Trajectories</h2>\n";
+  if (doc.trajectories.empty()) out += "<p class=\"notes\">No stored trajectories to plot.</p>\n";
+  std::string dataset;
+  for (const TrajectoryFigure& f : doc.trajectories) {
+    if (f.dataset != dataset) {
+      if (!dataset.empty()) out += "</div>\n";
+      dataset = f.dataset;
+      out += "<h3>" + H(DatasetTitle(dataset)) + "</h3><div class=\"figs\">";
+    }
+    out += "<figure>" + f.svg + "</figure>";
+  }
+  if (!dataset.empty()) out += "</div>\n";
+  if (!doc.plot_notes.empty()) {
+    out += "<ul class=\"notes\">";
+    for (const std::string& n : doc.plot_notes) out += "<li>" + H(n) + "</li>";
+    out += "</ul>\n";
+  }
+}
+
+void Failures(std::string& out, const ReportDocument& doc) {
+  const auto& lb = doc.leaderboard;
+  std::string rows;
+  std::vector<std::int64_t> runs;
+  for (const LeaderboardRow& row : lb.rows) {
+    for (const SequenceRow& s : row.per_sequence) {
+      if (s.record.status == SequenceStatus::kOk) continue;
+      rows += "<tr><td class=\"method\">" + H(row.method) + "</td><td>" + H(DatasetTitle(row.dataset)) + "</td><td>" +
+              H(s.record.sequence_id) + "</td><td class=\"status-" + ToString(s.record.status) + "\">" +
+              ToString(s.record.status) + "</td><td class=\"reason\">" + H(s.record.reason) + "</td></tr>\n";
+      if (runs.empty() || runs.back() != s.run_id) runs.push_back(s.run_id);
+    }
+  }
+  out += "<h2 id=\"failures\">Failures</h2>\n";
+  if (rows.empty()) {
+    out += "<p>No sequence failed.</p>\n";
+    return;
+  }
+  out += "<div class=\"wrap\"><table class=\"sortable failures\"><thead><tr><th class=\"method sortable\" data-col=\"0\">"
+         "Method</th><th class=\"sortable\" data-col=\"1\">Dataset</th><th class=\"sortable\" data-col=\"2\">Sequence"
+         "</th><th>Status</th><th>Reason</th></tr></thead><tbody>\n" +
+         rows + "</tbody></table></div>\n";
+}
+
+void Sequences(std::string& out, const ReportDocument& doc) {
+  const auto& lb = doc.leaderboard;
+  out += "<h2 id=\"sequences\">Per-sequence results</h2>\n";
+  for (const std::string& d : lb.datasets) {
+    for (const std::string& method : lb.methods) {
+      const LeaderboardRow* row = lb.Find(method, d);
+      if (row == nullptr) continue;
+      out += "<details><summary>" + H(DatasetTitle(d)) + ": " + H(method) + " &mdash; " + std::to_string(row->sequences) +
+             " scored, " + std::to_string(row->failed) + " failed</summary>\n";
+      out += "<div class=\"wrap\"><table class=\"sortable\"><thead><tr><th class=\"method sortable\" data-col=\"0\">"
+             "Sequence</th><th class=\"sortable\" data-col=\"1\">Status</th>";
+      int col = 2;
+      for (const std::string& m : MetricNames()) {
+        out += "<th class=\"sortable\" data-col=\"" + std::to_string(col++) + "\">" + MetricHeader(m) + "</th>";
+      }
+      out += "<th class=\"sortable\" data-col=\"6\">Segments</th><th>Tags</th><th>Reason</th></tr></thead><tbody>\n";
+      for (const SequenceRow& s : row->per_sequence) {
+        const SequenceRecord& r = s.record;
+        std::string tags;
+        if (r.tags.is_object()) {
+          for (const auto& [k, v] : r.tags.items()) {
+            tags += (tags.empty() ? "" : ", ") + k + "=" + (v.is_string() ? v.get<std::string>() : v.dump());
+          }
+        }
+        out += "<tr><td class=\"method\">" + H(r.sequence_id) + "</td><td class=\"status-" + ToString(r.status) + "\">" +
+               ToString(r.status) + "</td>" + NumCell(r.t_err, false, false) + NumCell(r.r_err, false, false) +
+               NumCell(r.ate, false, false) + NumCell(r.s_err, false, false) + "<td class=\"num\" data-v=\"" +
+               std::to_string(r.segments) + "\">" + std::to_string(r.segments) + "</td><td>" + H(tags) +
+               "</td><td class=\"reason\">" + H(r.reason) + "</td></tr>\n";
+      }
+      out += "</tbody></table></div>\n";
+      Provenance(out, doc, row->run_ids);
+      out += "</details>\n";
+    }
+  }
+}
+
+}  // namespace
+
+// One self-contained file: inline CSS, inline script, inline SVG; no
+// external reference of any kind.
+std::string RenderHtml(const ReportDocument& doc) {
+  const auto& lb = doc.leaderboard;
+  std::string out = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>vo-bench report</title>"
+                    "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\"><style>";
+  out += kStyle;
+  out += "</style></head><body>\n<header><h1>vo-bench report</h1><p>Protocol " + H(lb.protocol->Id()) + " &middot; " +
+         std::to_string(lb.methods.size()) + " methods &middot; " + std::to_string(lb.datasets.size()) +
+         " datasets &middot; vo-bench " + H(kToolVersion) + " &middot; generated " + H(doc.generated_at) + "</p></header>\n";
+  out += "<main><nav><a href=\"#leaderboard\">Leaderboard</a>";
+  if (!doc.conditions.empty()) out += "<a href=\"#conditions\">Conditions</a>";
+  if (!doc.per_length.empty()) out += "<a href=\"#per-length\">Per-length errors</a>";
+  out += "<a href=\"#trajectories\">Trajectories</a><a href=\"#failures\">Failures</a><a href=\"#sequences\">Per "
+         "sequence</a></nav>\n";
+  out += "<p class=\"notes\" style=\"padding:0\">" + H(lb.protocol->description) + "</p>\n";
+  LeaderboardSection(out, doc);
+  Conditions(out, doc);
+  Plots(out, doc);
+  Failures(out, doc);
+  Sequences(out, doc);
+  out += "</main>\n<script>";
+  out += kScript;
+  out += "</script>\n</body></html>\n";
+  return out;
+}
+
+}  // namespace vo::reports

@@ -1,0 +1,57 @@
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "benchmark/results_store.h"
+
+namespace vo::reports {
+
+enum class ImportFormat { kCsv, kJson, kZerovo };
+std::optional<ImportFormat> ParseImportFormat(const std::string& name);  // csv, json, zerovo
+
+// One per-sequence result read from a file; nullopt = undefined.
+struct ImportedSequence {
+  std::string dataset;
+  std::string sequence;
+  std::optional<double> t_err, r_err, ate, s_err;
+  nlohmann::json tags = nlohmann::json::object();
+};
+
+struct ImportOptions {
+  std::string method;   // required
+  std::string dataset;  // overrides the file's dataset (csv/json column, zerovo file name)
+};
+
+// Readers; throw InputError naming the file, the line or key, and what was
+// expected. `method` checks a csv/json method column (empty or equal).
+//  csv:  header with sequence,t_err,r_err,ate,s_err and optionally method,
+//        dataset and tag.KEY columns; an empty cell is undefined.
+//  json: an array of objects with the same keys (null = undefined, "tags":
+//        {key: value}); or {"rows": [...]}.
+//  zerovo: {"000": {"<seq>": [t_err, r_err, ATE, s_err]}}; t_err 0 means no
+//        segment: t_err and r_err undefined. PATH is a file or a folder of
+//        per-dataset files; the file name gives the dataset.
+std::vector<ImportedSequence> ReadImportCsv(const std::filesystem::path& file, const ImportOptions& options);
+std::vector<ImportedSequence> ReadImportJson(const std::filesystem::path& file, const ImportOptions& options);
+std::vector<ImportedSequence> ReadImportZerovo(const std::filesystem::path& path, const ImportOptions& options);
+
+// The dataset a zerovo results file name stands for: KITTI -> kitti,
+// NUSC_X -> nuscenes, ARGO2_Stereo -> argoverse2, GTA -> gta; else the stem.
+std::string ZerovoDataset(const std::string& file_stem);
+
+struct ImportSummary {
+  std::vector<std::int64_t> run_ids;  // one run per dataset
+  std::vector<std::string> datasets;
+  std::size_t sequences = 0;
+};
+
+// Stores the sequences as runs of method_kind "imported" (one per dataset,
+// no trajectories or segments), finished.
+ImportSummary StoreImported(ResultsStore& store, const std::vector<ImportedSequence>& sequences,
+                            const ImportOptions& options, const std::string& format, const std::string& source);
+
+}  // namespace vo::reports

@@ -1,0 +1,146 @@
+#include "reports/escaping.h"
+#include "reports/report.h"
+
+namespace vo::reports {
+namespace {
+
+std::string L(const std::string& s) { return EscapeLatex(s); }
+
+std::string Value(const std::optional<double>& v, bool best, bool privileged) {
+  std::string s = v ? Cell(v) : std::string("n/a");
+  if (best) s = "\\textbf{" + s + "}";
+  if (privileged) s = "\\textcolor{gray}{" + s + "}";
+  return s;
+}
+
+std::string TexMetric(const std::string& m) {
+  if (m == "t_err") return "$t_{err}$";
+  if (m == "r_err") return "$r_{err}$";
+  if (m == "ate") return "ATE";
+  return "$s_{err}$";
+}
+
+void Notes(std::string& out, const std::vector<std::string>& notes, const ReportDocument& doc,
+           const std::vector<std::int64_t>& runs) {
+  out += "\\par\\smallskip\\noindent{\\footnotesize\n";
+  for (const std::string& n : notes) out += L(n) + "\\par\n";
+  out += "Provenance: ";
+  for (const std::string& line : ProvenanceLines(doc, runs)) out += L(line) + "\\par\n";
+  out += "}\n";
+}
+
+void LeaderboardSection(std::string& out, const ReportDocument& doc) {
+  const auto& lb = doc.leaderboard;
+  out += "\\begin{tabular}{l";
+  for (std::size_t i = 0; i < lb.datasets.size(); ++i) out += "cccc";
+  out += "}\n\\toprule\n\\textbf{Method}";
+  for (const std::string& d : lb.datasets) out += " & \\multicolumn{4}{c}{\\textbf{" + L(DatasetTitle(d)) + "}}";
+  out += " \\\\\n";
+  for (std::size_t i = 0; i < lb.datasets.size(); ++i) {
+    out += "\\cmidrule(lr){" + std::to_string(2 + 4 * i) + "-" + std::to_string(5 + 4 * i) + "}";
+  }
+  out += "\n";
+  for (std::size_t i = 0; i < lb.datasets.size(); ++i) {
+    for (const std::string& m : MetricNames()) out += " & " + TexMetric(m);
+  }
+  out += " \\\\\n\\midrule\n";
+  for (bool privileged : {false, true}) {
+    const std::vector<std::string> methods = OrderedMethods(lb, privileged);
+    if (privileged && !methods.empty()) out += "\\midrule\n";
+    for (const std::string& method : methods) {
+      out += privileged ? "\\textcolor{gray}{" + L(method) + "$^\\dagger$}" : L(method);
+      for (const std::string& d : lb.datasets) {
+        const LeaderboardRow* row = lb.Find(method, d);
+        for (const std::string& m : MetricNames()) {
+          if (row == nullptr) {
+            out += " & --";
+            continue;
+          }
+          const std::optional<double> v = MetricOf(*row, m);
+          const std::optional<double> best = lb.Best(d, m);
+          out += " & " + Value(v, !privileged && v && best && *v == *best, privileged);
+        }
+      }
+      out += " \\\\\n";
+    }
+  }
+  out += "\\bottomrule\n\\end{tabular}\n";
+  std::vector<std::string> notes = {"Lower is better; bold: best among methods that used no ground truth; n/a: "
+                                    "undefined; --: no run. Protocol " + lb.protocol->Id() + "."};
+  for (const std::string& n : LeaderboardFootnotes(lb)) notes.push_back("$\\dagger$ " + n);
+  // The dagger is markup: escape the note text only.
+  out += "\\par\\smallskip\\noindent{\\footnotesize\n";
+  for (std::size_t i = 0; i < notes.size(); ++i) {
+    if (notes[i].rfind("$\\dagger$ ", 0) == 0) {
+      out += "$^\\dagger$ " + L(notes[i].substr(10)) + "\\par\n";
+    } else {
+      out += L(notes[i]) + "\\par\n";
+    }
+  }
+  out += "Provenance: ";
+  for (const std::string& line : ProvenanceLines(doc, AllRunIds(lb))) out += L(line) + "\\par\n";
+  out += "}\n";
+}
+
+void Conditions(std::string& out, const ReportDocument& doc) {
+  for (const ConditionTable& t : doc.conditions) {
+    std::string by;
+    for (const std::string& tag : t.tags) by += (by.empty() ? "" : ", ") + tag;
+    out += "\n\\medskip\\noindent\\textbf{" + L(MetricLabel(t.metric) + " on " + DatasetTitle(t.dataset) + " by " + by) +
+           "}\\par\\smallskip\n\\begin{tabular}{l" + std::string(t.values.size(), 'c') + "}\n\\toprule\n\\textbf{Method}";
+    for (std::size_t i = 0; i < t.values.size(); ++i) {
+      out += " & \\textbf{" + L(t.values[i]) + "} (" + std::to_string(t.value_sequences[i]) + ")";
+    }
+    out += " \\\\\n\\midrule\n";
+    for (std::size_t r = 0; r < t.methods.size(); ++r) {
+      out += t.privileged[r] ? "\\textcolor{gray}{" + L(t.methods[r]) + "$^\\dagger$}" : L(t.methods[r]);
+      for (std::size_t c = 0; c < t.values.size(); ++c) {
+        const ConditionCell& cell = t.cells[r][c];
+        bool best = !t.privileged[r] && cell.value;
+        for (std::size_t o = 0; best && o < t.methods.size(); ++o) {
+          if (!t.privileged[o] && t.cells[o][c].value && *t.cells[o][c].value < *cell.value) best = false;
+        }
+        out += " & " + Value(cell.value, best, t.privileged[r]) + " (" + std::to_string(cell.sequences) + ")";
+      }
+      out += " \\\\\n";
+    }
+    out += "\\bottomrule\n\\end{tabular}\n";
+    std::vector<std::string> notes = {"Each cell: value (scored sequences with that tag value)."};
+    notes.insert(notes.end(), t.notes.begin(), t.notes.end());
+    Notes(out, notes, doc, RunIdsOf(doc.leaderboard, t.dataset));
+  }
+}
+
+void Sequences(std::string& out, const ReportDocument& doc) {
+  const auto& lb = doc.leaderboard;
+  for (const std::string& d : lb.datasets) {
+    for (const std::string& method : lb.methods) {
+      const LeaderboardRow* row = lb.Find(method, d);
+      if (row == nullptr) continue;
+      out += "\n\\medskip\\noindent\\textbf{" + L(DatasetTitle(d) + ": " + method + " per sequence") +
+             "}\\par\\smallskip\n\\begin{tabular}{llrrrrrl}\n\\toprule\nSequence & Status & $t_{err}$ & $r_{err}$ & ATE "
+             "& $s_{err}$ & Segments & Reason \\\\\n\\midrule\n";
+      for (const SequenceRow& s : row->per_sequence) {
+        const SequenceRecord& r = s.record;
+        out += L(r.sequence_id) + " & " + ToString(r.status) + " & " + Cell(r.t_err) + " & " + Cell(r.r_err) + " & " +
+               Cell(r.ate) + " & " + Cell(r.s_err) + " & " + std::to_string(r.segments) + " & " + L(r.reason) +
+               " \\\\\n";
+      }
+      out += "\\bottomrule\n\\end{tabular}\n";
+      Notes(out, {}, doc, row->run_ids);
+    }
+  }
+}
+
+}  // namespace
+
+std::string RenderLatex(const ReportDocument& doc) {
+  std::string out =
+      "% vo-bench report (booktabs fragment). Needs \\usepackage{booktabs} and \\usepackage{xcolor}.\n";
+  LeaderboardSection(out, doc);
+  Conditions(out, doc);
+  if (doc.options.sequences) Sequences(out, doc);
+  return out;
+}
+
+}  // namespace vo::reports

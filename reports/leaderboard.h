@@ -1,0 +1,93 @@
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "benchmark/results_store.h"
+#include "metrics/protocol.h"
+
+namespace vo::reports {
+
+// Which runs and how to aggregate them.
+struct LeaderboardOptions {
+  const Protocol* protocol = &ZeroVoProtocol();
+  std::vector<std::string> datasets;  // empty: all, in the store's order (known datasets first)
+  std::vector<std::string> methods;   // empty: all, in the order first run
+};
+
+// One stored run as the report uses it: its record and what it holds.
+struct RunProvenance {
+  RunRecord run;
+  std::size_t stored = 0;  // sequences stored (ok or failed)
+  std::size_t ok = 0;
+  std::size_t failed = 0;  // failed or timeout
+  std::optional<std::size_t> selected;  // sequences the run set out to score, when recorded
+  bool in_progress() const { return run.status == "running" || run.finished_at.empty(); }
+  // "run 3: ZeroVO on kitti, imported, protocol zerovo/v1, ... 11 scored, 0 failed"
+  std::string Describe() const;
+};
+
+// One stored sequence of a chosen run.
+struct SequenceRow {
+  std::int64_t run_id = 0;
+  SequenceRecord record;
+  std::vector<SegmentError> segments;  // only when the protocol pools segments
+  bool segments_stored = false;
+};
+
+// One method on one dataset.
+struct LeaderboardRow {
+  std::string method;
+  std::string dataset;
+  std::string method_kind;
+  std::string alignment;
+  bool privileged = false;
+  std::optional<double> t_err, r_err, ate, s_err;
+  std::size_t sequences = 0;                // scored (status ok)
+  std::size_t sequences_with_segments = 0;  // of those, with a t_err
+  std::size_t failed = 0;
+  std::vector<std::int64_t> run_ids;
+  std::vector<std::string> notes;  // why a value is n/a, other configurations...
+  std::vector<SequenceRow> per_sequence;  // every stored sequence, ok and failed
+};
+
+struct Leaderboard {
+  const Protocol* protocol = nullptr;
+  std::vector<std::string> methods;   // row order
+  std::vector<std::string> datasets;  // column-group order
+  std::vector<LeaderboardRow> rows;   // method-major; only pairs that have runs
+  std::vector<RunProvenance> runs;    // the runs used, by id
+  const LeaderboardRow* Find(const std::string& method, const std::string& dataset) const;
+  // Smallest value of `metric` among non-privileged rows of `dataset`.
+  std::optional<double> Best(const std::string& dataset, const std::string& metric) const;
+};
+
+// Builds the leaderboard from the store. Per method x dataset the newest
+// configuration (config_key) is chosen; its shards are combined (newest run
+// per shard). Runs of other configurations are named in the row's notes.
+Leaderboard BuildLeaderboard(ResultsStore& store, const LeaderboardOptions& options);
+
+// Aggregates scored sequences under `protocol` through AggregateDataset.
+// Sets `note` when a value cannot be computed (no stored segments for the
+// pooled kitti mean).
+DatasetEvaluation AggregateRows(const std::vector<const SequenceRow*>& rows, const Protocol& protocol,
+                                std::string* note);
+
+// Metric access by name: ate, t_err, r_err, s_err.
+std::optional<double> MetricOf(const LeaderboardRow& row, const std::string& metric);
+std::optional<double> MetricOf(const SequenceRecord& record, const std::string& metric);
+bool IsMetricName(const std::string& metric);
+// "t_err [%]", "r_err [deg/100m]", "ATE [m]", "s_err".
+std::string MetricLabel(const std::string& metric);
+// The four headline metrics in Table 1 order.
+const std::vector<std::string>& MetricNames();
+
+// Display name of a dataset ("kitti" -> "KITTI", "nuscenes" -> "nuScenes").
+std::string DatasetTitle(const std::string& dataset);
+// What an alignment used of the ground truth, for the footnote.
+std::string AlignmentExplanation(const std::string& alignment);
+
+}  // namespace vo::reports

@@ -1,0 +1,209 @@
+#include "reports/report.h"
+
+#include <algorithm>
+#include <ctime>
+#include <map>
+#include <set>
+
+#include "reports/escaping.h"
+#include "reports/svg_plots.h"
+#include "vo_bench/version.h"
+
+namespace vo::reports {
+
+std::optional<Format> ParseFormat(const std::string& name) {
+  if (name == "md" || name == "markdown") return Format::kMarkdown;
+  if (name == "tex" || name == "latex") return Format::kLatex;
+  if (name == "html") return Format::kHtml;
+  if (name == "csv") return Format::kCsv;
+  if (name == "json") return Format::kJson;
+  return std::nullopt;
+}
+
+std::string Cell(const std::optional<double>& value) { return value ? FormatFixed(*value, 2) : "n/a"; }
+
+bool MethodPrivileged(const Leaderboard& lb, const std::string& method) {
+  for (const LeaderboardRow& r : lb.rows) {
+    if (r.method == method && r.privileged) return true;
+  }
+  return false;
+}
+
+std::vector<std::string> OrderedMethods(const Leaderboard& lb, bool privileged) {
+  std::vector<std::string> out;
+  for (const std::string& m : lb.methods) {
+    if (MethodPrivileged(lb, m) == privileged) out.push_back(m);
+  }
+  return out;
+}
+
+std::vector<std::string> LeaderboardFootnotes(const Leaderboard& lb) {
+  std::vector<std::string> notes;
+  // method -> alignments it used.
+  std::map<std::string, std::set<std::string>> used;
+  for (const LeaderboardRow& r : lb.rows) {
+    if (!r.privileged) continue;
+    used[r.method].insert(r.alignment);
+    for (const SequenceRow& s : r.per_sequence) {
+      if (s.record.privileged && !s.record.alignment.empty()) used[r.method].insert(s.record.alignment);
+    }
+  }
+  for (const std::string& m : OrderedMethods(lb, true)) {
+    std::string n = m + " used ground truth in its alignment: ";
+    bool first = true;
+    for (const std::string& a : used[m]) {
+      n += (first ? "" : "; ") + a + " (" + AlignmentExplanation(a) + ")";
+      first = false;
+    }
+    notes.push_back(n + "; shown apart and not ranked.");
+  }
+  for (const LeaderboardRow& r : lb.rows) {
+    for (const std::string& note : r.notes) notes.push_back(r.method + " on " + DatasetTitle(r.dataset) + ": " + note);
+  }
+  return notes;
+}
+
+std::vector<std::int64_t> AllRunIds(const Leaderboard& lb) {
+  std::vector<std::int64_t> ids;
+  for (const RunProvenance& r : lb.runs) ids.push_back(r.run.id);
+  return ids;
+}
+
+std::vector<std::int64_t> RunIdsOf(const Leaderboard& lb, const std::string& dataset) {
+  std::vector<std::int64_t> ids;
+  for (const LeaderboardRow& r : lb.rows) {
+    if (r.dataset == dataset) ids.insert(ids.end(), r.run_ids.begin(), r.run_ids.end());
+  }
+  std::sort(ids.begin(), ids.end());
+  return ids;
+}
+
+std::vector<std::string> ProvenanceLines(const ReportDocument& doc, const std::vector<std::int64_t>& run_ids) {
+  const Leaderboard& lb = doc.leaderboard;
+  std::size_t scored = 0, failed = 0;
+  std::set<std::string> alignments, intrinsics;
+  for (const LeaderboardRow& r : lb.rows) {
+    if (std::find_first_of(r.run_ids.begin(), r.run_ids.end(), run_ids.begin(), run_ids.end()) == r.run_ids.end()) {
+      continue;
+    }
+    scored += r.sequences;
+    failed += r.failed;
+  }
+  for (const RunProvenance& p : lb.runs) {
+    if (std::find(run_ids.begin(), run_ids.end(), p.run.id) == run_ids.end()) continue;
+    alignments.insert(p.run.alignment);
+    intrinsics.insert(p.run.intrinsics.empty() ? "n/a" : p.run.intrinsics);
+  }
+  auto join = [](const std::set<std::string>& s) {
+    std::string out;
+    for (const std::string& v : s) out += (out.empty() ? "" : ", ") + v;
+    return out.empty() ? std::string("n/a") : out;
+  };
+  std::vector<std::string> lines;
+  lines.push_back(std::string("vo-bench ") + kToolVersion + ", protocol " + lb.protocol->Id() + " (" + lb.protocol->name +
+                  " version " + std::to_string(lb.protocol->version) + "), alignment " + join(alignments) +
+                  ", intrinsics " + join(intrinsics) + "; " + std::to_string(scored) + " sequences scored, " +
+                  std::to_string(failed) + " failed; generated " + doc.generated_at);
+  for (const RunProvenance& p : lb.runs) {
+    if (std::find(run_ids.begin(), run_ids.end(), p.run.id) != run_ids.end()) lines.push_back(p.Describe());
+  }
+  return lines;
+}
+
+namespace {
+
+std::string UtcNow() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char b[32];
+  std::strftime(b, sizeof b, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return b;
+}
+
+void AddPlots(ResultsStore& store, ReportDocument& doc) {
+  const Leaderboard& lb = doc.leaderboard;
+  for (const std::string& dataset : lb.datasets) {
+    // Sequences in the order of the first method's rows, capped.
+    std::vector<std::string> ids;
+    std::set<std::string> seen;
+    std::size_t total = 0;
+    for (const std::string& m : lb.methods) {
+      const LeaderboardRow* row = lb.Find(m, dataset);
+      if (row == nullptr) continue;
+      for (const SequenceRow& s : row->per_sequence) {
+        if (s.record.status != SequenceStatus::kOk || !seen.insert(s.record.sequence_id).second) continue;
+        ++total;
+        if (ids.size() < doc.options.max_plotted_sequences) ids.push_back(s.record.sequence_id);
+      }
+    }
+    std::size_t plotted = 0;
+    for (const std::string& id : ids) {
+      Trajectory gt;
+      std::vector<std::pair<std::string, Trajectory>> estimates;
+      for (const std::string& m : lb.methods) {
+        const LeaderboardRow* row = lb.Find(m, dataset);
+        if (row == nullptr) continue;
+        for (const SequenceRow& s : row->per_sequence) {
+          if (s.record.sequence_id != id || s.record.status != SequenceStatus::kOk) continue;
+          if (gt.empty()) gt = store.LoadTrajectory(s.run_id, id, "gt");
+          Trajectory est = store.LoadTrajectory(s.run_id, id, "estimate");
+          if (!est.empty()) estimates.emplace_back(m, std::move(est));
+        }
+      }
+      if (gt.empty() && estimates.empty()) continue;
+      doc.trajectories.push_back(
+          {dataset, id, TrajectorySvg(DatasetTitle(dataset) + " " + id + " (top-down)", gt, estimates)});
+      ++plotted;
+    }
+    if (total > plotted) {
+      doc.plot_notes.push_back(DatasetTitle(dataset) + ": trajectories of " + std::to_string(plotted) + " of " +
+                               std::to_string(total) + " scored sequences plotted (the first " +
+                               std::to_string(doc.options.max_plotted_sequences) +
+                               " by id at most; imported results store no trajectories)");
+    }
+    // Per-length curves from the stored segments, pooled over the dataset.
+    std::vector<std::pair<std::string, std::vector<LengthErrors>>> curves;
+    for (const std::string& m : lb.methods) {
+      const LeaderboardRow* row = lb.Find(m, dataset);
+      if (row == nullptr) continue;
+      std::vector<SegmentError> pooled;
+      for (std::int64_t run : row->run_ids) {
+        for (auto& [seq, segments] : store.SegmentsOfRun(run)) pooled.insert(pooled.end(), segments.begin(), segments.end());
+      }
+      if (pooled.empty()) continue;
+      curves.emplace_back(m, ErrorsPerLength(pooled, lb.protocol->segments));
+    }
+    if (!curves.empty()) {
+      doc.per_length.push_back({dataset, PerLengthSvg(DatasetTitle(dataset) + ": t_err per segment length", false, curves),
+                                PerLengthSvg(DatasetTitle(dataset) + ": r_err per segment length", true, curves)});
+    } else {
+      doc.plot_notes.push_back(DatasetTitle(dataset) + ": no per-segment errors stored, no per-length curves");
+    }
+  }
+}
+
+}  // namespace
+
+ReportDocument BuildReport(ResultsStore& store, const ReportOptions& options, bool with_plots) {
+  ReportDocument doc;
+  doc.options = options;
+  doc.generated_at = UtcNow();
+  doc.leaderboard = BuildLeaderboard(store, options.leaderboard);
+  if (!options.by_tags.empty()) doc.conditions = BuildConditionBreakdown(doc.leaderboard, options.by_tags, options.metric);
+  if (with_plots) AddPlots(store, doc);
+  return doc;
+}
+
+std::string Render(const ReportDocument& document, Format format) {
+  switch (format) {
+    case Format::kMarkdown: return RenderMarkdown(document);
+    case Format::kLatex: return RenderLatex(document);
+    case Format::kHtml: return RenderHtml(document);
+    case Format::kCsv: return RenderCsv(document);
+    case Format::kJson: return RenderJson(document);
+  }
+  return RenderMarkdown(document);
+}
+
+}  // namespace vo::reports

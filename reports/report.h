@@ -1,0 +1,70 @@
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "benchmark/results_store.h"
+#include "reports/condition_breakdown.h"
+#include "reports/leaderboard.h"
+
+namespace vo::reports {
+
+enum class Format { kMarkdown, kLatex, kHtml, kCsv, kJson };
+std::optional<Format> ParseFormat(const std::string& name);  // md, tex, html, csv, json
+
+struct ReportOptions {
+  LeaderboardOptions leaderboard;
+  std::vector<std::string> by_tags;  // condition breakdown when not empty
+  std::string metric = "ate";        // for the condition breakdown
+  bool sequences = false;            // per-sequence drill-down (always in HTML)
+  // HTML plots: sequences per dataset with a trajectory plot.
+  std::size_t max_plotted_sequences = 12;
+};
+
+struct TrajectoryFigure {
+  std::string dataset, sequence;
+  std::string svg;
+};
+
+struct PerLengthFigure {
+  std::string dataset;
+  std::string t_svg, r_svg;
+};
+
+// Everything a writer renders; built once from the store.
+struct ReportDocument {
+  ReportOptions options;
+  Leaderboard leaderboard;
+  std::vector<ConditionTable> conditions;
+  std::vector<TrajectoryFigure> trajectories;  // HTML only
+  std::vector<PerLengthFigure> per_length;      // HTML only
+  std::vector<std::string> plot_notes;          // what was capped or missing
+  std::string generated_at;                     // ISO 8601 UTC
+};
+
+// Reads the store. Plots (trajectories, per-length curves) are loaded only
+// when `with_plots` (the HTML writer's need).
+ReportDocument BuildReport(ResultsStore& store, const ReportOptions& options, bool with_plots);
+
+std::string Render(const ReportDocument& document, Format format);
+std::string RenderMarkdown(const ReportDocument& document);
+std::string RenderLatex(const ReportDocument& document);
+std::string RenderHtml(const ReportDocument& document);
+std::string RenderCsv(const ReportDocument& document);
+std::string RenderJson(const ReportDocument& document);
+
+// Shared by the writers (plain text; each writer escapes).
+// Two decimals or "n/a".
+std::string Cell(const std::optional<double>& value);
+// Footnotes under the leaderboard: privileged alignments and the rows' notes.
+std::vector<std::string> LeaderboardFootnotes(const Leaderboard& leaderboard);
+// Provenance lines: tool, protocol, then one per run used (with its state).
+std::vector<std::string> ProvenanceLines(const ReportDocument& document, const std::vector<std::int64_t>& run_ids);
+std::vector<std::int64_t> AllRunIds(const Leaderboard& leaderboard);
+std::vector<std::int64_t> RunIdsOf(const Leaderboard& leaderboard, const std::string& dataset);
+// Rows in display order: non-privileged methods, then privileged ones.
+std::vector<std::string> OrderedMethods(const Leaderboard& leaderboard, bool privileged);
+bool MethodPrivileged(const Leaderboard& leaderboard, const std::string& method);
+
+}  // namespace vo::reports

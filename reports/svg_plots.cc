@@ -1,0 +1,185 @@
+#include "reports/svg_plots.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "metrics/protocol.h"
+#include "reports/escaping.h"
+
+namespace vo::reports {
+namespace {
+
+std::string Num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.1f", v);
+  return b;
+}
+
+// 1, 2, 5 x 10^k tick step for about `target` ticks over span.
+double TickStep(double span, int target) {
+  if (!(span > 0)) return 1;
+  const double raw = span / target;
+  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
+  const double norm = raw / mag;
+  return (norm < 1.5 ? 1 : norm < 3.5 ? 2 : norm < 7.5 ? 5 : 10) * mag;
+}
+
+std::string TickLabel(double v, double step) {
+  char b[32];
+  if (step >= 1) {
+    std::snprintf(b, sizeof b, "%.0f", v);
+  } else {
+    const int decimals = static_cast<int>(std::ceil(-std::log10(step)));
+    std::snprintf(b, sizeof b, "%.*f", decimals, v);
+  }
+  return b;
+}
+
+}  // namespace
+
+const char* SeriesColor(std::size_t i) {
+  static const char* const colors[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd",
+                                       "#8c564b", "#e377c2", "#17becf", "#bcbd22", "#7f7f7f"};
+  return colors[i % (sizeof colors / sizeof colors[0])];
+}
+
+std::string LinePlotSvg(const std::vector<PlotSeries>& series, const PlotOptions& o) {
+  const double left = 52, right = 12, top = 28, bottom = 40;
+  const double pw = o.width - left - right, ph = o.height - top - bottom;
+  double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+  for (const PlotSeries& s : series) {
+    for (const auto& [x, y] : s.points) {
+      if (!std::isfinite(x) || !std::isfinite(y)) continue;
+      x0 = std::min(x0, x);
+      x1 = std::max(x1, x);
+      y0 = std::min(y0, y);
+      y1 = std::max(y1, y);
+    }
+  }
+  if (!std::isfinite(x0)) x0 = 0, x1 = 1, y0 = 0, y1 = 1;
+  if (x1 - x0 < 1e-9) x0 -= 0.5, x1 += 0.5;
+  if (y1 - y0 < 1e-9) y0 -= 0.5, y1 += 0.5;
+  if (!o.equal_aspect) y0 = std::min(y0, 0.0);  // error curves start at 0
+  // 4 % margin.
+  const double mx = (x1 - x0) * 0.04, my = (y1 - y0) * 0.04;
+  x0 -= mx, x1 += mx, y0 -= o.equal_aspect ? my : 0, y1 += my;
+  if (o.equal_aspect) {
+    const double sx = pw / (x1 - x0), sy = ph / (y1 - y0);
+    if (sx < sy) {
+      const double extra = ph / sx - (y1 - y0);
+      y0 -= extra / 2, y1 += extra / 2;
+    } else {
+      const double extra = pw / sy - (x1 - x0);
+      x0 -= extra / 2, x1 += extra / 2;
+    }
+  }
+  auto X = [&](double x) { return left + (x - x0) / (x1 - x0) * pw; };
+  auto Y = [&](double y) { return top + ph - (y - y0) / (y1 - y0) * ph; };
+
+  std::string svg = "<svg class=\"plot\" width=\"" + std::to_string(o.width) +
+                    "\" height=\"" + std::to_string(o.height) + "\" viewBox=\"0 0 " + std::to_string(o.width) + " " +
+                    std::to_string(o.height) + "\" role=\"img\">";
+  svg += "<title>" + EscapeHtml(o.title) + "</title>";
+  svg += "<rect x=\"0\" y=\"0\" width=\"" + std::to_string(o.width) + "\" height=\"" + std::to_string(o.height) +
+         "\" fill=\"#fff\"/>";
+  svg += "<text x=\"" + Num(left) + "\" y=\"17\" class=\"pt\">" + EscapeHtml(o.title) + "</text>";
+  // Grid and ticks.
+  const double xs = TickStep(x1 - x0, 5), ys = TickStep(y1 - y0, 5);
+  for (double t = std::ceil(x0 / xs) * xs; t <= x1; t += xs) {
+    svg += "<line x1=\"" + Num(X(t)) + "\" y1=\"" + Num(top) + "\" x2=\"" + Num(X(t)) + "\" y2=\"" + Num(top + ph) +
+           "\" class=\"grid\"/><text x=\"" + Num(X(t)) + "\" y=\"" + Num(top + ph + 14) +
+           "\" class=\"tick\" text-anchor=\"middle\">" + TickLabel(t, xs) + "</text>";
+  }
+  for (double t = std::ceil(y0 / ys) * ys; t <= y1; t += ys) {
+    svg += "<line x1=\"" + Num(left) + "\" y1=\"" + Num(Y(t)) + "\" x2=\"" + Num(left + pw) + "\" y2=\"" + Num(Y(t)) +
+           "\" class=\"grid\"/><text x=\"" + Num(left - 4) + "\" y=\"" + Num(Y(t) + 4) +
+           "\" class=\"tick\" text-anchor=\"end\">" + TickLabel(t, ys) + "</text>";
+  }
+  svg += "<rect x=\"" + Num(left) + "\" y=\"" + Num(top) + "\" width=\"" + Num(pw) + "\" height=\"" + Num(ph) +
+         "\" fill=\"none\" stroke=\"#888\"/>";
+  svg += "<text x=\"" + Num(left + pw / 2) + "\" y=\"" + Num(o.height - 6.0) + "\" class=\"al\" text-anchor=\"middle\">" +
+         EscapeHtml(o.x_label) + "</text>";
+  svg += "<text transform=\"translate(13 " + Num(top + ph / 2) + ") rotate(-90)\" class=\"al\" text-anchor=\"middle\">" +
+         EscapeHtml(o.y_label) + "</text>";
+  // Series.
+  std::size_t color = 0;
+  for (const PlotSeries& s : series) {
+    const std::string stroke = s.reference ? "#111" : SeriesColor(color++);
+    std::string points;
+    for (const auto& [x, y] : s.points) {
+      if (!std::isfinite(x) || !std::isfinite(y)) continue;
+      points += Num(X(x)) + "," + Num(Y(y)) + " ";
+    }
+    svg += "<polyline fill=\"none\" stroke=\"" + stroke + "\" stroke-width=\"" + (s.reference ? "1.6" : "1.4") + "\"" +
+           (s.reference ? " stroke-dasharray=\"5 3\"" : "") + " points=\"" + points + "\"><title>" +
+           EscapeHtml(s.label) + "</title></polyline>";
+    if (s.markers) {
+      for (const auto& [x, y] : s.points) {
+        if (std::isfinite(x) && std::isfinite(y)) {
+          svg += "<circle cx=\"" + Num(X(x)) + "\" cy=\"" + Num(Y(y)) + "\" r=\"2.5\" fill=\"" + stroke + "\"/>";
+        }
+      }
+    }
+  }
+  // Legend, top right inside the frame.
+  double ly = top + 14;
+  color = 0;
+  for (const PlotSeries& s : series) {
+    const std::string stroke = s.reference ? "#111" : SeriesColor(color++);
+    svg += "<line x1=\"" + Num(left + pw - 110) + "\" y1=\"" + Num(ly - 4) + "\" x2=\"" + Num(left + pw - 92) +
+           "\" y2=\"" + Num(ly - 4) + "\" stroke=\"" + stroke + "\" stroke-width=\"2\"" +
+           (s.reference ? " stroke-dasharray=\"5 3\"" : "") + "/><text x=\"" + Num(left + pw - 88) + "\" y=\"" +
+           Num(ly) + "\" class=\"lg\">" + EscapeHtml(s.label) + "</text>";
+    ly += 14;
+  }
+  return svg + "</svg>";
+}
+
+std::string TrajectorySvg(const std::string& title, const Trajectory& gt,
+                          const std::vector<std::pair<std::string, Trajectory>>& estimates, std::size_t max_points) {
+  auto top_down = [&](const Trajectory& t) {
+    std::vector<std::pair<double, double>> points;
+    if (t.empty()) return points;
+    const Rigid3d first_inv = t.poses.front().Inverse();
+    const std::size_t stride = std::max<std::size_t>(1, (t.size() + max_points - 1) / std::max<std::size_t>(1, max_points));
+    for (std::size_t i = 0; i < t.size(); i += stride) {
+      const Eigen::Vector3d p = (first_inv * t.poses[i]).translation;
+      points.emplace_back(p.x(), p.z());
+    }
+    const Eigen::Vector3d last = (first_inv * t.poses.back()).translation;
+    points.emplace_back(last.x(), last.z());
+    return points;
+  };
+  std::vector<PlotSeries> series;
+  if (!gt.empty()) series.push_back({"ground truth", top_down(gt), true, false});
+  for (const auto& [name, t] : estimates) series.push_back({name, top_down(t), false, false});
+  PlotOptions o;
+  o.title = title;
+  o.x_label = "x [m]";
+  o.y_label = "z [m]";
+  o.equal_aspect = true;
+  return LinePlotSvg(series, o);
+}
+
+std::string PerLengthSvg(const std::string& title, bool rotation,
+                         const std::vector<std::pair<std::string, std::vector<LengthErrors>>>& methods) {
+  std::vector<PlotSeries> series;
+  for (const auto& [name, lengths] : methods) {
+    PlotSeries s;
+    s.label = name;
+    s.markers = true;
+    for (const LengthErrors& l : lengths) {
+      if (l.segments == 0) continue;
+      s.points.emplace_back(l.length_m, rotation ? ToDegPer100m(l.r_err) : ToPercent(l.t_err));
+    }
+    series.push_back(std::move(s));
+  }
+  PlotOptions o;
+  o.title = title;
+  o.x_label = "segment length [m]";
+  o.y_label = rotation ? "r_err [deg/100m]" : "t_err [%]";
+  return LinePlotSvg(series, o);
+}
+
+}  // namespace vo::reports

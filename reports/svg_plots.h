@@ -1,0 +1,43 @@
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "metrics/segment_errors.h"
+#include "metrics/trajectory.h"
+
+namespace vo::reports {
+
+struct PlotSeries {
+  std::string label;  // escaped here
+  std::vector<std::pair<double, double>> points;
+  bool reference = false;  // drawn black and dashed (the ground truth)
+  bool markers = false;
+};
+
+struct PlotOptions {
+  std::string title, x_label, y_label;
+  int width = 420, height = 320;
+  bool equal_aspect = false;  // one metre is as long on both axes (trajectories)
+};
+
+// An inline <svg> element (no external references), with axes, ticks and a
+// legend; labels are HTML-escaped.
+std::string LinePlotSvg(const std::vector<PlotSeries>& series, const PlotOptions& options);
+
+// Top-down (x right, z forward in camera-0 axes) view of GT and each method's
+// estimate; each trajectory is re-based on its first frame and thinned to at
+// most `max_points` points.
+std::string TrajectorySvg(const std::string& title, const Trajectory& gt,
+                          const std::vector<std::pair<std::string, Trajectory>>& estimates, std::size_t max_points = 800);
+
+// Per-length error curves (t_err in % or r_err in deg/100 m against segment
+// length), one line per method, from pooled LengthErrors.
+std::string PerLengthSvg(const std::string& title, bool rotation,
+                         const std::vector<std::pair<std::string, std::vector<LengthErrors>>>& methods);
+
+// The colour of series i (the same in every plot and legend).
+const char* SeriesColor(std::size_t i);
+
+}  // namespace vo::reports
