@@ -140,7 +140,7 @@ void LeaderboardSection(std::string& out, const ReportDocument& doc) {
   out += "</table></div>\n<ul class=\"notes\"><li>Lower is better. <b>Bold</b>: best among methods that used no ground "
          "truth. n/a: undefined (no segment of 100 m or more, no stored segments&hellip;); &ndash;: no run. Click a "
          "column to sort.</li>";
-  for (const std::string& n : LeaderboardFootnotes(lb)) out += "<li>&dagger; " + H(n) + "</li>";
+  for (const std::string& n : LeaderboardFootnotes(lb)) out += "<li>" + H(n) + "</li>";
   out += "</ul>\n";
   Provenance(out, doc, AllRunIds(lb));
 }

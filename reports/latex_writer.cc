@@ -67,12 +67,12 @@ void LeaderboardSection(std::string& out, const ReportDocument& doc) {
   out += "\\bottomrule\n\\end{tabular}\n";
   std::vector<std::string> notes = {"Lower is better; bold: best among methods that used no ground truth; n/a: "
                                     "undefined; --: no run. Protocol " + lb.protocol->Id() + "."};
-  for (const std::string& n : LeaderboardFootnotes(lb)) notes.push_back("$\\dagger$ " + n);
+  for (const std::string& n : LeaderboardFootnotes(lb)) notes.push_back(n);
   // The dagger is markup: escape the note text only.
   out += "\\par\\smallskip\\noindent{\\footnotesize\n";
   for (std::size_t i = 0; i < notes.size(); ++i) {
-    if (notes[i].rfind("$\\dagger$ ", 0) == 0) {
-      out += "$^\\dagger$ " + L(notes[i].substr(10)) + "\\par\n";
+    if (notes[i].rfind("\u2020 ", 0) == 0) {  // the dagger of privileged rows
+      out += "$^\\dagger$ " + L(notes[i].substr(std::string("\u2020 ").size())) + "\\par\n";
     } else {
       out += L(notes[i]) + "\\par\n";
     }

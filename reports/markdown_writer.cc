@@ -53,7 +53,7 @@ void LeaderboardSection(std::string& out, const ReportDocument& doc) {
   const std::vector<std::string> notes = LeaderboardFootnotes(lb);
   if (!notes.empty()) {
     out += "\n";
-    for (const std::string& n : notes) out += "- † " + M(n) + "\n";
+    for (const std::string& n : notes) out += "- " + M(n) + "\n";
   }
   Provenance(out, doc, AllRunIds(lb));
 }

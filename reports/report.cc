@@ -49,7 +49,7 @@ std::vector<std::string> LeaderboardFootnotes(const Leaderboard& lb) {
     }
   }
   for (const std::string& m : OrderedMethods(lb, true)) {
-    std::string n = m + " used ground truth in its alignment: ";
+    std::string n = "\u2020 " + m + " used ground truth in its alignment: ";
     bool first = true;
     for (const std::string& a : used[m]) {
       n += (first ? "" : "; ") + a + " (" + AlignmentExplanation(a) + ")";

@@ -1,0 +1,250 @@
+#include <cstdlib>
+#include <fstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "reports/condition_breakdown.h"
+#include "reports/import.h"
+#include "reports/leaderboard.h"
+#include "reports/report.h"
+#include "tests/reports/demo_store.h"
+#include "tests/support/fixtures.h"
+
+namespace vo::reports {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using ::testing::Not;
+
+fs::path DemoDb() {
+  const fs::path db = testing::MakeTempDir("report_demo") / "demo.db";
+  testing::BuildDemoStore(db);
+  return db;
+}
+
+TEST(Leaderboard, ZerovoMeansFollowAggregateDatasetAndItsExclusions) {
+  const fs::path db = DemoDb();
+  ResultsStore store(db);
+  const Leaderboard lb = BuildLeaderboard(store, {});
+  ASSERT_EQ(lb.datasets, (std::vector<std::string>{"kitti", "nuscenes"}));
+  ASSERT_EQ(lb.methods, (std::vector<std::string>{"ZeroVO+", "Classical", "TartanVO"}));
+  const LeaderboardRow* row = lb.Find("ZeroVO+", "nuscenes");
+  ASSERT_NE(row, nullptr);
+  EXPECT_EQ(row->sequences, 5u);
+  // Hand-computed from the stored per-sequence values.
+  double t = 0, ate = 0;
+  std::size_t nt = 0;
+  for (const SequenceRow& s : row->per_sequence) {
+    if (s.record.t_err) t += *s.record.t_err, ++nt;
+    ate += *s.record.ate;
+  }
+  EXPECT_EQ(nt, 4u);  // scene-0655 is shorter than 100 m
+  EXPECT_EQ(row->sequences_with_segments, 4u);
+  EXPECT_DOUBLE_EQ(*row->t_err, t / 4);
+  EXPECT_DOUBLE_EQ(*row->ate, ate / 5);
+  EXPECT_FALSE(row->privileged);
+  EXPECT_TRUE(lb.Find("TartanVO", "kitti")->privileged);
+  // The failed sequence is counted, not averaged.
+  const LeaderboardRow* classical = lb.Find("Classical", "nuscenes");
+  EXPECT_EQ(classical->failed, 1u);
+  EXPECT_EQ(classical->sequences, 5u);
+}
+
+TEST(Leaderboard, KittiProtocolPoolsStoredSegments) {
+  const fs::path db = DemoDb();
+  ResultsStore store(db);
+  LeaderboardOptions options;
+  options.protocol = &KittiProtocol();
+  const Leaderboard lb = BuildLeaderboard(store, options);
+  const LeaderboardRow* row = lb.Find("ZeroVO+", "kitti");
+  double t = 0;
+  std::size_t n = 0;
+  for (const SequenceRow& s : row->per_sequence) {
+    for (const SegmentError& e : store.Segments(s.run_id, s.record.sequence_id)) t += e.t_err, ++n;
+  }
+  ASSERT_GT(n, 0u);
+  EXPECT_NEAR(*row->t_err, ToPercent(t / static_cast<double>(n)), 1e-12);
+  const Leaderboard zerovo = BuildLeaderboard(store, {});
+  EXPECT_NE(*row->t_err, *zerovo.Find("ZeroVO+", "kitti")->t_err);  // micro vs macro average
+}
+
+TEST(Leaderboard, KittiProtocolSaysNaForImportedRunsWithoutSegments) {
+  const fs::path dir = testing::MakeTempDir("report_import_kitti");
+  std::ofstream(dir / "r.csv") << "sequence,t_err,r_err,ate,s_err\n00,5,2,100,0.1\n01,,,3,0.2\n";
+  ResultsStore store(dir / "r.db");
+  StoreImported(store, ReadImportCsv(dir / "r.csv", {"Paper", "kitti"}), {"Paper", "kitti"}, "csv", "r.csv");
+  LeaderboardOptions options;
+  options.protocol = &KittiProtocol();
+  const Leaderboard lb = BuildLeaderboard(store, options);
+  const LeaderboardRow* row = lb.Find("Paper", "kitti");
+  EXPECT_FALSE(row->t_err.has_value());
+  EXPECT_FALSE(row->r_err.has_value());
+  EXPECT_DOUBLE_EQ(*row->ate, 51.5);
+  ASSERT_EQ(row->notes.size(), 1u);
+  EXPECT_THAT(row->notes[0], HasSubstr("pools per-segment errors"));
+  ReportDocument doc;
+  doc.leaderboard = lb;
+  const std::string md = RenderMarkdown(doc);
+  EXPECT_THAT(md, HasSubstr("| Paper | n/a | n/a | **51.50** | **0.15** |"));
+  EXPECT_THAT(md, HasSubstr("imported results keep per-sequence values only"));
+  // Under zerovo the same import has numbers.
+  EXPECT_DOUBLE_EQ(*BuildLeaderboard(store, {}).Find("Paper", "kitti")->t_err, 5.0);
+}
+
+TEST(Report, MarkdownBoldsTheBestUnprivilegedAndGroupsPrivilegedRowsBelow) {
+  const fs::path db = DemoDb();
+  ResultsStore store(db);
+  const std::string md = RenderMarkdown(BuildReport(store, {}, false));
+  const std::size_t zero = md.find("| ZeroVO+ |"), classical = md.find("| Classical |"), tartan = md.find("| *TartanVO* † |");
+  ASSERT_NE(zero, std::string::npos);
+  ASSERT_NE(tartan, std::string::npos);
+  EXPECT_LT(zero, tartan);
+  EXPECT_LT(classical, tartan);
+  EXPECT_THAT(md.substr(zero, md.find('\n', zero) - zero), HasSubstr("**"));
+  const std::string tartan_line = md.substr(tartan, md.find('\n', tartan) - tartan);
+  EXPECT_THAT(tartan_line, Not(HasSubstr("**")));  // never ranked
+  EXPECT_THAT(md, HasSubstr("TartanVO used ground truth in its alignment: per-frame-scale"));
+  EXPECT_THAT(md, HasSubstr("vo-bench 0.1.0, protocol zerovo/v1"));
+  EXPECT_THAT(md, HasSubstr("in progress, 6 of ? sequences stored, 1 failed"));
+  EXPECT_THAT(md, Not(HasSubstr("| 0.00 |")));
+}
+
+TEST(Report, ConditionBreakdownShowsEveryValueWithItsCount) {
+  const fs::path db = DemoDb();
+  ResultsStore store(db);
+  ReportOptions options;
+  options.by_tags = {"time_of_day", "weather"};
+  options.metric = "ate";
+  const ReportDocument doc = BuildReport(store, options, false);
+  ASSERT_EQ(doc.conditions.size(), 2u);  // kitti and nuscenes
+  const ConditionTable& nusc = doc.conditions[1];
+  EXPECT_EQ(nusc.dataset, "nuscenes");
+  ASSERT_EQ(nusc.values.size(), 4u);
+  EXPECT_EQ(nusc.values[0], "day, clear");
+  EXPECT_EQ(nusc.value_sequences[0], 2u);
+  const auto night_rain = std::find(nusc.values.begin(), nusc.values.end(), "night, rain");
+  ASSERT_NE(night_rain, nusc.values.end());  // one sequence: shown, not hidden
+  const std::string md = RenderMarkdown(doc);
+  EXPECT_THAT(md, HasSubstr("night, rain (1) ‡"));
+  EXPECT_THAT(md, HasSubstr("'night, rain' is on only 1 sequence(s)"));
+  // t_err for night, rain: its only sequence has no segment -> n/a (1).
+  options.metric = "t_err";
+  const std::string md_t = RenderMarkdown(BuildReport(store, options, false));
+  EXPECT_THAT(md_t, HasSubstr("n/a (1)"));
+}
+
+TEST(Report, CsvAndJsonCarryFullPrecisionAndNullForUndefined) {
+  const fs::path db = DemoDb();
+  ResultsStore store(db);
+  ReportOptions options;
+  options.sequences = true;
+  const ReportDocument doc = BuildReport(store, options, false);
+  const nlohmann::json j = nlohmann::json::parse(RenderJson(doc));
+  ASSERT_TRUE(j["leaderboard"].is_array());
+  ASSERT_EQ(j["leaderboard"].size(), 6u);
+  const LeaderboardRow* row = doc.leaderboard.Find("ZeroVO+", "kitti");
+  bool found = false;
+  for (const auto& r : j["leaderboard"]) {
+    for (const char* key : {"method", "dataset", "t_err", "r_err", "ate", "s_err", "sequences", "privileged"}) {
+      EXPECT_TRUE(r.contains(key)) << key;
+    }
+    if (r["method"] == "ZeroVO+" && r["dataset"] == "kitti") {
+      found = true;
+      EXPECT_EQ(r["ate"].get<double>(), *row->ate);  // bit-exact
+      EXPECT_EQ(r["t_err"].get<double>(), *row->t_err);
+    }
+  }
+  EXPECT_TRUE(found);
+  bool null_seen = false;
+  for (const auto& s : j["sequences"]) null_seen = null_seen || (s["sequence"] == "scene-0655" && s["t_err"].is_null());
+  EXPECT_TRUE(null_seen);
+
+  const std::string csv = RenderCsv(doc);
+  const std::string prefix = "leaderboard,ZeroVO+,kitti,";
+  const std::size_t at = csv.find(prefix);
+  ASSERT_NE(at, std::string::npos);
+  const std::string line = csv.substr(at, csv.find('\n', at) - at);
+  std::vector<std::string> cells;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = line.find(',', start);
+    cells.push_back(line.substr(start, comma - start));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  ASSERT_GE(cells.size(), 15u);
+  EXPECT_EQ(std::strtod(cells[11].c_str(), nullptr), *row->t_err);
+  EXPECT_EQ(std::strtod(cells[13].c_str(), nullptr), *row->ate);
+  EXPECT_THAT(csv, HasSubstr("sequence,ZeroVO+,nuscenes,scene-0655,,ok,false,none,,,,,,"));
+}
+
+TEST(Report, LatexIsABalancedBooktabsFragmentAndCompilesWhenPdflatexIsThere) {
+  const fs::path db = DemoDb();
+  ResultsStore store(db);
+  ReportOptions options;
+  options.by_tags = {"weather"};
+  options.sequences = true;
+  const std::string tex = RenderLatex(BuildReport(store, options, false));
+  auto count = [&](const std::string& s) {
+    std::size_t n = 0;
+    for (std::size_t p = tex.find(s); p != std::string::npos; p = tex.find(s, p + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count("\\begin{tabular}"), count("\\end{tabular}"));
+  EXPECT_EQ(count("\\toprule"), count("\\bottomrule"));
+  EXPECT_THAT(tex, HasSubstr("\\textcolor{gray}{TartanVO$^\\dagger$}"));
+  EXPECT_THAT(tex, HasSubstr("\\textbf{"));
+  EXPECT_THAT(tex, HasSubstr("\\multicolumn{4}{c}{\\textbf{KITTI}}"));
+  int depth = 0;
+  for (std::size_t i = 0; i < tex.size(); ++i) {
+    if (tex[i] == '\\' && i + 1 < tex.size()) {
+      ++i;
+      continue;
+    }
+    if (tex[i] == '{') ++depth;
+    if (tex[i] == '}') --depth;
+    ASSERT_GE(depth, 0);
+  }
+  EXPECT_EQ(depth, 0);
+
+  if (std::system("command -v pdflatex > /dev/null 2>&1") != 0) {
+    GTEST_SKIP() << "pdflatex is absent (apt-get install texlive-latex-base texlive-latex-recommended): "
+                    "only the structural checks ran";
+  }
+  const fs::path dir = testing::MakeTempDir("report_tex");
+  std::ofstream(dir / "report.tex") << tex;
+  std::ofstream(dir / "main.tex") << "\\documentclass{article}\n\\usepackage[T1]{fontenc}\n\\usepackage{booktabs}\n"
+                                     "\\usepackage{xcolor}\n\\usepackage[landscape,margin=1cm]{geometry}\n"
+                                     "\\begin{document}\n\\input{report.tex}\n\\end{document}\n";
+  const std::string cmd = "cd '" + dir.string() + "' && pdflatex -interaction=nonstopmode -halt-on-error main.tex > log.txt 2>&1";
+  const int rc = std::system(cmd.c_str());
+  std::ifstream log(dir / "log.txt");
+  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(rc, 0) << text.substr(text.size() > 3000 ? text.size() - 3000 : 0);
+  EXPECT_TRUE(fs::exists(dir / "main.pdf"));
+}
+
+TEST(Report, HtmlIsSelfContained) {
+  const fs::path db = DemoDb();
+  ResultsStore store(db);
+  ReportOptions options;
+  options.by_tags = {"time_of_day"};
+  options.sequences = true;
+  const std::string html = RenderHtml(BuildReport(store, options, true));
+  EXPECT_THAT(html, Not(HasSubstr("http://")));
+  EXPECT_THAT(html, Not(HasSubstr("https://")));
+  EXPECT_THAT(html, Not(HasSubstr("src=")));
+  EXPECT_THAT(html, Not(HasSubstr("<link")));
+  EXPECT_THAT(html, HasSubstr("<style>"));
+  EXPECT_THAT(html, HasSubstr("<script>"));
+  EXPECT_THAT(html, HasSubstr("<svg"));
+  EXPECT_THAT(html, HasSubstr("tracking lost at frame 212"));
+  EXPECT_THAT(html, HasSubstr("per segment length"));
+  EXPECT_THAT(html, HasSubstr("tbody class=\"privileged\""));
+}
+
+}  // namespace
+}  // namespace vo::reports
