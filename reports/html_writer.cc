@@ -37,7 +37,11 @@ tbody.privileged td{color:var(--priv);font-style:italic}
 tbody.privileged tr:first-child td{border-top:2px solid #b9c1cf}
 td.best{font-weight:700}
 td.na{color:#a0a6b0}
+.n{color:var(--muted);font-weight:400;font-size:12px}
 .few{color:#b35c00}
+.prov details{border:0;padding:0;margin:2px 0 0}
+.prov summary{font-weight:400;color:var(--accent)}
+.prov .flag{color:#8a4b00}
 .notes{font-size:12.5px;color:var(--muted);margin:6px 0 2px;padding-left:18px}
 .prov{font-size:12px;color:var(--muted);background:#f8f9fb;border:1px solid var(--line);border-radius:4px;padding:6px 10px;margin:8px 0 4px}
 .prov div{margin:1px 0}
@@ -89,9 +93,20 @@ std::string NumCell(const std::optional<double>& v, bool best, bool group_start,
 }
 
 void Provenance(std::string& out, const ReportDocument& doc, const std::vector<std::int64_t>& runs) {
-  out += "<div class=\"prov\"><b>Provenance</b>";
-  for (const std::string& line : ProvenanceLines(doc, runs)) out += "<div>" + H(line) + "</div>";
-  out += "</div>\n";
+  const std::vector<std::string> lines = ProvenanceLines(doc, runs);
+  out += "<div class=\"prov\"><b>Provenance</b> " + H(lines.front());
+  std::size_t attention = 0;  // runs in progress or with failures are shown open
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    if (lines[i].find("in progress") != std::string::npos || lines[i].find(", 0 failed") == std::string::npos) ++attention;
+  }
+  out += std::string("<details") + (attention > 0 ? " open" : "") + "><summary>" + std::to_string(lines.size() - 1) +
+         " run(s)" + (attention > 0 ? ", " + std::to_string(attention) + " in progress or with failures" : "") +
+         "</summary>";
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    const bool flag = lines[i].find("in progress") != std::string::npos || lines[i].find(", 0 failed") == std::string::npos;
+    out += std::string("<div") + (flag ? " class=\"flag\"" : "") + ">" + H(lines[i]) + "</div>";
+  }
+  out += "</details></div>\n";
 }
 
 std::string MetricHeader(const std::string& m) {
@@ -156,7 +171,7 @@ void Conditions(std::string& out, const ReportDocument& doc) {
     for (std::size_t c = 0; c < t.values.size(); ++c) {
       const bool few = t.value_sequences[c] < kFewSequences;
       out += "<th class=\"sortable\" data-col=\"" + std::to_string(c + 1) + "\">" + H(t.values[c]) + " <span" +
-             (few ? " class=\"few\" title=\"few sequences\"" : "") + ">(" + std::to_string(t.value_sequences[c]) +
+             (few ? " class=\"n few\" title=\"few sequences\"" : " class=\"n\"") + ">(" + std::to_string(t.value_sequences[c]) +
              ")</span></th>";
     }
     out += "</tr></thead>\n";
@@ -171,7 +186,9 @@ void Conditions(std::string& out, const ReportDocument& doc) {
           for (std::size_t o = 0; best && o < t.methods.size(); ++o) {
             if (!t.privileged[o] && t.cells[o][c].value && *t.cells[o][c].value < *cell.value) best = false;
           }
-          body += NumCell(cell.value, best, false, " <span class=\"few\">(" + std::to_string(cell.sequences) + ")</span>");
+          body += NumCell(cell.value, best, false,
+                          std::string(" <span class=\"") + (cell.sequences < kFewSequences ? "n few" : "n") + "\">(" +
+                              std::to_string(cell.sequences) + ")</span>");
         }
         body += "</tr>\n";
       }

@@ -45,7 +45,7 @@ const char* SeriesColor(std::size_t i) {
 }
 
 std::string LinePlotSvg(const std::vector<PlotSeries>& series, const PlotOptions& o) {
-  const double left = 52, right = 12, top = 28, bottom = 40;
+  const double left = 52, right = 12, top = 44, bottom = 40;
   const double pw = o.width - left - right, ph = o.height - top - bottom;
   double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
   for (const PlotSeries& s : series) {
@@ -122,16 +122,16 @@ std::string LinePlotSvg(const std::vector<PlotSeries>& series, const PlotOptions
       }
     }
   }
-  // Legend, top right inside the frame.
-  double ly = top + 14;
+  // Legend: one row in the top margin, under the title.
+  double lx = left;
   color = 0;
   for (const PlotSeries& s : series) {
     const std::string stroke = s.reference ? "#111" : SeriesColor(color++);
-    svg += "<line x1=\"" + Num(left + pw - 110) + "\" y1=\"" + Num(ly - 4) + "\" x2=\"" + Num(left + pw - 92) +
-           "\" y2=\"" + Num(ly - 4) + "\" stroke=\"" + stroke + "\" stroke-width=\"2\"" +
-           (s.reference ? " stroke-dasharray=\"5 3\"" : "") + "/><text x=\"" + Num(left + pw - 88) + "\" y=\"" +
-           Num(ly) + "\" class=\"lg\">" + EscapeHtml(s.label) + "</text>";
-    ly += 14;
+    svg += "<line x1=\"" + Num(lx) + "\" y1=\"" + Num(top - 8) + "\" x2=\"" + Num(lx + 16) + "\" y2=\"" +
+           Num(top - 8) + "\" stroke=\"" + stroke + "\" stroke-width=\"2\"" +
+           (s.reference ? " stroke-dasharray=\"5 3\"" : "") + "/><text x=\"" + Num(lx + 20) + "\" y=\"" +
+           Num(top - 4) + "\" class=\"lg\">" + EscapeHtml(s.label) + "</text>";
+    lx += 28 + 6.2 * static_cast<double>(std::min<std::size_t>(s.label.size(), 24));
   }
   return svg + "</svg>";
 }
@@ -159,6 +159,8 @@ std::string TrajectorySvg(const std::string& title, const Trajectory& gt,
   o.x_label = "x [m]";
   o.y_label = "z [m]";
   o.equal_aspect = true;
+  o.width = 380;
+  o.height = 340;
   return LinePlotSvg(series, o);
 }
 

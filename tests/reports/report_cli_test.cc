@@ -152,7 +152,11 @@ TEST(ReportCommand, HtmlRendersInHeadlessChromium) {
   EXPECT_THAT(dom, HasSubstr("polyline"));
   EXPECT_THAT(dom, HasSubstr("Condition breakdown"));
   EXPECT_THAT(dom, HasSubstr("tracking lost at frame 212"));
-  if (const char* keep = std::getenv("VO_BENCH_KEEP_SCREENSHOT")) fs::copy_file(png, keep, fs::copy_options::overwrite_existing);
+  // VO_BENCH_KEEP_SCREENSHOT=FILE.png keeps the screenshot (and the page as FILE.png.html) to look at.
+  if (const char* keep = std::getenv("VO_BENCH_KEEP_SCREENSHOT")) {
+    fs::copy_file(png, keep, fs::copy_options::overwrite_existing);
+    fs::copy_file(html, std::string(keep) + ".html", fs::copy_options::overwrite_existing);
+  }
 }
 
 }  // namespace
