@@ -1,1 +1,117 @@
-int main() { return 0; }
+// Report rendering at leaderboard scale: a store with 10 methods x 5,000
+// sequences (synthetic per-sequence records with tags; small trajectories on
+// the first sequences so the HTML has plots), rendered as md and html.
+//   build/reports/vo_bench_report_bench [--benchmark_repetitions=3]
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <random>
+
+#include <unistd.h>
+
+#include "benchmark/results_store.h"
+#include "metrics/synthetic_drive.h"
+#include "reports/report.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+constexpr int kMethods = 10;
+constexpr int kSequences = 5000;
+
+const fs::path& BenchStore() {
+  static const fs::path db = [] {
+    const fs::path dir = fs::temp_directory_path() / ("vo_bench_report_bench_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    const fs::path path = dir / "bench.db";
+    const auto t0 = std::chrono::steady_clock::now();
+    vo::ResultsStore store(path);
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    const char* times[] = {"day", "night"};
+    const char* weather[] = {"clear", "rain", "fog", "snow"};
+    const vo::Trajectory gt = vo::RandomDrive(300, 1);
+    for (int m = 0; m < kMethods; ++m) {
+      vo::RunRecord run;
+      run.method = "method-" + std::to_string(m);
+      run.method_kind = "builtin";
+      run.translation_scale = m == 9 ? "up-to-scale" : "metric";
+      run.dataset = "nuscenes";
+      run.dataset_root = "/data/nuscenes";
+      run.protocol = "zerovo/v1";
+      run.alignment = m == 9 ? "per-frame-scale" : "none";
+      run.intrinsics = "gt";
+      run.config_key = run.method;
+      run.tool_version = "bench";
+      run.host = "bench";
+      run.started_at = "2026-01-01T00:00:00Z";
+      const std::int64_t id = store.BeginRun(run);
+      const vo::Trajectory est = vo::NoisyEstimate(gt, static_cast<std::uint32_t>(m + 1));
+      for (int s = 0; s < kSequences; ++s) {
+        vo::SequenceRecord r;
+        r.run_id = id;
+        char name[32];
+        std::snprintf(name, sizeof name, "scene-%05d", s);
+        r.sequence_id = name;
+        r.frames = 300;
+        r.tags = {{"time_of_day", times[s % 2]}, {"weather", weather[(s / 2) % 4]}};
+        r.alignment = run.alignment;
+        r.privileged = m == 9;
+        if (s % 97 == 5) {
+          r.status = vo::SequenceStatus::kFailed;
+          r.reason = "tracking lost";
+        } else {
+          if (s % 3 != 0) {
+            r.t_err = 5 + 10 * u(rng);
+            r.r_err = 1 + 5 * u(rng);
+            r.segments = 20;
+          }
+          r.ate = 2 + 8 * u(rng);
+          r.s_err = 0.2 * u(rng);
+        }
+        const bool plotted = s < 12;
+        store.RecordSequence(r, {}, plotted ? gt : vo::Trajectory{}, plotted ? est : vo::Trajectory{});
+      }
+      store.FinishRun(id, "finished");
+    }
+    std::atexit([] {
+      std::error_code ec;
+      fs::remove_all(fs::temp_directory_path() / ("vo_bench_report_bench_" + std::to_string(::getpid())), ec);
+    });
+    std::fprintf(stderr, "bench store: %d methods x %d sequences written in %.1f s (%s)\n", kMethods, kSequences,
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), path.c_str());
+    return path;
+  }();
+  return db;
+}
+
+void Render(benchmark::State& state, vo::reports::Format format, bool by) {
+  const fs::path& db = BenchStore();
+  std::size_t bytes = 0;
+  for (auto _ : state) {
+    vo::ResultsStore store(db);
+    vo::reports::ReportOptions options;
+    options.sequences = format == vo::reports::Format::kHtml;
+    if (by) options.by_tags = {"time_of_day", "weather"};
+    const vo::reports::ReportDocument doc =
+        vo::reports::BuildReport(store, options, format == vo::reports::Format::kHtml);
+    const std::string text = vo::reports::Render(doc, format);
+    bytes = text.size();
+    benchmark::DoNotOptimize(text.data());
+  }
+  state.counters["output_MB"] = static_cast<double>(bytes) / 1e6;
+}
+
+void BM_ReportMarkdown(benchmark::State& state) { Render(state, vo::reports::Format::kMarkdown, false); }
+void BM_ReportMarkdownByCondition(benchmark::State& state) { Render(state, vo::reports::Format::kMarkdown, true); }
+void BM_ReportHtml(benchmark::State& state) { Render(state, vo::reports::Format::kHtml, true); }
+BENCHMARK(BM_ReportMarkdown)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_ReportMarkdownByCondition)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_ReportHtml)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+}  // namespace
+
+BENCHMARK_MAIN();
