@@ -161,7 +161,14 @@ void LeaderboardSection(std::string& out, const ReportDocument& doc) {
 }
 
 void Conditions(std::string& out, const ReportDocument& doc) {
-  if (doc.conditions.empty()) return;
+  if (doc.conditions.empty()) {
+    if (!doc.options.by_tags.empty()) {
+      out += "<h2 id=\"conditions\">Condition breakdown</h2><p>No scored sequence carries the tag(s)";
+      for (const std::string& tag : doc.options.by_tags) out += " " + H(tag);
+      out += ".</p>\n";
+    }
+    return;
+  }
   out += "<h2 id=\"conditions\">Condition breakdown</h2>\n";
   for (const ConditionTable& t : doc.conditions) {
     std::string by;

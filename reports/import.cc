@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <ctime>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <set>
 #include <sstream>
@@ -313,8 +314,26 @@ std::vector<ImportedSequence> ReadImportZerovo(const fs::path& path, const Impor
   return out;
 }
 
+void CheckImported(const std::vector<ImportedSequence>& sequences, const std::string& source) {
+  std::map<std::string, std::set<std::string>> ids, alignments;
+  for (const ImportedSequence& s : sequences) {
+    if (!ids[s.dataset].insert(s.sequence).second) {
+      throw InputError(source + ": sequence " + s.sequence + " of " + s.dataset + " appears twice; expected each once");
+    }
+    if (s.tags.contains("__alignment")) alignments[s.dataset].insert(s.tags["__alignment"].get<std::string>());
+  }
+  // One alignment per dataset (a dataset mean over mixed alignments means nothing).
+  for (const auto& [dataset, used] : alignments) {
+    if (used.size() > 1) {
+      throw InputError(source + ": dataset " + dataset + " mixes alignments (" + *used.begin() + ", " +
+                       *std::next(used.begin()) + "); expected one alignment per dataset");
+    }
+  }
+}
+
 ImportSummary StoreImported(ResultsStore& store, const std::vector<ImportedSequence>& sequences,
                             const ImportOptions& options, const std::string& format, const std::string& source) {
+  CheckImported(sequences, source);
   ImportSummary summary;
   for (const ImportedSequence& s : sequences) {
     if (std::find(summary.datasets.begin(), summary.datasets.end(), s.dataset) == summary.datasets.end()) {
@@ -326,11 +345,8 @@ ImportSummary StoreImported(ResultsStore& store, const std::vector<ImportedSeque
     std::string alignment = "none";
     std::set<std::string> ids;
     for (const ImportedSequence& s : sequences) {
-      if (s.dataset != dataset) continue;
-      if (!ids.insert(s.sequence).second) {
-        throw InputError(source + ": sequence " + s.sequence + " of " + dataset + " appears twice; expected each once");
-      }
-      if (s.tags.contains("__alignment")) alignment = s.tags["__alignment"].get<std::string>();
+      if (s.dataset == dataset) ids.insert(s.sequence);
+      if (s.dataset == dataset && s.tags.contains("__alignment")) alignment = s.tags["__alignment"].get<std::string>();
     }
     RunRecord run;
     run.method = options.method;
@@ -356,9 +372,8 @@ ImportSummary StoreImported(ResultsStore& store, const std::vector<ImportedSeque
       r.status = SequenceStatus::kOk;
       r.tags = s.tags;
       r.tags.erase("__alignment");
-      const std::string a = s.tags.contains("__alignment") ? s.tags["__alignment"].get<std::string>() : alignment;
-      r.alignment = a;
-      r.privileged = IsPrivileged(ParseAlignment(a).value_or(Alignment::kNone));
+      r.alignment = alignment;
+      r.privileged = IsPrivileged(ParseAlignment(alignment).value_or(Alignment::kNone));
       r.t_err = s.t_err;
       r.r_err = s.r_err;
       r.ate = s.ate;

@@ -49,6 +49,10 @@ struct ImportSummary {
   std::size_t sequences = 0;
 };
 
+// Throws InputError for a sequence listed twice in a dataset or a dataset
+// that mixes alignments; StoreImported calls it first.
+void CheckImported(const std::vector<ImportedSequence>& sequences, const std::string& source);
+
 // Stores the sequences as runs of method_kind "imported" (one per dataset,
 // no trajectories or segments), finished.
 ImportSummary StoreImported(ResultsStore& store, const std::vector<ImportedSequence>& sequences,

@@ -59,6 +59,11 @@ void LeaderboardSection(std::string& out, const ReportDocument& doc) {
 }
 
 void Conditions(std::string& out, const ReportDocument& doc) {
+  if (doc.conditions.empty() && !doc.options.by_tags.empty()) {
+    std::string by;
+    for (const std::string& tag : doc.options.by_tags) by += (by.empty() ? "" : ", ") + tag;
+    out += "No scored sequence carries the tag(s) " + M(by) + ": no condition breakdown.\n\n";
+  }
   for (const ConditionTable& t : doc.conditions) {
     std::string by;
     for (const std::string& tag : t.tags) by += (by.empty() ? "" : ", ") + tag;

@@ -38,6 +38,7 @@ int RunImport(int argc, char** argv) {
     case reports::ImportFormat::kZerovo: sequences = reports::ReadImportZerovo(path, options); break;
   }
   if (sequences.empty()) throw InputError(path + ": no results found; expected at least one sequence");
+  reports::CheckImported(sequences, path);
   ResultsStore store(db);  // opened only once the input is known to be good
   const reports::ImportSummary summary =
       reports::StoreImported(store, sequences, options, format_name, std::filesystem::absolute(path).string());

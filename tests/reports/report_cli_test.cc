@@ -86,6 +86,9 @@ TEST(ImportCommand, BadInputNamesFileLineAndExpectation) {
   std::ofstream(dir / "e.csv") << "method,sequence,t_err,r_err,ate,s_err\nOther,00,1,2,3,0.1\n";
   r = RunVoBench("import csv " + Quoted(dir / "e.csv") + " --method M --dataset kitti --db " + Quoted(db));
   EXPECT_THAT(r.output, HasSubstr("e.csv:2: method 'Other' differs from --method M"));
+  std::ofstream(dir / "f.csv") << "sequence,t_err,r_err,ate,s_err,alignment\n00,1,2,3,0.1,sim3\n01,1,2,3,0.1,se3\n";
+  r = RunVoBench("import csv " + Quoted(dir / "f.csv") + " --method M --dataset kitti --db " + Quoted(db));
+  EXPECT_THAT(r.output, HasSubstr("dataset kitti mixes alignments (se3, sim3); expected one alignment per dataset"));
   EXPECT_FALSE(fs::exists(db));  // nothing stored from bad input
 }
 

@@ -94,6 +94,35 @@ TEST(Leaderboard, KittiProtocolSaysNaForImportedRunsWithoutSegments) {
   EXPECT_DOUBLE_EQ(*BuildLeaderboard(store, {}).Find("Paper", "kitti")->t_err, 5.0);
 }
 
+TEST(ResultsStoreReads, SegmentsOfRunMatchesSegmentsPerSequence) {
+  const fs::path db = DemoDb();
+  ResultsStore store(db);
+  const RunRecord run = store.Runs().front();
+  const auto all = store.SegmentsOfRun(run.id);
+  ASSERT_EQ(all.size(), 3u);
+  for (const auto& [id, segments] : all) {
+    const std::vector<SegmentError> one = store.Segments(run.id, id);
+    ASSERT_EQ(one.size(), segments.size());
+    ASSERT_FALSE(one.empty());
+    EXPECT_EQ(one.back().t_err, segments.back().t_err);
+    EXPECT_EQ(one.front().last, segments.front().last);
+  }
+  EXPECT_TRUE(store.SegmentsOfRun(9999).empty());
+}
+
+TEST(Report, EmptyStoreAndAbsentTagsSaySo) {
+  const fs::path db = testing::MakeTempDir("report_empty") / "empty.db";
+  ResultsStore store(db);
+  ReportOptions options;
+  options.by_tags = {"weather"};
+  const ReportDocument doc = BuildReport(store, options, true);
+  EXPECT_TRUE(doc.leaderboard.rows.empty());
+  EXPECT_THAT(RenderMarkdown(doc), HasSubstr("No scored sequence carries the tag(s) weather"));
+  EXPECT_THAT(RenderHtml(doc), HasSubstr("No scored sequence carries the tag(s) weather"));
+  EXPECT_NO_THROW(nlohmann::json::parse(RenderJson(doc)));
+  EXPECT_THAT(RenderLatex(doc), HasSubstr("\\bottomrule"));
+}
+
 TEST(Report, MarkdownBoldsTheBestUnprivilegedAndGroupsPrivilegedRowsBelow) {
   const fs::path db = DemoDb();
   ResultsStore store(db);
