@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <map>
 
 #include "reports/escaping.h"
@@ -120,7 +121,12 @@ void LeaderboardSection(std::string& out, const ReportDocument& doc) {
   const auto& lb = doc.leaderboard;
   out += "<h2 id=\"leaderboard\">Leaderboard</h2>\n<div class=\"wrap\"><table class=\"sortable leaderboard\"><thead><tr>"
          "<th class=\"method\" rowspan=\"2\">Method</th>";
-  for (const std::string& d : lb.datasets) out += "<th colspan=\"4\" class=\"group-start\">" + H(DatasetTitle(d)) + "</th>";
+  for (const std::string& d : lb.datasets) {
+    std::size_t n = 0;
+    for (const LeaderboardRow& r : lb.rows) n = r.dataset == d ? std::max(n, r.sequences) : n;
+    out += "<th colspan=\"4\" class=\"group-start\">" + H(DatasetTitle(d)) + " <span class=\"n\">(" +
+           std::to_string(n) + " seq.)</span></th>";
+  }
   out += "</tr><tr>";
   int col = 1;
   for (std::size_t i = 0; i < lb.datasets.size(); ++i) {

@@ -181,6 +181,8 @@ std::string PerLengthSvg(const std::string& title, bool rotation,
   o.title = title;
   o.x_label = "segment length [m]";
   o.y_label = rotation ? "r_err [deg/100m]" : "t_err [%]";
+  o.width = 580;
+  o.height = 300;
   return LinePlotSvg(series, o);
 }
 
