@@ -5,6 +5,8 @@
 #include <map>
 #include <set>
 
+#include "metrics/alignment.h"
+#include "metrics/input_error.h"
 #include "reports/escaping.h"
 #include "reports/svg_plots.h"
 #include "vo_bench/version.h"
@@ -146,8 +148,21 @@ void AddPlots(ResultsStore& store, ReportDocument& doc) {
         if (row == nullptr) continue;
         for (const SequenceRow& s : row->per_sequence) {
           if (s.record.sequence_id != id || s.record.status != SequenceStatus::kOk) continue;
-          if (gt.empty()) gt = store.LoadTrajectory(s.run_id, id, "gt");
+          Trajectory run_gt = store.LoadTrajectory(s.run_id, id, "gt");
           Trajectory est = store.LoadTrajectory(s.run_id, id, "estimate");
+          if (!run_gt.empty()) run_gt = RebasedOnFirstFrame(run_gt);
+          if (!est.empty()) est = RebasedOnFirstFrame(est);
+          // Shown as scored: after the run's alignment (per-frame scale,
+          // Sim3...), when GT and estimate pair row by row.
+          const Alignment alignment = ParseAlignment(s.record.alignment).value_or(Alignment::kNone);
+          if (alignment != Alignment::kNone && run_gt.size() == est.size() && est.size() >= 3) {
+            try {
+              AlignEstimate(run_gt, est, alignment);
+            } catch (const InputError&) {
+              // degenerate for this alignment: plotted unaligned
+            }
+          }
+          if (gt.empty()) gt = std::move(run_gt);
           if (!est.empty()) estimates.emplace_back(m, std::move(est));
         }
       }
@@ -161,6 +176,10 @@ void AddPlots(ResultsStore& store, ReportDocument& doc) {
                                std::to_string(total) + " scored sequences plotted (the first " +
                                std::to_string(doc.options.max_plotted_sequences) +
                                " by id at most; imported results store no trajectories)");
+    }
+    if (plotted > 0) {
+      doc.plot_notes.push_back(DatasetTitle(dataset) + ": trajectories re-based on their first frame; estimates shown "
+                               "after their run's alignment, as scored");
     }
     // Per-length curves from the stored segments, pooled over the dataset.
     std::vector<std::pair<std::string, std::vector<LengthErrors>>> curves;

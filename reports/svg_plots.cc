@@ -26,6 +26,7 @@ double TickStep(double span, int target) {
 }
 
 std::string TickLabel(double v, double step) {
+  if (std::abs(v) < step * 1e-6) v = 0;  // no "-0"
   char b[32];
   if (step >= 1) {
     std::snprintf(b, sizeof b, "%.0f", v);
@@ -45,7 +46,21 @@ const char* SeriesColor(std::size_t i) {
 }
 
 std::string LinePlotSvg(const std::vector<PlotSeries>& series, const PlotOptions& o) {
-  const double left = 52, right = 12, top = 44, bottom = 40;
+  // Legend items flow in rows under the title; the plot starts below them.
+  auto item_width = [](const PlotSeries& s) {
+    return 28 + 6.1 * static_cast<double>(std::min<std::size_t>(s.label.size(), 40));
+  };
+  std::vector<std::pair<double, double>> legend_at;  // x, y of each item
+  {
+    double x = 8, y = 32;
+    for (const PlotSeries& s : series) {
+      if (x > 8 && x + item_width(s) > o.width - 6) x = 8, y += 14;
+      legend_at.emplace_back(x, y);
+      x += item_width(s);
+    }
+  }
+  const double left = 52, right = 12, bottom = 40;
+  const double top = (legend_at.empty() ? 32 : legend_at.back().second) + 12;
   const double pw = o.width - left - right, ph = o.height - top - bottom;
   double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
   for (const PlotSeries& s : series) {
@@ -83,7 +98,7 @@ std::string LinePlotSvg(const std::vector<PlotSeries>& series, const PlotOptions
   svg += "<title>" + EscapeHtml(o.title) + "</title>";
   svg += "<rect x=\"0\" y=\"0\" width=\"" + std::to_string(o.width) + "\" height=\"" + std::to_string(o.height) +
          "\" fill=\"#fff\"/>";
-  svg += "<text x=\"" + Num(left) + "\" y=\"17\" class=\"pt\">" + EscapeHtml(o.title) + "</text>";
+  svg += "<text x=\"8\" y=\"17\" class=\"pt\">" + EscapeHtml(o.title) + "</text>";
   // Grid and ticks.
   const double xs = TickStep(x1 - x0, 5), ys = TickStep(y1 - y0, 5);
   for (double t = std::ceil(x0 / xs) * xs; t <= x1; t += xs) {
@@ -122,16 +137,15 @@ std::string LinePlotSvg(const std::vector<PlotSeries>& series, const PlotOptions
       }
     }
   }
-  // Legend: one row in the top margin, under the title.
-  double lx = left;
+  // Legend.
   color = 0;
-  for (const PlotSeries& s : series) {
+  for (std::size_t i = 0; i < series.size(); ++i) {
+    const PlotSeries& s = series[i];
     const std::string stroke = s.reference ? "#111" : SeriesColor(color++);
-    svg += "<line x1=\"" + Num(lx) + "\" y1=\"" + Num(top - 8) + "\" x2=\"" + Num(lx + 16) + "\" y2=\"" +
-           Num(top - 8) + "\" stroke=\"" + stroke + "\" stroke-width=\"2\"" +
-           (s.reference ? " stroke-dasharray=\"5 3\"" : "") + "/><text x=\"" + Num(lx + 20) + "\" y=\"" +
-           Num(top - 4) + "\" class=\"lg\">" + EscapeHtml(s.label) + "</text>";
-    lx += 28 + 6.2 * static_cast<double>(std::min<std::size_t>(s.label.size(), 24));
+    const auto [lx, ly] = legend_at[i];
+    svg += "<line x1=\"" + Num(lx) + "\" y1=\"" + Num(ly - 4) + "\" x2=\"" + Num(lx + 16) + "\" y2=\"" + Num(ly - 4) +
+           "\" stroke=\"" + stroke + "\" stroke-width=\"2\"" + (s.reference ? " stroke-dasharray=\"5 3\"" : "") +
+           "/><text x=\"" + Num(lx + 20) + "\" y=\"" + Num(ly) + "\" class=\"lg\">" + EscapeHtml(s.label) + "</text>";
   }
   return svg + "</svg>";
 }
@@ -141,13 +155,12 @@ std::string TrajectorySvg(const std::string& title, const Trajectory& gt,
   auto top_down = [&](const Trajectory& t) {
     std::vector<std::pair<double, double>> points;
     if (t.empty()) return points;
-    const Rigid3d first_inv = t.poses.front().Inverse();
     const std::size_t stride = std::max<std::size_t>(1, (t.size() + max_points - 1) / std::max<std::size_t>(1, max_points));
     for (std::size_t i = 0; i < t.size(); i += stride) {
-      const Eigen::Vector3d p = (first_inv * t.poses[i]).translation;
+      const Eigen::Vector3d& p = t.poses[i].translation;
       points.emplace_back(p.x(), p.z());
     }
-    const Eigen::Vector3d last = (first_inv * t.poses.back()).translation;
+    const Eigen::Vector3d& last = t.poses.back().translation;
     points.emplace_back(last.x(), last.z());
     return points;
   };
@@ -159,8 +172,8 @@ std::string TrajectorySvg(const std::string& title, const Trajectory& gt,
   o.x_label = "x [m]";
   o.y_label = "z [m]";
   o.equal_aspect = true;
-  o.width = 380;
-  o.height = 340;
+  o.width = 366;
+  o.height = 330;
   return LinePlotSvg(series, o);
 }
 
@@ -181,7 +194,7 @@ std::string PerLengthSvg(const std::string& title, bool rotation,
   o.title = title;
   o.x_label = "segment length [m]";
   o.y_label = rotation ? "r_err [deg/100m]" : "t_err [%]";
-  o.width = 580;
+  o.width = 556;
   o.height = 300;
   return LinePlotSvg(series, o);
 }

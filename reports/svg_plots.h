@@ -27,8 +27,8 @@ struct PlotOptions {
 std::string LinePlotSvg(const std::vector<PlotSeries>& series, const PlotOptions& options);
 
 // Top-down (x right, z forward in camera-0 axes) view of GT and each method's
-// estimate; each trajectory is re-based on its first frame and thinned to at
-// most `max_points` points.
+// estimate, as given (the caller re-bases and aligns), each thinned to at most
+// `max_points` points.
 std::string TrajectorySvg(const std::string& title, const Trajectory& gt,
                           const std::vector<std::pair<std::string, Trajectory>>& estimates, std::size_t max_points = 800);
 
