@@ -12,6 +12,7 @@
 #include "tests/cli/cli_runner.h"
 #include "tests/reports/demo_store.h"
 #include "tests/support/fixtures.h"
+#include "tests/support/generated_kitti.h"
 
 namespace vo {
 namespace {
@@ -116,6 +117,38 @@ TEST(ReportCommand, WritesEveryFormatAndRejectsUnknownNames) {
   EXPECT_THAT(r.output, Not(HasSubstr("KITTI")));
   EXPECT_LT(r.output.find("| ZeroVO+ |"), r.output.find("| *TartanVO* † |"));
   EXPECT_THAT(r.output, HasSubstr("### nuScenes: ZeroVO+ per sequence"));
+}
+
+TEST(ReportCommand, MeasuredRunsReportUnderBothProtocolsFromStoredSegments) {
+  const fs::path root = testing::MakeGeneratedKittiDataset("report_run_kitti", {1300, 1200}, 5);
+  const fs::path dir = testing::MakeTempDir("report_run");
+  const fs::path db = dir / "r.db";
+  testing::CommandResult r = RunVoBench("run --dataset " + Quoted(root) + " --method oracle --db " + Quoted(db));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = RunVoBench("report --db " + Quoted(db) + " --protocol kitti --format json --sequences");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json kitti = nlohmann::json::parse(r.output);
+  ASSERT_EQ(kitti["leaderboard"].size(), 1u);
+  const nlohmann::json& row = kitti["leaderboard"][0];
+  EXPECT_EQ(row["method"], "oracle");
+  EXPECT_EQ(row["dataset"], "kitti");
+  EXPECT_EQ(row["sequences"], 2);
+  ASSERT_TRUE(row["t_err"].is_number()) << r.output;
+  // The pooled mean, recomputed here from the stored segments.
+  ResultsStore store(db);
+  const std::int64_t run = store.Runs().front().id;
+  double t = 0;
+  std::size_t n = 0;
+  for (const auto& [id, segments] : store.SegmentsOfRun(run)) {
+    for (const SegmentError& e : segments) t += e.t_err, ++n;
+  }
+  ASSERT_GT(n, 0u);
+  EXPECT_NEAR(row["t_err"].get<double>(), 100.0 * t / static_cast<double>(n), 1e-9);
+  r = RunVoBench("report --db " + Quoted(db) + " --format html --out " + Quoted(dir / "r.html"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string html = Slurp(dir / "r.html");
+  EXPECT_THAT(html, HasSubstr("KITTI 00 (top-down)"));
+  EXPECT_THAT(html, HasSubstr("KITTI: t_err per segment length"));
 }
 
 // Renders the HTML report in headless Chromium: the page must paint (a
