@@ -22,7 +22,7 @@ std::string TexMetric(const std::string& m) {
 
 void Notes(std::string& out, const std::vector<std::string>& notes, const ReportDocument& doc,
            const std::vector<std::int64_t>& runs) {
-  out += "\\par\\smallskip\\noindent{\\footnotesize\n";
+  out += "\\par\\smallskip\\noindent{\\footnotesize\\setlength{\\parindent}{0pt}\n";
   for (const std::string& n : notes) out += L(n) + "\\par\n";
   out += "Provenance: ";
   for (const std::string& line : ProvenanceLines(doc, runs)) out += L(line) + "\\par\n";
@@ -69,7 +69,7 @@ void LeaderboardSection(std::string& out, const ReportDocument& doc) {
                                     "undefined; --: no run. Protocol " + lb.protocol->Id() + "."};
   for (const std::string& n : LeaderboardFootnotes(lb)) notes.push_back(n);
   // The dagger is markup: escape the note text only.
-  out += "\\par\\smallskip\\noindent{\\footnotesize\n";
+  out += "\\par\\smallskip\\noindent{\\footnotesize\\setlength{\\parindent}{0pt}\n";
   for (std::size_t i = 0; i < notes.size(); ++i) {
     if (notes[i].rfind("\u2020 ", 0) == 0) {  // the dagger of privileged rows
       out += "$^\\dagger$ " + L(notes[i].substr(std::string("\u2020 ").size())) + "\\par\n";
