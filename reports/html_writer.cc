@@ -24,7 +24,7 @@ nav{margin:14px 0 0;font-size:13px}
 nav a{color:var(--accent);margin-right:16px;text-decoration:none}
 .wrap{overflow-x:auto}
 table{border-collapse:collapse;font-variant-numeric:tabular-nums;margin:6px 0}
-th,td{padding:4px 10px;border-bottom:1px solid var(--line);white-space:nowrap}
+th,td{padding:4px 8px;border-bottom:1px solid var(--line);white-space:nowrap}
 thead th{background:var(--head);font-weight:600;text-align:center}
 thead tr:first-child th{border-bottom:1px solid #b9c1cf}
 th.method,td.method{text-align:left}
@@ -110,10 +110,11 @@ void Provenance(std::string& out, const ReportDocument& doc, const std::vector<s
   out += "</details></div>\n";
 }
 
+// Units go in a note under the table (as in the paper), keeping 16 columns narrow.
 std::string MetricHeader(const std::string& m) {
-  if (m == "t_err") return "t<sub>err</sub> [%]";
-  if (m == "r_err") return "r<sub>err</sub> [&deg;/100m]";
-  if (m == "ate") return "ATE [m]";
+  if (m == "t_err") return "t<sub>err</sub>";
+  if (m == "r_err") return "r<sub>err</sub>";
+  if (m == "ate") return "ATE";
   return "s<sub>err</sub>";
 }
 
@@ -158,7 +159,8 @@ void LeaderboardSection(std::string& out, const ReportDocument& doc) {
     }
     out += "</tbody>\n";
   }
-  out += "</table></div>\n<ul class=\"notes\"><li>Lower is better. <b>Bold</b>: best among methods that used no ground "
+  out += "</table></div>\n<ul class=\"notes\"><li>t<sub>err</sub> in %, r<sub>err</sub> in &deg;/100 m, ATE in m, "
+         "s<sub>err</sub> unitless. Lower is better. <b>Bold</b>: best among methods that used no ground "
          "truth. n/a: undefined (no segment of 100 m or more, no stored segments&hellip;); &ndash;: no run. Click a "
          "column to sort.</li>";
   for (const std::string& n : LeaderboardFootnotes(lb)) out += "<li>" + H(n) + "</li>";
@@ -222,7 +224,7 @@ void Plots(std::string& out, const ReportDocument& doc) {
     out += "</div>\n";
   }
   out += "<h2 id=\"trajectories\">Trajectories</h2>\n";
-  if (doc.trajectories.empty()) out += "<p class=\"notes\">No stored trajectories to plot.</p>\n";
+  if (doc.trajectories.empty() && doc.plot_notes.empty()) out += "<p class=\"notes\">No stored trajectories to plot.</p>\n";
   std::string dataset;
   for (const TrajectoryFigure& f : doc.trajectories) {
     if (f.dataset != dataset) {

@@ -171,13 +171,16 @@ void AddPlots(ResultsStore& store, ReportDocument& doc) {
           {dataset, id, TrajectorySvg(DatasetTitle(dataset) + " " + id + " (top-down)", gt, estimates)});
       ++plotted;
     }
-    if (total > plotted) {
-      doc.plot_notes.push_back(DatasetTitle(dataset) + ": trajectories of " + std::to_string(plotted) + " of " +
-                               std::to_string(total) + " scored sequences plotted (the first " +
-                               std::to_string(doc.options.max_plotted_sequences) +
-                               " by id at most; imported results store no trajectories)");
-    }
-    if (plotted > 0) {
+    if (plotted == 0) {
+      doc.plot_notes.push_back(DatasetTitle(dataset) + ": no stored trajectories to plot" +
+                               (total > 0 ? " (imported results keep per-sequence values only)" : ""));
+    } else {
+      if (total > plotted) {
+        doc.plot_notes.push_back(DatasetTitle(dataset) + ": trajectories of " + std::to_string(plotted) + " of " +
+                                 std::to_string(total) + " scored sequences plotted (the first " +
+                                 std::to_string(doc.options.max_plotted_sequences) +
+                                 " by id; --max-plots sets how many)");
+      }
       doc.plot_notes.push_back(DatasetTitle(dataset) + ": trajectories re-based on their first frame; estimates shown "
                                "after their run's alignment, as scored");
     }
