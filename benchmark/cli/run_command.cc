@@ -16,6 +16,8 @@
 #include "benchmark/method_manifest.h"
 #include "benchmark/results_store.h"
 #include "benchmark/runner.h"
+#include "gta_capture_format/capture_io.h"
+#include "gta_capture_format/synth/sample.h"
 #include "metrics/input_error.h"
 
 namespace vo::cli {
@@ -28,8 +30,41 @@ void OnInterrupt(int) {
   std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the process at once
 }
 
+// `--dataset gta` without VO_BENCH_GTA_ROOT: the built-in rendered sample
+// (`vo-bench synth` defaults) in VO_BENCH_SAMPLE_DIR, default ./vo-bench-sample,
+// rendered first when it is not there. dataset.json is written last, so a
+// folder without it is an interrupted render and is rendered again.
+fs::path BuiltInGtaSample() {
+  const char* env = std::getenv("VO_BENCH_SAMPLE_DIR");
+  const fs::path dir = env != nullptr && *env != '\0' ? fs::path(env) : fs::path("vo-bench-sample");
+  std::error_code ec;
+  if (fs::is_regular_file(dir / "dataset.json", ec)) {
+    if (ReadGtaDatasetManifest(dir).name != synth::kSynthDatasetName) {
+      throw InputError((dir / "dataset.json").string() + ": not the built-in sample (name is not " +
+                       synth::kSynthDatasetName + "); set VO_BENCH_GTA_ROOT to use it as a GTA dataset");
+    }
+    std::fprintf(stderr, "vo-bench run: VO_BENCH_GTA_ROOT is not set: using the built-in rendered sample in %s\n",
+                 fs::absolute(dir).c_str());
+    return dir;
+  }
+  if (fs::exists(dir, ec) && !fs::is_empty(dir, ec) && !fs::is_directory(dir / "clips", ec)) {
+    throw InputError(dir.string() + ": exists and is not the built-in sample; set VO_BENCH_SAMPLE_DIR to another folder");
+  }
+  const synth::SynthOptions options;
+  std::fprintf(stderr,
+               "vo-bench run: VO_BENCH_GTA_ROOT is not set: rendering the built-in sample into %s "
+               "(vo-bench synth defaults: %zu conditions x %d clips x %d frames at %dx%d)...\n",
+               fs::absolute(dir).c_str(), synth::DefaultSampleConditions().size(), options.clips_per_condition,
+               options.frames, options.width, options.height);
+  const synth::SynthSummary summary = synth::WriteSynthDataset(dir, options);
+  std::fprintf(stderr, "vo-bench run: rendered %zu clips, %zu frames in %.1f s on %d threads\n",
+               summary.clip_ids.size(), summary.frames, summary.seconds, summary.threads);
+  return dir;
+}
+
 // --dataset takes a path, or a registry name whose root comes from
-// VO_BENCH_<NAME>_ROOT (e.g. VO_BENCH_KITTI_ROOT).
+// VO_BENCH_<NAME>_ROOT (e.g. VO_BENCH_KITTI_ROOT); for gta the built-in
+// sample stands in when the variable is not set.
 fs::path ResolveDataset(const std::string& dataset, std::string& kind) {
   std::error_code ec;
   if (fs::is_directory(dataset, ec)) return dataset;
@@ -41,6 +76,7 @@ fs::path ResolveDataset(const std::string& dataset, std::string& kind) {
   std::string var = "VO_BENCH_" + dataset + "_ROOT";
   for (char& c : var) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
   const char* root = std::getenv(var.c_str());
+  if ((root == nullptr || *root == '\0') && dataset == "gta") return BuiltInGtaSample();
   if (root == nullptr || *root == '\0') {
     throw InputError("--dataset " + dataset + ": set " + var + " to the dataset's folder, or pass the folder itself");
   }
@@ -68,7 +104,9 @@ int RunRun(int argc, char** argv) {
   std::string dataset, method_name, db = "vo-bench.db", protocol_name = "zerovo", intrinsics, shard, predictions, log;
   std::vector<std::string> splits, ids, tags, loader_options, method_options;
   RunOptions options;
-  app.add_option("--dataset", dataset, "dataset folder, or a name (kitti, nuscenes, argoverse2, youtube, gta) with VO_BENCH_<NAME>_ROOT set")->required();
+  app.add_option("--dataset", dataset, "dataset folder, or a name (kitti, nuscenes, argoverse2, youtube, gta) with VO_BENCH_<NAME>_ROOT set; "
+                 "gta without VO_BENCH_GTA_ROOT runs on the built-in rendered sample (VO_BENCH_SAMPLE_DIR, "
+                 "default ./vo-bench-sample, rendered when missing)")->required();
   app.add_option("--method", method_name, "method manifest name (`vo-bench methods`) or path")->required();
   app.add_option("--db", db, "results store (SQLite)")->capture_default_str();
   app.add_flag("--resume", options.resume, "continue the unfinished run with the same configuration in --db");

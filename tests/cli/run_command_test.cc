@@ -58,6 +58,34 @@ TEST(RunCommand, MethodOptionsOverrideTheManifestAndBadOnesStopBeforeAnyWork) {
   EXPECT_EQ(store.Runs().size(), 1u);
 }
 
+// `--dataset gta` without VO_BENCH_GTA_ROOT runs on the built-in sample in
+// VO_BENCH_SAMPLE_DIR (here a tiny one rendered beforehand; a missing
+// sample is rendered with the synth defaults) and refuses a folder that is
+// some other GTA dataset.
+TEST(RunCommand, GtaWithoutARootRunsOnTheBuiltInSample) {
+  const fs::path dir = testing::MakeTempDir("run_cli_sample");
+  const fs::path sample = dir / "sample";
+  const testing::CommandResult synth = RunVoBench("synth --out " + Quoted(sample) +
+                                                  " --clips 1 --frames 6 --size 96x64 --conditions day,night");
+  ASSERT_EQ(synth.exit_code, 0) << synth.output;
+  const fs::path db = dir / "r.db";
+  const std::string env = "env -u VO_BENCH_GTA_ROOT VO_BENCH_SAMPLE_DIR=" + Quoted(sample) + " ";
+  const testing::CommandResult r = RunVoBench("--version && " + env + std::string(VO_BENCH_EXECUTABLE) +
+                                              " run --dataset gta --method oracle --db " + Quoted(db));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("using the built-in rendered sample in"));
+  EXPECT_THAT(r.output, HasSubstr("2 scored, 0 failed"));
+  {
+    ResultsStore store(db);
+    EXPECT_EQ(store.Runs().at(0).dataset, "gta");
+  }
+  std::ofstream(sample / "dataset.json") << R"({"format": "vo-gta-capture", "version": 1, "name": "my_captures", "clips": []})";
+  const testing::CommandResult foreign = RunVoBench("--version && " + env + std::string(VO_BENCH_EXECUTABLE) +
+                                                    " run --dataset gta --method oracle --db " + Quoted(db));
+  EXPECT_EQ(foreign.exit_code, 1);
+  EXPECT_THAT(foreign.output, HasSubstr("not the built-in sample"));
+}
+
 TEST(RunCommand, MethodsListsTheShippedManifests) {
   const testing::CommandResult r = RunVoBench("methods");
   ASSERT_EQ(r.exit_code, 0) << r.output;
