@@ -11,17 +11,38 @@ std::string TagText(const nlohmann::json& value) {
   return value.dump();
 }
 
+std::string Tag(const nlohmann::json& tags, const char* key) {
+  return tags.is_object() && tags.contains(key) ? TagText(tags[key]) : "";
+}
+
+// The value of one --by tag on a sequence: the stored tag, or for
+// "condition" (when not stored) the derived one.
+std::optional<std::string> TagValue(const SequenceRecord& record, const std::string& tag) {
+  if (record.tags.is_object() && record.tags.contains(tag)) return TagText(record.tags[tag]);
+  if (tag == kDerivedConditionTag) return DerivedCondition(record.tags);
+  return std::nullopt;
+}
+
 }  // namespace
+
+std::optional<std::string> DerivedCondition(const nlohmann::json& tags) {
+  const std::string lens = Tag(tags, "lens"), time = Tag(tags, "time_of_day"), weather = Tag(tags, "weather"),
+                    lighting = Tag(tags, "lighting"), road = Tag(tags, "road");
+  if (lens == "raindrops" || lens == "dirt" || lens == "corrupted") return "lens " + lens;
+  if (time == "night" || time == "dusk" || time == "dawn") return time;
+  if (weather == "rain" || weather == "snow" || weather == "fog") return weather;
+  if (weather == "wet" || weather == "wet_after_rain") return std::string("wet");
+  if (lighting == "strong_light" || lighting == "low_sun" || lighting == "dark") return lighting;
+  if (road == "off_road") return road;
+  if (!time.empty() || !weather.empty() || !lighting.empty() || !lens.empty() || !road.empty()) return std::string("day");
+  return std::nullopt;
+}
 
 std::string ConditionKey(const SequenceRecord& record, const std::vector<std::string>& tags) {
   std::string key;
   for (const std::string& tag : tags) {
     if (!key.empty()) key += ", ";
-    if (record.tags.is_object() && record.tags.contains(tag)) {
-      key += TagText(record.tags[tag]);
-    } else {
-      key += "(untagged)";
-    }
+    key += TagValue(record, tag).value_or("(untagged)");
   }
   return key;
 }
@@ -46,7 +67,7 @@ std::vector<ConditionTable> BuildConditionBreakdown(const Leaderboard& lb, const
       auto& by_value = groups[method];
       for (const SequenceRow& s : row->per_sequence) {
         if (s.record.status != SequenceStatus::kOk) continue;
-        for (const std::string& tag : tags) tagged = tagged || (s.record.tags.is_object() && s.record.tags.contains(tag));
+        for (const std::string& tag : tags) tagged = tagged || TagValue(s.record, tag).has_value();
         by_value[ConditionKey(s.record, tags)].push_back(&s);
       }
       for (const auto& [value, seqs] : by_value) value_count[value] = std::max(value_count[value], seqs.size());

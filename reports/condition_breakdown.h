@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "reports/leaderboard.h"
 
 namespace vo::reports {
@@ -36,6 +38,16 @@ inline constexpr std::size_t kFewSequences = 5;
 // on which any sequence carries one of the tags.
 std::vector<ConditionTable> BuildConditionBreakdown(const Leaderboard& leaderboard, const std::vector<std::string>& tags,
                                                     const std::string& metric);
+
+// `--by condition`, when a sequence has no stored "condition" tag: one label
+// per sequence in the spirit of the paper's Day / Night / Rainy / Light
+// split, from its tags, first rule that applies: lens raindrops|dirt|corrupted
+// -> "lens <value>"; time_of_day night|dusk|dawn -> that; weather
+// rain|snow|fog -> that, wet|wet_after_rain -> "wet"; lighting
+// strong_light|low_sun|dark -> that; road off_road -> "off_road"; any other
+// tagged sequence -> "day". nullopt without any of these tags.
+inline constexpr const char* kDerivedConditionTag = "condition";
+std::optional<std::string> DerivedCondition(const nlohmann::json& tags);
 
 // The value of tags (joined with ", ") on one sequence.
 std::string ConditionKey(const SequenceRecord& record, const std::vector<std::string>& tags);

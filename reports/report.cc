@@ -212,7 +212,13 @@ ReportDocument BuildReport(ResultsStore& store, const ReportOptions& options, bo
   doc.options = options;
   doc.generated_at = UtcNow();
   doc.leaderboard = BuildLeaderboard(store, options.leaderboard);
-  if (!options.by_tags.empty()) doc.conditions = BuildConditionBreakdown(doc.leaderboard, options.by_tags, options.metric);
+  std::vector<std::vector<std::string>> groups = options.breakdowns;
+  if (groups.empty() && !options.by_tags.empty()) groups.push_back(options.by_tags);
+  for (const std::vector<std::string>& group : groups) {
+    for (ConditionTable& table : BuildConditionBreakdown(doc.leaderboard, group, options.metric)) {
+      doc.conditions.push_back(std::move(table));
+    }
+  }
   if (with_plots) AddPlots(store, doc);
   return doc;
 }

@@ -15,7 +15,10 @@ std::optional<Format> ParseFormat(const std::string& name);  // md, tex, html, c
 
 struct ReportOptions {
   LeaderboardOptions leaderboard;
-  std::vector<std::string> by_tags;  // condition breakdown when not empty
+  std::vector<std::string> by_tags;  // every tag of every breakdown (for "no sequence carries" notes)
+  // One condition breakdown per group (one `--by TAG[,TAG]` each; the tags of
+  // a group are combined into one column per value combination).
+  std::vector<std::vector<std::string>> breakdowns;
   std::string metric = "ate";        // for the condition breakdown
   bool sequences = false;            // per-sequence drill-down (always in HTML)
   // HTML plots: sequences per dataset with a trajectory plot.

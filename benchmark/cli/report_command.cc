@@ -48,18 +48,20 @@ int RunReport(int argc, char** argv) {
   CLI::App app{"Leaderboard (the paper's Table 1 layout), condition breakdown, per-sequence tables and plots from a "
                "results store.",
                argv[0]};
-  std::string db, protocol_name = "zerovo", format_name = "md", out, metric = "ate";
+  std::string db = "vo-bench.db", protocol_name = "zerovo", format_name, out, metric = "ate";
   std::vector<std::string> datasets, methods, by;
   bool sequences = false;
   std::size_t max_plots = 12;
-  app.add_option("--db", db, "results store (SQLite) to read")->required();
+  app.add_option("--db", db, "results store (SQLite) to read")->capture_default_str();
   app.add_option("--protocol", protocol_name, "aggregation: zerovo (per-sequence means) or kitti (pooled segments)")
       ->capture_default_str();
-  app.add_option("--format", format_name, "md, tex, html, csv or json")->capture_default_str();
+  app.add_option("--format", format_name, "md, tex, html, csv or json (default: from the --out extension, else md)");
   app.add_option("--datasets", datasets, "only these datasets, in this order (comma-separated or repeated)");
   app.add_option("--methods", methods, "only these methods, in this order (comma-separated or repeated)");
   app.add_option("--out", out, "write here instead of standard output");
-  app.add_option("--by", by, "condition breakdown over these sequence tags (TAG[,TAG])");
+  app.add_option("--by", by,
+                 "condition breakdown over these sequence tags (TAG[,TAG]: one column per value combination); "
+                 "repeat --by for separate breakdowns");
   app.add_option("--metric", metric, "metric of the condition breakdown: ate, t_err, r_err or s_err")->capture_default_str();
   app.add_flag("--sequences", sequences, "per-sequence tables too (always in html)");
   app.add_option("--max-plots", max_plots, "html: sequences per dataset with a trajectory plot")->capture_default_str();
@@ -71,11 +73,20 @@ int RunReport(int argc, char** argv) {
   reports::ReportOptions options;
   options.leaderboard.protocol = FindProtocol(protocol_name);
   if (options.leaderboard.protocol == nullptr) throw InputError("--protocol " + protocol_name + ": expected zerovo or kitti");
+  if (format_name.empty()) {
+    const std::string ext = fs::path(out).extension().string();
+    format_name = ext == ".html" || ext == ".htm" ? "html"
+                  : ext == ".tex"                 ? "tex"
+                  : ext == ".csv"                 ? "csv"
+                  : ext == ".json"                ? "json"
+                                                  : "md";
+  }
   const std::optional<reports::Format> format = reports::ParseFormat(format_name);
   if (!format) throw InputError("--format " + format_name + ": expected md, tex, html, csv or json");
   if (!reports::IsMetricName(metric)) throw InputError("--metric " + metric + ": expected ate, t_err, r_err or s_err");
   options.metric = metric;
   options.by_tags = SplitCommas(by);
+  for (const std::string& group : by) options.breakdowns.push_back(SplitCommas({group}));
   options.sequences = sequences || *format == reports::Format::kHtml;
   options.max_plotted_sequences = max_plots;
   options.leaderboard.datasets = SplitCommas(datasets);

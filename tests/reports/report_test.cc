@@ -165,6 +165,36 @@ TEST(Report, ConditionBreakdownShowsEveryValueWithItsCount) {
   EXPECT_THAT(md_t, HasSubstr("n/a (1)"));
 }
 
+TEST(ConditionBreakdown, DerivedConditionFollowsTheFirstRuleThatApplies) {
+  using nlohmann::json;
+  EXPECT_EQ(DerivedCondition(json{{"time_of_day", "day"}, {"weather", "clear"}, {"lens", "clean"}}), "day");
+  EXPECT_EQ(DerivedCondition(json{{"time_of_day", "night"}, {"weather", "rain"}}), "night");  // night before rain
+  EXPECT_EQ(DerivedCondition(json{{"time_of_day", "day"}, {"weather", "rain"}, {"lens", "raindrops"}}), "lens raindrops");
+  EXPECT_EQ(DerivedCondition(json{{"time_of_day", "day"}, {"weather", "fog"}}), "fog");
+  EXPECT_EQ(DerivedCondition(json{{"weather", "wet_after_rain"}}), "wet");
+  EXPECT_EQ(DerivedCondition(json{{"time_of_day", "day"}, {"lighting", "strong_light"}}), "strong_light");
+  EXPECT_EQ(DerivedCondition(json{{"road", "off_road"}, {"weather", "clear"}}), "off_road");
+  EXPECT_EQ(DerivedCondition(json{{"location", "boston-seaport"}}), std::nullopt);
+  EXPECT_EQ(DerivedCondition(json::object()), std::nullopt);
+}
+
+// Repeated --by gives one breakdown each; "condition" is derived when not stored.
+TEST(Report, EachBreakdownGroupIsItsOwnTableAndConditionIsDerived) {
+  const fs::path db = DemoDb();
+  ResultsStore store(db);
+  ReportOptions options;
+  options.breakdowns = {{"time_of_day"}, {"condition"}};
+  options.by_tags = {"time_of_day", "condition"};
+  const ReportDocument doc = BuildReport(store, options, false);
+  ASSERT_EQ(doc.conditions.size(), 4u);  // two groups x (kitti, nuscenes)
+  EXPECT_EQ(doc.conditions[0].tags, std::vector<std::string>{"time_of_day"});
+  EXPECT_EQ(doc.conditions[2].tags, std::vector<std::string>{"condition"});
+  const ConditionTable& nusc = doc.conditions[3];
+  EXPECT_EQ(nusc.dataset, "nuscenes");
+  EXPECT_NE(std::find(nusc.values.begin(), nusc.values.end(), "night"), nusc.values.end());
+  EXPECT_NE(std::find(nusc.values.begin(), nusc.values.end(), "day"), nusc.values.end());
+}
+
 TEST(Report, CsvAndJsonCarryFullPrecisionAndNullForUndefined) {
   const fs::path db = DemoDb();
   ResultsStore store(db);
