@@ -304,7 +304,8 @@ RunSummary RunBenchmark(const RunOptions& o, const MethodManifest& method, const
                    : o.intrinsics == IntrinsicsMode::kNone      ? "none"
                                                                 : "noisy:" + std::to_string(o.intrinsics_noise);
   run.options = {{"snippet_frames", o.snippet_frames}, {"seed", o.seed}, {"loader_options", o.loader_options},
-                 {"method_options", method.options}, {"jobs", o.jobs}};
+                 {"method_options", method.options}, {"jobs", o.jobs},
+                 {"selected", mine.size()}};  // sequences this run (shard) sets out to score
   if (!o.predictions_dir.empty()) run.options["predictions"] = fs::absolute(o.predictions_dir).string();
   run.config_key = RunConfigKey(o, method);
   run.shard = o.shard_count > 1 ? std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count) : "";

@@ -151,6 +151,7 @@ TEST(Runner, ShardsSplitSequencesAndMergeIntoOneStore) {
     o.shard_count = 2;
     const RunSummary s = RunBenchmark(o, method, MakeBackendFactory(method), store);
     EXPECT_EQ(s.selected, shard == 0 ? 2u : 1u);
+    EXPECT_EQ(store.Runs().at(0).options["selected"], s.selected);  // reports say "N of M stored"
   }
   ResultsStore merged(dir / "all.db");
   EXPECT_EQ(merged.MergeFrom(dir / "shard0.db"), 1u);
