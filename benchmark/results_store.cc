@@ -1,5 +1,7 @@
 #include "benchmark/results_store.h"
 
+#include <ctime>
+
 #include <sqlite3.h>
 
 #include <cstring>
@@ -147,6 +149,30 @@ std::string ToString(SequenceStatus status) {
     case SequenceStatus::kTimeout: return "timeout";
   }
   return "failed";
+}
+
+std::string UtcTimestamp() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buffer[32];
+  std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buffer;
+}
+
+SequenceEvaluation ToEvaluation(const SequenceRecord& r) {
+  SequenceEvaluation e;
+  e.sequence = r.sequence_id;
+  e.alignment = ParseAlignment(r.alignment).value_or(Alignment::kNone);
+  e.privileged = r.privileged;
+  e.frames = r.frames;
+  e.t_err = r.t_err;
+  e.r_err = r.r_err;
+  e.ate = r.ate;
+  e.s_err = r.s_err;
+  e.s_err_printed = r.s_err_printed;
+  e.segments = r.segments;
+  return e;
 }
 
 ResultsStore::ResultsStore(const std::filesystem::path& path) : path_(path) {

@@ -57,6 +57,13 @@ struct SequenceRecord {
   double frames_per_s = 0;
 };
 
+// "YYYY-MM-DDTHH:MM:SSZ" now, the form the store keeps times in.
+std::string UtcTimestamp();
+
+// A stored ok sequence as the protocol's aggregation takes it (metrics,
+// segment count, alignment; no segment errors).
+SequenceEvaluation ToEvaluation(const SequenceRecord& record);
+
 // The results store: one SQLite file (WAL, one transaction per sequence),
 // schema versioned through PRAGMA user_version and migrated on open. Keeps
 // runs, per-sequence status and metrics, per-segment errors and the GT and

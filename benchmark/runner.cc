@@ -24,15 +24,6 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-std::string UtcNow() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char buffer[32];
-  std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buffer;
-}
-
 std::string HostName() {
   char buffer[256] = {};
   if (gethostname(buffer, sizeof buffer - 1) != 0) return "unknown";
@@ -311,7 +302,7 @@ RunSummary RunBenchmark(const RunOptions& o, const MethodManifest& method, const
   run.shard = o.shard_count > 1 ? std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count) : "";
   run.tool_version = kToolVersion;
   run.host = HostName();
-  run.started_at = UtcNow();
+  run.started_at = UtcTimestamp();
 
   RunSummary summary;
   summary.selected = mine.size();

@@ -4,7 +4,6 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
-#include <ctime>
 #include <fstream>
 #include <iterator>
 #include <map>
@@ -106,15 +105,6 @@ void CheckMethod(const std::string& found, const ImportOptions& options, const s
     throw InputError(file, line, where + "method '" + found + "' differs from --method " + options.method +
                                      "; expected the same method (or an empty method)");
   }
-}
-
-std::string NowUtc() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char b[32];
-  std::strftime(b, sizeof b, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return b;
 }
 
 }  // namespace
@@ -340,7 +330,7 @@ ImportSummary StoreImported(ResultsStore& store, const std::vector<ImportedSeque
       summary.datasets.push_back(s.dataset);
     }
   }
-  const std::string now = NowUtc();
+  const std::string now = UtcTimestamp();
   for (const std::string& dataset : summary.datasets) {
     std::string alignment = "none";
     std::set<std::string> ids;

@@ -119,16 +119,7 @@ DatasetEvaluation AggregateRows(const std::vector<const SequenceRow*>& rows, con
   for (const SequenceRow* row : rows) {
     const SequenceRecord& r = row->record;
     if (r.status != SequenceStatus::kOk) continue;
-    SequenceEvaluation e;
-    e.sequence = r.sequence_id;
-    e.alignment = ParseAlignment(r.alignment).value_or(Alignment::kNone);
-    e.privileged = r.privileged;
-    e.frames = r.frames;
-    e.t_err = r.t_err;
-    e.r_err = r.r_err;
-    e.ate = r.ate;
-    e.s_err = r.s_err;
-    e.segments = r.segments;
+    SequenceEvaluation e = ToEvaluation(r);
     if (r.t_err) ++with_t;
     if (pooled) {
       e.segment_errors = row->segments;

@@ -1,7 +1,6 @@
 #include "reports/report.h"
 
 #include <algorithm>
-#include <ctime>
 #include <map>
 #include <set>
 
@@ -114,15 +113,6 @@ std::vector<std::string> ProvenanceLines(const ReportDocument& doc, const std::v
 
 namespace {
 
-std::string UtcNow() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char b[32];
-  std::strftime(b, sizeof b, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return b;
-}
-
 void AddPlots(ResultsStore& store, ReportDocument& doc) {
   const Leaderboard& lb = doc.leaderboard;
   for (const std::string& dataset : lb.datasets) {
@@ -210,7 +200,7 @@ void AddPlots(ResultsStore& store, ReportDocument& doc) {
 ReportDocument BuildReport(ResultsStore& store, const ReportOptions& options, bool with_plots) {
   ReportDocument doc;
   doc.options = options;
-  doc.generated_at = UtcNow();
+  doc.generated_at = UtcTimestamp();
   doc.leaderboard = BuildLeaderboard(store, options.leaderboard);
   std::vector<std::vector<std::string>> groups = options.breakdowns;
   if (groups.empty() && !options.by_tags.empty()) groups.push_back(options.by_tags);

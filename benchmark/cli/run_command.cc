@@ -217,15 +217,7 @@ int RunRun(int argc, char** argv) {
       ++failed;
       continue;
     }
-    SequenceEvaluation e;
-    e.t_err = r.t_err;
-    e.r_err = r.r_err;
-    e.ate = r.ate;
-    e.s_err = r.s_err;
-    e.segments = r.segments;
-    e.privileged = r.privileged;
-    e.alignment = ParseAlignment(r.alignment).value_or(Alignment::kNone);
-    scored.push_back(e);
+    scored.push_back(ToEvaluation(r));
   }
   if (!scored.empty()) {
     const DatasetEvaluation d = AggregateDataset(scored, *options.protocol);

@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cstdio>
+#include <filesystem>
 #include <string>
 #include <sys/wait.h>
 
@@ -11,6 +12,10 @@ struct CommandResult {
   int exit_code = -1;
   std::string output;  // stdout and stderr together
 };
+
+// A path in single quotes for the shell command lines the tests build (temp
+// paths only: they hold no quote).
+inline std::string Quoted(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
 
 // Runs the built vo-bench executable (path compiled in by CMake) with
 // `arguments` appended as they are (tests pass quoted temp paths only).

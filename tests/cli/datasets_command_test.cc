@@ -28,7 +28,7 @@ using testing::RunVoBench;
 
 constexpr int kFrames = 51;
 
-std::string Quoted(const fs::path& p) { return "'" + p.string() + "'"; }
+using testing::Quoted;
 
 std::string ReadText(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);

@@ -17,7 +17,7 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using testing::RunVoBench;
 
-std::string Quoted(const fs::path& p) { return "'" + p.string() + "'"; }
+using testing::Quoted;
 
 void WriteText(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }
 

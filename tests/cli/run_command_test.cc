@@ -21,7 +21,7 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using testing::RunVoBench;
 
-std::string Quoted(const fs::path& p) { return "'" + p.string() + "'"; }
+using testing::Quoted;
 
 fs::path MakeKittiDataset(std::size_t sequences, std::size_t frames) {
   return testing::MakeGeneratedKittiDataset("run_cli_kitti", std::vector<std::size_t>(sequences, frames), 1);
@@ -135,11 +135,8 @@ TEST(RunCommand, ZerovoPredictionsAreScoredWithoutTheModel) {
   for (const SequenceRecord& s : store.Sequences(store.Runs()[0].id)) EXPECT_NEAR(*s.ate, 0.0, 1e-9);
 }
 
-// A slow external backend; vo-bench is killed with SIGKILL mid-run and
-// --resume completes the rest.
-TEST(RunCommand, KillNineLosesOnlyTheSequencesInFlightAndResumeCompletes) {
-  const fs::path root = MakeKittiDataset(5, 30);
-  const fs::path dir = testing::MakeTempDir("run_cli_kill");
+// An up-to-scale Python backend (python/vo_bench_backend.py) that takes `delay_s` per frame.
+void WriteSlowPythonMethod(const fs::path& dir, double delay_s) {
   std::ofstream(dir / "slow.py") << "import sys, time\nsys.path.insert(0, " << Quoted(VO_BENCH_PYTHON_DIR)
                                  << ")\nimport vo_bench_backend as vb\n"
                                     "class Slow(vb.Backend):\n"
@@ -147,12 +144,20 @@ TEST(RunCommand, KillNineLosesOnlyTheSequencesInFlightAndResumeCompletes) {
                                     "    translation = 'up-to-scale'\n"
                                     "    def begin(self, info):\n        self.first = True\n"
                                     "    def step(self, image_path, t_ns):\n"
-                                    "        time.sleep(0.05)\n"
+                                    "        time.sleep(" << delay_s << ")\n"
                                     "        if self.first:\n            self.first = False\n            return None\n"
                                     "        return [[1,0,0,0],[0,1,0,0],[0,0,1,0.9]]\n"
                                     "if __name__ == '__main__':\n    vb.run(Slow)\n";
   std::ofstream(dir / "slow.json") << R"({"name": "slow", "kind": "process", "command": ["python3", "slow.py"],
                                        "translation": "up-to-scale", "intrinsics": "none"})";
+}
+
+// A slow external backend; vo-bench is killed with SIGKILL mid-run and
+// --resume completes the rest.
+TEST(RunCommand, KillNineLosesOnlyTheSequencesInFlightAndResumeCompletes) {
+  const fs::path root = MakeKittiDataset(5, 30);
+  const fs::path dir = testing::MakeTempDir("run_cli_kill");
+  WriteSlowPythonMethod(dir, 0.05);
   const fs::path db = dir / "r.db";
   const std::string run = "run --dataset " + Quoted(root) + " --method slow --db " + Quoted(db);
   const std::string env = "VO_BENCH_METHODS_PATH=" + Quoted(dir) + " ";
@@ -179,23 +184,6 @@ TEST(RunCommand, KillNineLosesOnlyTheSequencesInFlightAndResumeCompletes) {
   for (const SequenceRecord& s : all) EXPECT_EQ(s.status, SequenceStatus::kOk) << s.reason;
 }
 
-
-// The Python backend of the kill test, slowed to `delay_s` per frame.
-void WriteSlowPythonMethod(const fs::path& dir, double delay_s) {
-  std::ofstream(dir / "slow.py") << "import sys, time\nsys.path.insert(0, " << Quoted(VO_BENCH_PYTHON_DIR)
-                                 << ")\nimport vo_bench_backend as vb\n"
-                                    "class Slow(vb.Backend):\n"
-                                    "    name = 'slow'\n"
-                                    "    translation = 'up-to-scale'\n"
-                                    "    def begin(self, info):\n        self.first = True\n"
-                                    "    def step(self, image_path, t_ns):\n"
-                                    "        time.sleep(" << delay_s << ")\n"
-                                    "        if self.first:\n            self.first = False\n            return None\n"
-                                    "        return [[1,0,0,0],[0,1,0,0],[0,0,1,0.9]]\n"
-                                    "if __name__ == '__main__':\n    vb.run(Slow)\n";
-  std::ofstream(dir / "slow.json") << R"({"name": "slow", "kind": "process", "command": ["python3", "slow.py"],
-                                       "translation": "up-to-scale", "intrinsics": "none"})";
-}
 
 // Ctrl-C on a terminal signals the whole foreground process group: vo-bench
 // and the backend's child. The run stops, keeps the finished sequences, is

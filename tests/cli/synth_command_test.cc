@@ -19,7 +19,7 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using testing::RunVoBench;
 
-std::string Quoted(const fs::path& p) { return "'" + p.string() + "'"; }
+using testing::Quoted;
 
 TEST(SynthCommand, BadSizeFramesAndConditionsNameTheOptionAndWhatWasExpected) {
   const fs::path out = vo::testing::MakeTempDir("synth_cli_bad") / "out";

@@ -22,7 +22,7 @@ using ::testing::HasSubstr;
 using ::testing::Not;
 using testing::RunVoBench;
 
-std::string Quoted(const fs::path& p) { return "'" + p.string() + "'"; }
+using testing::Quoted;
 
 std::string Slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);

@@ -18,7 +18,7 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using testing::RunVoBench;
 
-std::string Quoted(const fs::path& p) { return "'" + p.string() + "'"; }
+using testing::Quoted;
 
 // ZeroVO paper, Table 1 (t_err, r_err, ATE, s_err), as printed.
 const std::map<std::string, std::map<std::string, std::array<double, 4>>> kTable1 = {
