@@ -25,6 +25,15 @@ std::optional<std::string> TagValue(const SequenceRecord& record, const std::str
 
 }  // namespace
 
+bool ConditionTable::IsBest(std::size_t row, std::size_t column) const {
+  const std::optional<double>& value = cells[row][column].value;
+  if (privileged[row] || !value) return false;
+  for (std::size_t o = 0; o < methods.size(); ++o) {
+    if (!privileged[o] && cells[o][column].value && *cells[o][column].value < *value) return false;
+  }
+  return true;
+}
+
 std::optional<std::string> DerivedCondition(const nlohmann::json& tags) {
   const std::string lens = Tag(tags, "lens"), time = Tag(tags, "time_of_day"), weather = Tag(tags, "weather"),
                     lighting = Tag(tags, "lighting"), road = Tag(tags, "road");

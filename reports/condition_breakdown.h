@@ -29,6 +29,9 @@ struct ConditionTable {
   std::vector<bool> privileged;      // per row
   std::vector<std::vector<ConditionCell>> cells;  // [method][value]
   std::vector<std::string> notes;
+  // Whether cells[row][column] is the smallest defined value of its column
+  // among non-privileged rows (bold in every format).
+  bool IsBest(std::size_t row, std::size_t column) const;
 };
 
 // A tag value found on fewer sequences than this is marked (still shown).

@@ -151,8 +151,7 @@ void LeaderboardSection(std::string& out, const ReportDocument& doc) {
             continue;
           }
           const std::optional<double> v = MetricOf(*row, m);
-          const std::optional<double> best = lb.Best(d, m);
-          out += NumCell(v, !privileged && v && best && *v == *best, m == "t_err");
+          out += NumCell(v, lb.IsBest(*row, m), m == "t_err");
         }
       }
       out += "</tr>\n";
@@ -197,10 +196,7 @@ void Conditions(std::string& out, const ReportDocument& doc) {
         body += "<tr><td class=\"method\">" + H(t.methods[r]) + (privileged ? " &dagger;" : "") + "</td>";
         for (std::size_t c = 0; c < t.values.size(); ++c) {
           const ConditionCell& cell = t.cells[r][c];
-          bool best = !privileged && cell.value;
-          for (std::size_t o = 0; best && o < t.methods.size(); ++o) {
-            if (!t.privileged[o] && t.cells[o][c].value && *t.cells[o][c].value < *cell.value) best = false;
-          }
+          const bool best = t.IsBest(r, c);
           body += NumCell(cell.value, best, false,
                           std::string(" <span class=\"") + (cell.sequences < kFewSequences ? "n few" : "n") + "\">(" +
                               std::to_string(cell.sequences) + ")</span>");

@@ -48,6 +48,13 @@ const LeaderboardRow* Leaderboard::Find(const std::string& method, const std::st
   return nullptr;
 }
 
+bool Leaderboard::IsBest(const LeaderboardRow& row, const std::string& metric) const {
+  if (row.privileged) return false;
+  const std::optional<double> v = MetricOf(row, metric);
+  const std::optional<double> best = Best(row.dataset, metric);
+  return v && best && *v == *best;
+}
+
 std::optional<double> Leaderboard::Best(const std::string& dataset, const std::string& metric) const {
   std::optional<double> best;
   for (const LeaderboardRow& r : rows) {

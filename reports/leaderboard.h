@@ -63,6 +63,8 @@ struct Leaderboard {
   const LeaderboardRow* Find(const std::string& method, const std::string& dataset) const;
   // Smallest value of `metric` among non-privileged rows of `dataset`.
   std::optional<double> Best(const std::string& dataset, const std::string& metric) const;
+  // Whether `row` holds that best value (bold in every format); never for a privileged row.
+  bool IsBest(const LeaderboardRow& row, const std::string& metric) const;
 };
 
 // Builds the leaderboard from the store. Per method x dataset the newest

@@ -41,8 +41,7 @@ void LeaderboardSection(std::string& out, const ReportDocument& doc) {
             continue;
           }
           const std::optional<double> v = MetricOf(*row, m);
-          const std::optional<double> best = lb.Best(d, m);
-          out += " " + Value(v, !privileged && v && best && *v == *best, privileged) + " |";
+          out += " " + Value(v, lb.IsBest(*row, m), privileged) + " |";
         }
       }
       out += "\n";
@@ -80,10 +79,7 @@ void Conditions(std::string& out, const ReportDocument& doc) {
       out += "| " + (t.privileged[r] ? "*" + M(t.methods[r]) + "* †" : M(t.methods[r])) + " |";
       for (std::size_t c = 0; c < t.values.size(); ++c) {
         const ConditionCell& cell = t.cells[r][c];
-        bool best = !t.privileged[r] && cell.value;
-        for (std::size_t o = 0; best && o < t.methods.size(); ++o) {
-          if (!t.privileged[o] && t.cells[o][c].value && *t.cells[o][c].value < *cell.value) best = false;
-        }
+        const bool best = t.IsBest(r, c);
         out += " " + Value(cell.value, best, t.privileged[r]) + " (" + std::to_string(cell.sequences) + ") |";
       }
       out += "\n";
