@@ -1,19 +1,25 @@
 #include "metrics/evaluation_json.h"
 
+#include <cmath>
+#include <stdexcept>
+
 namespace vo {
 namespace {
 
-nlohmann::json ToJson(const ErrorStatistics& s) {
-  if (s.count == 0) return nullptr;
-  return {{"count", s.count}, {"rmse", s.rmse}, {"mean", s.mean}, {"median", s.median},
-          {"std", s.std},     {"min", s.min},   {"max", s.max}};
+// nlohmann writes a non-finite double as null, which would make a broken
+// number look undefined; every number here is finite by construction, so a
+// non-finite one is a bug and stops the output.
+nlohmann::json Finite(double value) {
+  if (!std::isfinite(value)) throw std::logic_error("non-finite number in the evaluation output");
+  return value;
 }
 
-nlohmann::json ToJson(const RpeResult& rpe) {
-  return {{"delta", rpe.delta},
-          {"delta_unit", ToString(rpe.delta_unit)},
-          {"translation_m", ToJson(rpe.translation_m)},
-          {"rotation_deg", ToJson(rpe.rotation_deg)}};
+nlohmann::json RpeOptionsJson(const RpeOptions& o) {
+  return {{"delta", Finite(o.delta)},
+          {"unit", ToString(o.unit)},
+          {"pairs", ToString(o.pairs)},
+          {"pairs_from", ToString(o.pairs_from)},
+          {"tolerance", Finite(o.tolerance)}};
 }
 
 const char* ToString(Aggregation aggregation) {
@@ -24,7 +30,24 @@ const char* ToString(Aggregation aggregation) {
 
 nlohmann::json OptionalNumber(const std::optional<double>& value) {
   if (!value) return nullptr;
-  return *value;
+  return Finite(*value);
+}
+
+nlohmann::json ToJson(const Statistics& s) {
+  auto field = [&](double v) { return s.defined() ? Finite(v) : nlohmann::json(nullptr); };
+  return {{"rmse", field(s.rmse)}, {"mean", field(s.mean)}, {"median", field(s.median)}, {"std", field(s.std)},
+          {"min", field(s.min)},   {"max", field(s.max)},   {"sse", field(s.sse)},       {"count", s.count}};
+}
+
+nlohmann::json ToJson(const ApeResult& ape) {
+  return {{"trans", ToJson(ape.translation_m)}, {"rot", ToJson(ape.rotation_deg)}};
+}
+
+nlohmann::json ToJson(const RpeResult& rpe) {
+  nlohmann::json j = RpeOptionsJson(rpe.options);
+  j["trans"] = ToJson(rpe.translation_m);
+  j["rot"] = ToJson(rpe.rotation_deg);
+  return j;
 }
 
 nlohmann::json ToJson(const SequenceEvaluation& e, bool with_segments) {
@@ -40,11 +63,13 @@ nlohmann::json ToJson(const SequenceEvaluation& e, bool with_segments) {
       {"ate", OptionalNumber(e.ate)},
       {"s_err", OptionalNumber(e.s_err)},
       {"s_err_printed", OptionalNumber(e.s_err_printed)},
-      {"gt_path_length_m", e.gt_path_length_m},
-      {"rpe_frames", ToJson(e.rpe_frames)},
-      {"rpe_distance", ToJson(e.rpe_distance)},
+      {"gt_path_length_m", Finite(e.gt_path_length_m)},
+      {"ape", ToJson(e.ape)},
+      {"rpe", ToJson(e.rpe)},
+      {"alignment_frames", e.alignment_frames},
+      {"alignment_origin", e.alignment_origin},
   };
-  if (e.alignment != Alignment::kNone && e.alignment != Alignment::kPerFrameScale) {
+  if ((e.alignment != Alignment::kNone && e.alignment != Alignment::kPerFrameScale) || e.alignment_origin) {
     const Eigen::Matrix3d& r = e.alignment_transform.rotation;
     j["alignment_transform"] = {
         {"scale", e.alignment_transform.scale},
@@ -98,7 +123,11 @@ nlohmann::json ToJson(const Protocol& p) {
           {"aggregation", ToString(p.aggregation)},
           {"s_err_form", p.s_err_form == ScaleErrorForm::kReference ? "reference" : "printed"},
           {"s_err_eps", p.s_err.eps},
-          {"s_err_min_step_m", p.s_err.min_step_m}};
+          {"s_err_min_step_m", p.s_err.min_step_m},
+          {"rebase", ToString(p.rebase)},
+          {"pose_inverse", ToString(p.pose_inverse)},
+          {"rotation_angle", ToString(p.rotation_angle)},
+          {"rpe", RpeOptionsJson(p.rpe)}};
 }
 
 }  // namespace vo

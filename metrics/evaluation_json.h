@@ -14,5 +14,11 @@ nlohmann::json ToJson(const Protocol& protocol);
 
 // An optional number as JSON: null when undefined.
 nlohmann::json OptionalNumber(const std::optional<double>& value);
+// {"rmse","mean","median","std","min","max","sse","count"}; every statistic
+// null when the series is empty (count 0).
+nlohmann::json ToJson(const Statistics& statistics);
+nlohmann::json ToJson(const ApeResult& ape);  // {"trans": S, "rot": S}
+// {"delta","unit","pairs","pairs_from","tolerance","trans": S,"rot": S}
+nlohmann::json ToJson(const RpeResult& rpe);
 
 }  // namespace vo

@@ -28,4 +28,21 @@ class InputError : public std::runtime_error {
   std::size_t line_ = 0;
 };
 
+// A value given for an option that cannot be used (an unknown unit, an RPE
+// delta longer than the trajectory, too few poses for an alignment, a crop
+// that keeps nothing). The message starts with the option and the value as
+// the user typed them ("--rpe-unit km: ..."); the command line exits with the
+// usage status (2) for it, not the bad-input status (1).
+class OptionError : public InputError {
+ public:
+  OptionError(const std::string& option, const std::string& value, const std::string& message)
+      : InputError(option + (value.empty() ? "" : " " + value) + ": " + message), option_(option), value_(value) {}
+  const std::string& option() const { return option_; }
+  const std::string& value() const { return value_; }
+
+ private:
+  std::string option_;
+  std::string value_;
+};
+
 }  // namespace vo

@@ -40,8 +40,30 @@ const Protocol& KittiProtocol() {
   return protocol;
 }
 
+const Protocol& EvoProtocol() {
+  static const Protocol protocol = [] {
+    Protocol p;
+    p.name = "evo";
+    p.version = 1;
+    p.description =
+        "evo (MichaelGrupp/evo) conventions for APE/RPE: trajectories as read (no re-basing), poses inverted with R^T, "
+        "rotation angles as the norm of the SO(3) log (quaternion), RPE pairs from the estimate (1 frame, consecutive "
+        "unless asked otherwise); t_err/r_err are still the devkit's segments, averaged per sequence";
+    p.aggregation = Aggregation::kPerSequenceMean;
+    p.s_err_form = ScaleErrorForm::kReference;
+    p.rebase = Rebase::kNone;
+    p.pose_inverse = PoseInverse::kTranspose;
+    p.rotation_angle = RotationAngleMethod::kQuaternion;
+    p.rpe.pairs_from = RpePairsFrom::kEstimate;
+    return p;
+  }();
+  return protocol;
+}
+
+std::string ToString(Rebase rebase) { return rebase == Rebase::kFirstFrame ? "first-frame" : "none"; }
+
 const std::vector<const Protocol*>& Protocols() {
-  static const std::vector<const Protocol*> all = {&ZeroVoProtocol(), &KittiProtocol()};
+  static const std::vector<const Protocol*> all = {&ZeroVoProtocol(), &KittiProtocol(), &EvoProtocol()};
   return all;
 }
 
@@ -52,8 +74,15 @@ const Protocol* FindProtocol(const std::string& name) {
   return nullptr;
 }
 
-SequenceEvaluation EvaluateSequence(const Trajectory& gt_in, const Trajectory& est_in, const Protocol& protocol,
+SequenceEvaluation EvaluateSequence(const Trajectory& gt, const Trajectory& est, const Protocol& protocol,
                                     Alignment alignment, const std::string& sequence) {
+  EvaluationOptions options;
+  options.alignment.mode = alignment;
+  return EvaluateSequence(gt, est, protocol, options, sequence);
+}
+
+SequenceEvaluation EvaluateSequence(const Trajectory& gt_in, const Trajectory& est_in, const Protocol& protocol,
+                                    const EvaluationOptions& options, const std::string& sequence) {
   if (gt_in.size() != est_in.size()) {
     throw InputError(sequence + ": GT has " + std::to_string(gt_in.size()) + " poses, the estimate " +
                      std::to_string(est_in.size()) + "; expected one estimated pose per GT pose");
@@ -61,16 +90,21 @@ SequenceEvaluation EvaluateSequence(const Trajectory& gt_in, const Trajectory& e
   if (gt_in.size() < 2) {
     throw InputError(sequence + ": " + std::to_string(gt_in.size()) + " pose(s); a sequence needs at least 2");
   }
-  const Trajectory gt = RebasedOnFirstFrame(gt_in);
-  Trajectory est = RebasedOnFirstFrame(est_in);
+  const bool rebase = protocol.rebase == Rebase::kFirstFrame;
+  const Trajectory gt = rebase ? RebasedOnFirstFrame(gt_in, protocol.pose_inverse) : gt_in;
+  Trajectory est = rebase ? RebasedOnFirstFrame(est_in, protocol.pose_inverse) : est_in;
+  AlignmentOptions alignment = options.alignment;
+  alignment.inverse = protocol.pose_inverse;
   const AlignmentResult aligned = AlignEstimate(gt, est, alignment);
 
   SequenceEvaluation out;
   out.sequence = sequence;
   out.protocol = protocol.Id();
-  out.alignment = alignment;
+  out.alignment = alignment.mode;
   out.privileged = aligned.privileged;
   out.alignment_transform = aligned.transform;
+  out.alignment_frames = aligned.frames_used;
+  out.alignment_origin = aligned.origin;
   out.frames = gt.size();
   const std::vector<double> distances = PathDistances(gt);
   out.gt_path_length_m = distances.back();
@@ -87,17 +121,18 @@ SequenceEvaluation EvaluateSequence(const Trajectory& gt_in, const Trajectory& e
     out.r_err = ToDegPer100m(r / static_cast<double>(out.segments));
   }
   out.per_length = ErrorsPerLength(out.segment_errors, protocol.segments);
-  out.ate = AbsoluteTrajectoryError(gt, est);
+  out.ape = AbsolutePoseError(gt, est, protocol.pose_inverse, protocol.rotation_angle);
+  out.ate = out.ape.translation_m.rmse;
   // Per-frame scale makes every step length equal to GT by construction: a
   // scale error would be 0 and say nothing (the paper prints "-" there).
-  if (alignment != Alignment::kPerFrameScale) {
+  if (alignment.mode != Alignment::kPerFrameScale) {
     const ScaleErrors scale_errors = ComputeScaleErrors(gt, est, protocol.s_err);
     out.s_err_printed = scale_errors.printed;
     out.s_err = protocol.s_err_form == ScaleErrorForm::kReference ? std::optional<double>(scale_errors.reference)
                                                                    : scale_errors.printed;
   }
-  out.rpe_frames = RelativePoseErrorFrames(gt, est, protocol.rpe_delta_frames);
-  out.rpe_distance = RelativePoseErrorDistance(gt, est, distances, protocol.rpe_delta_m);
+  out.rpe = RelativePoseError(gt, est, options.rpe.value_or(protocol.rpe), protocol.pose_inverse,
+                              protocol.rotation_angle);
   return out;
 }
 

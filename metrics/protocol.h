@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "metrics/alignment.h"
+#include "metrics/rpe.h"
 #include "metrics/segment_errors.h"
 #include "metrics/trajectory_errors.h"
 
@@ -22,6 +23,13 @@ enum class Aggregation {
 
 enum class ScaleErrorForm { kReference, kPrinted };
 
+// What is done to both trajectories before anything else.
+enum class Rebase {
+  kFirstFrame,  // P_i := P_0^-1 P_i (ZeroVO, kitti-odom-eval); ATE then ignores a constant offset
+  kNone,        // as read (evo, the KITTI devkit)
+};
+std::string ToString(Rebase rebase);  // first-frame, none
+
 // A named, versioned evaluation protocol: everything that decides a number.
 // Changing any field of a shipped protocol means a new version.
 struct Protocol {
@@ -32,15 +40,27 @@ struct Protocol {
   Aggregation aggregation = Aggregation::kPerSequenceMean;
   ScaleErrorForm s_err_form = ScaleErrorForm::kReference;
   ScaleErrorOptions s_err;
-  // Pairs for the RPE reported next to the headline metrics.
-  std::size_t rpe_delta_frames = 1;
-  double rpe_delta_m = 100.0;
+  Rebase rebase = Rebase::kFirstFrame;
+  // The inverse and the angle formula of the re-basing, the RPE and the APE
+  // (segment errors always use the devkit's: matrix inverse, trace angle).
+  // kitti-odom-eval: matrix + trace; evo: transpose + quaternion. On KITTI 00
+  // ORB-SLAM2 (rotations printed to ~7 digits) the 1-frame RPE rotation RMSE
+  // is 0.1152 deg with matrix + trace and 0.1148 with transpose + quaternion,
+  // but 0.1238 with transpose + trace (see docs/metrics.md).
+  PoseInverse pose_inverse = PoseInverse::kMatrix;
+  RotationAngleMethod rotation_angle = RotationAngleMethod::kTrace;
+  // The RPE reported next to the headline metrics, unless the run asks for
+  // another (vo-bench eval --rpe-*). The result always carries its options.
+  RpeOptions rpe;
 
   std::string Id() const { return name + "/v" + std::to_string(version); }
 };
 
 const Protocol& ZeroVoProtocol();
 const Protocol& KittiProtocol();
+// evo's conventions, for agreement with evo_ape / evo_rpe: no re-basing, R^T,
+// quaternion angles, RPE pairs from the estimate. Segments as the devkit's.
+const Protocol& EvoProtocol();
 const std::vector<const Protocol*>& Protocols();
 // Accepts "zerovo", "zerovo/v1", "kitti"... Returns nullptr when unknown.
 const Protocol* FindProtocol(const std::string& name);
@@ -61,10 +81,21 @@ struct SequenceEvaluation {
   std::size_t segments = 0;
   std::vector<SegmentError> segment_errors;
   std::vector<LengthErrors> per_length;
-  RpeResult rpe_frames;
-  RpeResult rpe_distance;
+  // APE after the alignment: translation (m; ate is its rmse) and rotation
+  // (deg). RPE with its options. Undefined statistics have count 0.
+  ApeResult ape;
+  RpeResult rpe;
   Sim3d alignment_transform;
+  std::size_t alignment_frames = 0;  // poses the alignment was estimated on (0: none estimated)
+  bool alignment_origin = false;     // --align-origin applied
   double gt_path_length_m = 0;
+};
+
+// How one run scores its sequences beyond the protocol.
+struct EvaluationOptions {
+  AlignmentOptions alignment;
+  // Replaces the protocol's RPE (vo-bench eval --rpe-*).
+  std::optional<RpeOptions> rpe;
 };
 
 // Scores an associated pair (equal lengths, row i of one is frame i of the
@@ -72,6 +103,8 @@ struct SequenceEvaluation {
 // Throws InputError for unusable input (fewer than 2 poses, ...).
 SequenceEvaluation EvaluateSequence(const Trajectory& gt, const Trajectory& est, const Protocol& protocol,
                                     Alignment alignment, const std::string& sequence = "");
+SequenceEvaluation EvaluateSequence(const Trajectory& gt, const Trajectory& est, const Protocol& protocol,
+                                    const EvaluationOptions& options, const std::string& sequence = "");
 
 struct DatasetEvaluation {
   std::string protocol;

@@ -8,16 +8,12 @@ namespace vo {
 namespace {
 
 // [R|t]^-1 with the general matrix inverse of R, as the devkit (Matrix::inv)
-// and kitti-odom-eval (np.linalg.inv) invert poses. Rotations read from files
-// are orthonormal only to their printed digits (6 in many result files); with
-// R^T instead, the error rotation of two identical poses would not be I and
-// r_err would rise by ~0.3 % on KITTI 00.
-Rigid3d MatrixInverse(const Rigid3d& pose) {
-  Rigid3d inv;
-  inv.rotation = pose.rotation.inverse();
-  inv.translation = -(inv.rotation * pose.translation);
-  return inv;
-}
+// and kitti-odom-eval (np.linalg.inv) invert poses, in every protocol: the
+// segment errors are the devkit's definition. Rotations read from files are
+// orthonormal only to their printed digits (6 in many result files); with R^T
+// instead, the error rotation of two identical poses would not be I and r_err
+// would rise by ~0.3 % on KITTI 00.
+Rigid3d MatrixInverse(const Rigid3d& pose) { return Inverse(pose, PoseInverse::kMatrix); }
 
 // gt_first_inverse / est_first_inverse: MatrixInverse of the start poses,
 // computed once per start and shared by its lengths.

@@ -2,10 +2,10 @@
 
 namespace vo {
 
-Trajectory RebasedOnFirstFrame(const Trajectory& trajectory) {
+Trajectory RebasedOnFirstFrame(const Trajectory& trajectory, PoseInverse inverse) {
   Trajectory out = trajectory;
   if (trajectory.empty()) return out;
-  const Rigid3d first_inverse = trajectory.poses.front().Inverse();
+  const Rigid3d first_inverse = Inverse(trajectory.poses.front(), inverse);
   for (Rigid3d& pose : out.poses) pose = first_inverse * pose;
   return out;
 }
@@ -24,7 +24,9 @@ Trajectory ChainRelativePoses(const std::vector<Rigid3d>& relative_poses) {
   Trajectory out;
   out.poses.reserve(relative_poses.size() + 1);
   out.poses.emplace_back();
-  for (const Rigid3d& step : relative_poses) out.poses.push_back(out.poses.back() * step);
+  for (const Rigid3d& step : relative_poses) {
+    out.poses.push_back(out.poses.back() * Rigid3d(NearestRotation(step.rotation), step.translation));
+  }
   return out;
 }
 

@@ -21,51 +21,7 @@ double StepLength(const Trajectory& t, std::size_t i) {
   return (t.poses[i].translation - t.poses[i - 1].translation).norm();
 }
 
-void AddPairError(const Trajectory& gt, const Trajectory& est, std::size_t i, std::size_t j,
-                  std::vector<double>& translation, std::vector<double>& rotation) {
-  const Rigid3d gt_motion = RelativePose(gt.poses[i], gt.poses[j]);
-  const Rigid3d est_motion = RelativePose(est.poses[i], est.poses[j]);
-  // E = gt_motion^-1 est_motion; trace(R_g^T R_e) is the elementwise product sum.
-  const Eigen::Vector3d t = gt_motion.rotation.transpose() * (est_motion.translation - gt_motion.translation);
-  const double trace = gt_motion.rotation.cwiseProduct(est_motion.rotation).sum();
-  translation.push_back(t.norm());
-  rotation.push_back(std::acos(std::clamp((trace - 1.0) * 0.5, -1.0, 1.0)) * 180.0 / std::numbers::pi);
-}
-
 }  // namespace
-
-std::string ToString(RpeDeltaUnit unit) { return unit == RpeDeltaUnit::kFrames ? "frames" : "m"; }
-
-ErrorStatistics ComputeStatistics(std::vector<double> values) {
-  ErrorStatistics stats;
-  stats.count = values.size();
-  if (values.empty()) return stats;
-  double sum = 0, sum_sq = 0;
-  stats.min = values.front();
-  stats.max = values.front();
-  for (double v : values) {
-    sum += v;
-    sum_sq += v * v;
-    stats.min = std::min(stats.min, v);
-    stats.max = std::max(stats.max, v);
-  }
-  const double n = static_cast<double>(values.size());
-  stats.mean = sum / n;
-  stats.rmse = std::sqrt(sum_sq / n);
-  double var = 0;
-  for (double v : values) var += (v - stats.mean) * (v - stats.mean);
-  stats.std = std::sqrt(var / n);
-  const std::size_t mid = values.size() / 2;
-  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(mid), values.end());
-  if (values.size() % 2 == 1) {
-    stats.median = values[mid];
-  } else {
-    const double upper = values[mid];
-    const double lower = *std::max_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(mid));
-    stats.median = 0.5 * (lower + upper);
-  }
-  return stats;
-}
 
 std::vector<double> PositionErrors(const Trajectory& gt, const Trajectory& est) {
   CheckSameSize(gt, est, "ATE");
@@ -115,52 +71,18 @@ std::optional<double> ScaleErrorPrinted(const Trajectory& gt, const Trajectory& 
   return ComputeScaleErrors(gt, est, options).printed;
 }
 
-RpeResult RelativePoseErrorFrames(const Trajectory& gt, const Trajectory& est, std::size_t delta_frames) {
-  CheckSameSize(gt, est, "RPE");
-  RpeResult result;
-  result.delta_unit = RpeDeltaUnit::kFrames;
-  result.delta = static_cast<double>(delta_frames);
-  std::vector<double> translation, rotation;
-  if (delta_frames > 0 && gt.size() > delta_frames) {
-    translation.reserve(gt.size() - delta_frames);
-    rotation.reserve(gt.size() - delta_frames);
-    for (std::size_t i = 0; i + delta_frames < gt.size(); ++i) {
-      AddPairError(gt, est, i, i + delta_frames, translation, rotation);
-    }
+ApeResult AbsolutePoseError(const Trajectory& gt, const Trajectory& est, PoseInverse inverse,
+                            RotationAngleMethod angle) {
+  CheckSameSize(gt, est, "APE");
+  std::vector<double> rotation(gt.size());
+  for (std::size_t i = 0; i < gt.size(); ++i) {
+    const Eigen::Matrix3d error = Inverse(est.poses[i], inverse).rotation * gt.poses[i].rotation;
+    rotation[i] = RotationAngle(error, angle) * 180.0 / std::numbers::pi;
   }
-  result.translation_m = ComputeStatistics(std::move(translation));
-  result.rotation_deg = ComputeStatistics(std::move(rotation));
-  return result;
-}
-
-RpeResult RelativePoseErrorDistance(const Trajectory& gt, const Trajectory& est, double delta_m, double tolerance) {
-  return RelativePoseErrorDistance(gt, est, PathDistances(gt), delta_m, tolerance);
-}
-
-RpeResult RelativePoseErrorDistance(const Trajectory& gt, const Trajectory& est, const std::vector<double>& d,
-                                    double delta_m, double tolerance) {
-  CheckSameSize(gt, est, "RPE");
-  if (d.size() != gt.size()) throw InputError("RPE: one GT distance per pose expected");
-  RpeResult result;
-  result.delta_unit = RpeDeltaUnit::kMeters;
-  result.delta = delta_m;
-  std::vector<double> translation, rotation;
-  translation.reserve(d.size());
-  rotation.reserve(d.size());
-  const std::size_t n = d.size();
-  std::size_t j = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double target = d[i] + delta_m;
-    if (j <= i) j = i + 1;
-    // Advance while the next frame is at least as close to the target; d is
-    // non-decreasing, so the closest j for later i never lies behind.
-    while (j + 1 < n && std::abs(d[j + 1] - target) <= std::abs(d[j] - target)) ++j;
-    if (j >= n) break;
-    if (std::abs(d[j] - target) <= delta_m * tolerance) AddPairError(gt, est, i, j, translation, rotation);
-  }
-  result.translation_m = ComputeStatistics(std::move(translation));
-  result.rotation_deg = ComputeStatistics(std::move(rotation));
-  return result;
+  ApeResult out;
+  out.translation_m = ComputeStatistics(PositionErrors(gt, est));
+  out.rotation_deg = ComputeStatistics(std::move(rotation));
+  return out;
 }
 
 }  // namespace vo

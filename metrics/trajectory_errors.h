@@ -5,18 +5,11 @@
 #include <string>
 #include <vector>
 
+#include "metrics/pose.h"
+#include "metrics/statistics.h"
 #include "metrics/trajectory.h"
 
 namespace vo {
-
-// Summary statistics of one error array (evo's set; std is the population
-// standard deviation, as numpy computes it).
-struct ErrorStatistics {
-  std::size_t count = 0;
-  double rmse = 0, mean = 0, median = 0, std = 0, min = 0, max = 0;
-};
-// Empty input gives count 0 (callers report the statistics as undefined).
-ErrorStatistics ComputeStatistics(std::vector<double> values);
 
 // ATE: RMSE over all frames of |p(G_i) - p(E_i)| (m). gt and est are
 // associated and already aligned as the protocol says.
@@ -45,29 +38,15 @@ ScaleErrors ComputeScaleErrors(const Trajectory& gt, const Trajectory& est, cons
 // N - 1 pairs. Undefined (nullopt) for fewer than two poses.
 std::optional<double> ScaleErrorPrinted(const Trajectory& gt, const Trajectory& est, double eps = 1e-4);
 
-// Relative pose error over pairs chosen on the GT (evo's
-// --pairs_from_reference): E = (G_i^-1 G_j)^-1 (E_i^-1 E_j) as evo writes it
-// with reference Q = GT and estimate P: translation |t(E)| in m, rotation
-// angle(E) in deg.
-enum class RpeDeltaUnit { kFrames, kMeters };
-std::string ToString(RpeDeltaUnit unit);  // "frames", "m"
-
-struct RpeResult {
-  RpeDeltaUnit delta_unit = RpeDeltaUnit::kFrames;
-  double delta = 0;
-  ErrorStatistics translation_m;
-  ErrorStatistics rotation_deg;
+// APE per frame as evo computes it with the pose relations trans_part and
+// angle_deg: translation |p(G_i) - p(E_i)| in m and rotation
+// angle(inverse(R_E) R_G) in deg (evo: E = inverse(P_est) P_ref), on the
+// estimate after alignment. `ate` is the translation RMSE.
+struct ApeResult {
+  Statistics translation_m;
+  Statistics rotation_deg;
 };
-
-// Pairs (i, i + delta) for every i (evo --delta_unit f --all_pairs).
-RpeResult RelativePoseErrorFrames(const Trajectory& gt, const Trajectory& est, std::size_t delta_frames);
-
-// For every i, the j > i whose GT path distance is closest to d_i + delta,
-// kept when within delta * tolerance (evo --delta_unit m --all_pairs,
-// --delta_tol 0.1). Found with one monotone sweep.
-RpeResult RelativePoseErrorDistance(const Trajectory& gt, const Trajectory& est, double delta_m,
-                                    double tolerance = 0.1);
-RpeResult RelativePoseErrorDistance(const Trajectory& gt, const Trajectory& est, const std::vector<double>& gt_distances,
-                                    double delta_m, double tolerance = 0.1);
+ApeResult AbsolutePoseError(const Trajectory& gt, const Trajectory& est, PoseInverse inverse,
+                            RotationAngleMethod angle);
 
 }  // namespace vo

@@ -1,3 +1,5 @@
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -36,6 +38,26 @@ struct EvalOptions {
   bool allow_missing = false;
   bool strict_stamps = false;
   std::string out;
+  // Alignment beyond the mode.
+  std::size_t align_frames = 0;
+  bool align_origin = false;
+  std::string yaw_axis = "z";
+  // RPE; unset options take the protocol's values.
+  double rpe_delta = 1.0;
+  std::string rpe_unit, rpe_pairs, rpe_pairs_from;
+  double rpe_delta_tol = 0.1;
+  // Time handling.
+  double t_start_s = 0.0, t_end_s = 0.0;
+  bool t_start_set = false, t_end_set = false;
+  bool interpolate_gt = false;
+  double max_interpolation_gap_s = 0.0;
+};
+
+// Everything decided from the options once, before any file is read.
+struct Settings {
+  const Protocol* protocol = nullptr;
+  EvaluationOptions evaluation;
+  PairingOptions pairing;
 };
 
 struct ScoredPair {
@@ -52,8 +74,97 @@ struct ScoredPair {
 
 TrajectoryFormat FormatOption(const std::string& name, const char* option) {
   const std::optional<TrajectoryFormat> format = ParseTrajectoryFormat(name);
-  if (!format) throw InputError(std::string(option) + ": '" + name + "'; expected auto, kitti, tum or euroc");
+  if (!format) throw OptionError(option, name, "unknown format; expected auto, kitti, tum or euroc");
   return *format;
+}
+
+std::int64_t SecondsToNs(double seconds) { return static_cast<std::int64_t>(std::llround(seconds * 1e9)); }
+
+std::string Number(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%g", value);
+  return buffer;
+}
+
+// Unknown names and impossible values are usage errors (exit 2), named with
+// the option and the value as typed.
+Settings MakeSettings(const EvalOptions& o, const CLI::App& app) {
+  Settings s;
+  s.protocol = FindProtocol(o.protocol);
+  if (s.protocol == nullptr) throw OptionError("--protocol", o.protocol, "unknown protocol; expected zerovo, kitti or evo");
+  const std::optional<Alignment> alignment = ParseAlignment(o.alignment);
+  if (!alignment) {
+    throw OptionError("--align", o.alignment,
+                      "unknown alignment; expected none, scale, scale-7dof, se3, sim3, posyaw or per-frame-scale");
+  }
+  AlignmentOptions& a = s.evaluation.alignment;
+  a.mode = *alignment;
+  a.frames = o.align_frames;
+  a.origin = o.align_origin;
+  if (o.yaw_axis == "x" || o.yaw_axis == "y" || o.yaw_axis == "z") {
+    a.yaw_axis = o.yaw_axis[0] - 'x';
+  } else {
+    throw OptionError("--yaw-axis", o.yaw_axis, "expected x, y or z (the vertical axis of posyaw)");
+  }
+  if (app.count("--align-frames") > 0 && o.align_frames == 0) {
+    throw OptionError("--align-frames", "0", "expected at least 1 pose (leave the option out to align on all)");
+  }
+
+  RpeOptions rpe = s.protocol->rpe;
+  bool rpe_set = false;
+  if (app.count("--rpe-unit") > 0) {
+    const std::optional<RpeUnit> unit = ParseRpeUnit(o.rpe_unit);
+    if (!unit) throw OptionError("--rpe-unit", o.rpe_unit, "unknown unit; expected frames, m, deg or rad");
+    rpe.unit = *unit;
+    rpe_set = true;
+  }
+  if (app.count("--rpe-pairs") > 0) {
+    const std::optional<RpePairs> pairs = ParseRpePairs(o.rpe_pairs);
+    if (!pairs) throw OptionError("--rpe-pairs", o.rpe_pairs, "expected consecutive or all");
+    rpe.pairs = *pairs;
+    rpe_set = true;
+  }
+  if (app.count("--rpe-pairs-from") > 0) {
+    const std::optional<RpePairsFrom> from = ParseRpePairsFrom(o.rpe_pairs_from);
+    if (!from) throw OptionError("--rpe-pairs-from", o.rpe_pairs_from, "expected est or gt");
+    rpe.pairs_from = *from;
+    rpe_set = true;
+  }
+  if (app.count("--rpe-delta") > 0) {
+    rpe.delta = o.rpe_delta;
+    rpe_set = true;
+  }
+  if (app.count("--rpe-delta-tol") > 0) {
+    rpe.tolerance = o.rpe_delta_tol;
+    rpe_set = true;
+  }
+  ValidateRpeOptions(rpe);
+  if (rpe_set) s.evaluation.rpe = rpe;
+
+  PairingOptions& p = s.pairing;
+  p.max_time_difference_ns = SecondsToNs(o.max_time_diff_s);
+  p.estimate_time_offset_ns = SecondsToNs(o.time_offset_s);
+  if (!std::isfinite(o.max_time_diff_s) || o.max_time_diff_s < 0) {
+    throw OptionError("--max-time-diff", Number(o.max_time_diff_s), "expected a non-negative number of seconds");
+  }
+  if (o.t_start_set) p.t_start_ns = SecondsToNs(o.t_start_s);
+  if (o.t_end_set) p.t_end_ns = SecondsToNs(o.t_end_s);
+  if (p.t_start_ns && p.t_end_ns && *p.t_start_ns > *p.t_end_ns) {
+    throw OptionError("--t-start/--t-end", Number(o.t_start_s) + "/" + Number(o.t_end_s),
+                      "the range is empty; expected --t-start <= --t-end");
+  }
+  p.interpolate_gt = o.interpolate_gt;
+  if (app.count("--max-interpolation-gap") > 0) {
+    if (!o.interpolate_gt) {
+      throw OptionError("--max-interpolation-gap", Number(o.max_interpolation_gap_s), "applies only with --interpolate-gt");
+    }
+    if (!(o.max_interpolation_gap_s > 0)) {
+      throw OptionError("--max-interpolation-gap", Number(o.max_interpolation_gap_s), "expected a positive number of seconds");
+    }
+    p.max_interpolation_gap_ns = SecondsToNs(o.max_interpolation_gap_s);
+  }
+  if (o.format != "table" && o.format != "json") throw OptionError("--format", o.format, "expected table or json");
+  return s;
 }
 
 std::vector<fs::path> TrajectoryFilesIn(const fs::path& dir) {
@@ -67,8 +178,15 @@ std::vector<fs::path> TrajectoryFilesIn(const fs::path& dir) {
   return files;
 }
 
+// The message of an OptionError without its "--option value: " prefix.
+std::string StripOption(const OptionError& e) {
+  const std::string what = e.what();
+  const std::string prefix = e.option() + (e.value().empty() ? "" : " " + e.value()) + ": ";
+  return what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what;
+}
+
 ScoredPair Score(const std::string& name, const fs::path& gt_path, const fs::path& est_path, const EvalOptions& o,
-                 const Protocol& protocol, Alignment alignment) {
+                 const Settings& settings) {
   TrajectoryReadOptions read;
   read.duplicate_stamps = o.strict_stamps ? DuplicateStamps::kError : DuplicateStamps::kKeepFirst;
   read.format = FormatOption(o.gt_format, "--gt-format");
@@ -83,18 +201,18 @@ ScoredPair Score(const std::string& name, const fs::path& gt_path, const fs::pat
   }
   read.format = FormatOption(o.est_format, "--est-format");
   const Trajectory est = ReadTrajectory(est_path, read, &est_info);
-  PairingOptions pairing;
-  pairing.max_time_difference_ns = static_cast<std::int64_t>(std::llround(o.max_time_diff_s * 1e9));
-  pairing.estimate_time_offset_ns = static_cast<std::int64_t>(std::llround(o.time_offset_s * 1e9));
   ScoredPair scored;
   scored.name = name;
   scored.gt_path = gt_path.string();
   scored.est_path = est_path.string();
   scored.gt_dropped_lines = gt_info.dropped_duplicate_lines;
   scored.est_dropped_lines = est_info.dropped_duplicate_lines;
-  scored.pairing = PairTrajectories(gt, est, pairing, gt_path.string(), est_path.string());
+  scored.pairing = PairTrajectories(gt, est, settings.pairing, gt_path.string(), est_path.string());
   try {
-    scored.evaluation = EvaluateSequence(scored.pairing.gt, scored.pairing.est, protocol, alignment, name);
+    scored.evaluation =
+        EvaluateSequence(scored.pairing.gt, scored.pairing.est, *settings.protocol, settings.evaluation, name);
+  } catch (const OptionError& e) {
+    throw OptionError(e.option(), e.value(), est_path.string() + ": " + StripOption(e));
   } catch (const InputError& e) {
     throw InputError(est_path.string() + ": " + e.what());
   }
@@ -111,6 +229,15 @@ nlohmann::json PairingJson(const ScoredPair& s) {
           {"largest_gap_s", s.pairing.method == PairingMethod::kTimestamps
                                 ? nlohmann::json(static_cast<double>(s.pairing.largest_gap_ns) * 1e-9)
                                 : nlohmann::json(nullptr)},
+          {"largest_interpolation_gap_s",
+           s.pairing.method == PairingMethod::kInterpolated
+               ? nlohmann::json(static_cast<double>(s.pairing.largest_interpolation_gap_ns) * 1e-9)
+               : nlohmann::json(nullptr)},
+          {"max_interpolation_gap_s", s.pairing.method == PairingMethod::kInterpolated
+                                          ? nlohmann::json(static_cast<double>(s.pairing.max_interpolation_gap_ns) * 1e-9)
+                                          : nlohmann::json(nullptr)},
+          {"not_interpolated", s.pairing.not_interpolated},
+          {"cropped", s.pairing.cropped},
           {"gt_dropped_duplicate_stamp_lines", s.gt_dropped_lines},
           {"estimate_dropped_duplicate_stamp_lines", s.est_dropped_lines}};
 }
@@ -122,13 +249,26 @@ std::string Cell(const std::optional<double>& v, int decimals) {
   return buffer;
 }
 
+std::optional<double> Rmse(const Statistics& s) {
+  if (!s.defined()) return std::nullopt;
+  return s.rmse;
+}
+
+std::string RpeLabel(const RpeOptions& o) {
+  return Number(o.delta) + " " + ToString(o.unit) + ", " + ToString(o.pairs) + " pairs from " +
+         (o.pairs_from == RpePairsFrom::kGroundTruth ? "GT" : "the estimate") +
+         (o.pairs == RpePairs::kAll && o.unit != RpeUnit::kFrames ? ", tolerance " + Number(o.tolerance) : "");
+}
+
 void PrintTable(std::FILE* out, const std::vector<ScoredPair>& scored, const DatasetEvaluation* aggregate,
-                const Protocol& protocol, Alignment alignment, const std::vector<std::string>& missing) {
-  TextTable table({"sequence", "frames", "matched", "segments", "t_err[%]", "r_err[deg/100m]", "ATE[m]", "s_err"});
+                const Protocol& protocol, Alignment alignment, bool privileged, const std::vector<std::string>& missing) {
+  TextTable table({"sequence", "frames", "matched", "segments", "t_err[%]", "r_err[deg/100m]", "ATE[m]", "s_err",
+                   "RPE_t[m]", "RPE_r[deg]"});
   for (const ScoredPair& s : scored) {
     const SequenceEvaluation& e = s.evaluation;
     table.AddRow({s.name, std::to_string(s.pairing.gt_poses), std::to_string(s.pairing.matched()),
-                  std::to_string(e.segments), Cell(e.t_err, 4), Cell(e.r_err, 4), Cell(e.ate, 4), Cell(e.s_err, 4)});
+                  std::to_string(e.segments), Cell(e.t_err, 4), Cell(e.r_err, 4), Cell(e.ate, 4), Cell(e.s_err, 4),
+                  Cell(Rmse(e.rpe.translation_m), 4), Cell(Rmse(e.rpe.rotation_deg), 4)});
   }
   if (aggregate != nullptr) {
     table.AddSeparator();
@@ -136,11 +276,20 @@ void PrintTable(std::FILE* out, const std::vector<ScoredPair>& scored, const Dat
         protocol.aggregation == Aggregation::kPooledSegments ? "pooled (devkit)" : "mean of sequences";
     table.AddRow({label, std::to_string(aggregate->frames), "", std::to_string(aggregate->segments),
                   Cell(aggregate->t_err, 4), Cell(aggregate->r_err, 4), Cell(aggregate->ate, 4),
-                  Cell(aggregate->s_err, 4)});
+                  Cell(aggregate->s_err, 4), "", ""});
   }
   std::fprintf(out, "%s", table.Render().c_str());
   std::fprintf(out, "protocol %s, alignment %s%s\n", protocol.Id().c_str(), ToString(alignment).c_str(),
-               IsPrivileged(alignment) ? " (privileged: uses ground truth)" : "");
+               privileged ? " (privileged: uses ground truth)" : "");
+  if (!scored.empty()) {
+    std::fprintf(out, "RPE: RMSE over %s\n", RpeLabel(scored.front().evaluation.rpe.options).c_str());
+  }
+  for (const ScoredPair& s : scored) {
+    if (!s.evaluation.rpe.translation_m.defined()) {
+      std::fprintf(out, "%s: no RPE pair at that delta (GT path %.1f m over %zu poses)\n", s.name.c_str(),
+                   s.evaluation.gt_path_length_m, s.evaluation.frames);
+    }
+  }
   if (aggregate != nullptr && protocol.aggregation == Aggregation::kPerSequenceMean &&
       aggregate->sequences_with_segments < aggregate->sequences) {
     std::fprintf(out, "t_err/r_err average the %zu of %zu sequences that have a segment of %g m or more\n",
@@ -149,7 +298,20 @@ void PrintTable(std::FILE* out, const std::vector<ScoredPair>& scored, const Dat
   for (const ScoredPair& s : scored) {
     if (s.pairing.method == PairingMethod::kTimestamps) {
       std::fprintf(out, "%s: %zu of %zu estimate poses matched by timestamp, largest gap %.6f s\n", s.name.c_str(),
-                   s.pairing.matched(), s.pairing.est_poses, static_cast<double>(s.pairing.largest_gap_ns) * 1e-9);
+                   s.pairing.matched() + s.pairing.cropped, s.pairing.est_poses,
+                   static_cast<double>(s.pairing.largest_gap_ns) * 1e-9);
+    }
+    if (s.pairing.method == PairingMethod::kInterpolated) {
+      std::fprintf(out,
+                   "%s: %zu of %zu estimate poses paired with GT interpolated at their stamps, largest GT interval "
+                   "%.6f s (limit %.6f s)\n",
+                   s.name.c_str(), s.pairing.matched() + s.pairing.cropped, s.pairing.est_poses,
+                   static_cast<double>(s.pairing.largest_interpolation_gap_ns) * 1e-9,
+                   static_cast<double>(s.pairing.max_interpolation_gap_ns) * 1e-9);
+    }
+    if (s.pairing.cropped > 0) {
+      std::fprintf(out, "%s: %zu pair(s) outside --t-start/--t-end left out, %zu kept\n", s.name.c_str(),
+                   s.pairing.cropped, s.pairing.matched());
     }
   }
   for (const ScoredPair& s : scored) {
@@ -173,8 +335,28 @@ int RunEval(int argc, char** argv) {
   app.add_option("paths", o.paths, "GT file and estimate files, or GT and estimate directories")->required();
   app.add_option("--protocol", o.protocol, "evaluation protocol: zerovo (paper, per-sequence means) or kitti (devkit, pooled)")
       ->capture_default_str();
-  app.add_option("--align", o.alignment, "alignment of the estimate: none, scale, per-frame-scale, se3, sim3")
+  app.add_option("--align", o.alignment,
+                 "alignment of the estimate: none, scale, scale-7dof, se3, sim3, posyaw, per-frame-scale")
       ->capture_default_str();
+  app.add_option("--align-frames", o.align_frames, "estimate the alignment on the first N poses only (default: all)");
+  app.add_flag("--align-origin", o.align_origin,
+               "then move the estimate's first pose onto GT's (with --align none, scale or scale-7dof)");
+  app.add_option("--yaw-axis", o.yaw_axis, "posyaw: the vertical axis, x, y or z (KITTI camera poses: y)")
+      ->capture_default_str();
+  app.add_option("--rpe-delta", o.rpe_delta, "RPE pair distance (default: the protocol's, 1 frame)");
+  app.add_option("--rpe-unit", o.rpe_unit, "RPE delta unit: frames, m, deg or rad (evo's f, d, r too)");
+  app.add_option("--rpe-pairs", o.rpe_pairs, "RPE pairs: consecutive (evo's default) or all (evo --all_pairs)");
+  app.add_option("--rpe-pairs-from", o.rpe_pairs_from,
+                 "where RPE distances are measured: gt (evo --pairs_from_reference) or est (evo's default)");
+  app.add_option("--rpe-delta-tol", o.rpe_delta_tol,
+                 "all pairs by m/deg/rad: accepted deviation from the delta, as a fraction of it (evo --delta_tol)")
+      ->capture_default_str();
+  app.add_option("--t-start", o.t_start_s, "keep pairs stamped at or after this time (s, the files' clock)");
+  app.add_option("--t-end", o.t_end_s, "keep pairs stamped at or before this time (s, the files' clock)");
+  app.add_flag("--interpolate-gt", o.interpolate_gt,
+               "pair each estimate stamp with GT interpolated on SE(3) instead of the nearest GT stamp");
+  app.add_option("--max-interpolation-gap", o.max_interpolation_gap_s,
+                 "--interpolate-gt: longest GT interval to interpolate across (s; default twice the median GT step)");
   app.add_option("--format", o.format, "output: table or json")->capture_default_str();
   app.add_option("--gt-format", o.gt_format, "GT file format: auto, kitti, tum, euroc")->capture_default_str();
   app.add_option("--est-format", o.est_format, "estimate file format: auto, kitti, tum, euroc")->capture_default_str();
@@ -195,11 +377,12 @@ int RunEval(int argc, char** argv) {
     return app.exit(e) == 0 ? kExitOk : kExitUsage;
   }
 
-  const Protocol* protocol = FindProtocol(o.protocol);
-  if (protocol == nullptr) throw InputError("--protocol: '" + o.protocol + "'; expected zerovo or kitti");
-  const std::optional<Alignment> alignment = ParseAlignment(o.alignment);
-  if (!alignment) throw InputError("--align: '" + o.alignment + "'; expected none, scale, per-frame-scale, se3 or sim3");
-  if (o.format != "table" && o.format != "json") throw InputError("--format: '" + o.format + "'; expected table or json");
+  o.t_start_set = app.count("--t-start") > 0;
+  o.t_end_set = app.count("--t-end") > 0;
+  const Settings settings = MakeSettings(o, app);
+  const Protocol* protocol = settings.protocol;
+  const Alignment alignment = settings.evaluation.alignment.mode;
+  const bool privileged = IsPrivileged(settings.evaluation.alignment);
   if (o.paths.size() < 2) throw InputError("expected GT and at least one estimate (files), or GT_DIR EST_DIR");
   for (const std::string& p : o.paths) {
     std::error_code ec;
@@ -230,7 +413,7 @@ int RunEval(int argc, char** argv) {
         missing.push_back(name);
         continue;
       }
-      scored.push_back(Score(name, gt_path, est->second, o, *protocol, *alignment));
+      scored.push_back(Score(name, gt_path, est->second, o, settings));
     }
     if (!missing.empty() && !o.allow_missing) {
       std::string list;
@@ -241,8 +424,28 @@ int RunEval(int argc, char** argv) {
     if (scored.empty()) throw InputError(o.paths[1] + ": no estimate matches a GT sequence");
   } else {
     for (std::size_t i = 1; i < o.paths.size(); ++i) {
-      scored.push_back(Score(fs::path(o.paths[i]).stem().string(), o.paths[0], o.paths[i], o, *protocol, *alignment));
+      scored.push_back(Score(fs::path(o.paths[i]).stem().string(), o.paths[0], o.paths[i], o, settings));
     }
+  }
+
+  // A delta no trajectory reaches is a usage error; one that only some
+  // sequences reach leaves the others' RPE undefined (null, said in the table).
+  const bool any_rpe = std::any_of(scored.begin(), scored.end(), [](const ScoredPair& s) {
+    return s.evaluation.rpe.translation_m.defined();
+  });
+  if (!any_rpe) {
+    const RpeOptions& rpe = scored.front().evaluation.rpe.options;
+    double longest_m = 0;
+    std::size_t most_poses = 0;
+    for (const ScoredPair& s : scored) {
+      longest_m = std::max(longest_m, s.evaluation.gt_path_length_m);
+      most_poses = std::max(most_poses, s.evaluation.frames);
+    }
+    char extent[128];
+    std::snprintf(extent, sizeof extent, "the longest GT path is %.1f m over %zu paired poses", longest_m, most_poses);
+    throw OptionError("--rpe-delta", Number(rpe.delta) + " " + ToString(rpe.unit),
+                      "no RPE pair on any trajectory (" + RpeLabel(rpe) + "; " + extent +
+                          "); expected a smaller delta or a looser --rpe-delta-tol");
   }
 
   std::optional<DatasetEvaluation> aggregate;
@@ -259,7 +462,7 @@ int RunEval(int argc, char** argv) {
   }
   if (o.format == "json") {
     nlohmann::json j = {{"tool", "vo-bench"}, {"version", kToolVersion}, {"protocol", ToJson(*protocol)},
-                        {"alignment", ToString(*alignment)}, {"privileged", IsPrivileged(*alignment)}};
+                        {"alignment", ToString(alignment)}, {"privileged", privileged}};
     nlohmann::json sequences = nlohmann::json::array();
     for (const ScoredPair& s : scored) {
       nlohmann::json row = ToJson(s.evaluation, o.with_segments);
@@ -271,7 +474,7 @@ int RunEval(int argc, char** argv) {
     j["missing"] = missing;
     std::fprintf(out, "%s\n", j.dump(2).c_str());
   } else {
-    PrintTable(out, scored, aggregate ? &*aggregate : nullptr, *protocol, *alignment, missing);
+    PrintTable(out, scored, aggregate ? &*aggregate : nullptr, *protocol, alignment, privileged, missing);
   }
   if (out != stdout && std::fclose(out) != 0) throw InputError(o.out + ": write failed");
   return kExitOk;

@@ -60,6 +60,10 @@ int main(int argc, char** argv) {
     for (int i = 2; i < argc; ++i) args.push_back(argv[i]);
     try {
       return command.run(static_cast<int>(args.size()), args.data());
+    } catch (const vo::OptionError& e) {
+      // An option value the input cannot be scored with: a usage error.
+      std::fprintf(stderr, "vo-bench %s: error: %s\n", argv[1], e.what());
+      return vo::cli::kExitUsage;
     } catch (const vo::InputError& e) {
       std::fprintf(stderr, "vo-bench %s: error: %s\n", argv[1], e.what());
       return vo::cli::kExitInputError;

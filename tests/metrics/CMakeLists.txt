@@ -6,3 +6,7 @@ vo_bench_add_test(metrics_segment_errors_test SRCS segment_errors_test.cc LINK_L
 vo_bench_add_test(metrics_trajectory_errors_test SRCS trajectory_errors_test.cc LINK_LIBS vo_metrics)
 vo_bench_add_test(metrics_protocol_test SRCS protocol_test.cc LINK_LIBS vo_metrics)
 vo_bench_add_test(metrics_kitti_reference_test SRCS kitti_reference_test.cc LINK_LIBS vo_metrics)
+vo_bench_add_test(metrics_statistics_test SRCS statistics_test.cc LINK_LIBS vo_metrics)
+vo_bench_add_test(metrics_rpe_test SRCS rpe_test.cc LINK_LIBS vo_metrics vo_bench_test_support)
+vo_bench_add_test(metrics_per_frame_scale_test SRCS per_frame_scale_test.cc LINK_LIBS vo_metrics)
+vo_bench_add_test(metrics_peer_reference_test SRCS peer_reference_test.cc LINK_LIBS vo_metrics)

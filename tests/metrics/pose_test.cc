@@ -1,5 +1,6 @@
 #include "metrics/pose.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -55,6 +56,49 @@ TEST(Trajectory, ChainingRelativePosesRebuildsRebasedTrajectory) {
   for (std::size_t i = 0; i < rebased.size(); ++i) {
     EXPECT_LT((chained.poses[i].rotation - rebased.poses[i].rotation).norm(), 1e-9);
     EXPECT_LT((chained.poses[i].translation - rebased.poses[i].translation).norm(), 1e-9);
+  }
+}
+
+// A backend answering in single precision gives relative rotations
+// orthonormal to ~1e-7 only. Chained as they are, 100,000 of them drift off
+// SO(3) (the determinant shrinks ~1e-7 a step) and every rotation metric read
+// through the trace drifts with it; ChainRelativePoses projects each factor.
+TEST(Trajectory, ChainingSinglePrecisionRotationsStaysOnSo3) {
+  std::vector<Rigid3d> steps;
+  for (std::uint32_t i = 0; i < 100000; ++i) {
+    const Eigen::Matrix3d r =
+        Eigen::AngleAxisd(1e-3 * std::sin(0.001 * i), Eigen::Vector3d(0.1, 1.0, 0.05).normalized()).toRotationMatrix();
+    steps.emplace_back(r.cast<float>().cast<double>(), Eigen::Vector3d(0, 0, 1));
+  }
+  const Trajectory chained = ChainRelativePoses(steps);
+  double worst = 0;
+  for (const Rigid3d& pose : chained.poses) worst = std::max(worst, OrthonormalityError(pose.rotation));
+  EXPECT_LT(worst, 1e-10);  // rounding of 100,000 exact products
+  // The same product without the projection, for contrast.
+  Eigen::Matrix3d product = Eigen::Matrix3d::Identity();
+  for (const Rigid3d& step : steps) product = product * step.rotation;
+  EXPECT_GT(OrthonormalityError(product), 1e-6);
+}
+
+TEST(Rigid3d, NearestRotationIsTheOrthogonalPolarFactor) {
+  const Eigen::Matrix3d r = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, -2, 0.5).normalized()).toRotationMatrix();
+  // Symmetric perturbation: the polar factor of r (I + S) is r itself.
+  Eigen::Matrix3d s;
+  s << 2e-4, 1e-4, -3e-4, 1e-4, -1e-4, 2e-4, -3e-4, 2e-4, 5e-5;
+  const Eigen::Matrix3d nearest = NearestRotation(r * (Eigen::Matrix3d::Identity() + s));
+  EXPECT_LT((nearest - r).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT(OrthonormalityError(nearest), 1e-15);
+}
+
+TEST(Rigid3d, ConventionsAgreeOnExactRotations) {
+  const Rigid3d pose = RandomPose(5);
+  const Rigid3d a = Inverse(pose, PoseInverse::kMatrix), b = Inverse(pose, PoseInverse::kTranspose);
+  EXPECT_LT((a.rotation - b.rotation).cwiseAbs().maxCoeff(), 1e-14);
+  EXPECT_LT((a.translation - b.translation).norm(), 1e-12);
+  for (double angle : {1e-6, 1e-3, 0.5, 2.0, 3.1}) {
+    const Eigen::Matrix3d r = Eigen::AngleAxisd(angle, Eigen::Vector3d(3, 1, -2).normalized()).toRotationMatrix();
+    EXPECT_NEAR(RotationAngle(r, RotationAngleMethod::kQuaternion), angle, 1e-12) << angle;
+    EXPECT_NEAR(RotationAngle(r, RotationAngleMethod::kTrace), angle, 1e-7) << angle;
   }
 }
 

@@ -1,6 +1,7 @@
 #include "metrics/trajectory_errors.h"
 
 #include <cmath>
+#include <numbers>
 
 #include <gtest/gtest.h>
 
@@ -45,42 +46,26 @@ TEST(ScaleError, NoMovingStepScoresZeroInTheReferenceForm) {
   EXPECT_FALSE(ScaleErrorPrinted(StraightDrive(1, 1.0), StraightDrive(1, 1.0)).has_value());
 }
 
-TEST(Rpe, FrameDeltaOnScaleBias) {
-  // Each 2-frame pair: GT moves 2 m, estimate 2.1 m: translation error 0.1 m.
-  const Trajectory gt = StraightDrive(50, 1.0);
+// APE rotation: angle(inverse(R_E) R_G), per frame, in degrees.
+TEST(Ape, RotationErrorOfAConstantTilt) {
+  const Trajectory gt = RandomDrive(200, 4);
   Trajectory est = gt;
-  for (Rigid3d& pose : est.poses) pose.translation *= 1.05;
-  const RpeResult rpe = RelativePoseErrorFrames(gt, est, 2);
-  EXPECT_EQ(rpe.translation_m.count, 48u);
-  EXPECT_NEAR(rpe.translation_m.rmse, 0.1, 1e-12);
-  EXPECT_NEAR(rpe.translation_m.max, 0.1, 1e-12);
-  EXPECT_NEAR(rpe.rotation_deg.max, 0.0, 1e-9);
-}
-
-TEST(Rpe, DistanceDeltaPicksClosestGtFrameWithinTolerance) {
-  // 1 m steps, delta 10 m: starts 0..19 pair with i + 10 (error 1 m); start
-  // 20 pairs with the last frame, 9 m away, inside the 1 m tolerance (0.9 m).
-  const Trajectory gt = StraightDrive(30, 1.0);
-  Trajectory est = gt;
-  for (Rigid3d& pose : est.poses) pose.translation *= 1.1;
-  const RpeResult rpe = RelativePoseErrorDistance(gt, est, 10.0);
-  EXPECT_EQ(rpe.translation_m.count, 21u);
-  EXPECT_NEAR(rpe.translation_m.mean, (20 * 1.0 + 0.9) / 21.0, 1e-12);
-  // Steps of 3 m: a 10 m delta finds 9 m or 12 m, both outside a 5 % tolerance.
-  const Trajectory coarse = StraightDrive(30, 3.0);
-  EXPECT_EQ(RelativePoseErrorDistance(coarse, coarse, 10.0, 0.05).translation_m.count, 0u);
-}
-
-TEST(Statistics, MatchNumpyDefinitions) {
-  const ErrorStatistics s = ComputeStatistics({1.0, 2.0, 3.0, 4.0});
-  EXPECT_EQ(s.count, 4u);
-  EXPECT_DOUBLE_EQ(s.mean, 2.5);
-  EXPECT_DOUBLE_EQ(s.median, 2.5);
-  EXPECT_DOUBLE_EQ(s.rmse, std::sqrt(7.5));
-  EXPECT_DOUBLE_EQ(s.std, std::sqrt(1.25));
-  EXPECT_DOUBLE_EQ(s.min, 1.0);
-  EXPECT_DOUBLE_EQ(s.max, 4.0);
-  EXPECT_EQ(ComputeStatistics({}).count, 0u);
+  const Eigen::Matrix3d tilt = Eigen::AngleAxisd(0.01, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  for (Rigid3d& pose : est.poses) {
+    pose.rotation = pose.rotation * tilt;
+    pose.translation += Eigen::Vector3d(0.3, 0.4, 0.0);  // 0.5 m everywhere
+  }
+  for (PoseInverse inverse : {PoseInverse::kMatrix, PoseInverse::kTranspose}) {
+    for (RotationAngleMethod angle : {RotationAngleMethod::kTrace, RotationAngleMethod::kQuaternion}) {
+      const ApeResult ape = AbsolutePoseError(gt, est, inverse, angle);
+      EXPECT_EQ(ape.rotation_deg.count, 200u);
+      EXPECT_NEAR(ape.rotation_deg.mean, 0.01 * 180 / std::numbers::pi, 1e-9);
+      EXPECT_NEAR(ape.rotation_deg.std, 0.0, 1e-9);
+      EXPECT_NEAR(ape.translation_m.rmse, 0.5, 1e-12);
+      EXPECT_NEAR(ape.translation_m.sse, 200 * 0.25, 1e-9);
+      EXPECT_DOUBLE_EQ(ape.translation_m.rmse, AbsoluteTrajectoryError(gt, est));
+    }
+  }
 }
 
 }  // namespace
