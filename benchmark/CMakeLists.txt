@@ -37,6 +37,16 @@ vo_bench_set_warnings(vo-bench)
 
 if(VO_BENCH_BENCHMARKS)
   vo_bench_add_benchmark(vo_bench_metrics_bench SRCS bench/metrics_bench.cc LINK_LIBS vo_metrics vo_bench_memory_tuning)
+  # `vo-bench eval` against the devkit's algorithm on the same files
+  # (tools/bench_eval_vs_devkit.sh).
+  add_executable(vo_bench_devkit_scan tools/devkit_scan_eval.cc)
+  vo_bench_set_warnings(vo_bench_devkit_scan)
+  add_executable(make_eval_bench_files tools/make_eval_bench_files.cc)
+  target_link_libraries(make_eval_bench_files PRIVATE vo_metrics)
+  vo_bench_set_warnings(make_eval_bench_files)
+  add_executable(vo_bench_read_trajectories tools/read_trajectories.cc)
+  target_link_libraries(vo_bench_read_trajectories PRIVATE vo_metrics)
+  vo_bench_set_warnings(vo_bench_read_trajectories)
 endif()
 
 # nuScenes index benchmark: synthetic trainval-scale tables and the loader timing

@@ -44,9 +44,9 @@ struct Protocol {
   // The inverse and the angle formula of the re-basing, the RPE and the APE
   // (segment errors always use the devkit's: matrix inverse, trace angle).
   // kitti-odom-eval: matrix + trace; evo: transpose + quaternion. On KITTI 00
-  // ORB-SLAM2 (rotations printed to ~7 digits) the 1-frame RPE rotation RMSE
-  // is 0.1152 deg with matrix + trace and 0.1148 with transpose + quaternion,
-  // but 0.1238 with transpose + trace (see docs/metrics.md).
+  // ORB-SLAM2 (rotations printed to ~7 digits) the mean 1-frame RPE rotation
+  // is 0.05896 deg with matrix + trace, 0.05958 with transpose + quaternion,
+  // but 0.06702 with transpose + trace (+14 %; docs/metrics.md).
   PoseInverse pose_inverse = PoseInverse::kMatrix;
   RotationAngleMethod rotation_angle = RotationAngleMethod::kTrace;
   // The RPE reported next to the headline metrics, unless the run asks for

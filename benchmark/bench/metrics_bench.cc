@@ -1,6 +1,7 @@
 // Cost of a full evaluation and of the segment search, on generated drives.
 //   vo_bench_metrics_bench --benchmark_filter=FullZerovo --benchmark_repetitions=3   (1e3..1e6 poses)
 //   vo_bench_metrics_bench --benchmark_filter=Segment      (sweep vs the devkit's scan)
+//   vo_bench_metrics_bench --benchmark_filter=Rpe          (RPE, all pairs by distance, 1e5 poses)
 // Read the median of the repetitions: the first 1e6-pose iteration pays for
 // first-touch page faults (see memory_tuning.h), later ones reuse the heap.
 #include <map>
@@ -9,6 +10,7 @@
 
 #include "benchmark/common/memory_tuning.h"
 #include "metrics/protocol.h"
+#include "metrics/rpe.h"
 #include "metrics/segment_errors.h"
 #include "metrics/synthetic_drive.h"
 
@@ -78,6 +80,26 @@ void BM_SegmentEndsDevkitScan(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_SegmentEndsDevkitScan)->Arg(200000)->Unit(benchmark::kMillisecond);
+
+// RPE with all pairs by distance (evo -d 100 -u m --all_pairs
+// --pairs_from_reference): pair search, error poses and both statistics.
+// evo takes ~8 s on 1e5 poses (its search is quadratic).
+void BM_RpeAllPairsByDistance(benchmark::State& state) {
+  const Drive& d = CachedDrive(static_cast<std::size_t>(state.range(0)));
+  RpeOptions options;
+  options.delta = 100.0;
+  options.unit = RpeUnit::kMeters;
+  options.pairs = RpePairs::kAll;
+  options.pairs_from = RpePairsFrom::kGroundTruth;
+  std::size_t pairs = 0;
+  for (auto _ : state) {
+    const RpeResult rpe = RelativePoseError(d.gt, d.est, options, PoseInverse::kMatrix, RotationAngleMethod::kTrace);
+    pairs = rpe.pairs();
+    benchmark::DoNotOptimize(rpe.translation_m.rmse);
+  }
+  state.counters["pairs"] = static_cast<double>(pairs);
+}
+BENCHMARK(BM_RpeAllPairsByDistance)->Arg(100000)->Unit(benchmark::kMillisecond);
 
 void BM_SegmentsFastSweep(benchmark::State& state) {
   const Drive& d = CachedDrive(static_cast<std::size_t>(state.range(0)));

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -143,8 +144,8 @@ TEST(EvalCommand, UnreadablePathAndUnknownOptionsFailCleanly) {
   EXPECT_THAT(r.output, HasSubstr("nope.txt: no such file or directory"));
   WriteText(dir / "a.txt", kRow + kRow + kRow);
   r = RunVoBench("eval " + Quoted(dir / "a.txt") + " " + Quoted(dir / "a.txt") + " --protocol tartanair");
-  EXPECT_EQ(r.exit_code, 1);
-  EXPECT_THAT(r.output, HasSubstr("expected zerovo or kitti"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.output, HasSubstr("--protocol tartanair: unknown protocol; expected zerovo, kitti or evo"));
   r = RunVoBench("frobnicate");
   EXPECT_EQ(r.exit_code, 2);
 }
@@ -163,6 +164,124 @@ TEST(EvalCommand, TumEstimateAgainstTumGroundTruthByTimestamp) {
   EXPECT_EQ(s["pairing"]["gt_dropped_duplicate_stamp_lines"], nlohmann::json::array({10863}));
   // TUM's evaluate_ate.py: 0.008144 m over its 2223 pairs; evo 0.008146 m at 0.02 s.
   EXPECT_NEAR(s["ate"].get<double>(), 0.00814, 0.00005);
+}
+
+TEST(EvalCommand, JsonCarriesApeAndRpeStatistics) {
+  const fs::path dir = MakeDataset();
+  const testing::CommandResult r =
+      RunVoBench("eval " + Quoted(dir / "gt" / "00.txt") + " " + Quoted(dir / "est" / "00.txt") +
+                 " --format json --rpe-delta 10 --rpe-unit m --rpe-pairs all --rpe-pairs-from gt");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json s = nlohmann::json::parse(r.output)["sequences"][0];
+  for (const char* part : {"trans", "rot"}) {
+    for (const char* key : {"rmse", "mean", "median", "std", "min", "max", "sse", "count"}) {
+      EXPECT_TRUE(s["ape"][part][key].is_number()) << part << " " << key;
+      EXPECT_TRUE(s["rpe"][part][key].is_number()) << part << " " << key;
+    }
+  }
+  EXPECT_EQ(s["ape"]["trans"]["rmse"], s["ate"]);
+  EXPECT_EQ(s["ape"]["trans"]["count"], 1500);
+  EXPECT_EQ(s["rpe"]["delta"], 10.0);
+  EXPECT_EQ(s["rpe"]["unit"], "m");
+  EXPECT_EQ(s["rpe"]["pairs"], "all");
+  EXPECT_EQ(s["rpe"]["pairs_from"], "gt");
+  EXPECT_EQ(s["rpe"]["tolerance"], 0.1);
+  EXPECT_GT(s["rpe"]["trans"]["count"].get<int>(), 1000);
+}
+
+// A delta only some sequences reach leaves the others' RPE null (never 0).
+TEST(EvalCommand, RpeUndefinedWhereTheDeltaIsNotReachedIsNull) {
+  const fs::path dir = MakeDataset();  // sequence 02 is 40 frames, ~36 m
+  const testing::CommandResult r = RunVoBench("eval " + Quoted(dir / "gt") + " " + Quoted(dir / "est") +
+                                              " --format json --rpe-delta 100 --rpe-unit m --rpe-pairs all");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json j = nlohmann::json::parse(r.output);
+  EXPECT_EQ(j["sequences"][2]["rpe"]["trans"]["count"], 0);
+  EXPECT_TRUE(j["sequences"][2]["rpe"]["trans"]["rmse"].is_null());
+  EXPECT_TRUE(j["sequences"][0]["rpe"]["trans"]["rmse"].is_number());
+  const testing::CommandResult table =
+      RunVoBench("eval " + Quoted(dir / "gt") + " " + Quoted(dir / "est") + " --rpe-delta 100 --rpe-unit m");
+  EXPECT_THAT(table.output, HasSubstr("02: no RPE pair at that delta"));
+}
+
+struct UsageCase {
+  std::string name;
+  std::string options;
+  std::string expected;  // the start of the message after "error: "
+};
+
+class EvalUsageError : public ::testing::TestWithParam<UsageCase> {};
+
+// An option value the input cannot be scored with: one line naming the option
+// and the value, exit 2 (usage), nothing on standard output.
+TEST_P(EvalUsageError, NamesTheOptionAndTheValueAndExitsTwo) {
+  const fs::path dir = MakeDataset();
+  const testing::CommandResult r =
+      RunVoBench("eval " + Quoted(dir / "gt" / "00.txt") + " " + Quoted(dir / "est" / "00.txt") + " " + GetParam().options);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("error: " + GetParam().expected));
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, EvalUsageError,
+    ::testing::Values(
+        UsageCase{"unknown_unit", "--rpe-unit km", "--rpe-unit km: unknown unit; expected frames, m, deg or rad"},
+        UsageCase{"unknown_pairs", "--rpe-pairs some", "--rpe-pairs some: expected consecutive or all"},
+        UsageCase{"unknown_pairs_from", "--rpe-pairs-from ref", "--rpe-pairs-from ref: expected est or gt"},
+        UsageCase{"fractional_frames", "--rpe-delta 2.5", "--rpe-delta 2.5: expected a whole number of frames"},
+        UsageCase{"negative_delta", "--rpe-delta -3 --rpe-unit m", "--rpe-delta -3: expected a positive number"},
+        UsageCase{"angle_beyond_180", "--rpe-delta 270 --rpe-unit deg", "--rpe-delta 270: expected at most 180 deg"},
+        UsageCase{"delta_longer_than_trajectory", "--rpe-delta 100000 --rpe-unit m",
+                  "--rpe-delta 100000 m: no RPE pair on any trajectory"},
+        UsageCase{"frames_delta_longer_than_trajectory", "--rpe-delta 5000",
+                  "--rpe-delta 5000 frames: no RPE pair on any trajectory"},
+        UsageCase{"unknown_alignment", "--align 8dof", "--align 8dof: unknown alignment"},
+        UsageCase{"too_few_poses_for_sim3", "--align sim3 --align-frames 2",
+                  "--align sim3: "},
+        UsageCase{"more_align_frames_than_poses", "--align se3 --align-frames 99999", "--align-frames 99999: "},
+        UsageCase{"origin_with_rigid_alignment", "--align sim3 --align-origin", "--align-origin with --align sim3"},
+        UsageCase{"unknown_yaw_axis", "--align posyaw --yaw-axis w", "--yaw-axis w: expected x, y or z"},
+        UsageCase{"crop_without_stamps", "--t-start 1", "--t-start 1.000000: "},
+        UsageCase{"interpolation_without_stamps", "--interpolate-gt", "--interpolate-gt: "},
+        UsageCase{"gap_without_interpolation", "--max-interpolation-gap 0.1",
+                  "--max-interpolation-gap 0.1: applies only with --interpolate-gt"},
+        UsageCase{"empty_range", "--t-start 5 --t-end 4", "--t-start/--t-end 5/4: the range is empty"},
+        UsageCase{"unknown_format", "--format xml", "--format xml: expected table or json"}),
+    [](const ::testing::TestParamInfo<UsageCase>& case_info) { return case_info.param.name; });
+
+TEST(EvalCommand, CropThatKeepsNothingOnStampedFilesIsAUsageError) {
+  VO_SKIP_WITHOUT_FIXTURES();
+  const fs::path tum = testing::FixturesDir() / "tum";
+  const std::string files = Quoted(tum / "fr2_desk_groundtruth.txt") + " " + Quoted(tum / "fr2_desk_ORB.txt");
+  testing::CommandResult r = RunVoBench("eval " + files + " --t-start 2000000000");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("--t-start 2000000000.000000: keeps 0 of 2174 pairs"));
+  r = RunVoBench("eval " + files + " --t-start 1311868170 --t-end 1311868180 --format json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json s = nlohmann::json::parse(r.output)["sequences"][0];
+  EXPECT_GT(s["pairing"]["cropped"].get<int>(), 1000);
+  EXPECT_EQ(s["pairing"]["matched"].get<int>() + s["pairing"]["cropped"].get<int>(), 2174);
+}
+
+TEST(EvalCommand, InterpolatedGtReportsTheLargestGap) {
+  VO_SKIP_WITHOUT_FIXTURES();
+  const fs::path tum = testing::FixturesDir() / "tum";
+  const testing::CommandResult r =
+      RunVoBench("eval " + Quoted(tum / "fr2_desk_groundtruth.txt") + " " + Quoted(tum / "fr2_desk_ORB.txt") +
+                 " --interpolate-gt --align se3 --format json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json s = nlohmann::json::parse(r.output)["sequences"][0];
+  EXPECT_EQ(s["pairing"]["method"], "interpolated");
+  const double largest = s["pairing"]["largest_interpolation_gap_s"];
+  const double limit = s["pairing"]["max_interpolation_gap_s"];
+  EXPECT_GT(largest, 0.0);
+  EXPECT_LE(largest, limit);
+  // The default limit: twice the median GT step (fr2_desk GT: 3.3 ms).
+  EXPECT_NEAR(limit, 0.0066, 0.0002);
+  EXPECT_EQ(s["pairing"]["matched"].get<int>() + s["pairing"]["not_interpolated"].get<int>(), 2893);
+  EXPECT_GT(s["pairing"]["matched"].get<int>(), 2000);
+  EXPECT_LT(s["ate"].get<double>(), 0.0085);
 }
 
 }  // namespace

@@ -10,3 +10,4 @@ vo_bench_add_test(metrics_statistics_test SRCS statistics_test.cc LINK_LIBS vo_m
 vo_bench_add_test(metrics_rpe_test SRCS rpe_test.cc LINK_LIBS vo_metrics vo_bench_test_support)
 vo_bench_add_test(metrics_per_frame_scale_test SRCS per_frame_scale_test.cc LINK_LIBS vo_metrics)
 vo_bench_add_test(metrics_peer_reference_test SRCS peer_reference_test.cc LINK_LIBS vo_metrics)
+vo_bench_add_test(metrics_trajectory_pairing_test SRCS trajectory_pairing_test.cc LINK_LIBS vo_metrics)

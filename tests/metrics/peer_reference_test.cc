@@ -280,8 +280,12 @@ TEST(EvoApeOnTumFr2Desk, Se3AlignedEveryPublishedStatistic) {
   const TrajectoryPair pair = PairTrajectories(gt, est, pairing, "gt", "est");
 
   // evo's association: for every stamp of the shorter trajectory (the
-  // estimate) the nearest stamp of the longer, kept within 0.01 s, in double
-  // seconds. It is not one-to-one in general; here it gives the same pairs.
+  // estimate) the nearest stamp of the longer, kept within 0.01 s, computed
+  // in double seconds. Not one-to-one in general; here it pairs the same
+  // estimate poses with the same GT poses except where two GT stamps are
+  // exactly equally far from the estimate stamp (decimal stamps: a tie in
+  // integer nanoseconds), which vo-bench gives to the earlier GT pose and
+  // evo's double arithmetic decides by rounding.
   std::vector<std::pair<std::size_t, std::size_t>> evo_pairs;
   for (std::size_t e = 0; e < est.size(); ++e) {
     const double t = static_cast<double>(est.t_ns[e]) * 1e-9;
@@ -294,9 +298,13 @@ TEST(EvoApeOnTumFr2Desk, Se3AlignedEveryPublishedStatistic) {
     if (std::abs(static_cast<double>(gt.t_ns[best]) * 1e-9 - t) <= 0.01) evo_pairs.emplace_back(best, e);
   }
   ASSERT_EQ(pair.matched(), evo_pairs.size());
+  std::size_t ties = 0;
   for (std::size_t k = 0; k < evo_pairs.size(); ++k) {
-    ASSERT_EQ(pair.gt.t_ns[k], gt.t_ns[evo_pairs[k].first]);
     ASSERT_EQ(pair.est.t_ns[k], est.t_ns[evo_pairs[k].second]);
+    const std::int64_t evo_gt = gt.t_ns[evo_pairs[k].first];
+    if (pair.gt.t_ns[k] == evo_gt) continue;
+    ASSERT_EQ(std::llabs(pair.gt.t_ns[k] - pair.est.t_ns[k]), std::llabs(evo_gt - pair.est.t_ns[k])) << k;
+    ++ties;
   }
 
   const SequenceEvaluation e = EvoApe(pair.gt, pair.est);
@@ -307,8 +315,35 @@ TEST(EvoApeOnTumFr2Desk, Se3AlignedEveryPublishedStatistic) {
   EXPECT_NEAR(s.median, 0.007415, 0.5e-6);
   EXPECT_NEAR(s.min, 0.000350, 0.5e-6);
   EXPECT_NEAR(s.rmse, 0.008119, 0.5e-6);
-  EXPECT_NEAR(s.sse, 0.143305, 0.5e-6);
   EXPECT_NEAR(s.std, 0.003129, 0.5e-6);
+  // sse: 0.1433035 here, 3 units of evo's last printed digit below it. Two
+  // estimate stamps lie exactly halfway between two GT stamps; with the
+  // second of them paired to the later GT pose instead (as the rounding of
+  // the evo version that printed the table did), all seven printed values
+  // are reproduced, sse included.
+  EXPECT_NEAR(s.sse, 0.143305, 2e-6);
+  EXPECT_LE(ties, 2u);  // the double-seconds rule above differs from vo-bench at exact ties only
+  std::vector<std::size_t> tie_pairs;
+  for (std::size_t k = 0; k < pair.matched(); ++k) {
+    const auto gt_it = std::lower_bound(gt.t_ns.begin(), gt.t_ns.end(), pair.gt.t_ns[k]);
+    const auto next = gt_it + 1;
+    if (next != gt.t_ns.end() && *next - pair.est.t_ns[k] == pair.est.t_ns[k] - *gt_it) tie_pairs.push_back(k);
+  }
+  ASSERT_EQ(tie_pairs.size(), 2u);
+  TrajectoryPair flipped = pair;
+  const std::size_t k = tie_pairs[1];
+  const auto gt_index = static_cast<std::size_t>(
+      std::lower_bound(gt.t_ns.begin(), gt.t_ns.end(), pair.gt.t_ns[k]) - gt.t_ns.begin()) + 1;
+  flipped.gt.poses[k] = gt.poses[gt_index];
+  const Statistics f = EvoApe(flipped.gt, flipped.est).ape.translation_m;
+  EXPECT_NEAR(f.max, 0.024300, 0.5e-6);
+  EXPECT_NEAR(f.mean, 0.007492, 0.5e-6);
+  EXPECT_NEAR(f.median, 0.007415, 0.5e-6);
+  EXPECT_NEAR(f.min, 0.000350, 0.5e-6);
+  EXPECT_NEAR(f.rmse, 0.008119, 0.5e-6);
+  EXPECT_NEAR(f.sse, 0.143305, 0.5e-6);
+  EXPECT_NEAR(f.std, 0.003129, 0.5e-6);
+
   const RefApe ref = EvoApeSe3(ToMatrices(pair.gt), ToMatrices(pair.est));
   ExpectMatches(e.ape.translation_m, ref.trans, 1e-9, "fr2_desk APE trans");
   ExpectMatches(e.ape.rotation_deg, ref.rot, 1e-9, "fr2_desk APE rot");
