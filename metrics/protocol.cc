@@ -74,25 +74,26 @@ const Protocol* FindProtocol(const std::string& name) {
   return nullptr;
 }
 
-SequenceEvaluation EvaluateSequence(const Trajectory& gt, const Trajectory& est, const Protocol& protocol,
-                                    Alignment alignment, const std::string& sequence) {
+SequenceEvaluation EvaluateSequence(Trajectory gt, Trajectory est, const Protocol& protocol, Alignment alignment,
+                                    const std::string& sequence) {
   EvaluationOptions options;
   options.alignment.mode = alignment;
-  return EvaluateSequence(gt, est, protocol, options, sequence);
+  return EvaluateSequence(std::move(gt), std::move(est), protocol, options, sequence);
 }
 
-SequenceEvaluation EvaluateSequence(const Trajectory& gt_in, const Trajectory& est_in, const Protocol& protocol,
+SequenceEvaluation EvaluateSequence(Trajectory gt, Trajectory est, const Protocol& protocol,
                                     const EvaluationOptions& options, const std::string& sequence) {
-  if (gt_in.size() != est_in.size()) {
-    throw InputError(sequence + ": GT has " + std::to_string(gt_in.size()) + " poses, the estimate " +
-                     std::to_string(est_in.size()) + "; expected one estimated pose per GT pose");
+  if (gt.size() != est.size()) {
+    throw InputError(sequence + ": GT has " + std::to_string(gt.size()) + " poses, the estimate " +
+                     std::to_string(est.size()) + "; expected one estimated pose per GT pose");
   }
-  if (gt_in.size() < 2) {
-    throw InputError(sequence + ": " + std::to_string(gt_in.size()) + " pose(s); a sequence needs at least 2");
+  if (gt.size() < 2) {
+    throw InputError(sequence + ": " + std::to_string(gt.size()) + " pose(s); a sequence needs at least 2");
   }
-  const bool rebase = protocol.rebase == Rebase::kFirstFrame;
-  const Trajectory gt = rebase ? RebasedOnFirstFrame(gt_in, protocol.pose_inverse) : gt_in;
-  Trajectory est = rebase ? RebasedOnFirstFrame(est_in, protocol.pose_inverse) : est_in;
+  if (protocol.rebase == Rebase::kFirstFrame) {
+    RebaseOnFirstFrameInPlace(gt, protocol.pose_inverse);
+    RebaseOnFirstFrameInPlace(est, protocol.pose_inverse);
+  }
   AlignmentOptions alignment = options.alignment;
   alignment.inverse = protocol.pose_inverse;
   const AlignmentResult aligned = AlignEstimate(gt, est, alignment);

@@ -99,11 +99,13 @@ struct EvaluationOptions {
 };
 
 // Scores an associated pair (equal lengths, row i of one is frame i of the
-// other). Both are re-based on their first frame here, then aligned.
+// other). Both are re-based on their first frame here (as the protocol says),
+// then aligned. Taken by value: a caller done with the pair moves it in and
+// a million-pose pair is not copied.
 // Throws InputError for unusable input (fewer than 2 poses, ...).
-SequenceEvaluation EvaluateSequence(const Trajectory& gt, const Trajectory& est, const Protocol& protocol,
-                                    Alignment alignment, const std::string& sequence = "");
-SequenceEvaluation EvaluateSequence(const Trajectory& gt, const Trajectory& est, const Protocol& protocol,
+SequenceEvaluation EvaluateSequence(Trajectory gt, Trajectory est, const Protocol& protocol, Alignment alignment,
+                                    const std::string& sequence = "");
+SequenceEvaluation EvaluateSequence(Trajectory gt, Trajectory est, const Protocol& protocol,
                                     const EvaluationOptions& options, const std::string& sequence = "");
 
 struct DatasetEvaluation {

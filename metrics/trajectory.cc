@@ -4,10 +4,14 @@ namespace vo {
 
 Trajectory RebasedOnFirstFrame(const Trajectory& trajectory, PoseInverse inverse) {
   Trajectory out = trajectory;
-  if (trajectory.empty()) return out;
-  const Rigid3d first_inverse = Inverse(trajectory.poses.front(), inverse);
-  for (Rigid3d& pose : out.poses) pose = first_inverse * pose;
+  RebaseOnFirstFrameInPlace(out, inverse);
   return out;
+}
+
+void RebaseOnFirstFrameInPlace(Trajectory& trajectory, PoseInverse inverse) {
+  if (trajectory.empty()) return;
+  const Rigid3d first_inverse = Inverse(trajectory.poses.front(), inverse);
+  for (Rigid3d& pose : trajectory.poses) pose = first_inverse * pose;
 }
 
 std::vector<Rigid3d> RelativePoses(const Trajectory& trajectory) {

@@ -27,6 +27,7 @@ struct Trajectory {
 // np.linalg.inv) the first pose becomes I to rounding even when P_0 was
 // printed in single precision; R_0^T would leave R_0^T R_0 - I (~1e-7) in it.
 Trajectory RebasedOnFirstFrame(const Trajectory& trajectory, PoseInverse inverse = PoseInverse::kMatrix);
+void RebaseOnFirstFrameInPlace(Trajectory& trajectory, PoseInverse inverse = PoseInverse::kMatrix);
 
 // T_i = P_(i-1)^-1 P_i for i = 1..N-1 (N-1 relative poses).
 std::vector<Rigid3d> RelativePoses(const Trajectory& trajectory);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <utility>
 
 #include <Eigen/Geometry>
 
@@ -11,7 +12,7 @@
 
 namespace vo {
 
-TrajectoryPair PairWithoutCrop(const Trajectory& gt, const Trajectory& est, const PairingOptions& options,
+TrajectoryPair PairWithoutCrop(Trajectory gt, Trajectory est, const PairingOptions& options,
                                const std::string& gt_name, const std::string& est_name);
 
 std::string ToString(PairingMethod method) {
@@ -120,14 +121,14 @@ void Crop(const PairingOptions& o, TrajectoryPair& pair, const std::string& est_
 
 }  // namespace
 
-TrajectoryPair PairTrajectories(const Trajectory& gt, const Trajectory& est, const PairingOptions& options,
+TrajectoryPair PairTrajectories(Trajectory gt, Trajectory est, const PairingOptions& options,
                                 const std::string& gt_name, const std::string& est_name) {
-  TrajectoryPair pair = PairWithoutCrop(gt, est, options, gt_name, est_name);
+  TrajectoryPair pair = PairWithoutCrop(std::move(gt), std::move(est), options, gt_name, est_name);
   Crop(options, pair, est_name);
   return pair;
 }
 
-TrajectoryPair PairWithoutCrop(const Trajectory& gt, const Trajectory& est, const PairingOptions& options,
+TrajectoryPair PairWithoutCrop(Trajectory gt, Trajectory est, const PairingOptions& options,
                                const std::string& gt_name, const std::string& est_name) {
   TrajectoryPair pair;
   pair.gt_poses = gt.size();
@@ -183,8 +184,8 @@ TrajectoryPair PairWithoutCrop(const Trajectory& gt, const Trajectory& est, cons
                        std::to_string(gt.size()) +
                        "; expected one pose per GT pose (files without stamps or frame ids pair by row)");
     }
-    pair.gt = gt;
-    pair.est = est;
+    pair.gt = std::move(gt);
+    pair.est = std::move(est);
   }
   return pair;
 }

@@ -63,7 +63,8 @@ Rigid3d InterpolatePose(const Rigid3d& a, std::int64_t t_a_ns, const Rigid3d& b,
 // Throws InputError naming both files when nothing or too little matches,
 // OptionError for a crop that keeps fewer than 2 pairs or needs stamps that
 // the files lack, and for --interpolate-gt without stamps.
-TrajectoryPair PairTrajectories(const Trajectory& gt, const Trajectory& est, const PairingOptions& options,
+// By value: pairing by rows moves the trajectories instead of copying them.
+TrajectoryPair PairTrajectories(Trajectory gt, Trajectory est, const PairingOptions& options,
                                 const std::string& gt_name, const std::string& est_name);
 
 }  // namespace vo

@@ -64,7 +64,9 @@ struct ScoredPair {
   std::string name;
   std::string gt_path;
   std::string est_path;
+  // The pairing's counts; its trajectories are moved into the evaluation.
   TrajectoryPair pairing;
+  std::size_t matched = 0;
   SequenceEvaluation evaluation;
   // Lines dropped because they repeat the previous stamp (published TUM and
   // EuRoC files have a few); reported, never silent.
@@ -200,17 +202,18 @@ ScoredPair Score(const std::string& name, const fs::path& gt_path, const fs::pat
     }
   }
   read.format = FormatOption(o.est_format, "--est-format");
-  const Trajectory est = ReadTrajectory(est_path, read, &est_info);
+  Trajectory est = ReadTrajectory(est_path, read, &est_info);
   ScoredPair scored;
   scored.name = name;
   scored.gt_path = gt_path.string();
   scored.est_path = est_path.string();
   scored.gt_dropped_lines = gt_info.dropped_duplicate_lines;
   scored.est_dropped_lines = est_info.dropped_duplicate_lines;
-  scored.pairing = PairTrajectories(gt, est, settings.pairing, gt_path.string(), est_path.string());
+  scored.pairing = PairTrajectories(std::move(gt), std::move(est), settings.pairing, gt_path.string(), est_path.string());
+  scored.matched = scored.pairing.matched();
   try {
-    scored.evaluation =
-        EvaluateSequence(scored.pairing.gt, scored.pairing.est, *settings.protocol, settings.evaluation, name);
+    scored.evaluation = EvaluateSequence(std::move(scored.pairing.gt), std::move(scored.pairing.est), *settings.protocol,
+                                         settings.evaluation, name);
   } catch (const OptionError& e) {
     throw OptionError(e.option(), e.value(), est_path.string() + ": " + StripOption(e));
   } catch (const InputError& e) {
@@ -225,7 +228,7 @@ nlohmann::json PairingJson(const ScoredPair& s) {
           {"method", ToString(s.pairing.method)},
           {"gt_poses", s.pairing.gt_poses},
           {"estimate_poses", s.pairing.est_poses},
-          {"matched", s.pairing.matched()},
+          {"matched", s.matched},
           {"largest_gap_s", s.pairing.method == PairingMethod::kTimestamps
                                 ? nlohmann::json(static_cast<double>(s.pairing.largest_gap_ns) * 1e-9)
                                 : nlohmann::json(nullptr)},
@@ -266,7 +269,7 @@ void PrintTable(std::FILE* out, const std::vector<ScoredPair>& scored, const Dat
                    "RPE_t[m]", "RPE_r[deg]"});
   for (const ScoredPair& s : scored) {
     const SequenceEvaluation& e = s.evaluation;
-    table.AddRow({s.name, std::to_string(s.pairing.gt_poses), std::to_string(s.pairing.matched()),
+    table.AddRow({s.name, std::to_string(s.pairing.gt_poses), std::to_string(s.matched),
                   std::to_string(e.segments), Cell(e.t_err, 4), Cell(e.r_err, 4), Cell(e.ate, 4), Cell(e.s_err, 4),
                   Cell(Rmse(e.rpe.translation_m), 4), Cell(Rmse(e.rpe.rotation_deg), 4)});
   }
@@ -298,20 +301,20 @@ void PrintTable(std::FILE* out, const std::vector<ScoredPair>& scored, const Dat
   for (const ScoredPair& s : scored) {
     if (s.pairing.method == PairingMethod::kTimestamps) {
       std::fprintf(out, "%s: %zu of %zu estimate poses matched by timestamp, largest gap %.6f s\n", s.name.c_str(),
-                   s.pairing.matched() + s.pairing.cropped, s.pairing.est_poses,
+                   s.matched + s.pairing.cropped, s.pairing.est_poses,
                    static_cast<double>(s.pairing.largest_gap_ns) * 1e-9);
     }
     if (s.pairing.method == PairingMethod::kInterpolated) {
       std::fprintf(out,
                    "%s: %zu of %zu estimate poses paired with GT interpolated at their stamps, largest GT interval "
                    "%.6f s (limit %.6f s)\n",
-                   s.name.c_str(), s.pairing.matched() + s.pairing.cropped, s.pairing.est_poses,
+                   s.name.c_str(), s.matched + s.pairing.cropped, s.pairing.est_poses,
                    static_cast<double>(s.pairing.largest_interpolation_gap_ns) * 1e-9,
                    static_cast<double>(s.pairing.max_interpolation_gap_ns) * 1e-9);
     }
     if (s.pairing.cropped > 0) {
       std::fprintf(out, "%s: %zu pair(s) outside --t-start/--t-end left out, %zu kept\n", s.name.c_str(),
-                   s.pairing.cropped, s.pairing.matched());
+                   s.pairing.cropped, s.matched);
     }
   }
   for (const ScoredPair& s : scored) {
