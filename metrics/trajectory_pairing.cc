@@ -8,7 +8,7 @@
 #include <Eigen/Geometry>
 
 #include "metrics/association.h"
-#include "metrics/input_error.h"
+#include "util/input_error.h"
 
 namespace vo {
 

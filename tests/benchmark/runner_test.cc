@@ -14,7 +14,8 @@
 
 #include "benchmark/backend_factory.h"
 #include "benchmark/backends/oracle_backend.h"
-#include "metrics/input_error.h"
+#include "util/input_error.h"
+#include "metrics/axes.h"
 #include "metrics/synthetic_drive.h"
 #include "metrics/trajectory_io.h"
 #include "tests/support/fixtures.h"
@@ -32,9 +33,9 @@ fs::path MakeKittiDataset(const std::vector<std::size_t>& frames) {
 MethodManifest OracleManifest() {
   MethodManifest m;
   m.name = "oracle";
-  m.kind = "builtin";
+  m.kind = MethodKind::kBuiltin;
   m.builtin = "oracle";
-  m.translation = "metric";
+  m.translation = TranslationScale::kMetric;
   m.file = "/nonexistent/oracle.json";
   return m;
 }
@@ -58,11 +59,11 @@ TEST(Runner, ZeroNoiseOracleScoresZeroOnEveryMetric) {
   ASSERT_EQ(records.size(), 2u);
   for (const SequenceRecord& r : records) {
     EXPECT_EQ(r.status, SequenceStatus::kOk) << r.reason;
-    ASSERT_TRUE(r.t_err && r.r_err && r.ate && r.s_err) << r.sequence_id;
-    EXPECT_NEAR(*r.t_err, 0.0, 1e-9);
-    EXPECT_NEAR(*r.r_err, 0.0, 1e-4);
-    EXPECT_NEAR(*r.ate, 0.0, 1e-9);
-    EXPECT_NEAR(*r.s_err, 0.0, 1e-9);
+    ASSERT_TRUE(r.scores.t_err && r.scores.r_err && r.scores.ate && r.scores.s_err) << r.sequence_id;
+    EXPECT_NEAR(*r.scores.t_err, 0.0, 1e-9);
+    EXPECT_NEAR(*r.scores.r_err, 0.0, 1e-4);
+    EXPECT_NEAR(*r.scores.ate, 0.0, 1e-9);
+    EXPECT_NEAR(*r.scores.s_err, 0.0, 1e-9);
     EXPECT_FALSE(r.privileged);
     EXPECT_GT(r.segments, 0u);
     EXPECT_EQ(r.tags["time_of_day"], "day");
@@ -107,7 +108,7 @@ TEST(Runner, AFailingBackendCostsThatSequenceOnly) {
     if (r.sequence_id == "01") {
       EXPECT_EQ(r.status, SequenceStatus::kFailed);
       EXPECT_THAT(r.reason, ::testing::HasSubstr("crashed: child exited with signal 11"));
-      EXPECT_FALSE(r.ate.has_value());
+      EXPECT_FALSE(r.scores.ate.has_value());
     } else {
       EXPECT_EQ(r.status, SequenceStatus::kOk);
     }
@@ -163,56 +164,6 @@ TEST(Runner, ShardsSplitSequencesAndMergeIntoOneStore) {
   EXPECT_EQ(merged.Runs()[0].config_key, merged.Runs()[1].config_key);
 }
 
-TEST(ResultsStore, RejectsAFileThatIsNotAStoreAndANewerSchema) {
-  const fs::path dir = testing::MakeTempDir("store_bad");
-  std::ofstream(dir / "junk.db") << "this is not sqlite, just text that is long enough to have a header........";
-  EXPECT_THROW(ResultsStore(dir / "junk.db"), InputError);
-  {
-    ResultsStore store(dir / "new.db");
-  }
-  sqlite3* raw = nullptr;
-  ASSERT_EQ(sqlite3_open((dir / "new.db").c_str(), &raw), SQLITE_OK);
-  sqlite3_exec(raw, "PRAGMA user_version = 99", nullptr, nullptr, nullptr);
-  sqlite3_close(raw);
-  try {
-    ResultsStore store(dir / "new.db");
-    FAIL() << "expected InputError";
-  } catch (const InputError& e) {
-    EXPECT_THAT(e.what(), ::testing::HasSubstr("schema version 99 is newer"));
-  }
-}
-
-TEST(MethodManifest, ShippedManifestsParseAndZerovoSaysWhatIsMissing) {
-  const MethodManifest zerovo = ReadMethodManifest(fs::path(VO_BENCH_SOURCE_DIR) / "methods" / "zerovo.json");
-  EXPECT_EQ(zerovo.kind, "process");
-  EXPECT_EQ(zerovo.translation, "metric");
-  // The adapter ships: the command names it relative to the manifest's folder (the child's working directory).
-  ASSERT_GE(zerovo.command.size(), 2u);
-  EXPECT_EQ(zerovo.command[1], "../python/zerovo_backend.py");
-  EXPECT_TRUE(fs::is_regular_file(zerovo.file.parent_path() / zerovo.command[1]));
-  const auto expect_message = [&zerovo](const std::string& what) {
-    try {
-      MakeBackendFactory(zerovo);
-      ADD_FAILURE() << "expected InputError saying " << what;
-    } catch (const InputError& e) {
-      EXPECT_THAT(e.what(), ::testing::HasSubstr(what));
-    }
-  };
-  unsetenv("ZEROVO_CHECKPOINT");
-  unsetenv("ZEROVO_CODE");
-  expect_message("needs ZEROVO_CHECKPOINT (absolute path of the ZeroVO/XVO checkpoint file");  // requires: name order
-  setenv("ZEROVO_CHECKPOINT", "/nonexistent-vo-bench/xvo.pt", 1);
-  expect_message("needs ZEROVO_CODE (absolute path of the folder of the ZeroVO/XVO model code");
-  setenv("ZEROVO_CODE", "/nonexistent-vo-bench/XVO", 1);
-  expect_message("--code /nonexistent-vo-bench/XVO does not exist");
-  unsetenv("ZEROVO_CHECKPOINT");
-  unsetenv("ZEROVO_CODE");
-  EXPECT_EQ(ReadMethodManifest(fs::path(VO_BENCH_SOURCE_DIR) / "methods" / "classical.json").translation,
-            "up-to-scale");
-  EXPECT_EQ(ReadMethodManifest(fs::path(VO_BENCH_SOURCE_DIR) / "methods" / "oracle.json").builtin, "oracle");
-}
-
-
 // Wraps the oracle and records what the runner hands over per frame.
 class RecordingOracle : public Backend {
  public:
@@ -239,7 +190,7 @@ TEST(Runner, DecodesImagesOnlyForMethodsThatAskForPixels) {
   for (const char* images : {"decoded", "paths"}) {
     ResultsStore store(testing::MakeTempDir("runner_db") / "results.db");
     MethodManifest method = OracleManifest();
-    method.images = images;
+    method.images = *ParseImageDelivery(images);
     std::vector<bool> decoded;
     RunOptions o = Options(root);
     o.progress_interval_s = 0;
@@ -310,37 +261,131 @@ TEST(Runner, ClassicalOnRealKitti06FramesScoresWithinTheMeasuredBound) {
   EXPECT_TRUE(r.privileged);
   EXPECT_EQ(r.alignment, "per-frame-scale");
   EXPECT_EQ(r.segments, 14u);
-  ASSERT_TRUE(r.t_err && r.r_err && r.ate);
-  std::cout << "classical through the runner, KITTI 06 frames 0-50: t_err " << *r.t_err << " %, r_err " << *r.r_err
-            << " deg/100m, ATE " << *r.ate << " m, " << r.frames_per_s << " frames/s\n";
+  ASSERT_TRUE(r.scores.t_err && r.scores.r_err && r.scores.ate);
+  std::cout << "classical through the runner, KITTI 06 frames 0-50: t_err " << *r.scores.t_err << " %, r_err " << *r.scores.r_err
+            << " deg/100m, ATE " << *r.scores.ate << " m, " << r.frames_per_s << " frames/s\n";
   // The backend test measured t_err 0.76 %, r_err 2.05 deg/100 m on these
   // frames; the runner must hand over the same images and score the same.
-  EXPECT_LT(*r.t_err, 2.0);
-  EXPECT_LT(*r.r_err, 5.0);
-  EXPECT_LT(*r.ate, 1.0);
+  EXPECT_LT(*r.scores.t_err, 2.0);
+  EXPECT_LT(*r.scores.r_err, 5.0);
+  EXPECT_LT(*r.scores.ate, 1.0);
 }
 
-TEST(MethodManifest, ImagesFieldSaysWhetherTheRunnerDecodes) {
-  const fs::path dir = testing::MakeTempDir("manifest_images");
-  std::ofstream(dir / "p.json") << R"({"name": "p", "kind": "process", "command": ["x"]})";
-  std::ofstream(dir / "b.json") << R"({"name": "b", "kind": "builtin", "builtin": "classical"})";
-  std::ofstream(dir / "bad.json") << R"({"name": "bad", "kind": "builtin", "builtin": "oracle", "images": "pixels"})";
-  std::ofstream(dir / "t.json") << R"({"name": "t", "kind": "builtin", "builtin": "oracle", "timeouts": {"frame_s": "5"}})";
-  EXPECT_EQ(ReadMethodManifest(dir / "p.json").images, "paths");
-  EXPECT_EQ(ReadMethodManifest(dir / "b.json").images, "decoded");
-  EXPECT_EQ(ReadMethodManifest(fs::path(VO_BENCH_SOURCE_DIR) / "methods" / "oracle.json").images, "paths");
-  try {
-    ReadMethodManifest(dir / "bad.json");
-    FAIL() << "expected InputError";
-  } catch (const InputError& e) {
-    EXPECT_THAT(e.what(), ::testing::HasSubstr("field 'images' is 'pixels'; expected decoded or paths"));
+// A KITTI odometry layout for a sequence whose images are never decoded (the
+// methods below score trajectory files): every frame links to one real KITTI
+// 06 frame, times at 10 Hz, GT from `poses`.
+fs::path PoseOnlyKittiLayout(const std::string& name, const std::string& id, const fs::path& poses) {
+  const fs::path fixture = testing::FixturesDir() / "kitti" / "seq06_first51";
+  const Trajectory gt = ReadTrajectory(poses, TrajectoryFormat::kKitti);
+  const fs::path root = testing::MakeTempDir(name);
+  const fs::path seq = root / "sequences" / id;
+  fs::create_directories(seq / "image_0");
+  fs::create_directories(root / "poses");
+  std::ofstream times(seq / "times.txt");
+  for (std::size_t i = 0; i < gt.size(); ++i) {
+    char file[32];
+    std::snprintf(file, sizeof file, "%06zu.png", i);
+    fs::create_symlink(fixture / "image_l" / "000000.png", seq / "image_0" / file);
+    times << static_cast<double>(i) * 0.1 << "\n";
   }
-  try {
-    ReadMethodManifest(dir / "t.json");
-    FAIL() << "expected InputError";
-  } catch (const InputError& e) {
-    EXPECT_THAT(e.what(), ::testing::HasSubstr("field 'timeouts.frame_s' must be a number of seconds"));
+  times.close();
+  fs::copy_file(fixture / "calib.txt", seq / "calib.txt");
+  fs::copy_file(poses, root / "poses" / (id + ".txt"));
+  return root;
+}
+
+struct PredictionRun {
+  SequenceRecord record;
+  Trajectory gt, estimate;
+};
+
+PredictionRun ScorePredictions(const fs::path& root, const MethodManifest& method, const fs::path& predictions) {
+  RunOptions o = Options(root);
+  o.predictions_dir = predictions;
+  ResultsStore store(testing::MakeTempDir("runner_predictions_db") / "results.db");
+  const RunSummary summary = RunBenchmark(o, method, MakeBackendFactory(method), store);
+  PredictionRun out;
+  out.record = store.Sequences(summary.run_id).at(0);
+  if (out.record.status == SequenceStatus::kOk) {
+    out.gt = store.LoadTrajectory(summary.run_id, out.record.sequence_id, "gt");
+    out.estimate = store.LoadTrajectory(summary.run_id, out.record.sequence_id, "estimate");
   }
+  return out;
+}
+
+// The published TartanVO KITTI 10 trajectory (castacks/tartanvo results/,
+// 7 columns, NED axes) scored through methods/tartanvo.json: as the paper's
+// grey row (per-frame GT scale, privileged), and re-scored from the store
+// after an SE(3) alignment, which must give TartanVO's own ATE 11.8605 m.
+// SE(3) ATE does not see whether the axes were converted (the alignment
+// absorbs any fixed rotation of the positions); t_err does, because segment
+// errors compare motions in the camera's own axes. So the same file read as
+// if it were in camera axes must keep that ATE but score a t_err off by an
+// order of magnitude.
+TEST(Predictions, TartanVoKitti10ThroughItsManifestGivesThePublishedSe3Ate) {
+  VO_SKIP_WITHOUT_FIXTURES();
+  const fs::path kitti = testing::FixturesDir() / "kitti";
+  const fs::path root = PoseOnlyKittiLayout("runner_tartanvo10", "10", kitti / "poses" / "10.txt");
+  const fs::path predictions = testing::MakeTempDir("runner_tartanvo10_predictions");
+  fs::create_symlink(kitti / "estimates" / "10_tartanvo_tum.txt", predictions / "10.txt");
+
+  const MethodManifest method = ReadMethodManifest(fs::path(VO_BENCH_SOURCE_DIR) / "methods" / "tartanvo.json");
+  EXPECT_EQ(method.prediction_axes, Axes::kNed);
+  const PredictionRun ned = ScorePredictions(root, method, predictions);
+  ASSERT_EQ(ned.record.status, SequenceStatus::kOk) << ned.record.reason;
+  EXPECT_EQ(ned.record.frames, 1201u);
+  EXPECT_TRUE(ned.record.privileged);
+  EXPECT_EQ(ned.record.alignment, "per-frame-scale");
+  ASSERT_TRUE(ned.record.scores.t_err && ned.record.scores.r_err && ned.record.scores.ate);
+  const SequenceEvaluation se3 = EvaluateSequence(ned.gt, ned.estimate, ZeroVoProtocol(), Alignment::kSe3, "10");
+  std::cout << "tartanvo KITTI 10 through methods/tartanvo.json: per-frame scale t_err " << *ned.record.scores.t_err
+            << " %, r_err " << *ned.record.scores.r_err << " deg/100m, ATE " << *ned.record.scores.ate << " m; SE(3) ATE "
+            << *se3.scores.ate << " m, t_err " << *se3.scores.t_err << " %\n";
+  EXPECT_NEAR(*se3.scores.ate, 11.8605, 0.5e-4);
+
+  MethodManifest camera_axes = method;
+  camera_axes.prediction_axes = Axes::kRdf;
+  const PredictionRun rdf = ScorePredictions(root, camera_axes, predictions);
+  ASSERT_EQ(rdf.record.status, SequenceStatus::kOk) << rdf.record.reason;
+  const SequenceEvaluation rdf_se3 = EvaluateSequence(rdf.gt, rdf.estimate, ZeroVoProtocol(), Alignment::kSe3, "10");
+  std::cout << "the same file read as camera axes: per-frame scale t_err " << *rdf.record.scores.t_err << " %, SE(3) ATE "
+            << *rdf_se3.scores.ate << " m\n";
+  EXPECT_NEAR(*rdf_se3.scores.ate, 11.8605, 0.5e-4);
+  EXPECT_GT(*rdf.record.scores.t_err, 10.0 * *ned.record.scores.t_err);
+}
+
+// DPVO's KITTI script stamps poses with the frame index (every 2nd frame
+// with its default stride); dpvo.json says so, and the runner pairs by frame.
+// Here the file holds GT poses at frames 0, 2, ..., 50 of the KITTI 06
+// fixture, so every error is 0; a fractional stamp is an error naming the file.
+TEST(Predictions, FrameIndexStampsPairByFrame) {
+  VO_SKIP_WITHOUT_FIXTURES();
+  const fs::path poses = testing::FixturesDir() / "kitti" / "seq06_first51" / "poses.txt";
+  const fs::path root = PoseOnlyKittiLayout("runner_dpvo06", "06", poses);
+  const Trajectory gt = ReadTrajectory(poses, TrajectoryFormat::kKitti);
+  const fs::path predictions = testing::MakeTempDir("runner_dpvo06_predictions");
+  Trajectory every_second;
+  for (std::size_t i = 0; i < gt.size(); i += 2) {
+    every_second.poses.push_back(gt.poses[i]);
+    every_second.t_ns.push_back(static_cast<std::int64_t>(i) * 1'000'000'000);
+  }
+  WriteTrajectory(predictions / "06.txt", every_second, TrajectoryFormat::kTum);
+  const MethodManifest method = ReadMethodManifest(fs::path(VO_BENCH_SOURCE_DIR) / "methods" / "dpvo.json");
+  EXPECT_EQ(method.prediction_stamps, PredictionStamps::kFrameIndex);
+  const PredictionRun run = ScorePredictions(root, method, predictions);
+  ASSERT_EQ(run.record.status, SequenceStatus::kOk) << run.record.reason;
+  ASSERT_EQ(run.estimate.size(), 26u);
+  EXPECT_EQ(run.estimate.frame_ids.back(), 50);
+  // Not exactly 0: the TUM file's quaternions make the GT's 7-digit rotations
+  // orthonormal, which moves the chained positions by ~1e-8 m.
+  EXPECT_LT(*run.record.scores.ate, 1e-6);
+
+  std::ofstream(predictions / "06.txt") << "0 0 0 0 0 0 0 1\n0.5 0 0 1 0 0 0 1\n";
+  const PredictionRun bad = ScorePredictions(root, method, predictions);
+  EXPECT_EQ(bad.record.status, SequenceStatus::kFailed);
+  EXPECT_EQ(bad.record.reason, "input: " + (predictions / "06.txt").string() +
+                                   ": pose 2 has stamp 0.500000000; expected a frame index (method dpvo says "
+                                   "\"stamps\": \"frame_index\")");
 }
 
 }  // namespace

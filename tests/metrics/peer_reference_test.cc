@@ -256,7 +256,7 @@ TEST(EvoApeOnKitti00, Se3AlignedEveryStatistic) {
     const Trajectory est = ReadTrajectory(kitti / "estimates" / file);
     const SequenceEvaluation e = EvoApe(gt, est);
     EXPECT_NEAR(e.ape.translation_m.rmse, published_rmse, 0.5e-5) << file;
-    EXPECT_DOUBLE_EQ(*e.ate, e.ape.translation_m.rmse);
+    EXPECT_DOUBLE_EQ(*e.scores.ate, e.ape.translation_m.rmse);
     const RefApe ref = EvoApeSe3(ToMatrices(gt), ToMatrices(est));
     ExpectMatches(e.ape.translation_m, ref.trans, 1e-9, std::string(file) + " APE trans");
     ExpectMatches(e.ape.rotation_deg, ref.rot, 1e-9, std::string(file) + " APE rot");
@@ -420,11 +420,11 @@ TEST(KittiOdomEvalExample0, SevenDofEveryPrintedNumber) {
     options.alignment.mode = Alignment::kSim3;
     options.rpe = RpeOptions{};  // 1 frame, consecutive
     const SequenceEvaluation e = EvaluateSequence(pair.gt, pair.est, KittiProtocol(), options, p.sequence);
-    EXPECT_NEAR(*e.t_err, p.t_err, 0.5e-3) << p.sequence;
-    EXPECT_NEAR(*e.r_err, p.r_err, 0.5e-3) << p.sequence;
-    EXPECT_NEAR(*e.ate, p.ate, 0.5e-3) << p.sequence;
+    EXPECT_NEAR(*e.scores.t_err, p.t_err, 0.5e-3) << p.sequence;
+    EXPECT_NEAR(*e.scores.r_err, p.r_err, 0.5e-3) << p.sequence;
+    EXPECT_NEAR(*e.scores.ate, p.ate, 0.5e-3) << p.sequence;
     const KittiOdomEvalRef ref = KittiOdomEval7Dof(gt, est);
-    EXPECT_NEAR(*e.ate, ref.ate, 1e-9 * ref.ate) << p.sequence;
+    EXPECT_NEAR(*e.scores.ate, ref.ate, 1e-9 * ref.ate) << p.sequence;
     // kitti-odom-eval prints the mean of the 1-frame errors as "RPE (m)" and
     // "RPE (deg)".
     EXPECT_NEAR(e.rpe.translation_m.mean, ref.rpe_m, 1e-9 * ref.rpe_m) << p.sequence;

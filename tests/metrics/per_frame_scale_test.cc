@@ -40,8 +40,8 @@ TEST_P(PerFrameScaleOnSinglePrecisionFile, EveryRotationMetricEqualsTheUnaligned
   const SequenceEvaluation plain = EvaluateSequence(gt, est, protocol, options, "orb");
   options.alignment.mode = Alignment::kPerFrameScale;
   const SequenceEvaluation scaled = EvaluateSequence(gt, est, protocol, options, "orb");
-  ExpectRelativelyEqual(*scaled.r_err, *plain.r_err, "r_err");
-  EXPECT_NEAR(*plain.r_err, 0.2533, 0.5e-4);
+  ExpectRelativelyEqual(*scaled.scores.r_err, *plain.scores.r_err, "r_err");
+  EXPECT_NEAR(*plain.scores.r_err, 0.2533, 0.5e-4);
   ExpectSameStatistics(scaled.ape.rotation_deg, plain.ape.rotation_deg, "APE rotation");
   ExpectSameStatistics(scaled.rpe.rotation_deg, plain.rpe.rotation_deg, "RPE rotation, 1 frame");
   for (RpeUnit unit : {RpeUnit::kMeters, RpeUnit::kDegrees}) {

@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "metrics/input_error.h"
+#include "util/input_error.h"
 #include "metrics/synthetic_drive.h"
 #include "metrics/trajectory_io.h"
 #include "tests/support/fixtures.h"

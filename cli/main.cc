@@ -1,0 +1,78 @@
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "cli/commands.h"
+#include "util/memory_tuning.h"
+#include "util/input_error.h"
+#include "vo_bench/version.h"
+
+namespace {
+
+const std::vector<vo::cli::Command>& Commands() {
+  static const std::vector<vo::cli::Command> commands = {
+      {"run", "run a VO method over a dataset, score it, store the results", &vo::cli::RunRun},
+      {"methods", "list the method manifests", &vo::cli::RunMethods},
+      {"merge", "merge result stores (shards) into one", &vo::cli::RunMerge},
+      {"datasets", "list the dataset loaders; summarise a dataset (datasets info PATH)", &vo::cli::RunDatasets},
+      {"convert", "write a dataset in the plain layout (manifest, KITTI poses, times, intrinsics, image links)",
+       &vo::cli::RunConvert},
+      {"validate", "check a dataset: files, timestamps, poses, motion, intrinsics, tags (exit 1 on errors)",
+       &vo::cli::RunValidate},
+      {"synth", "render the built-in sample: procedural street clips under 9 conditions, GTA capture format",
+       &vo::cli::RunSynth},
+      {"eval", "score trajectory files against ground truth (KITTI, TUM, EuRoC)", &vo::cli::RunEval},
+      {"report", "leaderboard, condition breakdown, per-sequence tables and plots from a results store (md, tex, html, csv, json)",
+       &vo::cli::RunReport},
+      {"import", "store published per-sequence results (csv, json, zerovo) as an imported run", &vo::cli::RunImport},
+      {"protocols", "list the evaluation protocols and their definitions", &vo::cli::RunProtocols},
+      {"simulate-trajectories", "write a generated GT/estimate trajectory set (the built-in demo)",
+       &vo::cli::RunSimulateTrajectories},
+  };
+  return commands;
+}
+
+void PrintUsage(std::FILE* out) {
+  std::fprintf(out, "vo-bench %s: datasets, runs and metrics for monocular visual odometry\n\n", vo::kToolVersion);
+  std::fprintf(out, "usage: vo-bench <command> [options]   (vo-bench <command> --help for its options)\n\ncommands:\n");
+  for (const vo::cli::Command& c : Commands()) std::fprintf(out, "  %-24s %s\n", c.name.c_str(), c.summary.c_str());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  vo::KeepFreedMemoryInProcess();
+  if (argc < 2 || std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0) {
+    PrintUsage(argc < 2 ? stderr : stdout);
+    return argc < 2 ? vo::cli::kExitUsage : vo::cli::kExitOk;
+  }
+  if (std::strcmp(argv[1], "--version") == 0) {
+    std::printf("vo-bench %s\n", vo::kToolVersion);
+    return vo::cli::kExitOk;
+  }
+  for (const vo::cli::Command& command : Commands()) {
+    if (command.name != argv[1]) continue;
+    std::string program = std::string("vo-bench ") + argv[1];
+    std::vector<char*> args;
+    args.push_back(program.data());
+    for (int i = 2; i < argc; ++i) args.push_back(argv[i]);
+    try {
+      return command.run(static_cast<int>(args.size()), args.data());
+    } catch (const vo::OptionError& e) {
+      // An option value the input cannot be scored with: a usage error.
+      std::fprintf(stderr, "vo-bench %s: error: %s\n", argv[1], e.what());
+      return vo::cli::kExitUsage;
+    } catch (const vo::InputError& e) {
+      std::fprintf(stderr, "vo-bench %s: error: %s\n", argv[1], e.what());
+      return vo::cli::kExitInputError;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "vo-bench %s: internal error: %s\n", argv[1], e.what());
+      return vo::cli::kExitInputError;
+    }
+  }
+  std::fprintf(stderr, "vo-bench: unknown command '%s'\n\n", argv[1]);
+  PrintUsage(stderr);
+  return vo::cli::kExitUsage;
+}
