@@ -253,7 +253,7 @@ std::optional<double> Rmse(const Statistics& s) {
 }
 
 std::string RpeLabel(const RpeOptions& o) {
-  return Number(o.delta) + " " + ToString(o.unit) + ", " + ToString(o.pairs) + " pairs from " +
+  return "delta " + Number(o.delta) + " (" + ToString(o.unit) + "), " + ToString(o.pairs) + " pairs from " +
          (o.pairs_from == RpePairsFrom::kGroundTruth ? "GT" : "the estimate") +
          (o.pairs == RpePairs::kAll && o.unit != RpeUnit::kFrames ? ", tolerance " + Number(o.tolerance) : "");
 }
@@ -281,7 +281,7 @@ void PrintTable(std::FILE* out, const std::vector<ScoredPair>& scored, const Dat
   std::fprintf(out, "protocol %s, alignment %s%s\n", protocol.Id().c_str(), ToString(alignment).c_str(),
                privileged ? " (privileged: uses ground truth)" : "");
   if (!scored.empty()) {
-    std::fprintf(out, "RPE: RMSE over %s\n", RpeLabel(scored.front().evaluation.rpe.options).c_str());
+    std::fprintf(out, "RPE: RMSE for %s\n", RpeLabel(scored.front().evaluation.rpe.options).c_str());
   }
   for (const ScoredPair& s : scored) {
     if (!s.evaluation.rpe.translation_m.defined()) {

@@ -21,13 +21,13 @@ if(VO_BENCH_BENCHMARKS)
   vo_bench_add_benchmark(vo_bench_metrics_bench SRCS bench/metrics_bench.cc LINK_LIBS vo_metrics)
   # `vo-bench eval` against the KITTI devkit's algorithm on the same files
   # (bench/bench_eval_vs_devkit.sh): the devkit's computation, the file
-  # generator and the text-parse floor.
+  # generator, and eval's parse floor and metrics without the executable's start-up.
   add_executable(vo_bench_devkit_scan bench/devkit_scan_eval.cc)
   vo_bench_set_warnings(vo_bench_devkit_scan)
   add_executable(make_eval_bench_files bench/make_eval_bench_files.cc)
   target_link_libraries(make_eval_bench_files PRIVATE vo_metrics)
   vo_bench_set_warnings(make_eval_bench_files)
-  add_executable(vo_bench_read_trajectories bench/read_trajectories.cc)
-  target_link_libraries(vo_bench_read_trajectories PRIVATE vo_metrics)
-  vo_bench_set_warnings(vo_bench_read_trajectories)
+  add_executable(vo_bench_eval_core bench/eval_core.cc)
+  target_link_libraries(vo_bench_eval_core PRIVATE vo_metrics)
+  vo_bench_set_warnings(vo_bench_eval_core)
 endif()

@@ -2,8 +2,10 @@
 # Whole-process `vo-bench eval` against the KITTI devkit's algorithm
 # (vo_bench_devkit_scan) on the same files: POSES poses at 100 Hz (default
 # 200,000), GT and estimate in the KITTI pose format. Prints CPU time (user +
-# sys) and wall time of each, the median of REPS runs, and the text-parse
-# floor (vo_bench_read_trajectories reads the two files and stops).
+# sys) and wall time of each, the median of REPS runs, and the parts of eval:
+# the text-parse floor and the metrics-only process (vo_bench_eval_core: the
+# same reading, pairing, scoring and JSON without vo-bench's start-up), and
+# the start-up alone (vo-bench --version).
 #   metrics/bench/bench_eval_vs_devkit.sh [BUILD_DIR] [POSES] [REPS]
 set -eu
 build=${1:-build}
@@ -28,11 +30,15 @@ measure() {
 
 devkit=$(measure "$build/metrics/vo_bench_devkit_scan" "$dir/gt.txt" "$dir/est.txt")
 echo "devkit algorithm (fscanf + scan from every start):  cpu $(echo "$devkit" | cut -d' ' -f1) s  wall $(echo "$devkit" | cut -d' ' -f2) s   $(cat "$dir/out")"
-parse=$(measure "$build/metrics/vo_bench_read_trajectories" "$dir/gt.txt" "$dir/est.txt")
-echo "vo-bench text parse only (the floor):               cpu $(echo "$parse" | cut -d' ' -f1) s  wall $(echo "$parse" | cut -d' ' -f2) s"
+parse=$(measure "$build/metrics/vo_bench_eval_core" --parse-only "$dir/gt.txt" "$dir/est.txt")
+echo "text parse only (the floor):                        cpu $(echo "$parse" | cut -d' ' -f1) s  wall $(echo "$parse" | cut -d' ' -f2) s"
+core=$(measure "$build/metrics/vo_bench_eval_core" "$dir/gt.txt" "$dir/est.txt")
+echo "eval, metrics library only (no vo-bench start-up):  cpu $(echo "$core" | cut -d' ' -f1) s  wall $(echo "$core" | cut -d' ' -f2) s"
+startup=$(measure "$build/cli/vo-bench" --version)
+echo "vo-bench start-up alone (--version):                cpu $(echo "$startup" | cut -d' ' -f1) s  wall $(echo "$startup" | cut -d' ' -f2) s"
 eval_=$(measure "$build/cli/vo-bench" eval "$dir/gt.txt" "$dir/est.txt" --protocol kitti --format json)
 echo "vo-bench eval (segments, ATE+APE, s_err, RPE, stats): cpu $(echo "$eval_" | cut -d' ' -f1) s  wall $(echo "$eval_" | cut -d' ' -f2) s"
-awk -v d="$devkit" -v e="$eval_" -v p="$parse" 'BEGIN {
-  split(d, dv, " "); split(e, ev, " "); split(p, pv, " ");
-  printf "speed-up (cpu): %.1fx; eval cpu / parse-floor cpu: %.2f; devkit cpu / parse-floor cpu: %.1f\n",
-         dv[1] / ev[1], ev[1] / pv[1], dv[1] / pv[1] }'
+awk -v d="$devkit" -v e="$eval_" -v p="$parse" -v c="$core" 'BEGIN {
+  split(d, dv, " "); split(e, ev, " "); split(p, pv, " "); split(c, cv, " ");
+  printf "speed-up over the devkit (cpu): vo-bench eval %.1fx, metrics-only process %.1fx, parse floor %.1fx\n",
+         dv[1] / ev[1], dv[1] / cv[1], dv[1] / pv[1] }'
