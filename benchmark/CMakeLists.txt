@@ -1,6 +1,9 @@
 # The harness: the backend contract and its built-in backends, method
 # manifests, the runner, the results store and the importers that write to it.
 find_package(SQLite3 REQUIRED)
+# The PostgreSQL store (libpq, Debian's libpq-dev), beside the SQLite one.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBPQ REQUIRED IMPORTED_TARGET libpq)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d video)
 find_package(Ceres REQUIRED)
 
@@ -21,12 +24,20 @@ target_include_directories(vo_benchmark_backends PUBLIC ${OpenCV_INCLUDE_DIRS})
 vo_bench_add_library(vo_benchmark
   SRCS
     results_store.cc
+    store/sql_connection.cc
+    store/sqlite_connection.cc
+    store/postgres_connection.cc
+    store/schema.cc
+    store/store_location.cc
+    cluster/program.cc
+    cluster/slurm.cc
     results_import.cc
     method_manifest.cc
     runner.cc
     backend_factory.cc
   PUBLIC_LINK_LIBS vo_benchmark_backends vo_loaders vo_metrics vo_util nlohmann_json::nlohmann_json ${OpenCV_LIBS}
-                   SQLite::SQLite3 Threads::Threads)
+                   SQLite::SQLite3 Threads::Threads
+  PRIVATE_LINK_LIBS PkgConfig::LIBPQ)
 target_compile_definitions(vo_benchmark PRIVATE VO_BENCH_METHODS_DIR="${PROJECT_SOURCE_DIR}/methods")
 
 # The example C plugin (the oracle behind the C ABI), plus two broken builds of

@@ -1,111 +1,23 @@
 #include "benchmark/results_store.h"
 
-#include <sqlite3.h>
-
 #include <algorithm>
-#include <cstring>
+#include <chrono>
+#include <set>
+#include <thread>
 
+#include "benchmark/store/postgres_connection.h"
+#include "benchmark/store/schema.h"
+#include "benchmark/store/sql_connection.h"
+#include "benchmark/store/sqlite_connection.h"
+#include "benchmark/store/store_location.h"
 #include "util/input_error.h"
+#include "util/utc_time.h"
 
 namespace vo {
 namespace {
 
-class Statement {
- public:
-  Statement(sqlite3* db, const std::string& sql, const std::string& where) : db_(db), where_(where) {
-    if (sqlite3_prepare_v2(db, sql.c_str(), -1, &stmt_, nullptr) != SQLITE_OK) Fail("prepare");
-  }
-  ~Statement() { sqlite3_finalize(stmt_); }
-  Statement(const Statement&) = delete;
-  Statement& operator=(const Statement&) = delete;
-
-  Statement& Bind(int i, std::int64_t v) { return Check(sqlite3_bind_int64(stmt_, i, v)); }
-  Statement& Bind(int i, const std::string& v) {
-    return Check(sqlite3_bind_text(stmt_, i, v.c_str(), static_cast<int>(v.size()), SQLITE_TRANSIENT));
-  }
-  Statement& Bind(int i, const std::optional<double>& v) {
-    return Check(v ? sqlite3_bind_double(stmt_, i, *v) : sqlite3_bind_null(stmt_, i));
-  }
-  Statement& BindDouble(int i, double v) { return Check(sqlite3_bind_double(stmt_, i, v)); }
-  Statement& BindBlob(int i, const void* data, std::size_t bytes) {
-    // An empty vector's data() may be null, which SQLite would store as NULL.
-    if (bytes == 0) return Check(sqlite3_bind_zeroblob(stmt_, i, 0));
-    return Check(sqlite3_bind_blob64(stmt_, i, data, bytes, SQLITE_TRANSIENT));
-  }
-  // True while a row is available.
-  bool Step() {
-    const int rc = sqlite3_step(stmt_);
-    if (rc == SQLITE_ROW) return true;
-    if (rc == SQLITE_DONE) return false;
-    Fail("step");
-    return false;
-  }
-  std::int64_t Int(int c) const { return sqlite3_column_int64(stmt_, c); }
-  double Double(int c) const { return sqlite3_column_double(stmt_, c); }
-  std::optional<double> OptionalDouble(int c) const {
-    if (sqlite3_column_type(stmt_, c) == SQLITE_NULL) return std::nullopt;
-    return sqlite3_column_double(stmt_, c);
-  }
-  std::string Text(int c) const {
-    const unsigned char* t = sqlite3_column_text(stmt_, c);
-    return t == nullptr ? std::string() : std::string(reinterpret_cast<const char*>(t));
-  }
-  template <typename T>
-  std::vector<T> Blob(int c) const {
-    const void* data = sqlite3_column_blob(stmt_, c);
-    const auto bytes = static_cast<std::size_t>(sqlite3_column_bytes(stmt_, c));
-    std::vector<T> out(bytes / sizeof(T));
-    if (data != nullptr && !out.empty()) std::memcpy(out.data(), data, out.size() * sizeof(T));
-    return out;
-  }
-
- private:
-  Statement& Check(int rc) {
-    if (rc != SQLITE_OK) Fail("bind");
-    return *this;
-  }
-  [[noreturn]] void Fail(const char* what) const {
-    throw StoreError(where_ + ": results store " + what + " failed: " + sqlite3_errmsg(db_));
-  }
-  sqlite3* db_;
-  std::string where_;
-  sqlite3_stmt* stmt_ = nullptr;
-};
-
-// Schema migrations, index i brings the store from version i to i + 1.
-const char* const kMigrations[] = {
-    R"sql(
-CREATE TABLE runs (
-  id INTEGER PRIMARY KEY,
-  method TEXT NOT NULL, method_kind TEXT NOT NULL, translation_scale TEXT NOT NULL,
-  dataset TEXT NOT NULL, dataset_root TEXT NOT NULL, protocol TEXT NOT NULL, alignment TEXT NOT NULL,
-  intrinsics TEXT NOT NULL, options_json TEXT NOT NULL, config_key TEXT NOT NULL, shard TEXT NOT NULL,
-  tool_version TEXT NOT NULL, host TEXT NOT NULL, started_at TEXT NOT NULL, finished_at TEXT NOT NULL,
-  status TEXT NOT NULL);
-CREATE INDEX runs_config ON runs(config_key, shard);
-CREATE TABLE sequences (
-  run_id INTEGER NOT NULL REFERENCES runs(id) ON DELETE CASCADE,
-  sequence_id TEXT NOT NULL, status TEXT NOT NULL, reason TEXT NOT NULL, frames INTEGER NOT NULL,
-  tags_json TEXT NOT NULL, metadata_json TEXT NOT NULL,
-  t_err REAL, r_err REAL, ate REAL, s_err REAL, s_err_printed REAL,
-  segments INTEGER NOT NULL, privileged INTEGER NOT NULL, alignment TEXT NOT NULL,
-  elapsed_s REAL NOT NULL, frames_per_s REAL NOT NULL,
-  PRIMARY KEY (run_id, sequence_id));
--- Per-segment errors as packed little-endian float64 rows of
--- (first, last, length_m, t_err m/m, r_err rad/m, speed m/s): a 1e6-frame
--- sequence has ~8e5 segments, too many for one row each.
-CREATE TABLE segment_errors (
-  run_id INTEGER NOT NULL, sequence_id TEXT NOT NULL, rows BLOB NOT NULL,
-  PRIMARY KEY (run_id, sequence_id),
-  FOREIGN KEY (run_id, sequence_id) REFERENCES sequences(run_id, sequence_id) ON DELETE CASCADE);
--- Trajectories as packed float64 3x4 row-major poses, int64 stamps and ids.
-CREATE TABLE trajectories (
-  run_id INTEGER NOT NULL, sequence_id TEXT NOT NULL, kind TEXT NOT NULL,
-  poses BLOB NOT NULL, t_ns BLOB NOT NULL, frame_ids BLOB NOT NULL,
-  PRIMARY KEY (run_id, sequence_id, kind),
-  FOREIGN KEY (run_id, sequence_id) REFERENCES sequences(run_id, sequence_id) ON DELETE CASCADE);
-)sql",
-};
+using store::Row;
+using store::Value;
 
 SequenceStatus ParseStatus(const std::string& s) {
   if (s == "failed") return SequenceStatus::kFailed;
@@ -113,7 +25,11 @@ SequenceStatus ParseStatus(const std::string& s) {
   return SequenceStatus::kOk;
 }
 
-RunRecord ReadRun(const Statement& q) {
+constexpr const char* kRunColumns =
+    "id, method, method_kind, translation_scale, dataset, dataset_root, protocol, alignment, intrinsics, "
+    "options_json, config_key, shard, tool_version, host, started_at, finished_at, status";
+
+RunRecord ReadRun(const Row& q) {
   RunRecord r;
   r.id = q.Int(0);
   r.method = q.Text(1);
@@ -143,13 +59,60 @@ std::string SequenceColumns() {
   for (const MetricDefinition& m : MetricDefinitions()) columns += ", " + std::string(m.name);
   return columns + ", segments, privileged, alignment, elapsed_s, frames_per_s";
 }
-std::size_t SequenceColumnCount() { return 7 + MetricDefinitions().size() + 5; }
 
-constexpr const char* kRunColumns =
-    "id, method, method_kind, translation_scale, dataset, dataset_root, protocol, alignment, intrinsics, "
-    "options_json, config_key, shard, tool_version, host, started_at, finished_at, status";
+std::string Placeholders(std::size_t n) {
+  std::string out = "?";
+  for (std::size_t i = 1; i < n; ++i) out += ",?";
+  return out;
+}
+
+std::vector<SegmentError> UnpackSegments(const std::vector<double>& rows) {
+  std::vector<SegmentError> out;
+  out.reserve(rows.size() / 6);
+  for (std::size_t i = 0; i + 6 <= rows.size(); i += 6) {
+    SegmentError s;
+    s.first = static_cast<std::size_t>(rows[i]);
+    s.last = static_cast<std::size_t>(rows[i + 1]);
+    s.length_m = rows[i + 2];
+    s.t_err = rows[i + 3];
+    s.r_err = rows[i + 4];
+    s.speed_mps = rows[i + 5];
+    out.push_back(s);
+  }
+  return out;
+}
+
+std::unique_ptr<store::Connection> Open(const std::string& location) {
+  if (store::IsPostgresUrl(location)) return store::OpenPostgres(location);
+  return store::OpenSqlite(location);
+}
+
+// Runs `attempt` until it does not meet the store busy, for up to `window_s`;
+// the pause grows from 10 ms to 1 s, with a per-process offset so that
+// writers that collided do not collide again in step.
+void RetryWhileBusy(double window_s, const std::function<void()>& attempt) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(window_s);
+  auto pause = std::chrono::milliseconds(10 + static_cast<int>(std::hash<std::thread::id>{}(std::this_thread::get_id()) % 10));
+  for (;;) {
+    try {
+      attempt();
+      return;
+    } catch (const store::RetryableStoreError&) {
+      if (std::chrono::steady_clock::now() + pause > deadline) throw;
+    }
+    std::this_thread::sleep_for(pause);
+    pause = std::min(pause * 2, std::chrono::milliseconds(1000));
+  }
+}
 
 }  // namespace
+
+bool IsStoreUrl(const std::string& location) { return store::IsPostgresUrl(location); }
+
+std::string DescribeStoreLocation(const std::string& location) {
+  if (store::IsPostgresUrl(location)) return store::MaskPassword(location);
+  return std::filesystem::absolute(location).string();
+}
 
 std::string ToString(SequenceStatus status) {
   switch (status) {
@@ -171,183 +134,131 @@ SequenceEvaluation ToEvaluation(const SequenceRecord& r) {
   return e;
 }
 
-ResultsStore::ResultsStore(const std::filesystem::path& path) : path_(path) {
-  if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
-                      nullptr) != SQLITE_OK) {
-    const std::string message = db_ != nullptr ? sqlite3_errmsg(db_) : "out of memory";
-    sqlite3_close(db_);
-    db_ = nullptr;
-    throw StoreError(path.string() + ": cannot open the results store (" + message + ")");
-  }
-  sqlite3_busy_timeout(db_, 30000);
-  try {
-    Execute("PRAGMA journal_mode=WAL");
-    Execute("PRAGMA foreign_keys=ON");
-    Execute("PRAGMA synchronous=NORMAL");
-    Migrate();
-  } catch (...) {
-    sqlite3_close(db_);
-    db_ = nullptr;
-    throw;
-  }
+ResultsStore::ResultsStore(const std::string& location) : connection_(Open(location)) {
+  RetryWhileBusy(kRetryWindowS, [&] { store::Migrate(*connection_); });
 }
 
-ResultsStore::~ResultsStore() { sqlite3_close(db_); }
+ResultsStore::~ResultsStore() = default;
 
-void ResultsStore::Execute(const std::string& sql) {
-  char* error = nullptr;
-  if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &error) != SQLITE_OK) {
-    const std::string message = error != nullptr ? error : sqlite3_errmsg(db_);
-    sqlite3_free(error);
-    throw StoreError(path_.string() + ": results store: " + message);
-  }
-}
+const std::string& ResultsStore::description() const { return connection_->description(); }
+bool ResultsStore::is_postgres() const { return store::IsPostgresUrl(connection_->description()); }
 
-void ResultsStore::Migrate() {
-  int version = 0;
-  {
-    Statement q(db_, "PRAGMA user_version", path_.string());
-    if (q.Step()) version = static_cast<int>(q.Int(0));
-  }
-  if (version > kSchemaVersion) {
-    throw StoreError(path_.string() + ": results store schema version " + std::to_string(version) +
-                     " is newer than this vo-bench knows (" + std::to_string(kSchemaVersion) +
-                     "); expected a store written by this or an older version");
-  }
-  for (int v = version; v < kSchemaVersion; ++v) {
-    Execute("BEGIN IMMEDIATE");
+void ResultsStore::Transaction(const std::function<void()>& body) {
+  RetryWhileBusy(kRetryWindowS, [&] {
+    connection_->Begin();
     try {
-      Execute(kMigrations[v]);
-      Execute("PRAGMA user_version = " + std::to_string(v + 1));
-      Execute("COMMIT");
+      body();
+      connection_->Commit();
     } catch (...) {
-      sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+      connection_->Rollback();
       throw;
     }
-  }
-  // A metric added to Scores without the migration that adds its column
-  // would fail on the first write, after a method has run: say so at open.
-  std::vector<std::string> columns;
-  {
-    Statement q(db_, "PRAGMA table_info(sequences)", path_.string());
-    while (q.Step()) columns.push_back(q.Text(1));
-  }
-  for (const MetricDefinition& m : MetricDefinitions()) {
-    if (std::find(columns.begin(), columns.end(), m.name) == columns.end()) {
-      throw StoreError(path_.string() + ": results store schema version " + std::to_string(kSchemaVersion) +
-                       " has no column for metric " + std::string(m.name) + " (a migration is missing)");
-    }
-  }
+  });
 }
 
 std::int64_t ResultsStore::BeginRun(RunRecord run) {
-  Statement q(db_,
-              "INSERT INTO runs (method, method_kind, translation_scale, dataset, dataset_root, protocol, alignment, "
-              "intrinsics, options_json, config_key, shard, tool_version, host, started_at, finished_at, status) "
-              "VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)",
-              path_.string());
-  q.Bind(1, run.method).Bind(2, run.method_kind).Bind(3, run.translation_scale).Bind(4, run.dataset);
-  q.Bind(5, run.dataset_root).Bind(6, run.protocol).Bind(7, run.alignment).Bind(8, run.intrinsics);
-  q.Bind(9, run.options.dump()).Bind(10, run.config_key).Bind(11, run.shard).Bind(12, run.tool_version);
-  q.Bind(13, run.host).Bind(14, run.started_at).Bind(15, run.finished_at);
-  q.Bind(16, run.status.empty() ? std::string("running") : run.status);
-  q.Step();
-  return sqlite3_last_insert_rowid(db_);
+  std::int64_t id = 0;
+  Transaction([&] {
+    id = connection_->Query(
+                        "INSERT INTO runs (method, method_kind, translation_scale, dataset, dataset_root, protocol, "
+                        "alignment, intrinsics, options_json, config_key, shard, tool_version, host, started_at, "
+                        "finished_at, status) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?) RETURNING id",
+                        {run.method, run.method_kind, run.translation_scale, run.dataset, run.dataset_root, run.protocol,
+                         run.alignment, run.intrinsics, run.options.dump(), run.config_key, run.shard,
+                         run.tool_version, run.host, run.started_at, run.finished_at,
+                         run.status.empty() ? std::string("running") : run.status})
+             .at(0)
+             .Int(0);
+  });
+  return id;
 }
 
 void ResultsStore::FinishRun(std::int64_t run_id, const std::string& status) {
-  Statement q(db_, "UPDATE runs SET status = ?, finished_at = strftime('%Y-%m-%dT%H:%M:%SZ','now') WHERE id = ?",
-              path_.string());
-  q.Bind(1, status).Bind(2, run_id);
-  q.Step();
+  Transaction([&] {
+    connection_->Query("UPDATE runs SET status = ?, finished_at = ? WHERE id = ?", {status, UtcTimestamp(), run_id});
+  });
 }
 
-std::optional<RunRecord> ResultsStore::FindResumableRun(const std::string& config_key, const std::string& shard) {
-  Statement q(db_,
-              std::string("SELECT ") + kRunColumns +
-                  " FROM runs WHERE config_key = ? AND shard = ? AND status != 'finished' ORDER BY id DESC LIMIT 1",
-              path_.string());
-  q.Bind(1, config_key).Bind(2, shard);
-  if (!q.Step()) return std::nullopt;
-  return ReadRun(q);
+std::optional<RunRecord> ResultsStore::LatestRun(const std::string& config_key, const std::string& shard) {
+  const std::vector<Row> rows =
+      connection_->Query(std::string("SELECT ") + kRunColumns +
+                             " FROM runs WHERE config_key = ? AND shard = ? ORDER BY id DESC LIMIT 1",
+                         {config_key, shard});
+  if (rows.empty()) return std::nullopt;
+  return ReadRun(rows[0]);
 }
 
 void ResultsStore::RecordSequence(const SequenceRecord& r, const std::vector<SegmentError>& segments,
                                   const Trajectory& gt, const Trajectory& estimate) {
-  Execute("BEGIN IMMEDIATE");
-  try {
-    {
-      std::string placeholders = "?";
-      for (std::size_t i = 1; i < SequenceColumnCount(); ++i) placeholders += ",?";
-      Statement q(db_, "INSERT OR REPLACE INTO sequences (" + SequenceColumns() + ") VALUES (" + placeholders + ")",
-                  path_.string());
-      q.Bind(1, r.run_id).Bind(2, r.sequence_id).Bind(3, ToString(r.status)).Bind(4, r.reason);
-      q.Bind(5, static_cast<std::int64_t>(r.frames)).Bind(6, r.tags.dump()).Bind(7, r.metadata.dump());
-      int c = 8;
-      for (const MetricDefinition& m : MetricDefinitions()) q.Bind(c++, r.scores.*(m.field));
-      q.Bind(c, static_cast<std::int64_t>(r.segments)).Bind(c + 1, std::int64_t{r.privileged ? 1 : 0});
-      q.Bind(c + 2, r.alignment).BindDouble(c + 3, r.elapsed_s).BindDouble(c + 4, r.frames_per_s);
-      q.Step();
+  std::vector<Value> record = {r.run_id, r.sequence_id, ToString(r.status), r.reason,
+                               static_cast<std::int64_t>(r.frames), r.tags.dump(), r.metadata.dump()};
+  for (const MetricDefinition& m : MetricDefinitions()) record.push_back(store::OptionalValue(r.scores.*(m.field)));
+  record.insert(record.end(), {static_cast<std::int64_t>(r.segments), std::int64_t{r.privileged ? 1 : 0}, r.alignment,
+                               r.elapsed_s, r.frames_per_s});
+  store::Blob segment_rows;
+  if (!segments.empty()) {
+    std::vector<double> rows;
+    rows.reserve(segments.size() * 6);
+    for (const SegmentError& s : segments) {
+      rows.insert(rows.end(), {static_cast<double>(s.first), static_cast<double>(s.last), s.length_m, s.t_err, s.r_err,
+                               s.speed_mps});
     }
-    if (!segments.empty()) {
-      std::vector<double> rows;
-      rows.reserve(segments.size() * 6);
-      for (const SegmentError& s : segments) {
-        rows.insert(rows.end(), {static_cast<double>(s.first), static_cast<double>(s.last), s.length_m, s.t_err,
-                                 s.r_err, s.speed_mps});
-      }
-      Statement q(db_, "INSERT OR REPLACE INTO segment_errors (run_id, sequence_id, rows) VALUES (?,?,?)",
-                  path_.string());
-      q.Bind(1, r.run_id).Bind(2, r.sequence_id).BindBlob(3, rows.data(), rows.size() * sizeof(double));
-      q.Step();
-    }
-    for (const auto& [kind, trajectory] : {std::pair<const char*, const Trajectory*>{"gt", &gt}, {"estimate", &estimate}}) {
-      if (trajectory->empty()) continue;
-      std::vector<double> poses;
-      poses.reserve(trajectory->size() * 12);
-      for (const Rigid3d& p : trajectory->poses) {
-        for (int row = 0; row < 3; ++row) {
-          for (int col = 0; col < 4; ++col) poses.push_back(col < 3 ? p.rotation(row, col) : p.translation(row));
-        }
-      }
-      Statement q(db_,
-                  "INSERT OR REPLACE INTO trajectories (run_id, sequence_id, kind, poses, t_ns, frame_ids) "
-                  "VALUES (?,?,?,?,?,?)",
-                  path_.string());
-      q.Bind(1, r.run_id).Bind(2, r.sequence_id).Bind(3, std::string(kind));
-      q.BindBlob(4, poses.data(), poses.size() * sizeof(double));
-      q.BindBlob(5, trajectory->t_ns.data(), trajectory->t_ns.size() * sizeof(std::int64_t));
-      q.BindBlob(6, trajectory->frame_ids.data(), trajectory->frame_ids.size() * sizeof(std::int64_t));
-      q.Step();
-    }
-    Execute("COMMIT");
-  } catch (...) {
-    sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
-    throw;
+    segment_rows = store::PackBlob(rows);
   }
+  std::vector<std::vector<Value>> trajectories;
+  for (const auto& [kind, trajectory] : {std::pair<const char*, const Trajectory*>{"gt", &gt}, {"estimate", &estimate}}) {
+    if (trajectory->empty()) continue;
+    std::vector<double> poses;
+    poses.reserve(trajectory->size() * 12);
+    for (const Rigid3d& p : trajectory->poses) {
+      for (int row = 0; row < 3; ++row) {
+        for (int col = 0; col < 4; ++col) poses.push_back(col < 3 ? p.rotation(row, col) : p.translation(row));
+      }
+    }
+    trajectories.push_back({r.run_id, r.sequence_id, std::string(kind), store::PackBlob(poses),
+                            store::PackBlob(trajectory->t_ns), store::PackBlob(trajectory->frame_ids)});
+  }
+  const std::string insert =
+      "INSERT INTO sequences (" + SequenceColumns() + ") VALUES (" + Placeholders(record.size()) + ")";
+  Transaction([&] {
+    // A sequence stored again replaces its rows (the delete cascades to its
+    // segments and trajectories): the same statements on both engines.
+    connection_->Query("DELETE FROM sequences WHERE run_id = ? AND sequence_id = ?", {r.run_id, r.sequence_id});
+    connection_->Query(insert, record);
+    if (!segments.empty()) {
+      connection_->Query("INSERT INTO segment_errors (run_id, sequence_id, rows) VALUES (?,?,?)",
+                         {r.run_id, r.sequence_id, segment_rows});
+    }
+    for (const std::vector<Value>& t : trajectories) {
+      connection_->Query(
+          "INSERT INTO trajectories (run_id, sequence_id, kind, poses, t_ns, frame_ids) VALUES (?,?,?,?,?,?)", t);
+    }
+  });
 }
 
 std::vector<std::string> ResultsStore::StoredSequences(std::int64_t run_id) {
-  Statement q(db_, "SELECT sequence_id FROM sequences WHERE run_id = ? ORDER BY sequence_id", path_.string());
-  q.Bind(1, run_id);
   std::vector<std::string> out;
-  while (q.Step()) out.push_back(q.Text(0));
+  for (const Row& r : connection_->Query("SELECT sequence_id FROM sequences WHERE run_id = ? ORDER BY sequence_id",
+                                         {run_id})) {
+    out.push_back(r.Text(0));
+  }
   return out;
 }
 
 std::vector<RunRecord> ResultsStore::Runs() {
-  Statement q(db_, std::string("SELECT ") + kRunColumns + " FROM runs ORDER BY id", path_.string());
   std::vector<RunRecord> out;
-  while (q.Step()) out.push_back(ReadRun(q));
+  for (const Row& r : connection_->Query(std::string("SELECT ") + kRunColumns + " FROM runs ORDER BY id", {})) {
+    out.push_back(ReadRun(r));
+  }
   return out;
 }
 
 std::vector<SequenceRecord> ResultsStore::Sequences(std::int64_t run_id) {
-  Statement q(db_, "SELECT " + SequenceColumns() + " FROM sequences WHERE run_id = ? ORDER BY sequence_id",
-              path_.string());
-  q.Bind(1, run_id);
+  const std::vector<Row> rows = connection_->Query(
+      "SELECT " + SequenceColumns() + " FROM sequences WHERE run_id = ? ORDER BY sequence_id", {run_id});
   std::vector<SequenceRecord> out;
-  while (q.Step()) {
+  out.reserve(rows.size());
+  for (const Row& q : rows) {
     SequenceRecord r;
     r.run_id = q.Int(0);
     r.sequence_id = q.Text(1);
@@ -356,7 +267,7 @@ std::vector<SequenceRecord> ResultsStore::Sequences(std::int64_t run_id) {
     r.frames = static_cast<std::size_t>(q.Int(4));
     r.tags = nlohmann::json::parse(q.Text(5), nullptr, false);
     r.metadata = nlohmann::json::parse(q.Text(6), nullptr, false);
-    int c = 7;
+    std::size_t c = 7;
     for (const MetricDefinition& m : MetricDefinitions()) r.scores.*(m.field) = q.OptionalDouble(c++);
     r.segments = static_cast<std::size_t>(q.Int(c));
     r.privileged = q.Int(c + 1) != 0;
@@ -368,46 +279,28 @@ std::vector<SequenceRecord> ResultsStore::Sequences(std::int64_t run_id) {
   return out;
 }
 
-namespace {
-std::vector<SegmentError> UnpackSegments(const std::vector<double>& rows) {
-  std::vector<SegmentError> out;
-  out.reserve(rows.size() / 6);
-  for (std::size_t i = 0; i + 6 <= rows.size(); i += 6) {
-    SegmentError s;
-    s.first = static_cast<std::size_t>(rows[i]);
-    s.last = static_cast<std::size_t>(rows[i + 1]);
-    s.length_m = rows[i + 2];
-    s.t_err = rows[i + 3];
-    s.r_err = rows[i + 4];
-    s.speed_mps = rows[i + 5];
-    out.push_back(s);
-  }
-  return out;
-}
-}  // namespace
-
 std::vector<SegmentError> ResultsStore::Segments(std::int64_t run_id, const std::string& sequence_id) {
-  Statement q(db_, "SELECT rows FROM segment_errors WHERE run_id = ? AND sequence_id = ?", path_.string());
-  q.Bind(1, run_id).Bind(2, sequence_id);
-  if (!q.Step()) return {};
-  return UnpackSegments(q.Blob<double>(0));
+  const std::vector<Row> rows = connection_->Query(
+      "SELECT rows FROM segment_errors WHERE run_id = ? AND sequence_id = ?", {run_id, sequence_id});
+  if (rows.empty()) return {};
+  return UnpackSegments(rows[0].Unpack<double>(0));
 }
 
 std::map<std::string, std::vector<SegmentError>> ResultsStore::SegmentsOfRun(std::int64_t run_id) {
-  Statement q(db_, "SELECT sequence_id, rows FROM segment_errors WHERE run_id = ?", path_.string());
-  q.Bind(1, run_id);
   std::map<std::string, std::vector<SegmentError>> out;
-  while (q.Step()) out[q.Text(0)] = UnpackSegments(q.Blob<double>(1));
+  for (const Row& r : connection_->Query("SELECT sequence_id, rows FROM segment_errors WHERE run_id = ?", {run_id})) {
+    out[r.Text(0)] = UnpackSegments(r.Unpack<double>(1));
+  }
   return out;
 }
 
 Trajectory ResultsStore::LoadTrajectory(std::int64_t run_id, const std::string& sequence_id, const std::string& kind) {
-  Statement q(db_, "SELECT poses, t_ns, frame_ids FROM trajectories WHERE run_id = ? AND sequence_id = ? AND kind = ?",
-              path_.string());
-  q.Bind(1, run_id).Bind(2, sequence_id).Bind(3, kind);
+  const std::vector<Row> rows = connection_->Query(
+      "SELECT poses, t_ns, frame_ids FROM trajectories WHERE run_id = ? AND sequence_id = ? AND kind = ?",
+      {run_id, sequence_id, kind});
   Trajectory t;
-  if (!q.Step()) return t;
-  const std::vector<double> poses = q.Blob<double>(0);
+  if (rows.empty()) return t;
+  const std::vector<double> poses = rows[0].Unpack<double>(0);
   for (std::size_t i = 0; i + 12 <= poses.size(); i += 12) {
     Rigid3d p;
     for (int row = 0; row < 3; ++row) {
@@ -416,37 +309,134 @@ Trajectory ResultsStore::LoadTrajectory(std::int64_t run_id, const std::string& 
     }
     t.poses.push_back(p);
   }
-  t.t_ns = q.Blob<std::int64_t>(1);
-  t.frame_ids = q.Blob<std::int64_t>(2);
+  t.t_ns = rows[0].Unpack<std::int64_t>(1);
+  t.frame_ids = rows[0].Unpack<std::int64_t>(2);
   return t;
 }
 
-std::size_t ResultsStore::MergeFrom(const std::filesystem::path& other) {
+std::size_t ResultsStore::MergeFrom(const std::string& other, MergeSummary* summary) {
   ResultsStore source(other);  // validates and migrates the other store
-  std::size_t copied = 0;
+  MergeSummary done;
   for (const RunRecord& run : source.Runs()) {
-    {
-      Statement q(db_, "SELECT COUNT(*) FROM runs WHERE config_key = ? AND shard = ? AND started_at = ? AND host = ?",
-                  path_.string());
-      q.Bind(1, run.config_key).Bind(2, run.shard).Bind(3, run.started_at).Bind(4, run.host);
-      if (q.Step() && q.Int(0) > 0) continue;
+    const std::vector<Row> existing = connection_->Query(
+        "SELECT id, status, finished_at FROM runs WHERE config_key = ? AND shard = ? AND started_at = ? AND host = ? "
+        "ORDER BY id LIMIT 1",
+        {run.config_key, run.shard, run.started_at, run.host});
+    std::int64_t id = 0;
+    std::set<std::string> present;
+    bool changed = false;
+    if (existing.empty()) {
+      // Created with the source's status only once every sequence is in:
+      // a merge killed half-way leaves a run that the next merge completes.
+      RunRecord copy = run;
+      copy.status = "running";
+      copy.finished_at.clear();
+      id = BeginRun(copy);
+      ++done.runs_copied;
+    } else {
+      id = existing[0].Int(0);
+      for (const std::string& s : StoredSequences(id)) present.insert(s);
+      changed = existing[0].Text(1) != run.status || existing[0].Text(2) != run.finished_at;
     }
-    const std::int64_t new_id = BeginRun(run);
-    {
-      Statement q(db_, "UPDATE runs SET status = ?, finished_at = ? WHERE id = ?", path_.string());
-      q.Bind(1, run.status).Bind(2, run.finished_at).Bind(3, new_id);
-      q.Step();
-    }
+    // One sequence per transaction, as the runner writes them: a merge of a
+    // large shard never holds the write lock for long.
     for (SequenceRecord s : source.Sequences(run.id)) {
+      if (present.count(s.sequence_id) > 0) continue;
       const std::vector<SegmentError> segments = source.Segments(run.id, s.sequence_id);
       const Trajectory gt = source.LoadTrajectory(run.id, s.sequence_id, "gt");
       const Trajectory est = source.LoadTrajectory(run.id, s.sequence_id, "estimate");
-      s.run_id = new_id;
+      s.run_id = id;
       RecordSequence(s, segments, gt, est);
+      ++done.sequences_copied;
+      changed = true;
     }
-    ++copied;
+    Transaction([&] {
+      connection_->Query("UPDATE runs SET status = ?, finished_at = ? WHERE id = ?", {run.status, run.finished_at, id});
+    });
+    if (!existing.empty() && changed) ++done.runs_updated;
   }
-  return copied;
+  if (summary != nullptr) *summary = done;
+  return done.runs_copied;
+}
+
+std::int64_t ResultsStore::BeginSubmission(const SubmissionRecord& s) {
+  std::int64_t id = 0;
+  Transaction([&] {
+    id = connection_->Query(
+                        "INSERT INTO submissions (scheduler, array_job, merge_job, tasks, directory, "
+                        "run_arguments_json, submitted_at, merged_at) VALUES (?,?,?,?,?,?,?,?) RETURNING id",
+                        {s.scheduler, s.array_job, s.merge_job, static_cast<std::int64_t>(s.tasks), s.directory,
+                         s.run_arguments.dump(), s.submitted_at.empty() ? UtcTimestamp() : s.submitted_at, s.merged_at})
+             .at(0)
+             .Int(0);
+  });
+  return id;
+}
+
+void ResultsStore::SetSubmissionJobs(std::int64_t id, const std::string& array_job, const std::string& merge_job) {
+  Transaction([&] {
+    connection_->Query("UPDATE submissions SET array_job = ?, merge_job = ? WHERE id = ?", {array_job, merge_job, id});
+  });
+}
+
+void ResultsStore::DeleteSubmission(std::int64_t id) {
+  Transaction([&] {
+    connection_->Query("DELETE FROM submission_shards WHERE submission_id = ?", {id});
+    connection_->Query("DELETE FROM submissions WHERE id = ?", {id});
+  });
+}
+
+void ResultsStore::RecordShardOutcomes(std::int64_t id, const std::vector<ShardOutcome>& shards) {
+  Transaction([&] {
+    if (connection_->Query("SELECT id FROM submissions WHERE id = ?", {id}).empty()) {
+      throw StoreError(description() + ": no submission " + std::to_string(id) +
+                       " in this store; expected the store that `vo-bench submit` recorded it in");
+    }
+    connection_->Query("DELETE FROM submission_shards WHERE submission_id = ?", {id});
+    for (const ShardOutcome& o : shards) {
+      connection_->Query(
+          "INSERT INTO submission_shards (submission_id, shard, store, state, detail, stored, selected, ok, failed) "
+          "VALUES (?,?,?,?,?,?,?,?,?)",
+          {id, static_cast<std::int64_t>(o.shard), o.store, o.state, o.detail, static_cast<std::int64_t>(o.stored),
+           o.selected ? Value(static_cast<std::int64_t>(*o.selected)) : Value(), static_cast<std::int64_t>(o.ok),
+           static_cast<std::int64_t>(o.failed)});
+    }
+    connection_->Query("UPDATE submissions SET merged_at = ? WHERE id = ?", {UtcTimestamp(), id});
+  });
+}
+
+std::vector<SubmissionRecord> ResultsStore::Submissions() {
+  std::vector<SubmissionRecord> out;
+  for (const Row& r : connection_->Query("SELECT id, scheduler, array_job, merge_job, tasks, directory, "
+                                         "run_arguments_json, submitted_at, merged_at FROM submissions ORDER BY id",
+                                         {})) {
+    SubmissionRecord s;
+    s.id = r.Int(0);
+    s.scheduler = r.Text(1);
+    s.array_job = r.Text(2);
+    s.merge_job = r.Text(3);
+    s.tasks = static_cast<std::size_t>(r.Int(4));
+    s.directory = r.Text(5);
+    s.run_arguments = nlohmann::json::parse(r.Text(6), nullptr, false);
+    s.submitted_at = r.Text(7);
+    s.merged_at = r.Text(8);
+    for (const Row& q : connection_->Query("SELECT shard, store, state, detail, stored, selected, ok, failed "
+                                           "FROM submission_shards WHERE submission_id = ? ORDER BY shard",
+                                           {s.id})) {
+      ShardOutcome o;
+      o.shard = static_cast<std::size_t>(q.Int(0));
+      o.store = q.Text(1);
+      o.state = q.Text(2);
+      o.detail = q.Text(3);
+      o.stored = static_cast<std::size_t>(q.Int(4));
+      if (!q.IsNull(5)) o.selected = static_cast<std::size_t>(q.Int(5));
+      o.ok = static_cast<std::size_t>(q.Int(6));
+      o.failed = static_cast<std::size_t>(q.Int(7));
+      s.shards.push_back(std::move(o));
+    }
+    out.push_back(std::move(s));
+  }
+  return out;
 }
 
 }  // namespace vo

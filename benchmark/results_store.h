@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -15,9 +16,11 @@
 #include "metrics/trajectory.h"
 #include "util/input_error.h"
 
-struct sqlite3;
-
 namespace vo {
+
+namespace store {
+class Connection;  // the engine behind the store (benchmark/store/sql_connection.h)
+}  // namespace store
 
 // One `vo-bench run` (or one shard of it).
 struct RunRecord {
@@ -59,12 +62,14 @@ struct SequenceRecord {
   double frames_per_s = 0;
 };
 
-// The store cannot do what was asked: it cannot be opened or migrated, a
-// write failed (disk full, locked past the busy timeout), or it was written
-// by a newer vo-bench. Distinct from InputError (bad user files) so that the
-// runner stops the whole run on it, instead of failing one sequence, and
-// never loses results silently. An InputError still, for the command line:
-// one line naming the store file.
+// The store cannot do what was asked: it cannot be opened or migrated (a
+// file that is not a store, an unreachable or refusing PostgreSQL server,
+// wrong credentials), a write failed (disk full, still locked after the busy
+// timeout and the retries), or it was written by a newer vo-bench. Distinct
+// from InputError (bad user files) so that the runner stops the whole run on
+// it, instead of failing one sequence, and never loses results silently. An
+// InputError still, for the command line: one line naming the store (a URL's
+// password masked).
 class StoreError : public InputError {
  public:
   using InputError::InputError;
@@ -74,32 +79,86 @@ class StoreError : public InputError {
 // segment count, alignment; no segment errors).
 SequenceEvaluation ToEvaluation(const SequenceRecord& record);
 
-// The results store: one SQLite file (WAL, one transaction per sequence),
-// schema versioned through PRAGMA user_version and migrated on open. Keeps
-// runs, per-sequence status and metrics, per-segment errors and the GT and
-// estimated trajectories, so reports can be recomputed under another
-// protocol without rerunning a method. Several processes may write one file.
+// A store location that is a PostgreSQL URL (postgresql:// or postgres://)
+// rather than a SQLite file.
+bool IsStoreUrl(const std::string& location);
+// The location as messages and records show it: a file's absolute path, or
+// the URL with its password masked.
+std::string DescribeStoreLocation(const std::string& location);
+
+// What the merge job of a cluster submission found for one shard.
+struct ShardOutcome {
+  std::size_t shard = 0;
+  std::string store;   // the shard's store
+  std::string state;   // done, failed
+  std::string detail;  // why it failed ("no shard store", "run interrupted: 2 of 3 sequences stored"...)
+  std::size_t stored = 0;                // sequences in the shard's run (ok or failed)
+  std::optional<std::size_t> selected;   // sequences the shard set out to score, when recorded
+  std::size_t ok = 0;
+  std::size_t failed = 0;                // stored failed or timeout
+};
+
+// One `vo-bench submit`: a scheduler job array of shard tasks, each with its
+// own store in `directory`, and the merge job that depends on it.
+struct SubmissionRecord {
+  std::int64_t id = 0;
+  std::string scheduler;   // slurm
+  std::string array_job;   // the scheduler's job id of the array; empty until submitted
+  std::string merge_job;   // the merge job's id
+  std::size_t tasks = 0;
+  std::string directory;   // batch scripts, shards/, logs/
+  nlohmann::json run_arguments = nlohmann::json::array();  // of `vo-bench run`, without --db, --shard, --resume
+  std::string submitted_at;
+  std::string merged_at;   // empty until the merge job has run
+  std::vector<ShardOutcome> shards;  // from the newest merge; empty before it
+};
+
+// What MergeFrom did.
+struct MergeSummary {
+  std::size_t runs_copied = 0;   // runs new to this store
+  std::size_t runs_updated = 0;  // runs already here that got sequences or a new status
+  std::size_t sequences_copied = 0;
+};
+
+// The results store, behind one interface for two engines:
+//  - a SQLite file (the default; any path): WAL journal, a busy timeout and
+//    whole-transaction retries, so several processes on one machine write
+//    one file at once without losing or duplicating a row;
+//  - a PostgreSQL database (a postgresql:// or postgres:// URL), for a team
+//    or a cluster: many writers on many hosts.
+// Both hold the same schema (benchmark/store/schema.cc), versioned and
+// migrated on open, with one transaction per sequence: runs, per-sequence
+// status and metrics, per-segment errors and the GT and estimated
+// trajectories, so reports can be recomputed under another protocol without
+// rerunning a method and a killed run resumes where it stopped.
 class ResultsStore {
  public:
-  static constexpr int kSchemaVersion = 1;
+  static constexpr int kSchemaVersion = 2;
 
-  // Opens or creates; throws StoreError naming the file on any failure
-  // (not a SQLite file, a newer schema than this tool knows, locked...).
-  // Every other member throws StoreError when SQLite fails.
-  explicit ResultsStore(const std::filesystem::path& path);
+  // Opens or creates the store at `location` (a file path or a PostgreSQL
+  // URL); throws StoreError naming it on any failure (not a SQLite file, a
+  // newer schema than this tool knows, a server that cannot be reached or
+  // refuses the credentials...). Every other member throws StoreError when
+  // the engine fails.
+  explicit ResultsStore(const std::string& location);
   ~ResultsStore();
   ResultsStore(const ResultsStore&) = delete;
   ResultsStore& operator=(const ResultsStore&) = delete;
 
-  const std::filesystem::path& path() const { return path_; }
+  // The location for messages: the path, or the URL with its password masked.
+  const std::string& description() const;
+  bool is_postgres() const;
 
   std::int64_t BeginRun(RunRecord run);
   void FinishRun(std::int64_t run_id, const std::string& status);
-  // The newest run with this configuration that is not finished, for --resume.
-  std::optional<RunRecord> FindResumableRun(const std::string& config_key, const std::string& shard);
+  // The newest run with this configuration and shard, whatever its status,
+  // for --resume: an unfinished one is continued, a finished one has nothing
+  // left to do.
+  std::optional<RunRecord> LatestRun(const std::string& config_key, const std::string& shard);
 
   // Stores one scored sequence atomically: its record, its segment errors and
-  // both trajectories (either may be empty).
+  // both trajectories (either may be empty). A sequence stored again replaces
+  // the earlier rows.
   void RecordSequence(const SequenceRecord& record, const std::vector<SegmentError>& segments,
                       const Trajectory& gt, const Trajectory& estimate);
   // Sequences already stored for a run (ok or failed), for --resume.
@@ -113,18 +172,32 @@ class ResultsStore {
   // kind: "gt" or "estimate"; empty when not stored.
   Trajectory LoadTrajectory(std::int64_t run_id, const std::string& sequence_id, const std::string& kind);
 
-  // Copies every run of `other` (with its sequences, segments, trajectories)
-  // into this store under new run ids; returns the number of runs copied.
-  // Runs already present (same config_key, shard, started_at and host) are
-  // skipped, so merging the same shard twice copies it once.
-  std::size_t MergeFrom(const std::filesystem::path& other);
+  // Copies every run of the store at `other` (with its sequences, segments,
+  // trajectories) into this store under new run ids; returns the number of
+  // runs new to this store. A run already here (same config_key, shard,
+  // started_at and host: the same run merged before) gets the sequences it
+  // lacks and the source's status, so merging a shard again after it was
+  // resumed completes it without duplicating a row.
+  std::size_t MergeFrom(const std::string& other, MergeSummary* summary = nullptr);
+
+  // Cluster submissions (`vo-bench submit`, `vo-bench status`).
+  std::int64_t BeginSubmission(const SubmissionRecord& submission);
+  void SetSubmissionJobs(std::int64_t id, const std::string& array_job, const std::string& merge_job);
+  void DeleteSubmission(std::int64_t id);  // a submission the scheduler refused
+  // The merge job's findings, replacing earlier ones; sets merged_at.
+  void RecordShardOutcomes(std::int64_t id, const std::vector<ShardOutcome>& shards);
+  std::vector<SubmissionRecord> Submissions();
 
  private:
-  void Execute(const std::string& sql);
-  void Migrate();
+  // Runs `body` as one write transaction: committed when it returns, rolled
+  // back when it throws. A transaction that meets the store busy (SQLite
+  // locked past its busy timeout, a PostgreSQL serialization failure) is
+  // rolled back and run again, with a growing pause, for up to
+  // kRetryWindowS; `body` must therefore only write through the store.
+  void Transaction(const std::function<void()>& body);
+  static constexpr double kRetryWindowS = 600;
 
-  std::filesystem::path path_;
-  sqlite3* db_ = nullptr;
+  std::unique_ptr<store::Connection> connection_;
 };
 
 }  // namespace vo

@@ -279,7 +279,7 @@ RunRecord MakeRunRecord(const RunOptions& o, const MethodManifest& method, const
                  {"selected", selected}};  // sequences this run (shard) sets out to score
   if (!o.predictions_dir.empty()) run.options["predictions"] = fs::absolute(o.predictions_dir).string();
   run.config_key = RunConfigKey(o, method);
-  run.shard = o.shard_count > 1 ? std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count) : "";
+  run.shard = ShardLabel(o.shard_index, o.shard_count);
   run.tool_version = kToolVersion;
   run.host = HostName();
   run.started_at = UtcTimestamp();
@@ -416,6 +416,10 @@ std::atomic<bool>& StopRequested() {
   return stop;
 }
 
+std::string ShardLabel(std::size_t index, std::size_t count) {
+  return count > 1 ? std::to_string(index) + "/" + std::to_string(count) : "";
+}
+
 std::string RunConfigKey(const RunOptions& o, const MethodManifest& method) {
   nlohmann::json j = {{"method", method.name},
                       {"manifest", method.file.string()},
@@ -462,12 +466,19 @@ RunSummary RunBenchmark(const RunOptions& o, const MethodManifest& method, const
   RunSummary summary;
   summary.selected = mine.size();
   std::vector<std::string> done;
+  bool was_finished = false;
   if (o.resume) {
-    if (std::optional<RunRecord> previous = store.FindResumableRun(run.config_key, run.shard)) {
+    // The newest run of this configuration and shard: an unfinished one is
+    // continued; a finished one has nothing left to do (a re-submitted
+    // cluster array runs every shard again, and the finished ones must not
+    // score their sequences a second time).
+    if (std::optional<RunRecord> previous = store.LatestRun(run.config_key, run.shard)) {
       summary.run_id = previous->id;
+      was_finished = previous->status == "finished";
       done = store.StoredSequences(previous->id);
-      report("resuming run " + std::to_string(previous->id) + ": " + std::to_string(done.size()) +
-                 " sequence(s) already stored",
+      report((was_finished ? "run " + std::to_string(previous->id) + " is finished: "
+                           : "resuming run " + std::to_string(previous->id) + ": ") +
+                 std::to_string(done.size()) + " sequence(s) already stored",
              false);
     }
   }
@@ -535,7 +546,10 @@ RunSummary RunBenchmark(const RunOptions& o, const MethodManifest& method, const
   }
 
   summary.interrupted = StopRequested();
-  store.FinishRun(summary.run_id, summary.interrupted ? "interrupted" : "finished");
+  // A finished run with nothing left to run keeps its finish time.
+  if (!(was_finished && pending.empty() && !summary.interrupted)) {
+    store.FinishRun(summary.run_id, summary.interrupted ? "interrupted" : "finished");
+  }
   summary.elapsed_s = std::chrono::duration<double>(Clock::now() - started).count();
   return summary;
 }

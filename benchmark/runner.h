@@ -80,6 +80,9 @@ Alignment ScoringAlignment(TranslationScale scale);
 RunSummary RunBenchmark(const RunOptions& options, const MethodManifest& method, const BackendFactory& factory,
                         ResultsStore& store);
 
+// The run record's shard: "i/n", or "" for a run that is not sharded (n = 1).
+std::string ShardLabel(std::size_t index, std::size_t count);
+
 // A stable key for "the same configuration" (resume and shard merging).
 std::string RunConfigKey(const RunOptions& options, const MethodManifest& method);
 

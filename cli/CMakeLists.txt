@@ -11,7 +11,8 @@ add_executable(vo-bench
   validate_command.cc
   synth_command.cc
   report_command.cc
-  import_command.cc)
+  import_command.cc
+  submit_command.cc)
 target_include_directories(vo-bench PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(vo-bench PRIVATE vo_reports vo_benchmark vo_gta_synth vo_loaders vo_metrics vo_util
   CLI11::CLI11 nlohmann_json::nlohmann_json)

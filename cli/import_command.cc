@@ -22,7 +22,7 @@ int RunImport(int argc, char** argv) {
   app.add_option("path", path, "the file (csv, json, zerovo) or folder of per-dataset files (zerovo)")->required();
   app.add_option("--method", options.method, "method name to store the results under")->required();
   app.add_option("--dataset", options.dataset, "dataset name (overrides the file's dataset column or name)");
-  app.add_option("--db", db, "results store (SQLite)")->capture_default_str();
+  app.add_option("--db", db, "results store: a SQLite file or a PostgreSQL URL")->capture_default_str();
   if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
   const std::optional<ImportFormat> format = ParseImportFormat(format_name);
   if (!format) throw InputError("import format " + format_name + ": expected csv, json or zerovo");

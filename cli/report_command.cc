@@ -53,7 +53,7 @@ int RunReport(int argc, char** argv) {
   std::vector<std::string> datasets, methods, by;
   bool sequences = false;
   std::size_t max_plots = 12;
-  app.add_option("--db", db, "results store (SQLite) to read")->capture_default_str();
+  app.add_option("--db", db, "results store to read: a SQLite file or a PostgreSQL URL")->capture_default_str();
   app.add_option("--protocol", protocol_name, "aggregation: zerovo (per-sequence means) or kitti (pooled segments)")
       ->capture_default_str();
   app.add_option("--format", format_name, "md, tex, html, csv or json (default: from the --out extension, else md)");
@@ -88,7 +88,7 @@ int RunReport(int argc, char** argv) {
   options.max_plotted_sequences = max_plots;
   options.leaderboard.datasets = SplitCommas(datasets);
   options.leaderboard.methods = SplitCommas(methods);
-  if (!fs::is_regular_file(db)) throw InputError("--db " + db + ": no such results store");
+  if (!IsStoreUrl(db) && !fs::is_regular_file(db)) throw InputError("--db " + db + ": no such results store");
 
   ResultsStore store(db);
   std::vector<std::string> known_methods, known_datasets;

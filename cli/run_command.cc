@@ -12,7 +12,9 @@
 #include <nlohmann/json.hpp>
 
 #include "benchmark/backend_factory.h"
+#include "benchmark/cluster/slurm.h"
 #include "cli/arguments.h"
+#include "cli/run_invocation.h"
 #include "cli/commands.h"
 #include "cli/table.h"
 #include "benchmark/method_manifest.h"
@@ -29,9 +31,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
-void OnInterrupt(int) {
+volatile std::sig_atomic_t stop_signal = SIGINT;
+int StopSignal() { return stop_signal; }
+
+void OnInterrupt(int sig) {
+  stop_signal = sig;
   StopRequested() = true;
-  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the process at once
+  std::signal(sig, SIG_DFL);  // a second Ctrl-C ends the process at once
 }
 
 // `--dataset gta` without VO_BENCH_GTA_ROOT: the built-in rendered sample
@@ -181,22 +187,24 @@ void PrintRunSummary(ResultsStore& store, const RunSummary& summary, const Metho
   std::printf("run %lld: %zu scored, %zu failed, %zu resumed of %zu selected in %.1f s%s; alignment %s%s; store %s\n",
               static_cast<long long>(summary.run_id), summary.scored, summary.failed, summary.resumed, summary.selected,
               summary.elapsed_s, summary.interrupted ? " (interrupted: --resume continues)" : "",
-              ToString(alignment).c_str(), IsPrivileged(alignment) ? " (privileged)" : "", fs::absolute(db).c_str());
+              ToString(alignment).c_str(), IsPrivileged(alignment) ? " (privileged)" : "", DescribeStoreLocation(db).c_str());
 }
 
 }  // namespace
 
-int RunRun(int argc, char** argv) {
+std::optional<int> ParseRunInvocation(int argc, char** argv, RunInvocation& out) {
   CLI::App app{"Run a VO method over every selected sequence of a dataset, score it and store the results.", argv[0]};
-  std::string dataset, method_name, db = "vo-bench.db", protocol_name = "zerovo", intrinsics, shard, predictions, log;
+  std::string dataset, method_name, protocol_name = "zerovo", intrinsics, predictions;
   std::vector<std::string> splits, ids, tags, loader_options, method_options;
-  RunOptions options;
+  RunOptions& options = out.options;
   app.add_option("--dataset", dataset, "dataset folder, or a name (kitti, nuscenes, argoverse2, youtube, gta) with VO_BENCH_<NAME>_ROOT set; "
                  "gta without VO_BENCH_GTA_ROOT runs on the built-in rendered sample (VO_BENCH_SAMPLE_DIR, "
                  "default ./vo-bench-sample, rendered when missing)")->required();
   app.add_option("--method", method_name, "method manifest name (`vo-bench methods`) or path")->required();
-  app.add_option("--db", db, "results store (SQLite)")->capture_default_str();
-  app.add_flag("--resume", options.resume, "continue the unfinished run with the same configuration in --db");
+  app.add_option("--db", out.db, "results store: a SQLite file, or a PostgreSQL URL postgresql://[user@]host[:port]/database "
+                 "(password from PGPASSWORD or ~/.pgpass)")->capture_default_str();
+  app.add_flag("--resume", options.resume,
+               "continue the newest run with the same configuration in --db (a finished one has nothing left to do)");
   app.add_option("--protocol", protocol_name, "zerovo or kitti")->capture_default_str();
   app.add_option("--intrinsics", intrinsics,
                  "what the method is given: gt, none, or noisy:LEVEL (relative sigma); default from the manifest "
@@ -209,43 +217,61 @@ int RunRun(int argc, char** argv) {
   app.add_option("--method-option", method_options,
                  "set or override an option of the method's manifest, KEY=VALUE (rotation_sigma=0.01, ...)");
   app.add_option("--jobs", options.jobs, "sequences in parallel")->capture_default_str();
-  app.add_option("--shard", shard, "i/n: score only sequences with index % n == i");
+  app.add_option("--shard", out.shard, "i/n: score only sequences with index % n == i");
   app.add_option("--predictions", predictions, "score trajectory files in DIR (one per sequence) instead of running");
   app.add_option("--seed", options.seed, "seed for noise models")->capture_default_str();
-  app.add_option("--log", log, "run log: external methods' stderr, one line per message (default: the store's name with .log)");
-  if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
+  app.add_option("--log", out.log, "run log: external methods' stderr, one line per message (default: the store's name "
+                 "with .log; vo-bench.log for a PostgreSQL store)");
+  if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return exit;
 
-  MethodManifest method = FindMethodManifest(method_name);
+  out.method = FindMethodManifest(method_name);
+  MethodManifest& method = out.method;
   if (intrinsics.empty()) intrinsics = method.intrinsics == IntrinsicsNeed::kGroundTruth ? "gt" : "none";
+  out.intrinsics = intrinsics;
   ApplyMethodOptions(method_options, method);
   options.dataset_root = ResolveDataset(dataset, options.dataset_kind);
   options.protocol = FindProtocol(protocol_name);
   if (options.protocol == nullptr) throw InputError("--protocol " + protocol_name + ": expected zerovo or kitti");
   ParseIntrinsics(intrinsics, options);
-  if (!shard.empty()) ParseShard(shard, options);
+  if (!out.shard.empty()) ParseShard(out.shard, options);
   options.selection.splits = splits;
   options.selection.ids = ids;
   for (const std::string& t : tags) options.selection.tags.push_back(SplitKeyValue(t, "--tag"));
   for (const std::string& l : loader_options) options.loader_options.insert(SplitKeyValue(l, "--loader-option"));
   ResolvePredictions(predictions, method, options);
-  if (log.empty()) log = fs::path(db).replace_extension(".log").string();
-  // Fails here, before any work, if something the method needs is missing.
-  const BackendFactory factory = MakeBackendFactory(method, log);
+  out.log_given = !out.log.empty();
+  if (out.log.empty()) {
+    out.log = IsStoreUrl(out.db) ? std::string("vo-bench.log") : fs::path(out.db).replace_extension(".log").string();
+  }
+  return std::nullopt;
+}
 
-  ResultsStore store(db);
+int RunRun(int argc, char** argv) {
+  RunInvocation run;
+  if (const std::optional<int> exit = ParseRunInvocation(argc, argv, run)) return *exit;
+  RunOptions& options = run.options;
+  const MethodManifest& method = run.method;
+  // Fails here, before any work, if something the method needs is missing.
+  const BackendFactory factory = MakeBackendFactory(method, run.log);
+
+  ResultsStore store(run.db);
   const bool tty = isatty(STDERR_FILENO) != 0;
   options.progress = StderrProgress(tty);
   std::signal(SIGINT, OnInterrupt);
+  // A cluster's scheduler stops a task (scancel, time limit, preemption,
+  // requeue) with SIGTERM before SIGKILL: the same clean stop as Ctrl-C.
+  std::signal(SIGTERM, OnInterrupt);
   const bool logs = method.kind == MethodKind::kProcess;
   std::fprintf(stderr, "vo-bench run: %s on %s (%s), protocol %s, intrinsics %s, results in %s%s%s\n",
                method.name.c_str(), options.dataset_root.c_str(), options.dataset_kind.c_str(),
-               options.protocol->Id().c_str(), intrinsics.c_str(), fs::absolute(db).c_str(), logs ? ", log " : "",
-               logs ? fs::absolute(log).c_str() : "");
+               options.protocol->Id().c_str(), run.intrinsics.c_str(), DescribeStoreLocation(run.db).c_str(),
+               logs ? ", log " : "", logs ? fs::absolute(run.log).c_str() : "");
   const RunSummary summary = RunBenchmark(options, method, factory, store);
   std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
   if (tty) std::fprintf(stderr, "\r\033[K");
-  PrintRunSummary(store, summary, method, *options.protocol, db);
-  return summary.interrupted ? 130 : kExitOk;
+  PrintRunSummary(store, summary, method, *options.protocol, run.db);
+  return summary.interrupted ? 128 + StopSignal() : kExitOk;
 }
 
 int RunMethods(int argc, char** argv) {
@@ -263,17 +289,52 @@ int RunMethods(int argc, char** argv) {
 }
 
 int RunMerge(int argc, char** argv) {
-  CLI::App app{"Merge result stores (e.g. one per shard) into one.", argv[0]};
+  CLI::App app{"Merge result stores (e.g. one per shard) into one; with --submission, the shard stores of a "
+               "`vo-bench submit` (what its merge job runs).",
+               argv[0]};
   std::string out;
   std::vector<std::string> inputs;
-  app.add_option("out", out, "the store to merge into (created if absent)")->required();
-  app.add_option("inputs", inputs, "stores to copy from")->required();
+  std::int64_t submission = 0;
+  app.add_option("out", out, "the store to merge into: a SQLite file (created if absent) or a PostgreSQL URL")->required();
+  app.add_option("inputs", inputs, "stores to copy from");
+  app.add_option("--submission", submission,
+                 "merge the shard stores of this submission of OUT and record which shards finished and which failed");
   if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
-  ResultsStore store(out);
+  if (submission == 0 && inputs.empty()) throw InputError("merge: expected the stores to merge, or --submission ID");
+  if (submission != 0 && !inputs.empty()) {
+    throw InputError("merge --submission: the submission names its shard stores; expected no other input");
+  }
   for (const std::string& in : inputs) {
-    if (!fs::is_regular_file(in)) throw InputError(in + ": no such results store");
-    const std::size_t n = store.MergeFrom(in);
-    std::printf("%s: %zu run(s) merged into %s\n", in.c_str(), n, out.c_str());
+    if (!IsStoreUrl(in) && !fs::is_regular_file(in)) throw InputError(in + ": no such results store");
+  }
+  ResultsStore store(out);
+  if (submission != 0) {
+    std::optional<SubmissionRecord> record;
+    for (const SubmissionRecord& s : store.Submissions()) {
+      if (s.id == submission) record = s;
+    }
+    if (!record) {
+      throw InputError(store.description() + ": no submission " + std::to_string(submission) +
+                       "; expected one that `vo-bench submit` recorded in this store (`vo-bench status --db ...`)");
+    }
+    const std::vector<ShardOutcome> outcomes = cluster::MergeSubmission(
+        store, *record, [](const std::string& line) { std::printf("%s\n", line.c_str()); });
+    std::size_t failed = 0;
+    for (const ShardOutcome& o : outcomes) failed += o.state == "done" ? 0 : 1;
+    std::printf("submission %lld: %zu of %zu shards done%s; merged into %s\n", static_cast<long long>(submission),
+                outcomes.size() - failed, outcomes.size(),
+                failed > 0 ? (", " + std::to_string(failed) + " failed: re-submit to resume them (" +
+                              (fs::path(record->directory) / "submit.sh").string() + ")").c_str()
+                           : "",
+                store.description().c_str());
+    return kExitOk;
+  }
+  for (const std::string& in : inputs) {
+    MergeSummary summary;
+    store.MergeFrom(in, &summary);
+    std::printf("%s: %zu run(s) merged, %zu updated, %zu sequence(s) copied into %s\n",
+                DescribeStoreLocation(in).c_str(), summary.runs_copied, summary.runs_updated, summary.sequences_copied,
+                store.description().c_str());
   }
   return kExitOk;
 }
