@@ -22,7 +22,7 @@ constexpr Oid kFloat4Oid = 700;
 constexpr Oid kFloat8Oid = 701;
 
 // Any 64-bit constant naming "vo-bench migrates this database" for
-// pg_advisory_xact_lock; other applications' advisory locks use other keys.
+// pg_advisory_lock; other applications' advisory locks use other keys.
 constexpr long long kMigrationLockKey = 0x766f2d62656e6368LL;  // "vo-bench"
 
 // A few seconds, not libpq's default of waiting for the operating system's
@@ -154,8 +154,9 @@ class PostgresConnection final : public Connection {
   void Rollback() noexcept override {
     if (PQtransactionStatus(conn_) != PQTRANS_IDLE) PQclear(PQexec(conn_, "ROLLBACK"));
   }
-  void LockSchema() override {
-    ExecuteScript("SELECT pg_advisory_xact_lock(" + std::to_string(kMigrationLockKey) + ")");
+  void LockSchema() override { ExecuteScript("SELECT pg_advisory_lock(" + std::to_string(kMigrationLockKey) + ")"); }
+  void UnlockSchema() noexcept override {
+    PQclear(PQexec(conn_, ("SELECT pg_advisory_unlock(" + std::to_string(kMigrationLockKey) + ")").c_str()));
   }
 
   // The version lives in a one-row table vo_bench_schema, created by the

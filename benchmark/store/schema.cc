@@ -89,9 +89,9 @@ void Migrate(Connection& c) {
   int version = c.SchemaVersion();
   if (version > kSchemaVersion) NewerSchema(c, version);
   while (version < kSchemaVersion) {
-    c.Begin();
+    c.LockSchema();
     try {
-      c.LockSchema();
+      c.Begin();
       // Another process may have migrated since the version was read.
       version = c.SchemaVersion();
       if (version > kSchemaVersion) NewerSchema(c, version);
@@ -102,8 +102,10 @@ void Migrate(Connection& c) {
       c.Commit();
     } catch (...) {
       c.Rollback();
+      c.UnlockSchema();
       throw;
     }
+    c.UnlockSchema();
   }
   // A metric added to Scores without the migration that adds its column
   // would fail on the first write, after a method has run: say so at open.

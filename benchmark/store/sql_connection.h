@@ -90,11 +90,15 @@ class Connection {
   virtual void Commit() = 0;
   virtual void Rollback() noexcept = 0;
 
-  // Inside a transaction begun for a migration: waits until no other process
-  // migrates the same store (SQLite: BEGIN IMMEDIATE already excludes every
-  // other writer; PostgreSQL: a transaction-scoped advisory lock).
+  // Held from before a migration's transaction begins until after it ends:
+  // no other process migrates the same store meanwhile (SQLite: nothing to
+  // do, BEGIN IMMEDIATE excludes every other writer; PostgreSQL: a
+  // session-level advisory lock, taken outside the transaction so that the
+  // transaction's first look at the schema sees what the previous holder
+  // committed). UnlockSchema never throws.
   virtual void LockSchema() = 0;
-  // The schema version of the store (0 for an empty one) and its update,
+  virtual void UnlockSchema() noexcept = 0;
+  // The schema version of the store (0 for an empty one) and its update
   // inside the migration's transaction.
   virtual int SchemaVersion() = 0;
   virtual void SetSchemaVersion(int version) = 0;

@@ -97,7 +97,8 @@ class SqliteConnection final : public Connection {
   void Rollback() noexcept override {
     if (!sqlite3_get_autocommit(db_)) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
   }
-  void LockSchema() override {}  // BEGIN IMMEDIATE holds the write lock already
+  void LockSchema() override {}  // BEGIN IMMEDIATE takes the write lock
+  void UnlockSchema() noexcept override {}
 
   int SchemaVersion() override { return static_cast<int>(Query("PRAGMA user_version", {}).at(0).Int(0)); }
   void SetSchemaVersion(int version) override { ExecuteScript("PRAGMA user_version = " + std::to_string(version)); }

@@ -21,3 +21,10 @@ if(VO_BENCH_PYTHON3)
 else()
   message(STATUS "python3 not found: python_zerovo_backend_test is not registered")
 endif()
+
+# The store's suite again, its PostgreSQL cases against a throwaway server
+# (initdb + pg_ctl in a temp folder, 127.0.0.1 and a unix socket only).
+add_test(NAME postgres_results_store
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/cluster/with_postgres.sh $<TARGET_FILE:${VO_BENCH_TEST}>
+                 --gtest_filter=*postgres*:*Postgres*)
+set_tests_properties(postgres_results_store PROPERTIES LABELS postgres SKIP_RETURN_CODE 77 TIMEOUT 300)

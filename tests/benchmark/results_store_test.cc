@@ -1,37 +1,376 @@
 #include "benchmark/results_store.h"
 
+#include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <set>
+#include <thread>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 
+#include "benchmark/store/store_location.h"
+#include "metrics/protocol.h"
+#include "metrics/synthetic_drive.h"
 #include "tests/support/fixtures.h"
+#include "tests/support/store_locations.h"
 #include "util/input_error.h"
 
 namespace vo {
 namespace {
 
 namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using ::testing::Not;
 
-TEST(ResultsStore, RejectsAFileThatIsNotAStoreAndANewerSchema) {
+// Every case runs on both engines: "sqlite" (a temp file) and "postgres" (a
+// new database on the test server; skipped without one).
+class StoreTest : public ::testing::TestWithParam<std::string> {
+ protected:
+  void SetUp() override {
+    if (GetParam() == "postgres") VO_SKIP_WITHOUT_POSTGRES();
+  }
+  std::string Fresh(const std::string& name) {
+    if (GetParam() == "sqlite") return (testing::MakeTempDir("store_" + name) / "s.db").string();
+    const std::string url = testing::FreshPostgresDatabase(name);
+    EXPECT_FALSE(url.empty()) << "could not create a test database";
+    return url;
+  }
+};
+
+RunRecord TestRun(const std::string& method, const std::string& shard = "") {
+  RunRecord run;
+  run.method = method;
+  run.method_kind = "builtin";
+  run.translation_scale = "metric";
+  run.dataset = "kitti";
+  run.dataset_root = "/data/kitti";
+  run.protocol = ZeroVoProtocol().Id();
+  run.alignment = "none";
+  run.intrinsics = "gt";
+  run.options = {{"selected", 3}, {"note", "ünïcode ✓"}};
+  run.config_key = "key-" + method;
+  run.shard = shard;
+  run.tool_version = "test";
+  run.host = "host-a";
+  run.started_at = "2026-01-02T03:04:05Z";
+  return run;
+}
+
+struct Scored {
+  SequenceRecord record;
+  std::vector<SegmentError> segments;
+  Trajectory gt, estimate;
+};
+
+// A real scored sequence: segments, both trajectories, every metric.
+Scored MakeScored(std::int64_t run, const std::string& id, std::uint32_t seed) {
+  Scored s;
+  s.gt = RandomDrive(1200, seed);
+  s.estimate = NoisyEstimate(s.gt, seed + 100);
+  const SequenceEvaluation e = EvaluateSequence(s.gt, s.estimate, ZeroVoProtocol(), Alignment::kNone, id);
+  s.record.run_id = run;
+  s.record.sequence_id = id;
+  s.record.frames = s.gt.size();
+  s.record.tags = {{"time_of_day", "night"}, {"weather", "rain"}};
+  s.record.metadata = {{"scene", "a \"quoted\" name"}};
+  s.record.scores = e.scores;
+  s.record.segments = e.segments;
+  s.record.alignment = "none";
+  s.record.elapsed_s = 1.25;
+  s.record.frames_per_s = 960;
+  s.segments = e.segment_errors;
+  return s;
+}
+
+void ExpectSameRecord(const SequenceRecord& a, const SequenceRecord& b) {
+  EXPECT_EQ(a.sequence_id, b.sequence_id);
+  EXPECT_EQ(a.status, b.status);
+  EXPECT_EQ(a.reason, b.reason);
+  EXPECT_EQ(a.frames, b.frames);
+  EXPECT_EQ(a.tags, b.tags);
+  EXPECT_EQ(a.metadata, b.metadata);
+  for (const MetricDefinition& m : MetricDefinitions()) EXPECT_EQ(a.scores.*(m.field), b.scores.*(m.field)) << m.name;
+  EXPECT_EQ(a.segments, b.segments);
+  EXPECT_EQ(a.privileged, b.privileged);
+  EXPECT_EQ(a.alignment, b.alignment);
+  EXPECT_EQ(a.elapsed_s, b.elapsed_s);
+  EXPECT_EQ(a.frames_per_s, b.frames_per_s);
+}
+
+TEST_P(StoreTest, KeepsRunsSequencesSegmentsAndTrajectoriesExactly) {
+  const std::string location = Fresh("roundtrip");
+  ResultsStore store(location);
+  const std::int64_t run = store.BeginRun(TestRun("m"));
+  const Scored a = MakeScored(run, "00", 1);
+  ASSERT_TRUE(a.record.scores.t_err.has_value());  // long enough for segments
+  SequenceRecord failed;
+  failed.run_id = run;
+  failed.sequence_id = "01";
+  failed.status = SequenceStatus::kTimeout;
+  failed.reason = "timeout: no answer to frame 12 within 60 s";
+  failed.alignment = "none";
+  store.RecordSequence(a.record, a.segments, a.gt, a.estimate);
+  store.RecordSequence(failed, {}, Trajectory{}, Trajectory{});
+
+  const std::vector<RunRecord> runs = store.Runs();
+  ASSERT_EQ(runs.size(), 1u);
+  EXPECT_EQ(runs[0].status, "running");
+  EXPECT_EQ(runs[0].options["note"], "ünïcode ✓");
+  const std::vector<SequenceRecord> sequences = store.Sequences(run);
+  ASSERT_EQ(sequences.size(), 2u);
+  ExpectSameRecord(sequences[0], a.record);
+  ExpectSameRecord(sequences[1], failed);
+  EXPECT_FALSE(sequences[1].scores.ate.has_value());
+  const std::vector<SegmentError> segments = store.Segments(run, "00");
+  ASSERT_EQ(segments.size(), a.segments.size());
+  for (std::size_t i = 0; i < segments.size(); ++i) {
+    EXPECT_EQ(segments[i].first, a.segments[i].first);
+    EXPECT_EQ(segments[i].t_err, a.segments[i].t_err);
+    EXPECT_EQ(segments[i].r_err, a.segments[i].r_err);
+  }
+  EXPECT_EQ(store.SegmentsOfRun(run).size(), 1u);
+  const Trajectory est = store.LoadTrajectory(run, "00", "estimate");
+  ASSERT_EQ(est.size(), a.estimate.size());
+  EXPECT_EQ(est.t_ns, a.estimate.t_ns);
+  for (std::size_t i = 0; i < est.size(); ++i) {
+    ASSERT_EQ(est.poses[i].translation, a.estimate.poses[i].translation);
+    ASSERT_EQ(est.poses[i].rotation, a.estimate.poses[i].rotation);
+  }
+  EXPECT_TRUE(store.LoadTrajectory(run, "01", "gt").empty());
+
+  // Stored again: replaced, not duplicated.
+  store.RecordSequence(a.record, a.segments, a.gt, a.estimate);
+  EXPECT_EQ(store.Sequences(run).size(), 2u);
+  EXPECT_EQ(store.StoredSequences(run), (std::vector<std::string>{"00", "01"}));
+
+  EXPECT_EQ(store.LatestRun("key-m", "")->status, "running");
+  store.FinishRun(run, "finished");
+  const std::optional<RunRecord> latest = store.LatestRun("key-m", "");
+  ASSERT_TRUE(latest.has_value());
+  EXPECT_EQ(latest->status, "finished");
+  EXPECT_FALSE(latest->finished_at.empty());
+  EXPECT_FALSE(store.LatestRun("key-m", "0/2").has_value());
+}
+
+// Merging the same shard twice copies it once; merging it again after it was
+// resumed adds only what it lacked and takes its new status.
+TEST_P(StoreTest, MergeCopiesARunOnceAndCompletesItAfterAResume) {
+  const std::string shard_location = (testing::MakeTempDir("store_merge_shard") / "shard.db").string();
+  const std::string target_location = Fresh("merge");
+  std::int64_t shard_run = 0;
+  {
+    ResultsStore shard(shard_location);
+    shard_run = shard.BeginRun(TestRun("m", "1/4"));
+    const Scored a = MakeScored(shard_run, "a", 3);
+    shard.RecordSequence(a.record, a.segments, a.gt, a.estimate);
+    shard.FinishRun(shard_run, "interrupted");
+  }
+  ResultsStore target(target_location);
+  MergeSummary summary;
+  EXPECT_EQ(target.MergeFrom(shard_location, &summary), 1u);
+  EXPECT_EQ(summary.sequences_copied, 1u);
+  EXPECT_EQ(target.MergeFrom(shard_location, &summary), 0u);
+  EXPECT_EQ(summary.sequences_copied, 0u);
+  EXPECT_EQ(summary.runs_updated, 0u);
+  ASSERT_EQ(target.Runs().size(), 1u);
+  EXPECT_EQ(target.Runs()[0].status, "interrupted");
+  {
+    ResultsStore shard(shard_location);
+    const Scored b = MakeScored(shard_run, "b", 4);
+    shard.RecordSequence(b.record, b.segments, b.gt, b.estimate);
+    shard.FinishRun(shard_run, "finished");
+  }
+  EXPECT_EQ(target.MergeFrom(shard_location, &summary), 0u);
+  EXPECT_EQ(summary.runs_updated, 1u);
+  EXPECT_EQ(summary.sequences_copied, 1u);
+  const std::vector<RunRecord> runs = target.Runs();
+  ASSERT_EQ(runs.size(), 1u);
+  EXPECT_EQ(runs[0].status, "finished");
+  EXPECT_EQ(runs[0].shard, "1/4");
+  EXPECT_EQ(target.StoredSequences(runs[0].id), (std::vector<std::string>{"a", "b"}));
+  EXPECT_EQ(target.Segments(runs[0].id, "b").size(), MakeScored(0, "b", 4).segments.size());
+}
+
+TEST_P(StoreTest, RecordsSubmissionsAndTheirShardOutcomes) {
+  ResultsStore store(Fresh("submissions"));
+  SubmissionRecord s;
+  s.scheduler = "slurm";
+  s.tasks = 2;
+  s.directory = "/work/x.slurm";
+  s.run_arguments = {"--dataset", "d", "--method", "oracle"};
+  const std::int64_t id = store.BeginSubmission(s);
+  store.SetSubmissionJobs(id, "17", "18");
+  ShardOutcome done{0, "/work/x.slurm/shards/shard-0.db", "done", "", 3, 3, 3, 0};
+  ShardOutcome failed{1, "/work/x.slurm/shards/shard-1.db", "failed", "no shard store", 0, std::nullopt, 0, 0};
+  store.RecordShardOutcomes(id, {done, failed});
+  std::vector<SubmissionRecord> all = store.Submissions();
+  ASSERT_EQ(all.size(), 1u);
+  EXPECT_EQ(all[0].array_job, "17");
+  EXPECT_EQ(all[0].merge_job, "18");
+  EXPECT_EQ(all[0].run_arguments, s.run_arguments);
+  EXPECT_FALSE(all[0].merged_at.empty());
+  ASSERT_EQ(all[0].shards.size(), 2u);
+  EXPECT_EQ(all[0].shards[0].selected, std::optional<std::size_t>(3));
+  EXPECT_EQ(all[0].shards[1].detail, "no shard store");
+  EXPECT_FALSE(all[0].shards[1].selected.has_value());
+  EXPECT_THROW(store.RecordShardOutcomes(id + 1, {}), StoreError);
+  store.DeleteSubmission(id);
+  EXPECT_TRUE(store.Submissions().empty());
+}
+
+// Several connections (as several processes would) open a new store at the
+// same moment and write into it at once: every store opens (one of them
+// migrates, the others wait for it), no write is lost or duplicated and none
+// fails as busy or locked.
+TEST_P(StoreTest, ConcurrentWritersLoseAndDuplicateNothing) {
+  const std::string location = Fresh("concurrent");
+  constexpr int kWriters = 4, kSequences = 25;
+  std::atomic<int> failures{0};
+  std::vector<std::string> errors(kWriters);
+  std::vector<std::thread> threads;
+  const Scored sample = MakeScored(0, "x", 9);
+  for (int w = 0; w < kWriters; ++w) {
+    threads.emplace_back([&, w] {
+      try {
+        ResultsStore store(location);
+        const std::int64_t run = store.BeginRun(TestRun("writer" + std::to_string(w)));
+        for (int i = 0; i < kSequences; ++i) {
+          SequenceRecord r = sample.record;
+          r.run_id = run;
+          r.sequence_id = "seq" + std::to_string(i);
+          store.RecordSequence(r, sample.segments, sample.gt, sample.estimate);
+        }
+        store.FinishRun(run, "finished");
+      } catch (const std::exception& e) {
+        errors[static_cast<std::size_t>(w)] = e.what();
+        ++failures;
+      }
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  for (const std::string& e : errors) EXPECT_EQ(e, "");
+  ASSERT_EQ(failures.load(), 0);
+  ResultsStore store(location);
+  const std::vector<RunRecord> runs = store.Runs();
+  ASSERT_EQ(runs.size(), static_cast<std::size_t>(kWriters));
+  std::set<std::string> methods;
+  for (const RunRecord& r : runs) {
+    methods.insert(r.method);
+    EXPECT_EQ(r.status, "finished");
+    const std::vector<SequenceRecord> sequences = store.Sequences(r.id);
+    EXPECT_EQ(sequences.size(), static_cast<std::size_t>(kSequences));
+    EXPECT_EQ(store.SegmentsOfRun(r.id).size(), static_cast<std::size_t>(kSequences));
+    for (const SequenceRecord& s : sequences) ExpectSameRecord(s, [&] {
+        SequenceRecord e = sample.record;
+        e.sequence_id = s.sequence_id;
+        return e;
+      }());
+  }
+  EXPECT_EQ(methods.size(), static_cast<std::size_t>(kWriters));
+}
+
+TEST_P(StoreTest, RefusesASchemaOfANewerVoBenchAndChangesNothing) {
+  const std::string location = Fresh("newer");
+  { ResultsStore store(location); }
+  if (GetParam() == "sqlite") {
+    sqlite3* raw = nullptr;
+    ASSERT_EQ(sqlite3_open(location.c_str(), &raw), SQLITE_OK);
+    sqlite3_exec(raw, "PRAGMA user_version = 99", nullptr, nullptr, nullptr);
+    sqlite3_close(raw);
+  } else {
+    ASSERT_TRUE(testing::PsqlExecute(location, "UPDATE vo_bench_schema SET version = 99"));
+  }
+  try {
+    ResultsStore store(location);
+    FAIL() << "expected StoreError";
+  } catch (const StoreError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("schema version 99 is newer than this vo-bench knows (2)"));
+    EXPECT_THAT(std::string(e.what()), Not(HasSubstr("\n")));
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Engines, StoreTest, ::testing::Values("sqlite", "postgres"),
+                         [](const ::testing::TestParamInfo<std::string>& engine) { return engine.param; });
+
+TEST(ResultsStore, RejectsAFileThatIsNotAStore) {
   const fs::path dir = testing::MakeTempDir("store_bad");
   std::ofstream(dir / "junk.db") << "this is not sqlite, just text that is long enough to have a header........";
-  EXPECT_THROW(ResultsStore(dir / "junk.db"), InputError);
+  try {
+    ResultsStore store((dir / "junk.db").string());
+    FAIL() << "expected StoreError";
+  } catch (const StoreError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("junk.db"));
+    EXPECT_THAT(e.what(), HasSubstr("not a database"));
+  }
+}
+
+// A store of schema version 1 (before submissions) is migrated on open and
+// keeps its runs.
+TEST(ResultsStore, MigratesAVersionOneStore) {
+  const fs::path db = testing::MakeTempDir("store_v1") / "v1.db";
   {
-    ResultsStore store(dir / "new.db");
+    ResultsStore store(db.string());
+    const std::int64_t run = store.BeginRun(TestRun("old"));
+    store.FinishRun(run, "finished");
   }
   sqlite3* raw = nullptr;
-  ASSERT_EQ(sqlite3_open((dir / "new.db").c_str(), &raw), SQLITE_OK);
-  sqlite3_exec(raw, "PRAGMA user_version = 99", nullptr, nullptr, nullptr);
+  ASSERT_EQ(sqlite3_open(db.c_str(), &raw), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(raw, "DROP TABLE submission_shards; DROP TABLE submissions; PRAGMA user_version = 1", nullptr,
+                         nullptr, nullptr),
+            SQLITE_OK);
   sqlite3_close(raw);
-  try {
-    ResultsStore store(dir / "new.db");
-    FAIL() << "expected InputError";
-  } catch (const InputError& e) {
-    EXPECT_THAT(e.what(), ::testing::HasSubstr("schema version 99 is newer"));
+  ResultsStore store(db.string());
+  EXPECT_EQ(store.Runs().size(), 1u);
+  EXPECT_TRUE(store.Submissions().empty());
+}
+
+TEST(ResultsStore, PostgresServerThatRefusesOrIsUnreachableIsOneLineWithThePasswordMasked) {
+  for (const std::string& url : {std::string("postgresql://me:s3cret-pw@127.0.0.1:1/vobench"),
+                                std::string("postgres://me@127.0.0.1:1/vobench?password=s3cret-pw&sslmode=disable")}) {
+    try {
+      ResultsStore store(url);
+      FAIL() << "expected StoreError";
+    } catch (const StoreError& e) {
+      const std::string message = e.what();
+      EXPECT_THAT(message, HasSubstr("cannot connect to the results store"));
+      EXPECT_THAT(message, HasSubstr("127.0.0.1"));
+      EXPECT_THAT(message, HasSubstr("***"));
+      EXPECT_THAT(message, Not(HasSubstr("s3cret")));
+      EXPECT_THAT(message, Not(HasSubstr("\n")));
+    }
   }
+}
+
+TEST(ResultsStore, PostgresWrongPasswordIsOneLineWithoutThePassword) {
+  VO_SKIP_WITHOUT_POSTGRES();
+  const std::string url = testing::PostgresTestUrl();
+  const std::string wrong = url.substr(0, url.find('@')) + ":not-the-password@" + url.substr(url.find('@') + 1);
+  try {
+    ResultsStore store(wrong);
+    FAIL() << "expected StoreError";
+  } catch (const StoreError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("password authentication failed"));
+    EXPECT_THAT(e.what(), Not(HasSubstr("not-the-password")));
+  }
+}
+
+TEST(StoreLocation, MasksPasswordsInUrlsOnly) {
+  using store::HasPassword;
+  using store::MaskPassword;
+  EXPECT_EQ(MaskPassword("postgresql://u:p%40ss@db.lab:5432/vo"), "postgresql://u:***@db.lab:5432/vo");
+  EXPECT_EQ(MaskPassword("postgresql://u@db.lab/vo?sslmode=require&password=x"),
+            "postgresql://u@db.lab/vo?sslmode=require&password=***");
+  EXPECT_EQ(MaskPassword("postgres://u:a@b@h/vo"), "postgres://u:***@h/vo");
+  EXPECT_EQ(MaskPassword("postgresql://u@h/vo"), "postgresql://u@h/vo");
+  EXPECT_EQ(MaskPassword("results/user:pw@x.db"), "results/user:pw@x.db");  // a file name, not a URL
+  EXPECT_TRUE(HasPassword("postgresql://u:p@h/vo"));
+  EXPECT_TRUE(HasPassword("postgresql://u@h/vo?password=p"));
+  EXPECT_FALSE(HasPassword("postgresql://u@h/vo"));
+  EXPECT_FALSE(HasPassword("postgresql://u:@h/vo"));
+  EXPECT_EQ(store::RedactPassword("auth failed for p@ss and p%40ss", "postgresql://u:p%40ss@h/vo"),
+            "auth failed for *** and ***");
 }
 
 }  // namespace
