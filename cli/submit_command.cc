@@ -1,5 +1,6 @@
 #include <cstdio>
 #include <cstdlib>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -123,8 +124,18 @@ int RunSubmit(int argc, char** argv) {
                  "folder for the batch scripts, shard stores and logs (default: next to a SQLite --db, X.db -> "
                  "X.slurm; ./vo-bench-slurm-DATABASE for a PostgreSQL one)");
   app.add_option("--job-name", job_name, "Slurm job name (default vo-bench-METHOD)");
-  app.add_option("run-arguments", run_arguments, "after --: the arguments of `vo-bench run` (--dataset, --method, --db...)");
-  if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
+  app.footer("After --: the arguments of `vo-bench run` (--dataset, --method, --db ...), as for a local run.");
+  // Everything after the first "--" belongs to the run; CLI11 would end a
+  // repeated option's values at it instead.
+  int before_run = argc;
+  for (int i = 1; i < argc; ++i) {
+    if (std::string(argv[i]) == "--") {
+      before_run = i;
+      break;
+    }
+  }
+  for (int i = before_run + 1; i < argc; ++i) run_arguments.emplace_back(argv[i]);
+  if (const std::optional<int> exit = ParseArguments(app, before_run, argv)) return *exit;
   if (scheduler != "slurm") throw InputError("--scheduler " + scheduler + ": expected slurm");
   if (tasks == 0) throw InputError("--tasks 0: expected at least one shard task");
   if (run_arguments.empty()) {
@@ -163,6 +174,8 @@ int RunSubmit(int argc, char** argv) {
                      "~/.pgpass or PGPASSWORD (sbatch passes the environment to the jobs)");
   }
 
+  cluster::CheckSlurmClient();  // before anything is written
+
   cluster::SlurmSubmission s;
   s.vo_bench = fs::read_symlink("/proc/self/exe");
   s.target = IsStoreUrl(run.db) ? run.db : fs::absolute(run.db).string();
@@ -181,6 +194,7 @@ int RunSubmit(int argc, char** argv) {
   for (const char* f : {"shards.sbatch", "merge.sbatch", "submit.sh"}) undo.KeepFile(s.directory / f);
   cluster::SubmittedJobs jobs;
   std::int64_t id = 0;
+  std::exception_ptr refused;
   {
     ResultsStore store(s.target);
     SubmissionRecord record;
@@ -194,10 +208,14 @@ int RunSubmit(int argc, char** argv) {
       jobs = cluster::SubmitSlurm(files);
       store.SetSubmissionJobs(id, jobs.array_job, jobs.merge_job);
     } catch (...) {
+      refused = std::current_exception();
       store.DeleteSubmission(id);
       undo.RestoreFiles();
-      throw;
     }
+  }
+  if (refused) {
+    undo.RestoreStore();  // now that it is closed
+    std::rethrow_exception(refused);
   }
   std::printf("submission %lld: Slurm job array %s (%zu shard tasks of %s on %s) and merge job %s after it\n",
               static_cast<long long>(id), jobs.array_job.c_str(), tasks, run.method.name.c_str(),

@@ -219,11 +219,15 @@ SubmissionFiles WriteSlurmScripts(const SlurmSubmission& s, std::int64_t submiss
   return files;
 }
 
-SubmittedJobs SubmitSlurm(const SubmissionFiles& files) {
+void CheckSlurmClient() {
   if (FindInPath("sbatch").empty()) {
     throw InputError("sbatch not found in PATH: `vo-bench submit --scheduler slurm` needs Slurm's client commands "
                      "(Debian: slurm-client) on this machine");
   }
+}
+
+SubmittedJobs SubmitSlurm(const SubmissionFiles& files) {
+  CheckSlurmClient();
   SubmittedJobs jobs;
   const ProgramResult array = RunProgram({"sbatch", "--parsable", files.shards.string()});
   if (!array.started) throw InputError("sbatch could not be started");

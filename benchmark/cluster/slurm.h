@@ -62,6 +62,9 @@ struct SubmissionFiles {
 // Throws InputError when the folder cannot be written.
 SubmissionFiles WriteSlurmScripts(const SlurmSubmission& s, std::int64_t submission_id);
 
+// Throws InputError with one line when sbatch is not in PATH.
+void CheckSlurmClient();
+
 struct SubmittedJobs {
   std::string array_job, merge_job;
 };

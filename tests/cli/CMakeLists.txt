@@ -15,3 +15,10 @@ target_compile_definitions(${VO_BENCH_TEST} PRIVATE VO_BENCH_PYTHON_DIR="${PROJE
 add_dependencies(${VO_BENCH_TEST} example_oracle_plugin)
 vo_bench_add_cli_test(synth_command_test SRCS synth_command_test.cc LINK_LIBS vo_gta_capture_format)
 vo_bench_add_cli_test(report_command_test SRCS report_command_test.cc LINK_LIBS vo_reports)
+vo_bench_add_cli_test(store_command_test SRCS store_command_test.cc LINK_LIBS vo_benchmark)
+target_compile_definitions(${VO_BENCH_TEST} PRIVATE VO_BENCH_PYTHON_DIR="${PROJECT_SOURCE_DIR}/python")
+# Its PostgreSQL cases again, against a throwaway server (CTest label `postgres`).
+add_test(NAME postgres_store_commands
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/cluster/with_postgres.sh $<TARGET_FILE:${VO_BENCH_TEST}>
+                 --gtest_filter=*Postgres*)
+set_tests_properties(postgres_store_commands PROPERTIES LABELS postgres SKIP_RETURN_CODE 77 TIMEOUT 600)

@@ -17,10 +17,9 @@ struct CommandResult {
 // paths only: they hold no quote).
 inline std::string Quoted(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
 
-// Runs the built vo-bench executable (path compiled in by CMake) with
-// `arguments` appended as they are (tests pass quoted temp paths only).
-inline CommandResult RunVoBench(const std::string& arguments) {
-  const std::string command = std::string(VO_BENCH_EXECUTABLE) + " " + arguments + " 2>&1";
+// Runs a shell command line; stdout and stderr together.
+inline CommandResult RunShell(const std::string& command_line) {
+  const std::string command = "{ " + command_line + " ; } 2>&1";
   CommandResult result;
   FILE* pipe = popen(command.c_str(), "r");
   if (pipe == nullptr) return result;
@@ -30,6 +29,12 @@ inline CommandResult RunVoBench(const std::string& arguments) {
   const int status = pclose(pipe);
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return result;
+}
+
+// Runs the built vo-bench executable (path compiled in by CMake) with
+// `arguments` appended as they are (tests pass quoted temp paths only).
+inline CommandResult RunVoBench(const std::string& arguments) {
+  return RunShell(std::string(VO_BENCH_EXECUTABLE) + " " + arguments);
 }
 
 }  // namespace vo::testing

@@ -11,6 +11,7 @@
 #include "metrics/synthetic_drive.h"
 #include "metrics/trajectory_io.h"
 #include "tests/cli/cli_runner.h"
+#include "tests/cli/test_methods.h"
 #include "tests/support/fixtures.h"
 #include "tests/support/generated_kitti.h"
 
@@ -135,22 +136,7 @@ TEST(RunCommand, ZerovoPredictionsAreScoredWithoutTheModel) {
   for (const SequenceRecord& s : store.Sequences(store.Runs()[0].id)) EXPECT_NEAR(*s.scores.ate, 0.0, 1e-9);
 }
 
-// An up-to-scale Python backend (python/vo_bench_backend.py) that takes `delay_s` per frame.
-void WriteSlowPythonMethod(const fs::path& dir, double delay_s) {
-  std::ofstream(dir / "slow.py") << "import sys, time\nsys.path.insert(0, " << Quoted(VO_BENCH_PYTHON_DIR)
-                                 << ")\nimport vo_bench_backend as vb\n"
-                                    "class Slow(vb.Backend):\n"
-                                    "    name = 'slow'\n"
-                                    "    translation = 'up-to-scale'\n"
-                                    "    def begin(self, info):\n        self.first = True\n"
-                                    "    def step(self, image_path, t_ns):\n"
-                                    "        time.sleep(" << delay_s << ")\n"
-                                    "        if self.first:\n            self.first = False\n            return None\n"
-                                    "        return [[1,0,0,0],[0,1,0,0],[0,0,1,0.9]]\n"
-                                    "if __name__ == '__main__':\n    vb.run(Slow)\n";
-  std::ofstream(dir / "slow.json") << R"({"name": "slow", "kind": "process", "command": ["python3", "slow.py"],
-                                       "translation": "up-to-scale", "intrinsics": "none"})";
-}
+using testing::WriteSlowPythonMethod;
 
 // A slow external backend; vo-bench is killed with SIGKILL mid-run and
 // --resume completes the rest.
