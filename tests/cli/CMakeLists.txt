@@ -22,3 +22,15 @@ add_test(NAME postgres_store_commands
          COMMAND ${PROJECT_SOURCE_DIR}/tests/cluster/with_postgres.sh $<TARGET_FILE:${VO_BENCH_TEST}>
                  --gtest_filter=*Postgres*)
 set_tests_properties(postgres_store_commands PROPERTIES LABELS postgres SKIP_RETURN_CODE 77 TIMEOUT 600)
+
+# A real one-node Slurm cluster (tests/cluster/with_slurm.sh starts munged,
+# slurmctld and slurmd and stops them by pid): CTest label `slurm`. Not
+# discovered case by case: it only means something with the cluster up.
+add_executable(cli_slurm_test slurm_test.cc)
+target_link_libraries(cli_slurm_test PRIVATE vo_benchmark vo_bench_test_support GTest::gtest_main GTest::gmock)
+target_compile_definitions(cli_slurm_test PRIVATE VO_BENCH_EXECUTABLE="$<TARGET_FILE:vo-bench>"
+  VO_BENCH_PYTHON_DIR="${PROJECT_SOURCE_DIR}/python")
+add_dependencies(cli_slurm_test vo-bench)
+vo_bench_set_warnings(cli_slurm_test)
+add_test(NAME slurm_submit COMMAND ${PROJECT_SOURCE_DIR}/tests/cluster/with_slurm.sh $<TARGET_FILE:cli_slurm_test>)
+set_tests_properties(slurm_submit PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 1800)
