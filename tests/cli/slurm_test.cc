@@ -5,6 +5,7 @@
 // job, a requeued one resumes, and a re-submission completes the store
 // without losing or duplicating a sequence.
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <map>
 #include <regex>
@@ -101,6 +102,13 @@ void ExpectSameNumbers(const std::map<std::string, SequenceRecord>& got,
   }
 }
 
+// Where the test's time goes, in the CTest log.
+void Phase(const char* what) {
+  static const auto start = std::chrono::steady_clock::now();
+  std::fprintf(stderr, "slurm test: %6.1f s: %s\n",
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), what);
+}
+
 class Slurm : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -113,7 +121,7 @@ class Slurm : public ::testing::Test {
         RunShell(kVoBench + " synth --out " + Quoted(sample_) + " --clips 1 --frames 40 --size 160x96");
     ASSERT_EQ(synth.exit_code, 0) << synth.output;
     testing::WriteSlowPythonMethod(dir_, 0.02, "steady");
-    testing::WriteSlowPythonMethod(dir_, 0.25, "slow");
+    testing::WriteSlowPythonMethod(dir_, 0.15, "slow");
     const testing::CommandResult ref = RunShell(Env() + kVoBench + " run --dataset " + Quoted(sample_) +
                                                 " --method steady --db " + Quoted(dir_ / "single.db"));
     ASSERT_EQ(ref.exit_code, 0) << ref.output;
@@ -138,6 +146,7 @@ class Slurm : public ::testing::Test {
 
 TEST_F(Slurm, ArrayMergesToTheSingleProcessNumbersAndSurvivesCancelRequeueAndResubmission) {
   // A 4-task array and its merge job.
+  Phase("set up (sample, single-process run)");
   const fs::path first = dir_ / "first.db";
   const Jobs a = Submit("steady", first);
   ASSERT_TRUE(WaitFor(600, [&] { return Ended(JobState(a.merge)); })) << Status(first);
@@ -154,7 +163,8 @@ TEST_F(Slurm, ArrayMergesToTheSingleProcessNumbersAndSurvivesCancelRequeueAndRes
   }
   EXPECT_THAT(Status(first), HasSubstr("0 pending, 0 running, 4 done, 0 failed"));
 
-  // Slow tasks (10 s a clip): task 1 is cancelled and task 2 requeued once
+  Phase("first array merged");
+  // Slow tasks (6 s a clip): task 1 is cancelled and task 2 requeued once
   // each has stored a sequence.
   const fs::path second = dir_ / "second.db";
   const Jobs b = Submit("slow", second);
@@ -162,11 +172,14 @@ TEST_F(Slurm, ArrayMergesToTheSingleProcessNumbersAndSurvivesCancelRequeueAndRes
   ASSERT_TRUE(WaitFor(600, [&] { return StoredIn(shards / "shard-1.db") >= 1; })) << Status(second);
   const std::string running = Status(second);
   EXPECT_THAT(running, HasSubstr("running")) << running;
+  Phase("shard 1 stored a sequence: scancel");
   ASSERT_EQ(RunShell("scancel " + b.array + "_1").exit_code, 0);
   ASSERT_TRUE(WaitFor(600, [&] { return StoredIn(shards / "shard-2.db") >= 1; })) << Status(second);
+  Phase("shard 2 stored a sequence: requeue");
   const testing::CommandResult requeue = RunShell("scontrol requeue " + b.array + "_2");
   ASSERT_EQ(requeue.exit_code, 0) << requeue.output;
   ASSERT_TRUE(WaitFor(900, [&] { return Ended(JobState(b.merge)); })) << Status(second);
+  Phase("second array merged");
   const std::string after = Status(second);
   EXPECT_THAT(after, HasSubstr("0 pending, 0 running, 3 done, 1 failed")) << after;
   EXPECT_THAT(after, HasSubstr("CANCELLED")) << after;
@@ -191,8 +204,10 @@ TEST_F(Slurm, ArrayMergesToTheSingleProcessNumbersAndSurvivesCancelRequeueAndRes
 
   // Re-submitted: shard 1 resumes, the finished shards have nothing to do,
   // the merge completes the target.
+  Phase("re-submitting");
   const Jobs c = Submit("slow", second);
   ASSERT_TRUE(WaitFor(900, [&] { return Ended(JobState(c.merge)); })) << Status(second);
+  Phase("re-submission merged");
   EXPECT_THAT(Status(second), HasSubstr("0 pending, 0 running, 4 done, 0 failed"));
   ExpectSameNumbers(BySequence(second), single_);
   {

@@ -55,7 +55,9 @@ SlurmUser=root
 SlurmdUser=root
 AuthType=auth/munge
 CredType=cred/munge
-AuthInfo=socket=$tmp/munge.socket
+# cred_expire: a requeued job waits this long before it may start again
+# (Slurm holds it past its credentials' lifetime; 120 s by default).
+AuthInfo=socket=$tmp/munge.socket,cred_expire=10
 StateSaveLocation=$tmp/state
 SlurmdSpoolDir=$tmp/spool
 SlurmctldPidFile=$tmp/slurmctld.pid
