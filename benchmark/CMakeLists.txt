@@ -58,6 +58,7 @@ target_compile_definitions(example_oracle_plugin_no_entry PRIVATE EXAMPLE_PLUGIN
 if(VO_BENCH_BENCHMARKS)
   vo_bench_add_benchmark(vo_bench_backend_bench SRCS bench/backend_bench.cc LINK_LIBS vo_benchmark_backends)
   target_compile_definitions(vo_bench_backend_bench PRIVATE VO_PYTHON_DIR="${PROJECT_SOURCE_DIR}/python")
+  vo_bench_add_benchmark(vo_bench_store_bench SRCS bench/store_bench.cc LINK_LIBS vo_benchmark)
   vo_bench_add_benchmark(vo_bench_runner_bench SRCS bench/runner_bench.cc LINK_LIBS vo_benchmark)
   target_compile_definitions(vo_bench_runner_bench PRIVATE VO_BENCH_METHODS_DIR="${PROJECT_SOURCE_DIR}/methods"
                                                            VO_BENCH_DEFAULT_FIXTURES="${PROJECT_SOURCE_DIR}/../shared/fixtures")

@@ -340,9 +340,10 @@ std::size_t ResultsStore::MergeFrom(const std::string& other, MergeSummary* summ
     }
     // One sequence per transaction, as the runner writes them: a merge of a
     // large shard never holds the write lock for long.
+    std::map<std::string, std::vector<SegmentError>> segments_of_run = source.SegmentsOfRun(run.id);
     for (SequenceRecord s : source.Sequences(run.id)) {
       if (present.count(s.sequence_id) > 0) continue;
-      const std::vector<SegmentError> segments = source.Segments(run.id, s.sequence_id);
+      const std::vector<SegmentError>& segments = segments_of_run[s.sequence_id];
       const Trajectory gt = source.LoadTrajectory(run.id, s.sequence_id, "gt");
       const Trajectory est = source.LoadTrajectory(run.id, s.sequence_id, "estimate");
       s.run_id = id;

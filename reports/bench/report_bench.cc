@@ -1,7 +1,11 @@
 // Report rendering at leaderboard scale: a store with 10 methods x 5,000
 // sequences (synthetic per-sequence records with tags; small trajectories on
-// the first sequences so the HTML has plots), rendered as md and html.
+// the first sequences so the HTML has plots), rendered as md and html, from
+// a SQLite file and (the .../postgres cases) from the PostgreSQL database of
+// VO_BENCH_TEST_POSTGRES_URL, filled once with the same runs (MergeFrom);
+// those cases skip without it. Target: under 2 s from PostgreSQL.
 //   build/reports/vo_bench_report_bench [--benchmark_repetitions=3]
+//   tests/cluster/with_postgres.sh build/reports/vo_bench_report_bench
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -88,8 +92,29 @@ const fs::path& BenchStore() {
   return db;
 }
 
-void Render(benchmark::State& state, vo::reports::Format format, bool by) {
-  const fs::path& db = BenchStore();
+// The same runs in the PostgreSQL database, or "" without one.
+std::string PostgresBenchStore() {
+  static const std::string url = []() -> std::string {
+    const char* env = std::getenv("VO_BENCH_TEST_POSTGRES_URL");
+    if (env == nullptr || *env == '\0') return "";
+    vo::ResultsStore store(env);
+    if (store.Runs().empty()) {
+      const auto t0 = std::chrono::steady_clock::now();
+      store.MergeFrom(BenchStore().string());
+      std::fprintf(stderr, "bench store copied into %s in %.1f s\n", store.description().c_str(),
+                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    }
+    return env;
+  }();
+  return url;
+}
+
+void Render(benchmark::State& state, vo::reports::Format format, bool by, bool postgres = false) {
+  const std::string db = postgres ? PostgresBenchStore() : BenchStore().string();
+  if (db.empty()) {
+    state.SkipWithError("VO_BENCH_TEST_POSTGRES_URL is not set (run through tests/cluster/with_postgres.sh)");
+    return;
+  }
   std::size_t bytes = 0;
   for (auto _ : state) {
     vo::ResultsStore store(db);
@@ -108,9 +133,20 @@ void Render(benchmark::State& state, vo::reports::Format format, bool by) {
 void BM_ReportMarkdown(benchmark::State& state) { Render(state, vo::reports::Format::kMarkdown, false); }
 void BM_ReportMarkdownByCondition(benchmark::State& state) { Render(state, vo::reports::Format::kMarkdown, true); }
 void BM_ReportHtml(benchmark::State& state) { Render(state, vo::reports::Format::kHtml, true); }
+void BM_ReportMarkdownPostgres(benchmark::State& state) { Render(state, vo::reports::Format::kMarkdown, false, true); }
+void BM_ReportMarkdownByConditionPostgres(benchmark::State& state) {
+  Render(state, vo::reports::Format::kMarkdown, true, true);
+}
+void BM_ReportHtmlPostgres(benchmark::State& state) { Render(state, vo::reports::Format::kHtml, true, true); }
 BENCHMARK(BM_ReportMarkdown)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_ReportMarkdownByCondition)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_ReportHtml)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_ReportMarkdownPostgres)->Name("BM_ReportMarkdown/postgres")->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_ReportMarkdownByConditionPostgres)
+    ->Name("BM_ReportMarkdownByCondition/postgres")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
+BENCHMARK(BM_ReportHtmlPostgres)->Name("BM_ReportHtml/postgres")->Unit(benchmark::kMillisecond)->Iterations(3);
 
 }  // namespace
 
