@@ -84,6 +84,12 @@ std::vector<SegmentError> UnpackSegments(const std::vector<double>& rows) {
 
 std::unique_ptr<store::Connection> Open(const std::string& location) {
   if (store::IsPostgresUrl(location)) return store::OpenPostgres(location);
+  // A mistyped scheme would otherwise become a file path SQLite cannot open.
+  if (const std::size_t scheme = location.find("://"); scheme != std::string::npos && scheme > 0 &&
+                                                       location.find('/') > scheme) {
+    throw StoreError(store::MaskPassword(location) +
+                     ": not a results store location; expected a SQLite file path or a postgresql:// URL");
+  }
   return store::OpenSqlite(location);
 }
 
@@ -110,7 +116,7 @@ void RetryWhileBusy(double window_s, const std::function<void()>& attempt) {
 bool IsStoreUrl(const std::string& location) { return store::IsPostgresUrl(location); }
 
 std::string DescribeStoreLocation(const std::string& location) {
-  if (store::IsPostgresUrl(location)) return store::MaskPassword(location);
+  if (location.find("://") != std::string::npos) return store::MaskPassword(location);
   return std::filesystem::absolute(location).string();
 }
 

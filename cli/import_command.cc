@@ -43,7 +43,7 @@ int RunImport(int argc, char** argv) {
     std::printf("run %lld: %s on %s imported\n", static_cast<long long>(summary.run_ids[i]), options.method.c_str(),
                 summary.datasets[i].c_str());
   }
-  std::printf("%zu sequences imported into %s\n", summary.sequences, db.c_str());
+  std::printf("%zu sequences imported into %s\n", summary.sequences, store.description().c_str());
   return kExitOk;
 }
 

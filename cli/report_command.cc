@@ -88,7 +88,9 @@ int RunReport(int argc, char** argv) {
   options.max_plotted_sequences = max_plots;
   options.leaderboard.datasets = SplitCommas(datasets);
   options.leaderboard.methods = SplitCommas(methods);
-  if (!IsStoreUrl(db) && !fs::is_regular_file(db)) throw InputError("--db " + db + ": no such results store");
+  if (!IsStoreUrl(db) && !fs::is_regular_file(db)) {
+    throw InputError("--db " + DescribeStoreLocation(db) + ": no such results store");
+  }
 
   ResultsStore store(db);
   std::vector<std::string> known_methods, known_datasets;

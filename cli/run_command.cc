@@ -305,7 +305,7 @@ int RunMerge(int argc, char** argv) {
     throw InputError("merge --submission: the submission names its shard stores; expected no other input");
   }
   for (const std::string& in : inputs) {
-    if (!IsStoreUrl(in) && !fs::is_regular_file(in)) throw InputError(in + ": no such results store");
+    if (!IsStoreUrl(in) && !fs::is_regular_file(in)) throw InputError(DescribeStoreLocation(in) + ": no such results store");
   }
   ResultsStore store(out);
   if (submission != 0) {

@@ -235,7 +235,9 @@ int RunStatus(int argc, char** argv) {
   app.add_option("--db", db, "results store: a SQLite file or a PostgreSQL URL")->capture_default_str();
   app.add_flag("--all", all, "every submission, not only the newest");
   if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
-  if (!IsStoreUrl(db) && !fs::is_regular_file(db)) throw InputError("--db " + db + ": no such results store");
+  if (!IsStoreUrl(db) && !fs::is_regular_file(db)) {
+    throw InputError("--db " + DescribeStoreLocation(db) + ": no such results store");
+  }
   ResultsStore store(db);
   std::vector<SubmissionRecord> submissions = store.Submissions();
   if (!all && submissions.size() > 1) submissions.erase(submissions.begin(), submissions.end() - 1);

@@ -52,9 +52,12 @@ std::string PercentDecode(const std::string& s) {
   return out;
 }
 
+// Any scheme://..., so that a mistyped scheme is masked too.
+bool LooksLikeUrl(const std::string& text) { return text.find("://") != std::string::npos; }
+
 std::vector<std::string> Passwords(const std::string& url) {
   std::vector<std::string> out;
-  if (!IsPostgresUrl(url)) return out;
+  if (!LooksLikeUrl(url)) return out;
   const auto [b, e] = UserInfoPassword(url);
   if (b != std::string::npos && e > b) out.push_back(url.substr(b, e - b));
   for (const auto& [qb, qe] : QueryPasswords(url)) {
@@ -77,7 +80,7 @@ bool IsPostgresUrl(const std::string& location) {
 }
 
 std::string MaskPassword(const std::string& location) {
-  if (!IsPostgresUrl(location)) return location;
+  if (!LooksLikeUrl(location)) return location;
   std::string out = location;
   // Right to left, so that earlier offsets stay valid.
   std::vector<std::pair<std::size_t, std::size_t>> spans = QueryPasswords(location);

@@ -14,8 +14,9 @@ namespace vo::store {
 bool IsPostgresUrl(const std::string& location);
 
 // The location with any password replaced by "***": the user-info password
-// of a URL (user:secret@host) and a password=... query parameter. Text that
-// is not a URL is returned as it is.
+// of a URL (user:secret@host, whatever the scheme, so that a mistyped one is
+// masked too) and a password=... query parameter. Text without "://" is
+// returned as it is.
 std::string MaskPassword(const std::string& location);
 
 // Whether the URL carries a password (in its user info or as ?password=).
