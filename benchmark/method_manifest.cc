@@ -80,6 +80,16 @@ std::optional<ImageDelivery> ParseImageDelivery(std::string_view text) {
   return std::nullopt;
 }
 
+std::string ToString(PredictionStamps stamps) {
+  return stamps == PredictionStamps::kFrameIndex ? "frame_index" : "seconds";
+}
+
+std::optional<PredictionStamps> ParsePredictionStamps(std::string_view text) {
+  if (text == "seconds") return PredictionStamps::kSeconds;
+  if (text == "frame_index") return PredictionStamps::kFrameIndex;
+  return std::nullopt;
+}
+
 MethodManifest ReadMethodManifest(const fs::path& file) {
   std::ifstream in(file);
   if (!in) throw InputError(file.string() + ": cannot read the method manifest");
@@ -87,7 +97,8 @@ MethodManifest ReadMethodManifest(const fs::path& file) {
   if (j.is_discarded() || !j.is_object()) throw InputError(file.string() + ": not a JSON object; expected a method manifest");
   static const std::set<std::string> known = {"name",       "kind",       "builtin",    "library",     "command",
                                               "predictions", "translation", "intrinsics", "options",    "timeouts",
-                                              "requires",   "description", "images"};
+                                              "requires",   "description", "images",     "colour",      "axes",
+                                              "stamps"};
   for (const auto& [key, value] : j.items()) {
     if (known.count(key) == 0) throw InputError(file.string() + ": unknown field '" + key + "'");
   }
@@ -104,6 +115,15 @@ MethodManifest ReadMethodManifest(const fs::path& file) {
   m.images = ParseEnum(ParseImageDelivery,
                        OptionalString(j, "images", file, m.kind == MethodKind::kProcess ? "paths" : "decoded"),
                        "images", "decoded or paths", file);
+  if (j.contains("colour")) {
+    if (!j["colour"].is_boolean()) throw InputError(file.string() + ": field 'colour' must be true or false");
+    m.colour = j["colour"].get<bool>();
+  }
+  m.prediction_axes = ParseEnum(ParseAxes, OptionalString(j, "axes", file, "rdf"), "axes",
+                                "rdf, ned, flu or enu (the axes of the method's trajectory files)", file);
+  m.prediction_stamps =
+      ParseEnum(ParsePredictionStamps, OptionalString(j, "stamps", file, "seconds"), "stamps",
+                "seconds or frame_index (what the first column of stamped trajectory files counts)", file);
   switch (m.kind) {
     case MethodKind::kBuiltin:
       m.builtin = RequireString(j, "builtin", file);

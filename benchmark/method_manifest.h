@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "benchmark/backend.h"
+#include "metrics/axes.h"
 
 namespace vo {
 
@@ -52,6 +53,15 @@ enum class ImageDelivery { kDecoded, kPaths };
 std::string ToString(ImageDelivery delivery);  // decoded, paths
 std::optional<ImageDelivery> ParseImageDelivery(std::string_view text);
 
+// What a method's own trajectory files (kind predictions, or --predictions)
+// hold beyond what the file format says: "axes" (rdf, ned, flu, enu; the
+// poses are converted to rdf when read) and "stamps" (seconds: the dataset's
+// clock; frame_index: the first column counts frames, as DPVO's KITTI script
+// writes it).
+enum class PredictionStamps { kSeconds, kFrameIndex };
+std::string ToString(PredictionStamps stamps);  // seconds, frame_index
+std::optional<PredictionStamps> ParsePredictionStamps(std::string_view text);
+
 struct MethodManifest {
   std::filesystem::path file;
   std::string name;
@@ -64,6 +74,12 @@ struct MethodManifest {
   IntrinsicsNeed intrinsics = IntrinsicsNeed::kGroundTruth;
   // Default: paths for process backends, decoded otherwise.
   ImageDelivery images = ImageDelivery::kDecoded;
+  // "colour": true: the method was trained on colour images (XVO/ZeroVO on
+  // KITTI image_2), so a loader with colour and grey cameras serves colour
+  // unless --loader-option names a camera (DatasetLoader::PreferColour).
+  bool colour = false;
+  Axes prediction_axes = Axes::kRdf;
+  PredictionStamps prediction_stamps = PredictionStamps::kSeconds;
   nlohmann::json options = nlohmann::json::object();
   double frame_timeout_s = 60;
   double sequence_timeout_s = 6 * 3600;

@@ -13,7 +13,9 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "loaders/conditions/tag_cache.h"
 #include "util/input_error.h"
+#include "metrics/axes.h"
 #include "metrics/trajectory_io.h"
 #include "metrics/trajectory_pairing.h"
 #include "util/utc_time.h"
@@ -184,14 +186,31 @@ std::string SafeFileName(const std::string& id) {
   return out;
 }
 
-Trajectory ReadPrediction(const fs::path& dir, const Sequence& sequence) {
+// A method's own trajectory file for the sequence, in vo-bench's terms: the
+// manifest's `stamps` says whether a stamped file counts seconds (paired by
+// time) or frames (paired by frame index), its `axes` which axes the poses
+// use (converted to rdf, both body and world frames: metrics/axes.h).
+Trajectory ReadPrediction(const fs::path& dir, const Sequence& sequence, const MethodManifest& method) {
   for (const char* ext : {".txt", ".csv", ".tum", ".kitti"}) {
     const fs::path file = dir / (SafeFileName(sequence.id) + ext);
     std::error_code ec;
     if (fs::is_regular_file(file, ec)) {
       TrajectoryReadOptions read;
       read.duplicate_stamps = DuplicateStamps::kKeepFirst;
-      return ReadTrajectory(file, read);
+      Trajectory trajectory = ReadTrajectory(file, read);
+      if (method.prediction_stamps == PredictionStamps::kFrameIndex && trajectory.has_stamps()) {
+        for (std::size_t i = 0; i < trajectory.size(); ++i) {
+          const std::int64_t t = trajectory.t_ns[i];
+          if (t < 0 || t % 1'000'000'000 != 0) {
+            throw InputError(file.string() + ": pose " + std::to_string(i + 1) + " has stamp " +
+                             FormatNanosecondsAsSeconds(t) + "; expected a frame index (method " + method.name +
+                             " says \"stamps\": \"frame_index\")");
+          }
+          trajectory.frame_ids.push_back(t / 1'000'000'000);
+        }
+        trajectory.t_ns.clear();
+      }
+      return ChangeAxes(trajectory, method.prediction_axes, Axes::kRdf);
     }
   }
   throw BackendError(BackendFailure::kError,
@@ -276,6 +295,7 @@ RunRecord MakeRunRecord(const RunOptions& o, const MethodManifest& method, const
   run.intrinsics = IntrinsicsText(o);
   run.options = {{"snippet_frames", o.snippet_frames}, {"seed", o.seed}, {"loader_options", o.loader_options},
                  {"method_options", method.options}, {"jobs", o.jobs},
+                 {"inferred_tags", conditions::ToString(o.inferred_tags)},
                  {"selected", selected}};  // sequences this run (shard) sets out to score
   if (!o.predictions_dir.empty()) run.options["predictions"] = fs::absolute(o.predictions_dir).string();
   run.config_key = RunConfigKey(o, method);
@@ -284,6 +304,39 @@ RunRecord MakeRunRecord(const RunOptions& o, const MethodManifest& method, const
   run.host = HostName();
   run.started_at = UtcTimestamp();
   return run;
+}
+
+std::filesystem::path TagCache(const RunOptions& o, const DatasetLoader& loader) {
+  return conditions::TagCacheDir(o.tag_cache_root, loader.name(), o.dataset_root, o.loader_options);
+}
+
+// The inferred tags of a sequence, after its own. An unreadable cache entry
+// costs the sequence its inferred tags, not its score.
+void AttachInferredTags(const RunOptions& o, const DatasetLoader& loader, Sequence& sequence) {
+  if (o.inferred_tags == conditions::InferredTagsMode::kOff) return;
+  try {
+    if (const auto c = conditions::ConditionsFor(sequence, o.inferred_tags, TagCache(o, loader))) {
+      conditions::AddInferredTags(sequence, *c);
+    }
+  } catch (const InputError& e) {
+    sequence.metadata["inferred_conditions_error"] = e.what();
+  }
+}
+
+// Listing: the cached tags, so that --tag selects on them too.
+void AttachCachedTags(const RunOptions& o, const DatasetLoader& loader, std::vector<SequenceInfo>& infos) {
+  if (o.inferred_tags == conditions::InferredTagsMode::kOff) return;
+  const std::filesystem::path dir = TagCache(o, loader);
+  std::error_code ec;
+  if (dir.empty() || !fs::is_directory(dir, ec)) return;
+  for (SequenceInfo& info : infos) {
+    try {
+      const std::optional<conditions::SequenceConditions> c = conditions::ReadTagCache(dir, info.id);
+      if (c && (info.frames == 0 || info.frames == c->frames.size())) conditions::AddInferredTags(info, *c);
+    } catch (const InputError&) {
+      // Reported where the sequence is loaded; listing goes on.
+    }
+  }
 }
 
 // One sequence's outcome: what the store keeps of it.
@@ -308,15 +361,19 @@ ScoredSequence ScoreSequence(const RunOptions& o, const MethodManifest& method, 
   record.sequence_id = info.id;
   record.alignment = ToString(alignment);
   record.privileged = IsPrivileged(alignment);
-  const auto t0 = Clock::now();
+  auto t0 = Clock::now();
   try {
-    const Sequence sequence = loader.LoadSequence(info.id);
+    Sequence sequence = loader.LoadSequence(info.id);
+    // Tagging (--inferred-tags compute) is not the method's time.
+    const auto tagging = Clock::now();
+    AttachInferredTags(o, loader, sequence);
+    t0 += Clock::now() - tagging;
     record.frames = sequence.frames.size();
     record.tags = TagsJson(sequence);
     record.metadata = sequence.metadata;
     const std::uint32_t seed = o.seed + static_cast<std::uint32_t>(std::hash<std::string>{}(info.id) & 0xffff);
     if (method.kind == MethodKind::kPredictions) {
-      out.estimate = ReadPrediction(o.predictions_dir, sequence);
+      out.estimate = ReadPrediction(o.predictions_dir, sequence, method);
     } else {
       if (!backend) backend = factory();
       out.estimate = ChainRelativePoses(RunBackend(*backend, sequence, o, method, seed, frames_done));
@@ -453,7 +510,10 @@ RunSummary RunBenchmark(const RunOptions& o, const MethodManifest& method, const
     throw InputError("--shard: expected i/n with 0 <= i < n");
   }
   const std::unique_ptr<DatasetLoader> loader = OpenDataset(o.dataset_root, o.dataset_kind, o.loader_options);
-  std::vector<SequenceInfo> selected = SelectSequences(loader->ListSequences(), o.selection);
+  if (method.colour && method.kind != MethodKind::kPredictions) loader->PreferColour();
+  std::vector<SequenceInfo> listed = loader->ListSequences();
+  AttachCachedTags(o, *loader, listed);
+  std::vector<SequenceInfo> selected = SelectSequences(listed, o.selection);
   std::vector<SequenceInfo> mine;
   for (std::size_t i = 0; i < selected.size(); ++i) {
     if (i % o.shard_count == o.shard_index) mine.push_back(selected[i]);
@@ -524,6 +584,9 @@ RunSummary RunBenchmark(const RunOptions& o, const MethodManifest& method, const
       const std::size_t finished = summary.scored + summary.failed;
       const double elapsed = std::chrono::duration<double>(Clock::now() - started).count();
       const double eta = elapsed / static_cast<double>(finished) * static_cast<double>(pending.size() - finished);
+      if (scored.record.metadata.contains(kColourFallbackKey)) {
+        report(scored.record.sequence_id + ": " + scored.record.metadata[kColourFallbackKey].get<std::string>(), false);
+      }
       report(StoredSequenceLine(scored.record, finished, pending.size(), eta), false);
     }
   };

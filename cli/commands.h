@@ -28,6 +28,7 @@ int RunReport(int argc, char** argv);
 int RunImport(int argc, char** argv);
 int RunSubmit(int argc, char** argv);
 int RunStatus(int argc, char** argv);
+int RunTag(int argc, char** argv);
 
 // Exit codes shared by every command.
 inline constexpr int kExitOk = 0;

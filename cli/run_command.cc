@@ -195,6 +195,7 @@ void PrintRunSummary(ResultsStore& store, const RunSummary& summary, const Metho
 std::optional<int> ParseRunInvocation(int argc, char** argv, RunInvocation& out) {
   CLI::App app{"Run a VO method over every selected sequence of a dataset, score it and store the results.", argv[0]};
   std::string dataset, method_name, protocol_name = "zerovo", intrinsics, predictions;
+  std::string inferred_tags = "cached", tag_cache;
   std::vector<std::string> splits, ids, tags, loader_options, method_options;
   RunOptions& options = out.options;
   app.add_option("--dataset", dataset, "dataset folder, or a name (kitti, nuscenes, argoverse2, youtube, gta) with VO_BENCH_<NAME>_ROOT set; "
@@ -222,7 +223,14 @@ std::optional<int> ParseRunInvocation(int argc, char** argv, RunInvocation& out)
   app.add_option("--seed", options.seed, "seed for noise models")->capture_default_str();
   app.add_option("--log", out.log, "run log: external methods' stderr, one line per message (default: the store's name "
                  "with .log; vo-bench.log for a PostgreSQL store)");
+  app.add_option("--inferred-tags", inferred_tags,
+                 "image-derived condition tags: cached (those `vo-bench tag` cached), compute (tag what the cache "
+                 "lacks first: costs a pass over the images), off")
+      ->capture_default_str();
+  app.add_option("--tag-cache", tag_cache, "root of the tag cache (default $XDG_CACHE_HOME/vo-bench or ~/.cache/vo-bench)");
   if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return exit;
+  options.inferred_tags = conditions::ParseInferredTagsMode(inferred_tags);
+  options.tag_cache_root = tag_cache;
 
   out.method = FindMethodManifest(method_name);
   MethodManifest& method = out.method;
