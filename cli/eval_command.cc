@@ -154,7 +154,8 @@ Settings MakeSettings(const EvalOptions& o, const CLI::App& app) {
   if (o.t_start_set) p.t_start_ns = SecondsToNs(o.t_start_s);
   if (o.t_end_set) p.t_end_ns = SecondsToNs(o.t_end_s);
   if (p.t_start_ns && p.t_end_ns && *p.t_start_ns > *p.t_end_ns) {
-    throw OptionError("--t-start/--t-end", Number(o.t_start_s) + "/" + Number(o.t_end_s),
+    throw OptionError("--t-start/--t-end",
+                      FormatNanosecondsAsSeconds(*p.t_start_ns) + "/" + FormatNanosecondsAsSeconds(*p.t_end_ns),
                       "the range is empty; expected --t-start <= --t-end");
   }
   p.interpolate_gt = o.interpolate_gt;

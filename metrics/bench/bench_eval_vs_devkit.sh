@@ -6,6 +6,9 @@
 # the text-parse floor and the metrics-only process (vo_bench_eval_core: the
 # same reading, pairing, scoring and JSON without vo-bench's start-up), and
 # the start-up alone (vo-bench --version).
+# Target (issue 14): whole-process eval at least 10x faster than the devkit's
+# algorithm in CPU time. The parse floor bounds what any eval of these text
+# files can reach, so the last line prints both the target and that bound.
 #   metrics/bench/bench_eval_vs_devkit.sh [BUILD_DIR] [POSES] [REPS]
 set -eu
 build=${1:-build}
@@ -41,4 +44,6 @@ echo "vo-bench eval (segments, ATE+APE, s_err, RPE, stats): cpu $(echo "$eval_" 
 awk -v d="$devkit" -v e="$eval_" -v p="$parse" -v c="$core" 'BEGIN {
   split(d, dv, " "); split(e, ev, " "); split(p, pv, " "); split(c, cv, " ");
   printf "speed-up over the devkit (cpu): vo-bench eval %.1fx, metrics-only process %.1fx, parse floor %.1fx\n",
-         dv[1] / ev[1], dv[1] / cv[1], dv[1] / pv[1] }'
+         dv[1] / ev[1], dv[1] / cv[1], dv[1] / pv[1];
+  printf "target: >= 10x (%s); the parse floor allows at most %.1fx\n",
+         (dv[1] / ev[1] >= 10 ? "met" : "not met"), dv[1] / pv[1] }'

@@ -83,7 +83,8 @@ BENCHMARK(BM_SegmentEndsDevkitScan)->Arg(200000)->Unit(benchmark::kMillisecond);
 
 // RPE with all pairs by distance (evo -d 100 -u m --all_pairs
 // --pairs_from_reference): pair search, error poses and both statistics.
-// evo takes ~8 s on 1e5 poses (its search is quadratic).
+// Target (issue 14): under 1 s on 1e5 poses; evo takes ~8 s (its search is
+// quadratic). The counter seconds_per_run is the CPU time of one run.
 void BM_RpeAllPairsByDistance(benchmark::State& state) {
   const Drive& d = CachedDrive(static_cast<std::size_t>(state.range(0)));
   RpeOptions options;
@@ -98,6 +99,8 @@ void BM_RpeAllPairsByDistance(benchmark::State& state) {
     benchmark::DoNotOptimize(rpe.translation_m.rmse);
   }
   state.counters["pairs"] = static_cast<double>(pairs);
+  state.counters["seconds_per_run"] = benchmark::Counter(static_cast<double>(state.iterations()),
+                                                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_RpeAllPairsByDistance)->Arg(100000)->Unit(benchmark::kMillisecond);
 

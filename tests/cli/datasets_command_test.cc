@@ -159,12 +159,13 @@ TEST(ConvertCommand, WritesThePlainLayout) {
   const Trajectory written = ReadTrajectory(out / "poses" / "06.txt", TrajectoryFormat::kKitti);
   const Trajectory gt = ReadTrajectory(Seq06() / "poses.txt", TrajectoryFormat::kKitti);
   ASSERT_EQ(written.size(), gt.size());
-  // P_0^-1 P_i with the rigid inverse (R_0^T, -R_0^T t_0), as the metrics re-base; and the
-  // file itself within the ~3.6e-10 by which its frame 0 differs from the identity (x ~50 m).
-  const Eigen::Matrix3d r0t = gt.poses[0].rotation.transpose();
+  // P_0^-1 P_i with the general matrix inverse (R_0^-1, -R_0^-1 t_0), as the metrics re-base
+  // (RebasedOnFirstFrame's default, kitti-odom-eval's np.linalg.inv); and the file itself within
+  // the ~3.6e-10 by which its frame 0 differs from the identity (x ~50 m).
+  const Eigen::Matrix3d r0_inverse = gt.poses[0].rotation.inverse();
   for (std::size_t i = 0; i < gt.size(); ++i) {
-    const Eigen::Matrix3d rot = r0t * gt.poses[i].rotation;
-    const Eigen::Vector3d t = r0t * (gt.poses[i].translation - gt.poses[0].translation);
+    const Eigen::Matrix3d rot = r0_inverse * gt.poses[i].rotation;
+    const Eigen::Vector3d t = r0_inverse * (gt.poses[i].translation - gt.poses[0].translation);
     EXPECT_LT((written.poses[i].rotation - rot).cwiseAbs().maxCoeff(), 1e-12) << i;
     EXPECT_LT((written.poses[i].translation - t).norm(), 1e-12) << i;
     EXPECT_LT((written.poses[i].rotation - gt.poses[i].rotation).cwiseAbs().maxCoeff(), 1e-8) << i;

@@ -246,7 +246,7 @@ INSTANTIATE_TEST_SUITE_P(
         UsageCase{"interpolation_without_stamps", "--interpolate-gt", "--interpolate-gt: "},
         UsageCase{"gap_without_interpolation", "--max-interpolation-gap 0.1",
                   "--max-interpolation-gap 0.1: applies only with --interpolate-gt"},
-        UsageCase{"empty_range", "--t-start 5 --t-end 4", "--t-start/--t-end 5/4: the range is empty"},
+        UsageCase{"empty_range", "--t-start 5 --t-end 4", "--t-start/--t-end 5.000000000/4.000000000: the range is empty"},
         UsageCase{"unknown_format", "--format xml", "--format xml: expected table or json"}),
     [](const ::testing::TestParamInfo<UsageCase>& case_info) { return case_info.param.name; });
 
