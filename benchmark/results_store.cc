@@ -10,6 +10,7 @@
 #include "benchmark/store/sql_connection.h"
 #include "benchmark/store/sqlite_connection.h"
 #include "benchmark/store/store_location.h"
+#include "metrics/evaluation_json.h"
 #include "util/input_error.h"
 #include "util/utc_time.h"
 
@@ -27,7 +28,7 @@ SequenceStatus ParseStatus(const std::string& s) {
 
 constexpr const char* kRunColumns =
     "id, method, method_kind, translation_scale, dataset, dataset_root, protocol, alignment, intrinsics, "
-    "options_json, config_key, shard, tool_version, host, started_at, finished_at, status";
+    "options_json, config_key, shard, tool_version, host, started_at, finished_at, status, trial_key";
 
 RunRecord ReadRun(const Row& q) {
   RunRecord r;
@@ -48,6 +49,7 @@ RunRecord ReadRun(const Row& q) {
   r.started_at = q.Text(14);
   r.finished_at = q.Text(15);
   r.status = q.Text(16);
+  r.trial_key = q.Text(17);
   return r;
 }
 
@@ -57,7 +59,7 @@ RunRecord ReadRun(const Row& q) {
 std::string SequenceColumns() {
   std::string columns = "run_id, sequence_id, status, reason, frames, tags_json, metadata_json";
   for (const MetricDefinition& m : MetricDefinitions()) columns += ", " + std::string(m.name);
-  return columns + ", segments, privileged, alignment, elapsed_s, frames_per_s";
+  return columns + ", segments, privileged, alignment, elapsed_s, frames_per_s, pose_errors_json";
 }
 
 std::string Placeholders(std::size_t n) {
@@ -137,8 +139,12 @@ SequenceEvaluation ToEvaluation(const SequenceRecord& r) {
   e.frames = r.frames;
   e.scores = r.scores;
   e.segments = r.segments;
+  if (r.ape) e.ape = *r.ape;
+  if (r.rpe) e.rpe = *r.rpe;
   return e;
 }
+
+std::string TrialGroup(const RunRecord& run) { return run.trial_key.empty() ? run.config_key : run.trial_key; }
 
 ResultsStore::ResultsStore(const std::string& location) : connection_(Open(location)) {
   RetryWhileBusy(kRetryWindowS, [&] { store::Migrate(*connection_); });
@@ -168,11 +174,11 @@ std::int64_t ResultsStore::BeginRun(RunRecord run) {
     id = connection_->Query(
                         "INSERT INTO runs (method, method_kind, translation_scale, dataset, dataset_root, protocol, "
                         "alignment, intrinsics, options_json, config_key, shard, tool_version, host, started_at, "
-                        "finished_at, status) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?) RETURNING id",
+                        "finished_at, status, trial_key) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?) RETURNING id",
                         {run.method, run.method_kind, run.translation_scale, run.dataset, run.dataset_root, run.protocol,
                          run.alignment, run.intrinsics, run.options.dump(), run.config_key, run.shard,
                          run.tool_version, run.host, run.started_at, run.finished_at,
-                         run.status.empty() ? std::string("running") : run.status})
+                         run.status.empty() ? std::string("running") : run.status, run.trial_key})
              .at(0)
              .Int(0);
   });
@@ -199,8 +205,11 @@ void ResultsStore::RecordSequence(const SequenceRecord& r, const std::vector<Seg
   std::vector<Value> record = {r.run_id, r.sequence_id, ToString(r.status), r.reason,
                                static_cast<std::int64_t>(r.frames), r.tags.dump(), r.metadata.dump()};
   for (const MetricDefinition& m : MetricDefinitions()) record.push_back(store::OptionalValue(r.scores.*(m.field)));
+  nlohmann::json pose_errors = nlohmann::json::object();
+  if (r.ape) pose_errors["ape"] = ToJson(*r.ape);
+  if (r.rpe) pose_errors["rpe"] = ToJson(*r.rpe);
   record.insert(record.end(), {static_cast<std::int64_t>(r.segments), std::int64_t{r.privileged ? 1 : 0}, r.alignment,
-                               r.elapsed_s, r.frames_per_s});
+                               r.elapsed_s, r.frames_per_s, pose_errors.dump()});
   store::Blob segment_rows;
   if (!segments.empty()) {
     std::vector<double> rows;
@@ -280,6 +289,10 @@ std::vector<SequenceRecord> ResultsStore::Sequences(std::int64_t run_id) {
     r.alignment = q.Text(c + 2);
     r.elapsed_s = q.Double(c + 3);
     r.frames_per_s = q.Double(c + 4);
+    const nlohmann::json pose_errors = nlohmann::json::parse(q.Text(c + 5), nullptr, false);
+    const std::string where = description() + ": run " + std::to_string(r.run_id) + " sequence " + r.sequence_id;
+    if (pose_errors.is_object() && pose_errors.contains("ape")) r.ape = ApeFromJson(pose_errors["ape"], where + " ape");
+    if (pose_errors.is_object() && pose_errors.contains("rpe")) r.rpe = RpeFromJson(pose_errors["rpe"], where + " rpe");
     out.push_back(std::move(r));
   }
   return out;

@@ -35,6 +35,10 @@ struct RunRecord {
   std::string intrinsics; // gt, none, noisy:0.1 ...
   nlohmann::json options = nlohmann::json::object();
   std::string config_key;  // equal for shards of the same configuration
+  // Equal for repeated trials: the configuration without its seed (the run's
+  // --seed and a method option "seed"). Empty in runs stored before schema
+  // version 3, which count as the only trial of their configuration.
+  std::string trial_key;
   std::string shard;       // "i/n" or ""
   std::string tool_version;
   std::string host;
@@ -55,12 +59,20 @@ struct SequenceRecord {
   nlohmann::json tags = nlohmann::json::object();  // key -> value
   nlohmann::json metadata = nlohmann::json::object();
   Scores scores;
+  // Full statistics of the pose errors, the RPE with its options; absent for
+  // imported results and rows stored before schema version 3.
+  std::optional<ApeResult> ape;
+  std::optional<RpeResult> rpe;
   std::size_t segments = 0;
   bool privileged = false;
   std::string alignment;
   double elapsed_s = 0;
   double frames_per_s = 0;
 };
+
+// The run's trial group: its trial_key, or its config_key for a run stored
+// before trial keys existed.
+std::string TrialGroup(const RunRecord& run);
 
 // The store cannot do what was asked: it cannot be opened or migrated (a
 // file that is not a store, an unreachable or refusing PostgreSQL server,
@@ -133,7 +145,7 @@ struct MergeSummary {
 // rerunning a method and a killed run resumes where it stopped.
 class ResultsStore {
  public:
-  static constexpr int kSchemaVersion = 2;
+  static constexpr int kSchemaVersion = 3;
 
   // Opens or creates the store at `location` (a file path or a PostgreSQL
   // URL); throws StoreError naming it on any failure (not a SQLite file, a

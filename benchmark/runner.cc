@@ -16,6 +16,7 @@
 #include "loaders/conditions/tag_cache.h"
 #include "util/input_error.h"
 #include "metrics/axes.h"
+#include "metrics/evaluation_json.h"
 #include "metrics/trajectory_io.h"
 #include "metrics/trajectory_pairing.h"
 #include "util/utc_time.h"
@@ -298,7 +299,9 @@ RunRecord MakeRunRecord(const RunOptions& o, const MethodManifest& method, const
                  {"inferred_tags", conditions::ToString(o.inferred_tags)},
                  {"selected", selected}};  // sequences this run (shard) sets out to score
   if (!o.predictions_dir.empty()) run.options["predictions"] = fs::absolute(o.predictions_dir).string();
+  if (o.rpe) run.options["rpe"] = ToJson(*o.rpe);
   run.config_key = RunConfigKey(o, method);
+  run.trial_key = RunTrialKey(o, method);
   run.shard = ShardLabel(o.shard_index, o.shard_count);
   run.tool_version = kToolVersion;
   run.host = HostName();
@@ -385,8 +388,13 @@ ScoredSequence ScoreSequence(const RunOptions& o, const MethodManifest& method, 
     if (sequence.has_gt) {
       out.gt = sequence.GroundTruth();
       const TrajectoryPair pair = PairForScoring(out.gt, out.estimate, info.id);
-      const SequenceEvaluation e = EvaluateSequence(pair.gt, pair.est, *o.protocol, alignment, info.id);
+      EvaluationOptions evaluation;
+      evaluation.alignment.mode = alignment;
+      evaluation.rpe = o.rpe;
+      const SequenceEvaluation e = EvaluateSequence(pair.gt, pair.est, *o.protocol, evaluation, info.id);
       record.scores = e.scores;
+      record.ape = e.ape;
+      record.rpe = e.rpe;
       record.segments = e.segments;
       out.segments = e.segment_errors;
     }
@@ -477,7 +485,13 @@ std::string ShardLabel(std::size_t index, std::size_t count) {
   return count > 1 ? std::to_string(index) + "/" + std::to_string(count) : "";
 }
 
-std::string RunConfigKey(const RunOptions& o, const MethodManifest& method) {
+namespace {
+
+// Everything that makes a configuration; `with_seed` false leaves out what
+// only changes a trial's seed.
+std::string ConfigurationKey(const RunOptions& o, const MethodManifest& method, bool with_seed) {
+  nlohmann::json method_options = method.options;
+  if (!with_seed && method_options.is_object()) method_options.erase("seed");
   nlohmann::json j = {{"method", method.name},
                       {"manifest", method.file.string()},
                       {"dataset_root", fs::absolute(o.dataset_root).string()},
@@ -486,15 +500,23 @@ std::string RunConfigKey(const RunOptions& o, const MethodManifest& method) {
                       {"protocol", o.protocol->Id()},
                       {"intrinsics", static_cast<int>(o.intrinsics)},
                       {"intrinsics_noise", o.intrinsics_noise},
-                      {"seed", o.seed},
                       {"snippet", o.snippet_frames},
                       {"predictions", o.predictions_dir.string()},
-                      {"options", method.options}};
+                      {"options", method_options}};
+  if (with_seed) j["seed"] = o.seed;
+  // Added only when set, so that the keys of runs stored before --rpe-*
+  // existed stay the same (--resume finds them).
+  if (o.rpe) j["rpe"] = ToJson(*o.rpe);
   const std::size_t h = std::hash<std::string>{}(j.dump());
   char buffer[20];
   std::snprintf(buffer, sizeof buffer, "%016zx", h);
   return buffer;
 }
+
+}  // namespace
+
+std::string RunConfigKey(const RunOptions& o, const MethodManifest& method) { return ConfigurationKey(o, method, true); }
+std::string RunTrialKey(const RunOptions& o, const MethodManifest& method) { return ConfigurationKey(o, method, false); }
 
 Alignment ScoringAlignment(TranslationScale scale) {
   return scale == TranslationScale::kMetric ? Alignment::kNone : Alignment::kPerFrameScale;

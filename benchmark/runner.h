@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "benchmark/backend.h"
@@ -29,6 +30,8 @@ struct RunOptions {
   LoaderOptions loader_options;
   SequenceSelection selection;
   const Protocol* protocol = &ZeroVoProtocol();
+  // The RPE stored with each sequence; nullopt: the protocol's (1 frame).
+  std::optional<RpeOptions> rpe;
   IntrinsicsMode intrinsics = IntrinsicsMode::kGroundTruth;
   double intrinsics_noise = 0;  // relative sigma for kNoisy (0.1 = 10 %)
   std::uint32_t seed = 1;
@@ -94,5 +97,8 @@ std::string ShardLabel(std::size_t index, std::size_t count);
 
 // A stable key for "the same configuration" (resume and shard merging).
 std::string RunConfigKey(const RunOptions& options, const MethodManifest& method);
+// The same without the seed (--seed and a method option "seed"): equal for
+// repeated trials of one configuration, which reports combine.
+std::string RunTrialKey(const RunOptions& options, const MethodManifest& method);
 
 }  // namespace vo

@@ -4,7 +4,10 @@ add_executable(vo-bench
   main.cc
   arguments.cc
   table.cc
+  scoring_options.cc
   eval_command.cc
+  traj_command.cc
+  plot_command.cc
   simulate_command.cc
   run_command.cc
   datasets_command.cc

@@ -29,6 +29,8 @@ int RunImport(int argc, char** argv);
 int RunSubmit(int argc, char** argv);
 int RunStatus(int argc, char** argv);
 int RunTag(int argc, char** argv);
+int RunTraj(int argc, char** argv);
+int RunPlot(int argc, char** argv);
 
 // Exit codes shared by every command.
 inline constexpr int kExitOk = 0;

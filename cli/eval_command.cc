@@ -12,6 +12,7 @@
 
 #include "cli/arguments.h"
 #include "cli/commands.h"
+#include "cli/scoring_options.h"
 #include "cli/table.h"
 #include "metrics/evaluation_json.h"
 #include "util/input_error.h"
@@ -28,146 +29,31 @@ namespace fs = std::filesystem;
 
 struct EvalOptions {
   std::vector<std::string> paths;
-  std::string protocol = "zerovo";
-  std::string alignment = "none";
   std::string format = "table";
-  std::string gt_format = "auto";
-  std::string est_format = "auto";
-  std::string gt_times;
-  double max_time_diff_s = 0.01;
-  double time_offset_s = 0.0;
   bool with_segments = false;
   bool allow_missing = false;
-  bool strict_stamps = false;
   std::string out;
-  // Alignment beyond the mode.
-  std::size_t align_frames = 0;
-  bool align_origin = false;
-  std::string yaw_axis = "z";
-  // RPE; unset options take the protocol's values.
-  double rpe_delta = 1.0;
-  std::string rpe_unit, rpe_pairs, rpe_pairs_from;
-  double rpe_delta_tol = 0.1;
-  // Time handling.
-  double t_start_s = 0.0, t_end_s = 0.0;
-  bool t_start_set = false, t_end_set = false;
-  bool interpolate_gt = false;
-  double max_interpolation_gap_s = 0.0;
+  ScoringArguments scoring;
+  PairingArguments pairing;
 };
 
 // Everything decided from the options once, before any file is read.
 struct Settings {
-  const Protocol* protocol = nullptr;
-  EvaluationOptions evaluation;
+  ScoringSettings scoring;
   PairingOptions pairing;
 };
 
 struct ScoredPair {
-  std::string name;
-  std::string gt_path;
-  std::string est_path;
-  // The pairing's counts; its trajectories are moved into the evaluation.
-  TrajectoryPair pairing;
+  // The files and the pairing's counts; its trajectories are moved into the evaluation.
+  PairedFiles files;
   std::size_t matched = 0;
   SequenceEvaluation evaluation;
-  // Lines dropped because they repeat the previous stamp (published TUM and
-  // EuRoC files have a few); reported, never silent.
-  std::vector<std::size_t> gt_dropped_lines;
-  std::vector<std::size_t> est_dropped_lines;
 };
 
-TrajectoryFormat FormatOption(const std::string& name, const char* option) {
-  const std::optional<TrajectoryFormat> format = ParseTrajectoryFormat(name);
-  if (!format) throw OptionError(option, name, "unknown format; expected auto, kitti, tum or euroc");
-  return *format;
-}
-
-std::int64_t SecondsToNs(double seconds) { return static_cast<std::int64_t>(std::llround(seconds * 1e9)); }
-
-std::string Number(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%g", value);
-  return buffer;
-}
-
-// Unknown names and impossible values are usage errors (exit 2), named with
-// the option and the value as typed.
 Settings MakeSettings(const EvalOptions& o, const CLI::App& app) {
   Settings s;
-  s.protocol = FindProtocol(o.protocol);
-  if (s.protocol == nullptr) throw OptionError("--protocol", o.protocol, "unknown protocol; expected zerovo, kitti or evo");
-  const std::optional<Alignment> alignment = ParseAlignment(o.alignment);
-  if (!alignment) {
-    throw OptionError("--align", o.alignment,
-                      "unknown alignment; expected none, scale, scale-7dof, se3, sim3, posyaw or per-frame-scale");
-  }
-  AlignmentOptions& a = s.evaluation.alignment;
-  a.mode = *alignment;
-  a.frames = o.align_frames;
-  a.origin = o.align_origin;
-  if (o.yaw_axis == "x" || o.yaw_axis == "y" || o.yaw_axis == "z") {
-    a.yaw_axis = o.yaw_axis[0] - 'x';
-  } else {
-    throw OptionError("--yaw-axis", o.yaw_axis, "expected x, y or z (the vertical axis of posyaw)");
-  }
-  if (app.count("--align-frames") > 0 && o.align_frames == 0) {
-    throw OptionError("--align-frames", "0", "expected at least 1 pose (leave the option out to align on all)");
-  }
-
-  RpeOptions rpe = s.protocol->rpe;
-  bool rpe_set = false;
-  if (app.count("--rpe-unit") > 0) {
-    const std::optional<RpeUnit> unit = ParseRpeUnit(o.rpe_unit);
-    if (!unit) throw OptionError("--rpe-unit", o.rpe_unit, "unknown unit; expected frames, m, deg or rad");
-    rpe.unit = *unit;
-    rpe_set = true;
-  }
-  if (app.count("--rpe-pairs") > 0) {
-    const std::optional<RpePairs> pairs = ParseRpePairs(o.rpe_pairs);
-    if (!pairs) throw OptionError("--rpe-pairs", o.rpe_pairs, "expected consecutive or all");
-    rpe.pairs = *pairs;
-    rpe_set = true;
-  }
-  if (app.count("--rpe-pairs-from") > 0) {
-    const std::optional<RpePairsFrom> from = ParseRpePairsFrom(o.rpe_pairs_from);
-    if (!from) throw OptionError("--rpe-pairs-from", o.rpe_pairs_from, "expected est or gt");
-    rpe.pairs_from = *from;
-    rpe_set = true;
-  }
-  if (app.count("--rpe-delta") > 0) {
-    rpe.delta = o.rpe_delta;
-    rpe_set = true;
-  }
-  if (app.count("--rpe-delta-tol") > 0) {
-    rpe.tolerance = o.rpe_delta_tol;
-    rpe_set = true;
-  }
-  ValidateRpeOptions(rpe);
-  if (rpe_set) s.evaluation.rpe = rpe;
-
-  PairingOptions& p = s.pairing;
-  p.max_time_difference_ns = SecondsToNs(o.max_time_diff_s);
-  p.estimate_time_offset_ns = SecondsToNs(o.time_offset_s);
-  if (!std::isfinite(o.max_time_diff_s) || o.max_time_diff_s < 0) {
-    throw OptionError("--max-time-diff", Number(o.max_time_diff_s), "expected a non-negative number of seconds");
-  }
-  if (o.t_start_set) p.t_start_ns = SecondsToNs(o.t_start_s);
-  if (o.t_end_set) p.t_end_ns = SecondsToNs(o.t_end_s);
-  if (p.t_start_ns && p.t_end_ns && *p.t_start_ns > *p.t_end_ns) {
-    throw OptionError("--t-start/--t-end",
-                      FormatNanosecondsAsSeconds(*p.t_start_ns) + "/" + FormatNanosecondsAsSeconds(*p.t_end_ns),
-                      "the range is empty; expected --t-start <= --t-end");
-  }
-  p.interpolate_gt = o.interpolate_gt;
-  if (app.count("--max-interpolation-gap") > 0) {
-    if (!o.interpolate_gt) {
-      throw OptionError("--max-interpolation-gap", Number(o.max_interpolation_gap_s), "applies only with --interpolate-gt");
-    }
-    if (!(o.max_interpolation_gap_s > 0)) {
-      throw OptionError("--max-interpolation-gap", Number(o.max_interpolation_gap_s), "expected a positive number of seconds");
-    }
-    p.max_interpolation_gap_ns = SecondsToNs(o.max_interpolation_gap_s);
-  }
+  s.scoring = MakeScoringSettings(o.scoring, app);
+  s.pairing = MakePairingOptions(o.pairing, app);
   if (o.format != "table" && o.format != "json") throw OptionError("--format", o.format, "expected table or json");
   return s;
 }
@@ -183,110 +69,73 @@ std::vector<fs::path> TrajectoryFilesIn(const fs::path& dir) {
   return files;
 }
 
-// The message of an OptionError without its "--option value: " prefix.
-std::string StripOption(const OptionError& e) {
-  const std::string what = e.what();
-  const std::string prefix = e.option() + (e.value().empty() ? "" : " " + e.value()) + ": ";
-  return what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what;
-}
-
 ScoredPair Score(const std::string& name, const fs::path& gt_path, const fs::path& est_path, const EvalOptions& o,
                  const Settings& settings) {
-  TrajectoryReadOptions read;
-  read.duplicate_stamps = o.strict_stamps ? DuplicateStamps::kError : DuplicateStamps::kKeepFirst;
-  read.format = FormatOption(o.gt_format, "--gt-format");
-  TrajectoryReadInfo gt_info, est_info;
-  Trajectory gt = ReadTrajectory(gt_path, read, &gt_info);
-  if (!o.gt_times.empty()) {
-    gt.t_ns = ReadKittiTimes(o.gt_times);
-    if (gt.t_ns.size() != gt.size()) {
-      throw InputError(o.gt_times + ": " + std::to_string(gt.t_ns.size()) + " stamps; expected one per pose of " +
-                       gt_path.string() + " (" + std::to_string(gt.size()) + ")");
-    }
-  }
-  read.format = FormatOption(o.est_format, "--est-format");
-  Trajectory est = ReadTrajectory(est_path, read, &est_info);
   ScoredPair scored;
-  scored.name = name;
-  scored.gt_path = gt_path.string();
-  scored.est_path = est_path.string();
-  scored.gt_dropped_lines = gt_info.dropped_duplicate_lines;
-  scored.est_dropped_lines = est_info.dropped_duplicate_lines;
-  scored.pairing = PairTrajectories(std::move(gt), std::move(est), settings.pairing, gt_path.string(), est_path.string());
-  scored.matched = scored.pairing.matched();
-  try {
-    scored.evaluation = EvaluateSequence(std::move(scored.pairing.gt), std::move(scored.pairing.est), *settings.protocol,
-                                         settings.evaluation, name);
-  } catch (const OptionError& e) {
-    throw OptionError(e.option(), e.value(), est_path.string() + ": " + StripOption(e));
-  } catch (const InputError& e) {
-    throw InputError(est_path.string() + ": " + e.what());
-  }
+  scored.files = ReadAndPair(name, gt_path.string(), est_path.string(), o.pairing, settings.pairing);
+  scored.matched = scored.files.pairing.matched();
+  scored.evaluation = NamingFile(est_path.string(), [&] {
+    return EvaluateSequence(std::move(scored.files.pairing.gt), std::move(scored.files.pairing.est),
+                            *settings.scoring.protocol, settings.scoring.evaluation, name);
+  });
   return scored;
 }
 
-nlohmann::json PairingJson(const ScoredPair& s) {
-  return {{"gt", s.gt_path},
-          {"estimate", s.est_path},
-          {"method", ToString(s.pairing.method)},
-          {"gt_poses", s.pairing.gt_poses},
-          {"estimate_poses", s.pairing.est_poses},
-          {"matched", s.matched},
-          {"largest_gap_s", s.pairing.method == PairingMethod::kTimestamps
-                                ? nlohmann::json(static_cast<double>(s.pairing.largest_gap_ns) * 1e-9)
+nlohmann::json PairingJson(const ScoredPair& scored) {
+  const TrajectoryPair& pairing = scored.files.pairing;
+  return {{"gt", scored.files.gt_path},
+          {"estimate", scored.files.est_path},
+          {"method", ToString(pairing.method)},
+          {"gt_poses", pairing.gt_poses},
+          {"estimate_poses", pairing.est_poses},
+          {"matched", scored.matched},
+          {"largest_gap_s", pairing.method == PairingMethod::kTimestamps
+                                ? nlohmann::json(static_cast<double>(pairing.largest_gap_ns) * 1e-9)
                                 : nlohmann::json(nullptr)},
           {"largest_interpolation_gap_s",
-           s.pairing.method == PairingMethod::kInterpolated
-               ? nlohmann::json(static_cast<double>(s.pairing.largest_interpolation_gap_ns) * 1e-9)
+           pairing.method == PairingMethod::kInterpolated
+               ? nlohmann::json(static_cast<double>(pairing.largest_interpolation_gap_ns) * 1e-9)
                : nlohmann::json(nullptr)},
-          {"max_interpolation_gap_s", s.pairing.method == PairingMethod::kInterpolated
-                                          ? nlohmann::json(static_cast<double>(s.pairing.max_interpolation_gap_ns) * 1e-9)
+          {"max_interpolation_gap_s", pairing.method == PairingMethod::kInterpolated
+                                          ? nlohmann::json(static_cast<double>(pairing.max_interpolation_gap_ns) * 1e-9)
                                           : nlohmann::json(nullptr)},
-          {"not_interpolated", s.pairing.not_interpolated},
-          {"cropped", s.pairing.cropped},
-          {"gt_dropped_duplicate_stamp_lines", s.gt_dropped_lines},
-          {"estimate_dropped_duplicate_stamp_lines", s.est_dropped_lines}};
-}
-
-std::optional<double> Rmse(const Statistics& s) {
-  if (!s.defined()) return std::nullopt;
-  return s.rmse;
-}
-
-std::string RpeLabel(const RpeOptions& o) {
-  return "delta " + Number(o.delta) + " (" + ToString(o.unit) + "), " + ToString(o.pairs) + " pairs from " +
-         (o.pairs_from == RpePairsFrom::kGroundTruth ? "GT" : "the estimate") +
-         (o.pairs == RpePairs::kAll && o.unit != RpeUnit::kFrames ? ", tolerance " + Number(o.tolerance) : "");
+          {"not_interpolated", pairing.not_interpolated},
+          {"cropped", pairing.cropped},
+          {"gt_dropped_duplicate_stamp_lines", scored.files.gt_dropped_lines},
+          {"estimate_dropped_duplicate_stamp_lines", scored.files.est_dropped_lines}};
 }
 
 void PrintTable(std::FILE* out, const std::vector<ScoredPair>& scored, const DatasetEvaluation* aggregate,
                 const Protocol& protocol, Alignment alignment, bool privileged, const std::vector<std::string>& missing) {
-  TextTable table({"sequence", "frames", "matched", "segments", "t_err[%]", "r_err[deg/100m]", "ATE[m]", "s_err",
-                   "RPE_t[m]", "RPE_r[deg]"});
+  const std::vector<const MetricDefinition*>& metrics = SequenceTableMetrics();
+  std::vector<std::string> header = {"sequence", "frames", "matched", "segments"};
+  for (const MetricDefinition* m : metrics) header.push_back(MetricHeader(*m));
+  TextTable table(header);
+  const auto add_row = [&](std::vector<std::string> row, const Scores& scores) {
+    for (const MetricDefinition* m : metrics) row.push_back(FormatOptional(scores.*(m->field), 4));
+    table.AddRow(std::move(row));
+  };
   for (const ScoredPair& s : scored) {
     const SequenceEvaluation& e = s.evaluation;
-    table.AddRow({s.name, std::to_string(s.pairing.gt_poses), std::to_string(s.matched), std::to_string(e.segments),
-                  FormatOptional(e.scores.t_err, 4), FormatOptional(e.scores.r_err, 4), FormatOptional(e.scores.ate, 4),
-                  FormatOptional(e.scores.s_err, 4), FormatOptional(Rmse(e.rpe.translation_m), 4),
-                  FormatOptional(Rmse(e.rpe.rotation_deg), 4)});
+    add_row({s.files.name, std::to_string(s.files.pairing.gt_poses), std::to_string(s.matched),
+             std::to_string(e.segments)},
+            e.scores);
   }
   if (aggregate != nullptr) {
     table.AddSeparator();
     const std::string label =
         protocol.aggregation == Aggregation::kPooledSegments ? "pooled (devkit)" : "mean of sequences";
-    table.AddRow({label, std::to_string(aggregate->frames), "", std::to_string(aggregate->segments),
-                  FormatOptional(aggregate->scores.t_err, 4), FormatOptional(aggregate->scores.r_err, 4),
-                  FormatOptional(aggregate->scores.ate, 4), FormatOptional(aggregate->scores.s_err, 4), "", ""});
+    add_row({label, std::to_string(aggregate->frames), "", std::to_string(aggregate->segments)}, aggregate->scores);
   }
   std::fprintf(out, "%s", table.Render().c_str());
   std::fprintf(out, "protocol %s, alignment %s%s\n", protocol.Id().c_str(), ToString(alignment).c_str(),
                privileged ? " (privileged: uses ground truth)" : "");
   if (!scored.empty()) {
-    std::fprintf(out, "RPE: RMSE for %s\n", RpeLabel(scored.front().evaluation.rpe.options).c_str());
+    std::fprintf(out, "APE and RPE: RMSE; RPE pairs %s\n", DescribeRpeOptions(scored.front().evaluation.rpe.options).c_str());
   }
   for (const ScoredPair& s : scored) {
     if (!s.evaluation.rpe.translation_m.defined()) {
-      std::fprintf(out, "%s: no RPE pair at that delta (GT path %.1f m over %zu poses)\n", s.name.c_str(),
+      std::fprintf(out, "%s: no RPE pair at that delta (GT path %.1f m over %zu poses)\n", s.files.name.c_str(),
                    s.evaluation.gt_path_length_m, s.evaluation.frames);
     }
   }
@@ -296,26 +145,26 @@ void PrintTable(std::FILE* out, const std::vector<ScoredPair>& scored, const Dat
                  aggregate->sequences_with_segments, aggregate->sequences, protocol.segments.lengths_m.front());
   }
   for (const ScoredPair& s : scored) {
-    if (s.pairing.method == PairingMethod::kTimestamps) {
-      std::fprintf(out, "%s: %zu of %zu estimate poses matched by timestamp, largest gap %.6f s\n", s.name.c_str(),
-                   s.matched + s.pairing.cropped, s.pairing.est_poses,
-                   static_cast<double>(s.pairing.largest_gap_ns) * 1e-9);
+    if (s.files.pairing.method == PairingMethod::kTimestamps) {
+      std::fprintf(out, "%s: %zu of %zu estimate poses matched by timestamp, largest gap %.6f s\n", s.files.name.c_str(),
+                   s.matched + s.files.pairing.cropped, s.files.pairing.est_poses,
+                   static_cast<double>(s.files.pairing.largest_gap_ns) * 1e-9);
     }
-    if (s.pairing.method == PairingMethod::kInterpolated) {
+    if (s.files.pairing.method == PairingMethod::kInterpolated) {
       std::fprintf(out,
                    "%s: %zu of %zu estimate poses paired with GT interpolated at their stamps, largest GT interval "
                    "%.6f s (limit %.6f s)\n",
-                   s.name.c_str(), s.matched + s.pairing.cropped, s.pairing.est_poses,
-                   static_cast<double>(s.pairing.largest_interpolation_gap_ns) * 1e-9,
-                   static_cast<double>(s.pairing.max_interpolation_gap_ns) * 1e-9);
+                   s.files.name.c_str(), s.matched + s.files.pairing.cropped, s.files.pairing.est_poses,
+                   static_cast<double>(s.files.pairing.largest_interpolation_gap_ns) * 1e-9,
+                   static_cast<double>(s.files.pairing.max_interpolation_gap_ns) * 1e-9);
     }
-    if (s.pairing.cropped > 0) {
-      std::fprintf(out, "%s: %zu pair(s) outside --t-start/--t-end left out, %zu kept\n", s.name.c_str(),
-                   s.pairing.cropped, s.matched);
+    if (s.files.pairing.cropped > 0) {
+      std::fprintf(out, "%s: %zu pair(s) outside --t-start/--t-end left out, %zu kept\n", s.files.name.c_str(),
+                   s.files.pairing.cropped, s.matched);
     }
   }
   for (const ScoredPair& s : scored) {
-    for (const auto& [path, lines] : {std::pair{s.gt_path, s.gt_dropped_lines}, std::pair{s.est_path, s.est_dropped_lines}}) {
+    for (const auto& [path, lines] : {std::pair{s.files.gt_path, s.files.gt_dropped_lines}, std::pair{s.files.est_path, s.files.est_dropped_lines}}) {
       if (lines.empty()) continue;
       std::fprintf(out, "%s: %zu line(s) repeat the previous timestamp and were skipped (first: line %zu)\n",
                    path.c_str(), lines.size(), lines.front());
@@ -333,52 +182,19 @@ int RunEval(int argc, char** argv) {
                "  vo-bench eval GT_DIR EST_DIR        files matched by sequence name, plus the dataset aggregate",
                argv[0]};
   app.add_option("paths", o.paths, "GT file and estimate files, or GT and estimate directories")->required();
-  app.add_option("--protocol", o.protocol, "evaluation protocol: zerovo (paper, per-sequence means) or kitti (devkit, pooled)")
-      ->capture_default_str();
-  app.add_option("--align", o.alignment,
-                 "alignment of the estimate: none, scale, scale-7dof, se3, sim3, posyaw, per-frame-scale")
-      ->capture_default_str();
-  app.add_option("--align-frames", o.align_frames, "estimate the alignment on the first N poses only (default: all)");
-  app.add_flag("--align-origin", o.align_origin,
-               "then move the estimate's first pose onto GT's (with --align none, scale or scale-7dof)");
-  app.add_option("--yaw-axis", o.yaw_axis, "posyaw: the vertical axis, x, y or z (KITTI camera poses: y)")
-      ->capture_default_str();
-  app.add_option("--rpe-delta", o.rpe_delta, "RPE pair distance (default: the protocol's, 1 frame)");
-  app.add_option("--rpe-unit", o.rpe_unit, "RPE delta unit: frames, m, deg or rad (evo's f, d, r too)");
-  app.add_option("--rpe-pairs", o.rpe_pairs, "RPE pairs: consecutive (evo's default) or all (evo --all_pairs)");
-  app.add_option("--rpe-pairs-from", o.rpe_pairs_from,
-                 "where RPE distances are measured: gt (evo --pairs_from_reference) or est (evo's default)");
-  app.add_option("--rpe-delta-tol", o.rpe_delta_tol,
-                 "all pairs by m/deg/rad: accepted deviation from the delta, as a fraction of it (evo --delta_tol)")
-      ->capture_default_str();
-  app.add_option("--t-start", o.t_start_s, "keep pairs stamped at or after this time (s, the files' clock)");
-  app.add_option("--t-end", o.t_end_s, "keep pairs stamped at or before this time (s, the files' clock)");
-  app.add_flag("--interpolate-gt", o.interpolate_gt,
-               "pair each estimate stamp with GT interpolated on SE(3) instead of the nearest GT stamp");
-  app.add_option("--max-interpolation-gap", o.max_interpolation_gap_s,
-                 "--interpolate-gt: longest GT interval to interpolate across (s; default twice the median GT step)");
+  AddScoringOptions(app, o.scoring);
+  AddPairingOptions(app, o.pairing);
   app.add_option("--format", o.format, "output: table or json")->capture_default_str();
-  app.add_option("--gt-format", o.gt_format, "GT file format: auto, kitti, tum, euroc")->capture_default_str();
-  app.add_option("--est-format", o.est_format, "estimate file format: auto, kitti, tum, euroc")->capture_default_str();
-  app.add_option("--gt-times", o.gt_times, "KITTI times.txt giving the GT file's stamps (to pair with TUM estimates)");
-  app.add_option("--max-time-diff", o.max_time_diff_s, "timestamp association tolerance in seconds")
-      ->capture_default_str();
-  app.add_option("--time-offset", o.time_offset_s, "seconds added to estimate stamps before association")
-      ->capture_default_str();
   app.add_flag("--segments", o.with_segments, "include every segment error in the JSON output");
   app.add_flag("--allow-missing", o.allow_missing,
                "directory form: score the sequences that have an estimate even if some have none");
-  app.add_flag("--strict-stamps", o.strict_stamps,
-               "reject files with a repeated timestamp instead of keeping its first pose");
   app.add_option("--out", o.out, "write the output to this file instead of standard output");
   if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
 
-  o.t_start_set = app.count("--t-start") > 0;
-  o.t_end_set = app.count("--t-end") > 0;
   const Settings settings = MakeSettings(o, app);
-  const Protocol* protocol = settings.protocol;
-  const Alignment alignment = settings.evaluation.alignment.mode;
-  const bool privileged = IsPrivileged(settings.evaluation.alignment);
+  const Protocol* protocol = settings.scoring.protocol;
+  const Alignment alignment = settings.scoring.evaluation.alignment.mode;
+  const bool privileged = IsPrivileged(settings.scoring.evaluation.alignment);
   if (o.paths.size() < 2) throw InputError("expected GT and at least one estimate (files), or GT_DIR EST_DIR");
   for (const std::string& p : o.paths) {
     std::error_code ec;
@@ -440,7 +256,7 @@ int RunEval(int argc, char** argv) {
     char extent[128];
     std::snprintf(extent, sizeof extent, "the longest GT path is %.1f m over %zu paired poses", longest_m, most_poses);
     throw OptionError("--rpe-delta", Number(rpe.delta) + " " + ToString(rpe.unit),
-                      "no RPE pair on any trajectory (" + RpeLabel(rpe) + "; " + extent +
+                      "no RPE pair on any trajectory (" + DescribeRpeOptions(rpe) + "; " + extent +
                           "); expected a smaller delta or a looser --rpe-delta-tol");
   }
 

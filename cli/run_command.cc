@@ -15,6 +15,7 @@
 #include "benchmark/cluster/slurm.h"
 #include "cli/arguments.h"
 #include "cli/run_invocation.h"
+#include "cli/scoring_options.h"
 #include "cli/commands.h"
 #include "cli/table.h"
 #include "benchmark/method_manifest.h"
@@ -167,10 +168,10 @@ void PrintRunSummary(ResultsStore& store, const RunSummary& summary, const Metho
                      const Protocol& protocol, const std::string& db) {
   std::vector<SequenceEvaluation> scored;
   std::vector<std::string> header = {"sequence", "status", "frames"};
-  for (const MetricDefinition* m : HeadlineMetrics()) header.push_back(MetricHeader(*m));
+  for (const MetricDefinition* m : SequenceTableMetrics()) header.push_back(MetricHeader(*m));
   TextTable table(header);
   auto add_row = [&table](std::vector<std::string> row, const Scores& scores) {
-    for (const MetricDefinition* m : HeadlineMetrics()) row.push_back(FormatOptional(scores.*(m->field), 4));
+    for (const MetricDefinition* m : SequenceTableMetrics()) row.push_back(FormatOptional(scores.*(m->field), 4));
     table.AddRow(std::move(row));
   };
   for (const SequenceRecord& r : store.Sequences(summary.run_id)) {
@@ -220,7 +221,13 @@ std::optional<int> ParseRunInvocation(int argc, char** argv, RunInvocation& out)
   app.add_option("--jobs", options.jobs, "sequences in parallel")->capture_default_str();
   app.add_option("--shard", out.shard, "i/n: score only sequences with index % n == i");
   app.add_option("--predictions", predictions, "score trajectory files in DIR (one per sequence) instead of running");
-  app.add_option("--seed", options.seed, "seed for noise models")->capture_default_str();
+  app.add_option("--seed", options.seed, "seed for noise models (and of the first trial)")->capture_default_str();
+  app.add_option("--trials", out.trials,
+                 "run the configuration K times with seeds seed .. seed+K-1, each given to the method as its option "
+                 "seed; reports show mean +- std over the trials")
+      ->capture_default_str();
+  RpeArguments rpe;
+  AddRpeOptions(app, rpe);
   app.add_option("--log", out.log, "run log: external methods' stderr, one line per message (default: the store's name "
                  "with .log; vo-bench.log for a PostgreSQL store)");
   app.add_option("--inferred-tags", inferred_tags,
@@ -240,6 +247,15 @@ std::optional<int> ParseRunInvocation(int argc, char** argv, RunInvocation& out)
   options.dataset_root = ResolveDataset(dataset, options.dataset_kind);
   options.protocol = FindProtocol(protocol_name);
   if (options.protocol == nullptr) throw InputError("--protocol " + protocol_name + ": expected zerovo or kitti");
+  options.rpe = MakeRpeOptions(rpe, app, *options.protocol);
+  if (out.trials == 0) throw OptionError("--trials", "0", "expected at least 1");
+  for (const std::string& m : method_options) {
+    if (out.trials > 1 && SplitKeyValue(m, "--method-option").first == "seed") {
+      throw OptionError("--trials", std::to_string(out.trials),
+                        "sets the method option seed of each trial (--seed, --seed + 1, ...); expected no "
+                        "--method-option seed=...");
+    }
+  }
   ParseIntrinsics(intrinsics, options);
   if (!out.shard.empty()) ParseShard(out.shard, options);
   options.selection.splits = splits;
@@ -254,15 +270,50 @@ std::optional<int> ParseRunInvocation(int argc, char** argv, RunInvocation& out)
   return std::nullopt;
 }
 
+namespace {
+// One trial: the run of the configuration with the seed set (all of it for
+// a run without --trials).
+int RunOneTrial(RunInvocation& run, ResultsStore& store);
+}  // namespace
+
+void ApplyTrialSeed(RunInvocation& run, std::size_t k, std::uint32_t base_seed) {
+  run.options.seed = base_seed + static_cast<std::uint32_t>(k);
+  if (run.trials > 1) run.method.options["seed"] = run.options.seed;
+}
+
 int RunRun(int argc, char** argv) {
   RunInvocation run;
   if (const std::optional<int> exit = ParseRunInvocation(argc, argv, run)) return *exit;
   RunOptions& options = run.options;
+  const std::uint32_t base_seed = options.seed;
+  ResultsStore store(run.db);
+  int status = kExitOk;
+  for (std::size_t k = 0; k < run.trials && status == kExitOk; ++k) {
+    ApplyTrialSeed(run, k, base_seed);
+    if (run.trials > 1) {
+      std::fprintf(stderr, "vo-bench run: trial %zu of %zu, seed %u\n", k + 1, run.trials, options.seed);
+    }
+    status = RunOneTrial(run, store);
+  }
+  return status;
+}
+
+namespace {
+
+int RunOneTrial(RunInvocation& run, ResultsStore& store) {
+  RunOptions& options = run.options;
   const MethodManifest& method = run.method;
   // Fails here, before any work, if something the method needs is missing.
-  const BackendFactory factory = MakeBackendFactory(method, run.log);
+  BackendFactory factory;
+  try {
+    factory = MakeBackendFactory(method, run.log);
+  } catch (const InputError& e) {
+    if (run.trials <= 1) throw;
+    throw OptionError("--trials", std::to_string(run.trials),
+                      "each trial gives the method its seed as the option seed, which " + method.name +
+                          " does not take (" + e.what() + ")");
+  }
 
-  ResultsStore store(run.db);
   const bool tty = isatty(STDERR_FILENO) != 0;
   options.progress = StderrProgress(tty);
   std::signal(SIGINT, OnInterrupt);
@@ -279,8 +330,11 @@ int RunRun(int argc, char** argv) {
   std::signal(SIGTERM, SIG_DFL);
   if (tty) std::fprintf(stderr, "\r\033[K");
   PrintRunSummary(store, summary, method, *options.protocol, run.db);
+  std::printf("APE and RPE: RMSE; RPE pairs %s\n", DescribeRpeOptions(options.rpe.value_or(options.protocol->rpe)).c_str());
   return summary.interrupted ? 128 + StopSignal() : kExitOk;
 }
+
+}  // namespace
 
 int RunMethods(int argc, char** argv) {
   CLI::App app{"List the method manifests vo-bench finds.", argv[0]};

@@ -1,5 +1,7 @@
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -19,7 +21,14 @@ struct RunInvocation {
   bool log_given = false;
   std::string intrinsics;          // as given or defaulted from the manifest
   std::string shard;               // --shard as given, "" when absent
+  // --trials K: K runs of the configuration with seeds seed, seed + 1, ...,
+  // each seed also given to the method as its option "seed".
+  std::size_t trials = 1;
 };
+
+// The method of trial `k` of a --trials run: its options with "seed" set to
+// the trial's seed (the run's --seed + k), which RunOptions::seed also is.
+void ApplyTrialSeed(RunInvocation& run, std::size_t k, std::uint32_t base_seed);
 
 // Parses argv (argv[0] is "vo-bench run") into `out`: nullopt to go on,
 // else the exit code (after --help or a usage error, printed by CLI11).

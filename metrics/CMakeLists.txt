@@ -15,6 +15,7 @@ vo_bench_add_library(vo_metrics
     axes.cc
     statistics.cc
     rpe.cc
+    trajectory_edit.cc
   PUBLIC_LINK_LIBS vo_util Eigen3::Eigen nlohmann_json::nlohmann_json)
 
 if(VO_BENCH_BENCHMARKS)

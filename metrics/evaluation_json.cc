@@ -2,6 +2,9 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <utility>
+
+#include "util/input_error.h"
 
 namespace vo {
 namespace {
@@ -14,14 +17,6 @@ nlohmann::json Finite(double value) {
   return value;
 }
 
-nlohmann::json RpeOptionsJson(const RpeOptions& o) {
-  return {{"delta", Finite(o.delta)},
-          {"unit", ToString(o.unit)},
-          {"pairs", ToString(o.pairs)},
-          {"pairs_from", ToString(o.pairs_from)},
-          {"tolerance", Finite(o.tolerance)}};
-}
-
 const char* ToString(Aggregation aggregation) {
   return aggregation == Aggregation::kPerSequenceMean ? "per_sequence_mean" : "pooled_segments";
 }
@@ -30,6 +25,14 @@ const char* ToString(Aggregation aggregation) {
 
 void AddScores(nlohmann::json& j, const Scores& scores) {
   for (const MetricDefinition& m : MetricDefinitions()) j[std::string(m.name)] = OptionalNumber(scores.*(m.field));
+}
+
+nlohmann::json ToJson(const RpeOptions& o) {
+  return {{"delta", Finite(o.delta)},
+          {"unit", ToString(o.unit)},
+          {"pairs", ToString(o.pairs)},
+          {"pairs_from", ToString(o.pairs_from)},
+          {"tolerance", Finite(o.tolerance)}};
 }
 
 nlohmann::json OptionalNumber(const std::optional<double>& value) {
@@ -48,10 +51,65 @@ nlohmann::json ToJson(const ApeResult& ape) {
 }
 
 nlohmann::json ToJson(const RpeResult& rpe) {
-  nlohmann::json j = RpeOptionsJson(rpe.options);
+  nlohmann::json j = ToJson(rpe.options);
   j["trans"] = ToJson(rpe.translation_m);
   j["rot"] = ToJson(rpe.rotation_deg);
   return j;
+}
+
+Statistics StatisticsFromJson(const nlohmann::json& j, const std::string& where) {
+  if (!j.is_object() || !j.contains("count") || !j["count"].is_number_unsigned()) {
+    throw InputError(where + ": found " + j.dump() + "; expected statistics with a count");
+  }
+  Statistics s;
+  s.count = j["count"].get<std::size_t>();
+  if (s.count == 0) return s;
+  const std::pair<const char*, double Statistics::*> fields[] = {
+      {"rmse", &Statistics::rmse}, {"mean", &Statistics::mean}, {"median", &Statistics::median},
+      {"std", &Statistics::std},   {"min", &Statistics::min},   {"max", &Statistics::max},
+      {"sse", &Statistics::sse}};
+  for (const auto& [name, field] : fields) {
+    if (!j.contains(name) || !j[name].is_number()) {
+      throw InputError(where + "." + name + ": missing or not a number; expected one for a series of " +
+                       std::to_string(s.count));
+    }
+    s.*field = j[name].get<double>();
+  }
+  return s;
+}
+
+ApeResult ApeFromJson(const nlohmann::json& j, const std::string& where) {
+  if (!j.is_object() || !j.contains("trans") || !j.contains("rot")) {
+    throw InputError(where + ": expected {\"trans\": ..., \"rot\": ...}");
+  }
+  return {StatisticsFromJson(j["trans"], where + ".trans"), StatisticsFromJson(j["rot"], where + ".rot")};
+}
+
+RpeResult RpeFromJson(const nlohmann::json& j, const std::string& where) {
+  if (!j.is_object() || !j.contains("trans") || !j.contains("rot")) {
+    throw InputError(where + ": expected {\"delta\", \"unit\", ..., \"trans\", \"rot\"}");
+  }
+  RpeResult r;
+  const auto text = [&](const char* key) {
+    if (!j.contains(key) || !j[key].is_string()) throw InputError(where + "." + key + ": missing or not a string");
+    return j[key].get<std::string>();
+  };
+  const auto number = [&](const char* key) {
+    if (!j.contains(key) || !j[key].is_number()) throw InputError(where + "." + key + ": missing or not a number");
+    return j[key].get<double>();
+  };
+  const std::optional<RpeUnit> unit = ParseRpeUnit(text("unit"));
+  const std::optional<RpePairs> pairs = ParseRpePairs(text("pairs"));
+  const std::optional<RpePairsFrom> from = ParseRpePairsFrom(text("pairs_from"));
+  if (!unit || !pairs || !from) throw InputError(where + ": unknown unit, pairs or pairs_from");
+  r.options.delta = number("delta");
+  r.options.tolerance = number("tolerance");
+  r.options.unit = *unit;
+  r.options.pairs = *pairs;
+  r.options.pairs_from = *from;
+  r.translation_m = StatisticsFromJson(j["trans"], where + ".trans");
+  r.rotation_deg = StatisticsFromJson(j["rot"], where + ".rot");
+  return r;
 }
 
 nlohmann::json ToJson(const SequenceEvaluation& e, bool with_segments) {
@@ -125,7 +183,7 @@ nlohmann::json ToJson(const Protocol& p) {
           {"rebase", ToString(p.rebase)},
           {"pose_inverse", ToString(p.pose_inverse)},
           {"rotation_angle", ToString(p.rotation_angle)},
-          {"rpe", RpeOptionsJson(p.rpe)}};
+          {"rpe", ToJson(p.rpe)}};
 }
 
 }  // namespace vo

@@ -21,7 +21,15 @@ nlohmann::json OptionalNumber(const std::optional<double>& value);
 // null when the series is empty (count 0).
 nlohmann::json ToJson(const Statistics& statistics);
 nlohmann::json ToJson(const ApeResult& ape);  // {"trans": S, "rot": S}
+// {"delta","unit","pairs","pairs_from","tolerance"}
+nlohmann::json ToJson(const RpeOptions& options);
 // {"delta","unit","pairs","pairs_from","tolerance","trans": S,"rot": S}
 nlohmann::json ToJson(const RpeResult& rpe);
+
+// The inverses of the three above, for stored results; throw InputError
+// naming `where` and the field on anything else.
+Statistics StatisticsFromJson(const nlohmann::json& j, const std::string& where);
+ApeResult ApeFromJson(const nlohmann::json& j, const std::string& where);
+RpeResult RpeFromJson(const nlohmann::json& j, const std::string& where);
 
 }  // namespace vo

@@ -81,8 +81,8 @@ SequenceEvaluation EvaluateSequence(Trajectory gt, Trajectory est, const Protoco
   return EvaluateSequence(std::move(gt), std::move(est), protocol, options, sequence);
 }
 
-SequenceEvaluation EvaluateSequence(Trajectory gt, Trajectory est, const Protocol& protocol,
-                                    const EvaluationOptions& options, const std::string& sequence) {
+ScoringInput PrepareForScoring(Trajectory gt, Trajectory est, const Protocol& protocol,
+                               const AlignmentOptions& alignment_options, const std::string& sequence) {
   if (gt.size() != est.size()) {
     throw InputError(sequence + ": GT has " + std::to_string(gt.size()) + " poses, the estimate " +
                      std::to_string(est.size()) + "; expected one estimated pose per GT pose");
@@ -94,14 +94,30 @@ SequenceEvaluation EvaluateSequence(Trajectory gt, Trajectory est, const Protoco
     RebaseOnFirstFrameInPlace(gt, protocol.pose_inverse);
     RebaseOnFirstFrameInPlace(est, protocol.pose_inverse);
   }
-  AlignmentOptions alignment = options.alignment;
+  AlignmentOptions alignment = alignment_options;
   alignment.inverse = protocol.pose_inverse;
-  const AlignmentResult aligned = AlignEstimate(gt, est, alignment);
+  ScoringInput input;
+  input.alignment = AlignEstimate(gt, est, alignment);
+  input.gt = std::move(gt);
+  input.est = std::move(est);
+  return input;
+}
 
+SequenceEvaluation EvaluateSequence(Trajectory gt, Trajectory est, const Protocol& protocol,
+                                    const EvaluationOptions& options, const std::string& sequence) {
+  return EvaluatePrepared(PrepareForScoring(std::move(gt), std::move(est), protocol, options.alignment, sequence),
+                          protocol, options, sequence);
+}
+
+SequenceEvaluation EvaluatePrepared(const ScoringInput& input, const Protocol& protocol,
+                                    const EvaluationOptions& options, const std::string& sequence) {
+  const Trajectory& gt = input.gt;
+  const Trajectory& est = input.est;
+  const AlignmentResult& aligned = input.alignment;
   SequenceEvaluation out;
   out.sequence = sequence;
   out.protocol = protocol.Id();
-  out.alignment = alignment.mode;
+  out.alignment = aligned.mode;
   out.privileged = aligned.privileged;
   out.alignment_transform = aligned.transform;
   out.alignment_frames = aligned.frames_used;
@@ -126,7 +142,7 @@ SequenceEvaluation EvaluateSequence(Trajectory gt, Trajectory est, const Protoco
   out.scores.ate = out.ape.translation_m.rmse;
   // Per-frame scale makes every step length equal to GT by construction: a
   // scale error would be 0 and say nothing (the paper prints "-" there).
-  if (alignment.mode != Alignment::kPerFrameScale) {
+  if (aligned.mode != Alignment::kPerFrameScale) {
     const ScaleErrors scale_errors = ComputeScaleErrors(gt, est, protocol.s_err);
     out.scores.s_err_printed = scale_errors.printed;
     out.scores.s_err = protocol.s_err_form == ScaleErrorForm::kReference
@@ -135,6 +151,9 @@ SequenceEvaluation EvaluateSequence(Trajectory gt, Trajectory est, const Protoco
   }
   out.rpe = RelativePoseError(gt, est, options.rpe.value_or(protocol.rpe), protocol.pose_inverse,
                               protocol.rotation_angle);
+  out.scores.ape_rot = OptionalRmse(out.ape.rotation_deg);
+  out.scores.rpe_trans = OptionalRmse(out.rpe.translation_m);
+  out.scores.rpe_rot = OptionalRmse(out.rpe.rotation_deg);
   return out;
 }
 
@@ -171,6 +190,9 @@ DatasetEvaluation AggregateDataset(const std::vector<SequenceEvaluation>& sequen
   out.scores.ate = mean_of([](const SequenceEvaluation& s) { return s.scores.ate; });
   out.scores.s_err = mean_of([](const SequenceEvaluation& s) { return s.scores.s_err; });
   out.scores.s_err_printed = mean_of([](const SequenceEvaluation& s) { return s.scores.s_err_printed; });
+  out.scores.ape_rot = mean_of([](const SequenceEvaluation& s) { return s.scores.ape_rot; });
+  out.scores.rpe_trans = mean_of([](const SequenceEvaluation& s) { return s.scores.rpe_trans; });
+  out.scores.rpe_rot = mean_of([](const SequenceEvaluation& s) { return s.scores.rpe_rot; });
 
   if (protocol.aggregation == Aggregation::kPerSequenceMean) {
     out.scores.t_err = mean_of([](const SequenceEvaluation& s) { return s.scores.t_err; });

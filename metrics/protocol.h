@@ -95,6 +95,21 @@ struct EvaluationOptions {
   std::optional<RpeOptions> rpe;
 };
 
+// GT and the estimate as every metric reads them: both re-based on their
+// first frame when the protocol says so, the estimate aligned. Taken by
+// value (moved in). Throws as EvaluateSequence does.
+struct ScoringInput {
+  Trajectory gt;
+  Trajectory est;
+  AlignmentResult alignment;
+};
+ScoringInput PrepareForScoring(Trajectory gt, Trajectory est, const Protocol& protocol,
+                               const AlignmentOptions& alignment, const std::string& sequence = "");
+// Every metric of a prepared pair (what EvaluateSequence computes after
+// PrepareForScoring), for callers that also draw the aligned trajectories.
+SequenceEvaluation EvaluatePrepared(const ScoringInput& input, const Protocol& protocol,
+                                    const EvaluationOptions& options, const std::string& sequence = "");
+
 // Scores an associated pair (equal lengths, row i of one is frame i of the
 // other). Both are re-based on their first frame here (as the protocol says),
 // then aligned. Taken by value: a caller done with the pair moves it in and

@@ -175,6 +175,17 @@ std::optional<RpePairsFrom> ParseRpePairsFrom(std::string_view name) {
   return std::nullopt;
 }
 
+std::string DescribeRpeOptions(const RpeOptions& o) {
+  const auto number = [](double v) {
+    char buffer[32];
+    std::snprintf(buffer, sizeof buffer, "%g", v);
+    return std::string(buffer);
+  };
+  return "delta " + number(o.delta) + " (" + ToString(o.unit) + "), " + ToString(o.pairs) + " pairs from " +
+         (o.pairs_from == RpePairsFrom::kGroundTruth ? "GT" : "the estimate") +
+         (o.pairs == RpePairs::kAll && o.unit != RpeUnit::kFrames ? ", tolerance " + number(o.tolerance) : "");
+}
+
 void ValidateRpeOptions(const RpeOptions& o) {
   const std::string value = Number(o.delta);
   if (!std::isfinite(o.delta) || o.delta <= 0.0) {

@@ -70,6 +70,10 @@ struct RpeOptions {
 // beyond 180 deg (pi rad, the largest rotation angle) or a negative tolerance.
 void ValidateRpeOptions(const RpeOptions& options);
 
+// "delta 10 (m), all pairs from GT, tolerance 0.1": the pairs an RPE was
+// computed on, as tables and reports print it next to the numbers.
+std::string DescribeRpeOptions(const RpeOptions& options);
+
 using IndexPairs = std::vector<std::pair<std::size_t, std::size_t>>;
 
 // The pairs on `poses` (GT or the aligned estimate). Linear in the number of

@@ -6,9 +6,12 @@ const std::vector<MetricDefinition>& MetricDefinitions() {
   static const std::vector<MetricDefinition> metrics = {
       {"t_err", "t_err [%]", "%", &Scores::t_err, true},
       {"r_err", "r_err [deg/100m]", "deg/100m", &Scores::r_err, true},
-      {"ate", "ATE [m]", "m", &Scores::ate, true},
+      {"ate", "ATE [m]", "m", &Scores::ate, true, true},
       {"s_err", "s_err", "", &Scores::s_err, true},
       {"s_err_printed", "s_err (printed formula)", "", &Scores::s_err_printed, false},
+      {"ape_rot", "APE_rot [deg]", "deg", &Scores::ape_rot, false, true},
+      {"rpe_trans", "RPE_trans [m]", "m", &Scores::rpe_trans, false, true},
+      {"rpe_rot", "RPE_rot [deg]", "deg", &Scores::rpe_rot, false, true},
   };
   return metrics;
 }
@@ -22,6 +25,28 @@ const std::vector<const MetricDefinition*>& HeadlineMetrics() {
     return out;
   }();
   return headline;
+}
+
+const std::vector<const MetricDefinition*>& PoseErrorMetrics() {
+  static const std::vector<const MetricDefinition*> pose = [] {
+    std::vector<const MetricDefinition*> out;
+    for (const MetricDefinition& m : MetricDefinitions()) {
+      if (m.pose_error) out.push_back(&m);
+    }
+    return out;
+  }();
+  return pose;
+}
+
+const std::vector<const MetricDefinition*>& SequenceTableMetrics() {
+  static const std::vector<const MetricDefinition*> columns = [] {
+    std::vector<const MetricDefinition*> out = HeadlineMetrics();
+    for (const MetricDefinition* m : PoseErrorMetrics()) {
+      if (!m->headline) out.push_back(m);
+    }
+    return out;
+  }();
+  return columns;
 }
 
 const MetricDefinition* FindMetric(std::string_view name) {

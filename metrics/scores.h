@@ -22,6 +22,13 @@ struct Scores {
   std::optional<double> ate;
   std::optional<double> s_err;
   std::optional<double> s_err_printed;  // the paper's printed s_err formula (METRICS.md)
+  // RMSEs of the pose-error series (their full statistics travel beside, in
+  // ApeResult / RpeResult): rotation APE in deg (ate is the translation
+  // APE's), RPE translation in m and rotation in deg under the run's RPE
+  // options, which every place that shows them prints with them.
+  std::optional<double> ape_rot;
+  std::optional<double> rpe_trans;
+  std::optional<double> rpe_rot;
 
   bool operator==(const Scores&) const = default;
 };
@@ -35,12 +42,20 @@ struct MetricDefinition {
   std::string_view unit;   // "%", "deg/100m", "m", "" (unitless)
   std::optional<double> Scores::*field;
   bool headline;  // one of the four columns of the paper's Table 1
+  // A pose error (APE, RPE): reports show these in their own table, with the
+  // RPE's pairs. Lower is better for every metric.
+  bool pose_error = false;
 };
 
 // Every metric of Scores, in the order tables and files list them.
 const std::vector<MetricDefinition>& MetricDefinitions();
 // The four headline metrics in Table 1 order: t_err, r_err, ATE, s_err.
 const std::vector<const MetricDefinition*>& HeadlineMetrics();
+// The pose-error table: ATE (the translation APE RMSE), ape_rot, rpe_trans, rpe_rot.
+const std::vector<const MetricDefinition*>& PoseErrorMetrics();
+// The columns of per-sequence tables (eval, run, reports): the headline
+// metrics, then the pose errors not among them.
+const std::vector<const MetricDefinition*>& SequenceTableMetrics();
 // nullptr when no metric has that name.
 const MetricDefinition* FindMetric(std::string_view name);
 // The value of the metric called `name`; nullopt when undefined or unknown.

@@ -40,4 +40,32 @@ Statistics ComputeStatistics(std::vector<double> values) {
   return s;
 }
 
+std::optional<BoxSummary> ComputeBoxSummary(std::vector<double> values) {
+  if (values.empty()) return std::nullopt;
+  std::sort(values.begin(), values.end());
+  const auto percentile = [&](double p) {
+    const double at = p * static_cast<double>(values.size() - 1);
+    const std::size_t below = static_cast<std::size_t>(std::floor(at));
+    const std::size_t above = std::min(below + 1, values.size() - 1);
+    return values[below] + (at - static_cast<double>(below)) * (values[above] - values[below]);
+  };
+  BoxSummary b;
+  b.count = values.size();
+  b.q1 = percentile(0.25);
+  b.median = percentile(0.5);
+  b.q3 = percentile(0.75);
+  const double reach = 1.5 * (b.q3 - b.q1);
+  b.whisker_low = b.q1;
+  b.whisker_high = b.q3;
+  for (double v : values) {
+    if (v < b.q1 - reach || v > b.q3 + reach) {
+      ++b.outliers;
+      continue;
+    }
+    b.whisker_low = std::min(b.whisker_low, v);
+    b.whisker_high = std::max(b.whisker_high, v);
+  }
+  return b;
+}
+
 }  // namespace vo

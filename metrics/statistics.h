@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
 #include <vector>
 
 namespace vo {
@@ -22,5 +23,25 @@ struct Statistics {
 
 // Takes the series by value: the median reorders it.
 Statistics ComputeStatistics(std::vector<double> values);
+// The RMSE, or nullopt for an empty series (the headline number of an error
+// series: ATE, the APE rotation, the RPE).
+inline std::optional<double> OptionalRmse(const Statistics& s) {
+  if (!s.defined()) return std::nullopt;
+  return s.rmse;
+}
+
+// A box plot's numbers as matplotlib's boxplot draws them (rpg_trajectory_
+// evaluation's relative-error plots use it with its defaults): quartiles
+// interpolated linearly between order statistics (numpy.percentile's default:
+// position p (n - 1)), whiskers at the most extreme values within 1.5 IQR of
+// the box (whis = 1.5); values beyond are outliers (rpg does not draw them).
+struct BoxSummary {
+  double q1 = 0, median = 0, q3 = 0;
+  double whisker_low = 0, whisker_high = 0;
+  std::size_t count = 0;
+  std::size_t outliers = 0;
+};
+// nullopt for an empty series.
+std::optional<BoxSummary> ComputeBoxSummary(std::vector<double> values);
 
 }  // namespace vo

@@ -71,17 +71,22 @@ std::optional<double> ScaleErrorPrinted(const Trajectory& gt, const Trajectory& 
   return ComputeScaleErrors(gt, est, options).printed;
 }
 
-ApeResult AbsolutePoseError(const Trajectory& gt, const Trajectory& est, PoseInverse inverse,
-                            RotationAngleMethod angle) {
+std::vector<double> RotationErrorsDeg(const Trajectory& gt, const Trajectory& est, PoseInverse inverse,
+                                      RotationAngleMethod angle) {
   CheckSameSize(gt, est, "APE");
   std::vector<double> rotation(gt.size());
   for (std::size_t i = 0; i < gt.size(); ++i) {
     const Eigen::Matrix3d error = Inverse(est.poses[i], inverse).rotation * gt.poses[i].rotation;
     rotation[i] = RotationAngle(error, angle) * 180.0 / std::numbers::pi;
   }
+  return rotation;
+}
+
+ApeResult AbsolutePoseError(const Trajectory& gt, const Trajectory& est, PoseInverse inverse,
+                            RotationAngleMethod angle) {
   ApeResult out;
+  out.rotation_deg = ComputeStatistics(RotationErrorsDeg(gt, est, inverse, angle));
   out.translation_m = ComputeStatistics(PositionErrors(gt, est));
-  out.rotation_deg = ComputeStatistics(std::move(rotation));
   return out;
 }
 

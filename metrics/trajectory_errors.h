@@ -48,5 +48,8 @@ struct ApeResult {
 };
 ApeResult AbsolutePoseError(const Trajectory& gt, const Trajectory& est, PoseInverse inverse,
                             RotationAngleMethod angle);
+// The per-frame rotation errors of the APE, angle(inverse(R_E) R_G) in deg.
+std::vector<double> RotationErrorsDeg(const Trajectory& gt, const Trajectory& est, PoseInverse inverse,
+                                      RotationAngleMethod angle);
 
 }  // namespace vo

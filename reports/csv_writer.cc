@@ -10,16 +10,18 @@ std::string N(const std::optional<double>& v) { return v ? FormatFull(*v) : ""; 
 struct CsvRow {
   std::string table, method, dataset, sequence, condition, status, privileged, alignment, sequences,
       sequences_with_segments, failed;
-  Scores scores;  // one column per headline metric
+  Scores scores;  // one column per metric
   std::string note;
+  std::string trial;  // the trial's seed (trial rows), the number of trials (leaderboard rows of repeated trials)
+  std::string rpe;    // the RPE's pairs
 };
 
 void Emit(std::string& out, const CsvRow& r) {
   out += C(r.table) + "," + C(r.method) + "," + C(r.dataset) + "," + C(r.sequence) + "," + C(r.condition) + "," +
          C(r.status) + "," + r.privileged + "," + C(r.alignment) + "," + r.sequences + "," + r.sequences_with_segments +
          "," + r.failed + ",";
-  for (const MetricDefinition* m : HeadlineMetrics()) out += N(r.scores.*(m->field)) + ",";
-  out += C(r.note) + "\n";
+  for (const MetricDefinition& m : MetricDefinitions()) out += N(r.scores.*(m.field)) + ",";
+  out += C(r.trial) + "," + C(r.rpe) + "," + C(r.note) + "\n";
 }
 
 }  // namespace
@@ -31,17 +33,24 @@ std::string RenderCsv(const ReportDocument& doc) {
   const Leaderboard& lb = doc.leaderboard;
   std::string out =
       "table,method,dataset,sequence,condition,status,privileged,alignment,sequences,sequences_with_segments,failed,";
-  for (const MetricDefinition* m : HeadlineMetrics()) out += std::string(m->name) + ",";
-  out += "note\n";
+  for (const MetricDefinition& m : MetricDefinitions()) out += std::string(m.name) + ",";
+  out += "trial,rpe,note\n";
   for (const std::string& method : lb.methods) {
     for (const std::string& d : lb.datasets) {
       const LeaderboardRow* row = lb.Find(method, d);
       if (row == nullptr) continue;
       std::string notes;
       for (const std::string& n : row->notes) notes += (notes.empty() ? "" : "; ") + n;
+      const std::string rpe = row->rpe ? DescribeRpeOptions(*row->rpe) : "";
       Emit(out, {"leaderboard", method, d, "", "", "", row->privileged ? "true" : "false", row->alignment,
                  std::to_string(row->sequences), std::to_string(row->sequences_with_segments),
-                 std::to_string(row->failed), row->scores, notes});
+                 std::to_string(row->failed), row->scores, notes,
+                 row->repeated() ? std::to_string(row->trials.size()) + " trials" : "", rpe});
+      if (!row->repeated()) continue;
+      for (const TrialRuns& trial : row->trials) {
+        Emit(out, {"trial", method, d, "", "", "", row->privileged ? "true" : "false", row->alignment,
+                   std::to_string(trial.sequences), "", "", trial.scores, "", "seed " + std::to_string(trial.seed), rpe});
+      }
     }
   }
   for (const ConditionTable& t : doc.conditions) {
@@ -49,7 +58,7 @@ std::string RenderCsv(const ReportDocument& doc) {
       for (std::size_t c = 0; c < t.values.size(); ++c) {
         const ConditionCell& cell = t.cells[r][c];
         CsvRow row{"condition", t.methods[r], t.dataset, "", t.values[c], "", t.privileged[r] ? "true" : "false",
-                   "", std::to_string(cell.sequences), "", "", {}, "metric " + t.metric};
+                   "", std::to_string(cell.sequences), "", "", {}, "metric " + t.metric, "", ""};
         if (const MetricDefinition* m = FindMetric(t.metric)) row.scores.*(m->field) = cell.value;
         Emit(out, row);
       }
@@ -63,14 +72,15 @@ std::string RenderCsv(const ReportDocument& doc) {
         for (const SequenceRow& s : row->per_sequence) {
           const SequenceRecord& r = s.record;
           Emit(out, {"sequence", method, d, r.sequence_id, "", ToString(r.status), r.privileged ? "true" : "false",
-                     r.alignment, "", "", "", r.scores, r.reason});
+                     r.alignment, "", "", "", r.scores, r.reason, "", r.rpe ? DescribeRpeOptions(r.rpe->options) : ""});
         }
       }
     }
   }
-  for (const std::string& n : LeaderboardFootnotes(lb)) Emit(out, {"footnote", "", "", "", "", "", "", "", "", "", "", {}, n});
+  for (const std::string& n : LeaderboardFootnotes(lb)) Emit(out, {"footnote", "", "", "", "", "", "", "", "", "", "", {}, n, "", ""});
+  if (AnyPoseErrors(lb)) Emit(out, {"footnote", "", "", "", "", "", "", "", "", "", "", {}, PoseErrorsNote(*lb.protocol), "", ""});
   for (const std::string& n : ProvenanceLines(doc, AllRunIds(lb))) {
-    Emit(out, {"provenance", "", "", "", "", "", "", "", "", "", "", {}, n});
+    Emit(out, {"provenance", "", "", "", "", "", "", "", "", "", "", {}, n, "", ""});
   }
   return out;
 }

@@ -15,6 +15,8 @@ std::string EscapeHtml(std::string_view text);      // & < > " ' ; newlines kept
 std::string EscapeLatex(std::string_view text);     // \ { } $ & # ^ _ % ~ < > |, newlines -> space
 std::string EscapeMarkdown(std::string_view text);  // table-cell safe: | \ * _ ` [ ] < > & #, newlines -> <br>
 std::string EscapeCsv(std::string_view text);       // RFC 4180: quoted when it holds , " CR LF, quotes doubled
+// RFC 4648 base64 (with padding), for data: URIs of embedded figures.
+std::string Base64(std::string_view bytes);
 
 // Numbers. Full: shortest text that reads back to the same double (for csv,
 // json). Fixed-point text is util/number_format.h.

@@ -48,11 +48,7 @@ td.na{color:#a0a6b0}
 .prov div{margin:1px 0}
 .figs{display:flex;flex-wrap:wrap;gap:14px}
 figure{margin:0;border:1px solid var(--line);border-radius:4px;padding:4px;background:#fff}
-svg.plot .grid{stroke:#eceff4;stroke-width:1}
-svg.plot .tick{font-size:10px;fill:#5b6474}
-svg.plot .al{font-size:11px;fill:#333}
-svg.plot .pt{font-size:12px;font-weight:600;fill:#1d2330}
-svg.plot .lg{font-size:10.5px;fill:#333}
+img.plot{display:block}
 details{margin:6px 0;border:1px solid var(--line);border-radius:4px;padding:4px 10px}
 summary{cursor:pointer;font-weight:600}
 .status-failed,.status-timeout{color:#b00020;font-weight:600}
@@ -85,12 +81,25 @@ const char* kScript = R"js(
 })();
 )js";
 
-std::string NumCell(const std::optional<double>& v, bool best, bool group_start, const std::string& suffix = "") {
+std::string NumCell(const std::optional<double>& v, bool best, bool group_start, const std::string& suffix = "",
+                    const Statistics* spread = nullptr) {
   std::string cls = "num";
   if (group_start) cls += " group-start";
   if (!v) cls += " na";
   if (best) cls += " best";
-  return "<td class=\"" + cls + "\" data-v=\"" + (v ? FormatFull(*v) : "") + "\">" + FormatOptional(v, kTableDecimals) + suffix + "</td>";
+  std::string pm;
+  if (v && spread != nullptr) {
+    pm = " <span class=\"n\" title=\"standard deviation over " + std::to_string(spread->count) + " trials\">&plusmn; " +
+         FormatFixed(spread->std, kTableDecimals) + "</span>";
+  }
+  return "<td class=\"" + cls + "\" data-v=\"" + (v ? FormatFull(*v) : "") + "\">" + FormatOptional(v, kTableDecimals) + pm +
+         suffix + "</td>";
+}
+
+// A cairo SVG as an <img>: each figure keeps its own document (glyph ids).
+std::string FigureHtml(const std::string& svg, const std::string& alt) {
+  return "<figure><img class=\"plot\" alt=\"" + H(alt) + "\" src=\"data:image/svg+xml;base64," + Base64(svg) +
+         "\"></figure>";
 }
 
 void Provenance(std::string& out, const ReportDocument& doc, const std::vector<std::int64_t>& runs) {
@@ -151,7 +160,7 @@ void LeaderboardSection(std::string& out, const ReportDocument& doc) {
             continue;
           }
           const std::optional<double> v = MetricOf(*row, m);
-          out += NumCell(v, lb.IsBest(*row, m), m == "t_err");
+          out += NumCell(v, lb.IsBest(*row, m), m == "t_err", "", TrialSpreadOf(*row, m));
         }
       }
       out += "</tr>\n";
@@ -161,10 +170,90 @@ void LeaderboardSection(std::string& out, const ReportDocument& doc) {
   out += "</table></div>\n<ul class=\"notes\"><li>t<sub>err</sub> in %, r<sub>err</sub> in &deg;/100 m, ATE in m, "
          "s<sub>err</sub> unitless. Lower is better. <b>Bold</b>: best among methods that used no ground "
          "truth. n/a: undefined (no segment of 100 m or more, no stored segments&hellip;); &ndash;: no run. Click a "
-         "column to sort.</li>";
+         "column to sort." +
+         std::string(AnyRepeatedTrials(lb) ? " a &plusmn; b: mean &plusmn; standard deviation over repeated trials "
+                                             "(<a href=\"#trials\">Repeated trials</a>)." : "") + "</li>";
   for (const std::string& n : LeaderboardFootnotes(lb)) out += "<li>" + H(n) + "</li>";
   out += "</ul>\n";
   Provenance(out, doc, AllRunIds(lb));
+}
+
+void PoseErrors(std::string& out, const ReportDocument& doc) {
+  const auto& lb = doc.leaderboard;
+  if (!AnyPoseErrors(lb)) return;
+  out += "<h2 id=\"pose-errors\">Pose errors (APE, RPE)</h2>\n<div class=\"wrap\"><table class=\"sortable\"><thead><tr>"
+         "<th class=\"method sortable\" data-col=\"0\">Method</th><th class=\"sortable\" data-col=\"1\">Dataset</th>";
+  int col = 2;
+  for (const std::string& m : PoseErrorMetricNames()) {
+    out += "<th class=\"sortable\" data-col=\"" + std::to_string(col++) + "\">" + H(MetricLabel(m)) + "</th>";
+  }
+  out += "<th>RPE pairs</th></tr></thead>\n";
+  for (bool privileged : {false, true}) {
+    std::string body;
+    for (const std::string& method : OrderedMethods(lb, privileged)) {
+      for (const std::string& d : lb.datasets) {
+        const LeaderboardRow* row = lb.Find(method, d);
+        if (row == nullptr) continue;
+        body += "<tr><td class=\"method\">" + H(method) + (privileged ? " &dagger;" : "") + "</td><td>" +
+                H(DatasetTitle(d)) + "</td>";
+        for (const std::string& m : PoseErrorMetricNames()) body += NumCell(MetricOf(*row, m), false, false, "", TrialSpreadOf(*row, m));
+        body += "<td>" + H(RpePairsText(*row)) + "</td></tr>\n";
+      }
+    }
+    if (!body.empty()) out += std::string(privileged ? "<tbody class=\"privileged\">" : "<tbody>") + body + "</tbody>\n";
+  }
+  out += "</table></div>\n<ul class=\"notes\"><li>" + H(PoseErrorsNote(*lb.protocol)) + "</li></ul>\n";
+}
+
+// Repeated trials: the spread of each trial's aggregate, and every trial.
+void Trials(std::string& out, const ReportDocument& doc) {
+  const auto& lb = doc.leaderboard;
+  if (!AnyRepeatedTrials(lb)) return;
+  out += "<h2 id=\"trials\">Repeated trials</h2>\n<div class=\"wrap\"><table><thead><tr><th class=\"method\">Method</th>"
+         "<th>Dataset</th><th>Trials</th>";
+  for (const std::string& m : MetricNames()) out += "<th>" + MetricHeader(m) + " mean &plusmn; std</th><th>min / median / max</th>";
+  out += "</tr></thead><tbody>\n";
+  for (const LeaderboardRow& row : lb.rows) {
+    if (!row.repeated()) continue;
+    out += "<tr><td class=\"method\">" + H(row.method) + "</td><td>" + H(DatasetTitle(row.dataset)) + "</td><td class=\"num\">" +
+           std::to_string(row.trials.size()) + "</td>";
+    for (const std::string& m : MetricNames()) {
+      const Statistics* s = TrialSpreadOf(row, m);
+      if (s == nullptr) {
+        out += "<td class=\"num na\">n/a</td><td class=\"num na\">n/a</td>";
+        continue;
+      }
+      out += "<td class=\"num\">" + FormatFixed(s->mean, kTableDecimals) + " &plusmn; " + FormatFixed(s->std, kTableDecimals) +
+             "</td><td class=\"num\">" + FormatFixed(s->min, kTableDecimals) + " / " + FormatFixed(s->median, kTableDecimals) +
+             " / " + FormatFixed(s->max, kTableDecimals) + "</td>";
+    }
+    out += "</tr>\n";
+  }
+  out += "</tbody></table></div>\n";
+  for (const LeaderboardRow& row : lb.rows) {
+    if (!row.repeated()) continue;
+    out += "<details><summary>" + H(DatasetTitle(row.dataset)) + ": " + H(row.method) + " &mdash; every trial (" +
+           H(TrialSeedsText(row)) + ")</summary>\n<div class=\"wrap\"><table class=\"sortable\"><thead><tr>"
+           "<th class=\"sortable\" data-col=\"0\">Seed</th><th>Runs</th><th class=\"sortable\" data-col=\"2\">Sequences</th>";
+    int col = 3;
+    for (const std::string& m : SequenceMetricNames()) {
+      out += "<th class=\"sortable\" data-col=\"" + std::to_string(col++) + "\">" + H(MetricLabel(m)) + "</th>";
+    }
+    out += "</tr></thead><tbody>\n";
+    for (const TrialRuns& trial : row.trials) {
+      std::string runs;
+      for (std::int64_t id : trial.run_ids) runs += (runs.empty() ? "" : ", ") + std::to_string(id);
+      out += "<tr><td class=\"num\" data-v=\"" + std::to_string(trial.seed) + "\">" + std::to_string(trial.seed) +
+             "</td><td>" + runs + "</td><td class=\"num\" data-v=\"" + std::to_string(trial.sequences) + "\">" +
+             std::to_string(trial.sequences) + "</td>";
+      for (const std::string& m : SequenceMetricNames()) out += NumCell(ScoreOf(trial.scores, m), false, false);
+      out += "</tr>\n";
+    }
+    out += "</tbody></table></div></details>\n";
+  }
+  out += "<ul class=\"notes\"><li>One entry per configuration: runs that differ only in their seed (<code>vo-bench run "
+         "--trials K</code>). Each trial is aggregated under the protocol first; the leaderboard shows the mean over "
+         "trials; std is the population deviation over trials.</li></ul>\n";
 }
 
 void Conditions(std::string& out, const ReportDocument& doc) {
@@ -216,7 +305,10 @@ void Conditions(std::string& out, const ReportDocument& doc) {
 void Plots(std::string& out, const ReportDocument& doc) {
   if (!doc.per_length.empty()) {
     out += "<h2 id=\"per-length\">Errors per segment length</h2>\n<div class=\"figs\">";
-    for (const PerLengthFigure& f : doc.per_length) out += "<figure>" + f.t_svg + "</figure><figure>" + f.r_svg + "</figure>";
+    for (const PerLengthFigure& f : doc.per_length) {
+      out += FigureHtml(f.t_svg, DatasetTitle(f.dataset) + ": t_err per segment length") +
+             FigureHtml(f.r_svg, DatasetTitle(f.dataset) + ": r_err per segment length");
+    }
     out += "</div>\n";
   }
   out += "<h2 id=\"trajectories\">Trajectories</h2>\n";
@@ -228,7 +320,7 @@ void Plots(std::string& out, const ReportDocument& doc) {
       dataset = f.dataset;
       out += "<h3>" + H(DatasetTitle(dataset)) + "</h3><div class=\"figs\">";
     }
-    out += "<figure>" + f.svg + "</figure>";
+    out += FigureHtml(f.svg, DatasetTitle(f.dataset) + " " + f.sequence + " trajectories");
   }
   if (!dataset.empty()) out += "</div>\n";
   if (!doc.plot_notes.empty()) {
@@ -274,10 +366,11 @@ void Sequences(std::string& out, const ReportDocument& doc) {
       out += "<div class=\"wrap\"><table class=\"sortable\"><thead><tr><th class=\"method sortable\" data-col=\"0\">"
              "Sequence</th><th class=\"sortable\" data-col=\"1\">Status</th>";
       int col = 2;
-      for (const std::string& m : MetricNames()) {
-        out += "<th class=\"sortable\" data-col=\"" + std::to_string(col++) + "\">" + MetricHeader(m) + "</th>";
+      for (const std::string& m : SequenceMetricNames()) {
+        out += "<th class=\"sortable\" data-col=\"" + std::to_string(col++) + "\">" + H(MetricLabel(m)) + "</th>";
       }
-      out += "<th class=\"sortable\" data-col=\"6\">Segments</th><th>Tags</th><th>Reason</th></tr></thead><tbody>\n";
+      out += "<th class=\"sortable\" data-col=\"" + std::to_string(col) +
+             "\">Segments</th><th>Tags</th><th>Reason</th></tr></thead><tbody>\n";
       for (const SequenceRow& s : row->per_sequence) {
         const SequenceRecord& r = s.record;
         std::string tags;
@@ -287,8 +380,11 @@ void Sequences(std::string& out, const ReportDocument& doc) {
           }
         }
         out += "<tr><td class=\"method\">" + H(r.sequence_id) + "</td><td class=\"status-" + ToString(r.status) + "\">" +
-               ToString(r.status) + "</td>" + NumCell(r.scores.t_err, false, false) + NumCell(r.scores.r_err, false, false) +
-               NumCell(r.scores.ate, false, false) + NumCell(r.scores.s_err, false, false) + "<td class=\"num\" data-v=\"" +
+               ToString(r.status) + "</td>";
+        for (const std::string& m : SequenceMetricNames()) {
+          out += NumCell(MetricOf(r, m), false, false, "", TrialSpreadOf(*row, r.sequence_id, m));
+        }
+        out += "<td class=\"num\" data-v=\"" +
                std::to_string(r.segments) + "\">" + std::to_string(r.segments) + "</td><td>" + H(tags) +
                "</td><td class=\"reason\">" + H(r.reason) + "</td></tr>\n";
       }
@@ -301,8 +397,8 @@ void Sequences(std::string& out, const ReportDocument& doc) {
 
 }  // namespace
 
-// One self-contained file: inline CSS, inline script, inline SVG; no
-// external reference of any kind.
+// One self-contained file: inline CSS, inline script, figures as data: URIs;
+// no external reference of any kind.
 std::string RenderHtml(const ReportDocument& doc) {
   const auto& lb = doc.leaderboard;
   std::string out = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>vo-bench report</title>"
@@ -312,12 +408,16 @@ std::string RenderHtml(const ReportDocument& doc) {
          std::to_string(lb.methods.size()) + " methods &middot; " + std::to_string(lb.datasets.size()) +
          " datasets &middot; vo-bench " + H(kToolVersion) + " &middot; generated " + H(doc.generated_at) + "</p></header>\n";
   out += "<main><nav><a href=\"#leaderboard\">Leaderboard</a>";
+  if (AnyPoseErrors(lb)) out += "<a href=\"#pose-errors\">Pose errors</a>";
+  if (AnyRepeatedTrials(lb)) out += "<a href=\"#trials\">Repeated trials</a>";
   if (!doc.conditions.empty()) out += "<a href=\"#conditions\">Conditions</a>";
   if (!doc.per_length.empty()) out += "<a href=\"#per-length\">Per-length errors</a>";
   out += "<a href=\"#trajectories\">Trajectories</a><a href=\"#failures\">Failures</a><a href=\"#sequences\">Per "
          "sequence</a></nav>\n";
   out += "<p class=\"notes\" style=\"padding:0\">" + H(lb.protocol->description) + "</p>\n";
   LeaderboardSection(out, doc);
+  PoseErrors(out, doc);
+  Trials(out, doc);
   Conditions(out, doc);
   Plots(out, doc);
   Failures(out, doc);

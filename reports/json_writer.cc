@@ -5,6 +5,18 @@
 #include "vo_bench/version.h"
 
 namespace vo::reports {
+namespace {
+
+// metric -> {"mean","std","min","median","max","count"} over trials.
+nlohmann::json SpreadJson(const TrialSpread& spread) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [metric, s] : spread) {
+    j[metric] = {{"mean", s.mean}, {"std", s.std}, {"min", s.min}, {"median", s.median}, {"max", s.max}, {"count", s.count}};
+  }
+  return j;
+}
+
+}  // namespace
 
 // Numbers are written by nlohmann::json, which prints the shortest text that
 // reads back to the same double; undefined values are null.
@@ -31,6 +43,14 @@ std::string RenderJson(const ReportDocument& doc) {
                                     {"runs", row->run_ids},
                                     {"notes", row->notes}};
       AddScores(entry, row->scores);
+      entry["rpe"] = row->rpe ? ToJson(*row->rpe) : nlohmann::json(nullptr);
+      entry["trials"] = nlohmann::json::array();
+      for (const TrialRuns& trial : row->trials) {
+        nlohmann::json t = {{"seed", trial.seed}, {"runs", trial.run_ids}, {"sequences", trial.sequences}};
+        AddScores(t, trial.scores);
+        entry["trials"].push_back(std::move(t));
+      }
+      entry["trial_spread"] = SpreadJson(row->spread);
       out["leaderboard"].push_back(std::move(entry));
     }
   }
@@ -69,11 +89,16 @@ std::string RenderJson(const ReportDocument& doc) {
                                     {"alignment", r.alignment},
                                     {"tags", r.tags}};
         AddScores(entry, r.scores);
+        entry["ape"] = r.ape ? ToJson(*r.ape) : nlohmann::json(nullptr);
+        entry["rpe"] = r.rpe ? ToJson(*r.rpe) : nlohmann::json(nullptr);
+        const auto spread = row.sequence_spread.find(r.sequence_id);
+        entry["trial_spread"] = spread == row.sequence_spread.end() ? nlohmann::json::object() : SpreadJson(spread->second);
         out["sequences"].push_back(std::move(entry));
       }
     }
   }
   out["footnotes"] = LeaderboardFootnotes(lb);
+  out["pose_errors_note"] = PoseErrorsNote(*lb.protocol);
   out["provenance"] = ProvenanceLines(doc, AllRunIds(lb));
   out["runs"] = nlohmann::json::array();
   for (const RunProvenance& p : lb.runs) {

@@ -1,3 +1,5 @@
+#include <algorithm>
+
 #include "reports/escaping.h"
 #include "reports/report.h"
 
@@ -6,8 +8,8 @@ namespace {
 
 std::string L(const std::string& s) { return EscapeLatex(s); }
 
-std::string Value(const std::optional<double>& v, bool best, bool privileged) {
-  std::string s = FormatOptional(v, kTableDecimals);
+std::string Value(const std::optional<double>& v, bool best, bool privileged, const Statistics* spread = nullptr) {
+  std::string s = CellText(v, spread, "$\\pm$");
   if (best) s = "\\textbf{" + s + "}";
   if (privileged) s = "\\textcolor{gray}{" + s + "}";
   return s;
@@ -57,7 +59,7 @@ void LeaderboardSection(std::string& out, const ReportDocument& doc) {
             continue;
           }
           const std::optional<double> v = MetricOf(*row, m);
-          out += " & " + Value(v, lb.IsBest(*row, m), privileged);
+          out += " & " + Value(v, lb.IsBest(*row, m), privileged, TrialSpreadOf(*row, m));
         }
       }
       out += " \\\\\n";
@@ -65,7 +67,8 @@ void LeaderboardSection(std::string& out, const ReportDocument& doc) {
   }
   out += "\\bottomrule\n\\end{tabular}\n";
   std::vector<std::string> notes = {"Lower is better; bold: best among methods that used no ground truth; n/a: "
-                                    "undefined; --: no run. Protocol " + lb.protocol->Id() + "."};
+                                    "undefined; --: no run. Protocol " + lb.protocol->Id() + "." +
+                                    (AnyRepeatedTrials(lb) ? " a +- b: mean +- standard deviation over repeated trials." : "")};
   for (const std::string& n : LeaderboardFootnotes(lb)) notes.push_back(n);
   // The dagger is markup: escape the note text only.
   out += "\\par\\smallskip\\noindent{\\footnotesize\\setlength{\\parindent}{0pt}\n";
@@ -79,6 +82,37 @@ void LeaderboardSection(std::string& out, const ReportDocument& doc) {
   out += "Provenance: ";
   for (const std::string& line : ProvenanceLines(doc, AllRunIds(lb))) out += L(line) + "\\par\n";
   out += "}\n";
+}
+
+std::string TexPoseMetric(const std::string& m) {
+  if (m == "ate") return "ATE [m]";
+  if (m == "ape_rot") return "APE$_{rot}$ [deg]";
+  if (m == "rpe_trans") return "RPE$_{trans}$ [m]";
+  return "RPE$_{rot}$ [deg]";
+}
+
+void PoseErrors(std::string& out, const ReportDocument& doc) {
+  const auto& lb = doc.leaderboard;
+  if (!AnyPoseErrors(lb)) return;
+  out += "\n\\medskip\\noindent\\textbf{Pose errors (APE, RPE)}\\par\\smallskip\n\\begin{tabular}{ll" +
+         std::string(PoseErrorMetricNames().size(), 'c') + "l}\n\\toprule\n\\textbf{Method} & \\textbf{Dataset}";
+  for (const std::string& m : PoseErrorMetricNames()) out += " & " + TexPoseMetric(m);
+  out += " & RPE pairs \\\\\n\\midrule\n";
+  for (bool privileged : {false, true}) {
+    for (const std::string& method : OrderedMethods(lb, privileged)) {
+      for (const std::string& d : lb.datasets) {
+        const LeaderboardRow* row = lb.Find(method, d);
+        if (row == nullptr) continue;
+        out += (privileged ? "\\textcolor{gray}{" + L(method) + "$^\\dagger$}" : L(method)) + " & " + L(DatasetTitle(d));
+        for (const std::string& m : PoseErrorMetricNames()) {
+          out += " & " + Value(MetricOf(*row, m), false, privileged, TrialSpreadOf(*row, m));
+        }
+        out += " & " + L(RpePairsText(*row)) + " \\\\\n";
+      }
+    }
+  }
+  out += "\\bottomrule\n\\end{tabular}\n";
+  Notes(out, {PoseErrorsNote(*lb.protocol)}, doc, AllRunIds(lb));
 }
 
 void Conditions(std::string& out, const ReportDocument& doc) {
@@ -114,13 +148,20 @@ void Sequences(std::string& out, const ReportDocument& doc) {
       const LeaderboardRow* row = lb.Find(method, d);
       if (row == nullptr) continue;
       out += "\n\\medskip\\noindent\\textbf{" + L(DatasetTitle(d) + ": " + method + " per sequence") +
-             "}\\par\\smallskip\n\\begin{tabular}{llrrrrrl}\n\\toprule\nSequence & Status & $t_{err}$ & $r_{err}$ & ATE "
-             "& $s_{err}$ & Segments & Reason \\\\\n\\midrule\n";
+             "}\\par\\smallskip\n\\begin{tabular}{ll" + std::string(SequenceMetricNames().size() + 1, 'r') +
+             "l}\n\\toprule\nSequence & Status";
+      for (const std::string& m : SequenceMetricNames()) {
+        out += " & " + (std::find(MetricNames().begin(), MetricNames().end(), m) != MetricNames().end() ? TexMetric(m)
+                                                                                                    : TexPoseMetric(m));
+      }
+      out += " & Segments & Reason \\\\\n\\midrule\n";
       for (const SequenceRow& s : row->per_sequence) {
         const SequenceRecord& r = s.record;
-        out += L(r.sequence_id) + " & " + ToString(r.status) + " & " + FormatOptional(r.scores.t_err, kTableDecimals) + " & " + FormatOptional(r.scores.r_err, kTableDecimals) + " & " +
-               FormatOptional(r.scores.ate, kTableDecimals) + " & " + FormatOptional(r.scores.s_err, kTableDecimals) + " & " + std::to_string(r.segments) + " & " + L(r.reason) +
-               " \\\\\n";
+        out += L(r.sequence_id) + " & " + ToString(r.status);
+        for (const std::string& m : SequenceMetricNames()) {
+          out += " & " + CellText(MetricOf(r, m), TrialSpreadOf(*row, r.sequence_id, m), "$\\pm$");
+        }
+        out += " & " + std::to_string(r.segments) + " & " + L(r.reason) + " \\\\\n";
       }
       out += "\\bottomrule\n\\end{tabular}\n";
       Notes(out, {}, doc, row->run_ids);
@@ -134,6 +175,7 @@ std::string RenderLatex(const ReportDocument& doc) {
   std::string out =
       "% vo-bench report (booktabs fragment). Needs \\usepackage{booktabs} and \\usepackage{xcolor}.\n";
   LeaderboardSection(out, doc);
+  PoseErrors(out, doc);
   Conditions(out, doc);
   if (doc.options.sequences) Sequences(out, doc);
   return out;

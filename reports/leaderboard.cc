@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <set>
 
+#include <nlohmann/json.hpp>
+
 #include "util/input_error.h"
 
 namespace vo::reports {
@@ -12,6 +14,27 @@ namespace {
 const std::vector<std::string>& KnownDatasetOrder() {
   static const std::vector<std::string> order = {"kitti", "nuscenes", "argoverse2", "gta", "kitti_raw", "youtube"};
   return order;
+}
+
+// The seed a run's trial was made with: the method option "seed" when set
+// (what `vo-bench run --trials` sets), else the run's --seed.
+std::uint64_t RunSeed(const RunRecord& run) {
+  const auto seed_in = [](const nlohmann::json& j) -> std::optional<std::uint64_t> {
+    if (!j.is_object() || !j.contains("seed") || !j["seed"].is_number_integer() || j["seed"].get<std::int64_t>() < 0) {
+      return std::nullopt;
+    }
+    return j["seed"].get<std::uint64_t>();
+  };
+  const nlohmann::json& o = run.options;
+  if (o.is_object() && o.contains("method_options")) {
+    if (const std::optional<std::uint64_t> seed = seed_in(o["method_options"])) return *seed;
+  }
+  return seed_in(o).value_or(0);
+}
+
+bool SameRpeOptions(const RpeOptions& a, const RpeOptions& b) {
+  return a.delta == b.delta && a.unit == b.unit && a.pairs == b.pairs && a.pairs_from == b.pairs_from &&
+         a.tolerance == b.tolerance;
 }
 
 std::size_t DatasetRank(const std::string& d) {
@@ -72,6 +95,36 @@ const std::vector<std::string>& MetricNames() {
     return out;
   }();
   return names;
+}
+
+const std::vector<std::string>& PoseErrorMetricNames() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> out;
+    for (const MetricDefinition* m : PoseErrorMetrics()) out.emplace_back(m->name);
+    return out;
+  }();
+  return names;
+}
+
+const std::vector<std::string>& SequenceMetricNames() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> out;
+    for (const MetricDefinition* m : SequenceTableMetrics()) out.emplace_back(m->name);
+    return out;
+  }();
+  return names;
+}
+
+const Statistics* TrialSpreadOf(const LeaderboardRow& row, const std::string& metric) {
+  const auto it = row.spread.find(metric);
+  return it != row.spread.end() && it->second.count > 1 ? &it->second : nullptr;
+}
+
+const Statistics* TrialSpreadOf(const LeaderboardRow& row, const std::string& sequence, const std::string& metric) {
+  const auto s = row.sequence_spread.find(sequence);
+  if (s == row.sequence_spread.end()) return nullptr;
+  const auto it = s->second.find(metric);
+  return it != s->second.end() && it->second.count > 1 ? &it->second : nullptr;
 }
 
 bool IsMetricName(const std::string& metric) {
@@ -175,70 +228,134 @@ Leaderboard BuildLeaderboard(ResultsStore& store, const LeaderboardOptions& opti
       }
       if (group.empty()) continue;
       any = true;
-      // The newest configuration; its newest run per shard.
-      const std::string& config = group.back()->config_key;
-      std::map<std::string, const RunRecord*> by_shard;
+      // The newest configuration, all its trials (configurations that differ
+      // in the seed only); per trial its newest run per shard.
+      const std::string trial_group = TrialGroup(*group.back());
+      std::vector<std::string> trial_order;  // config keys, oldest first
+      std::map<std::string, std::map<std::string, const RunRecord*>> by_trial;
       std::set<std::int64_t> other_configs;
       for (const RunRecord* r : group) {
-        if (r->config_key == config) {
-          by_shard[r->shard] = r;
-        } else {
+        if (TrialGroup(*r) != trial_group) {
           other_configs.insert(r->id);
+          continue;
         }
+        if (by_trial.find(r->config_key) == by_trial.end()) trial_order.push_back(r->config_key);
+        by_trial[r->config_key][r->shard] = r;
       }
       LeaderboardRow row;
       row.method = method;
       row.dataset = dataset;
-      std::map<std::string, SequenceRow> sequences;
-      for (const auto& [shard, run] : by_shard) {
-        row.run_ids.push_back(run->id);
-        row.method_kind = run->method_kind;
-        row.alignment = run->alignment;
-        RunProvenance provenance;
-        provenance.run = *run;
-        if (run->options.is_object() && run->options.contains("selected") && run->options["selected"].is_number()) {
-          provenance.selected = run->options["selected"].get<std::size_t>();
-        }
-        std::map<std::string, std::vector<SegmentError>> segments;
-        if (pooled) segments = store.SegmentsOfRun(run->id);
-        for (SequenceRecord& s : store.Sequences(run->id)) {
-          ++provenance.stored;
-          if (s.status == SequenceStatus::kOk) {
-            ++provenance.ok;
-          } else {
-            ++provenance.failed;
+      bool rpe_disagree = false;
+      std::vector<std::string> trial_notes;
+      for (const std::string& config : trial_order) {
+        TrialRuns trial;
+        std::map<std::string, SequenceRow> sequences;
+        for (const auto& [shard, run] : by_trial[config]) {
+          row.run_ids.push_back(run->id);
+          trial.run_ids.push_back(run->id);
+          trial.seed = RunSeed(*run);
+          row.method_kind = run->method_kind;
+          row.alignment = run->alignment;
+          RunProvenance provenance;
+          provenance.run = *run;
+          if (run->options.is_object() && run->options.contains("selected") && run->options["selected"].is_number()) {
+            provenance.selected = run->options["selected"].get<std::size_t>();
           }
-          SequenceRow seq;
-          seq.run_id = run->id;
-          if (const auto it = segments.find(s.sequence_id); it != segments.end()) {
-            seq.segments = std::move(it->second);
-            seq.segments_stored = true;
+          std::map<std::string, std::vector<SegmentError>> segments;
+          if (pooled) segments = store.SegmentsOfRun(run->id);
+          for (SequenceRecord& s : store.Sequences(run->id)) {
+            ++provenance.stored;
+            if (s.status == SequenceStatus::kOk) {
+              ++provenance.ok;
+            } else {
+              ++provenance.failed;
+            }
+            if (s.rpe) {
+              if (row.rpe && !SameRpeOptions(*row.rpe, s.rpe->options)) rpe_disagree = true;
+              if (!row.rpe) row.rpe = s.rpe->options;
+            }
+            SequenceRow seq;
+            seq.run_id = run->id;
+            if (const auto it = segments.find(s.sequence_id); it != segments.end()) {
+              seq.segments = std::move(it->second);
+              seq.segments_stored = true;
+            }
+            seq.record = std::move(s);
+            std::string id = seq.record.sequence_id;
+            sequences[id] = std::move(seq);
           }
-          seq.record = std::move(s);
-          std::string id = seq.record.sequence_id;
-          sequences[id] = std::move(seq);
+          lb.runs.push_back(std::move(provenance));
         }
-        lb.runs.push_back(std::move(provenance));
+        trial.per_sequence.reserve(sequences.size());
+        for (auto& [id, seq] : sequences) trial.per_sequence.push_back(std::move(seq));
+        std::vector<const SequenceRow*> pointers;
+        pointers.reserve(trial.per_sequence.size());
+        for (const SequenceRow& s : trial.per_sequence) pointers.push_back(&s);
+        std::string note;
+        const DatasetEvaluation d = AggregateRows(pointers, *lb.protocol, &note);
+        trial.scores = d.scores;
+        trial.sequences = d.sequences;
+        row.sequences = d.sequences;
+        row.sequences_with_segments = d.sequences_with_segments;
+        if (!note.empty() && std::find(trial_notes.begin(), trial_notes.end(), note) == trial_notes.end()) {
+          trial_notes.push_back(note);
+        }
+        row.trials.push_back(std::move(trial));
       }
-      row.per_sequence.reserve(sequences.size());
-      for (auto& [id, seq] : sequences) {
-        if (seq.record.status == SequenceStatus::kOk) {
-          row.privileged = row.privileged || seq.record.privileged;
-        } else {
-          ++row.failed;
+      row.per_sequence = row.trials.back().per_sequence;
+      for (const TrialRuns& trial : row.trials) {
+        for (const SequenceRow& seq : trial.per_sequence) {
+          if (seq.record.status == SequenceStatus::kOk) {
+            row.privileged = row.privileged || seq.record.privileged;
+          } else {
+            ++row.failed;
+          }
         }
-        row.per_sequence.push_back(std::move(seq));
       }
       if (const std::optional<Alignment> a = ParseAlignment(row.alignment)) row.privileged |= IsPrivileged(*a);
-      std::vector<const SequenceRow*> pointers;
-      pointers.reserve(row.per_sequence.size());
-      for (const SequenceRow& s : row.per_sequence) pointers.push_back(&s);
-      std::string note;
-      const DatasetEvaluation d = AggregateRows(pointers, *lb.protocol, &note);
-      row.scores = d.scores;
-      row.sequences = d.sequences;
-      row.sequences_with_segments = d.sequences_with_segments;
-      if (!note.empty()) row.notes.push_back(note);
+      if (row.repeated()) {
+        // Mean over trials; the spread of the trial aggregates and, per
+        // sequence, of its scores over the trials that scored it.
+        std::map<std::string, std::map<std::string, std::vector<double>>> per_sequence;
+        std::map<std::string, std::vector<double>> per_trial;
+        for (const TrialRuns& trial : row.trials) {
+          for (const MetricDefinition& m : MetricDefinitions()) {
+            if (const std::optional<double> v = trial.scores.*(m.field)) per_trial[std::string(m.name)].push_back(*v);
+          }
+          for (const SequenceRow& seq : trial.per_sequence) {
+            if (seq.record.status != SequenceStatus::kOk) continue;
+            for (const MetricDefinition& m : MetricDefinitions()) {
+              if (const std::optional<double> v = seq.record.scores.*(m.field)) {
+                per_sequence[seq.record.sequence_id][std::string(m.name)].push_back(*v);
+              }
+            }
+          }
+        }
+        for (const MetricDefinition& m : MetricDefinitions()) {
+          const auto it = per_trial.find(std::string(m.name));
+          if (it == per_trial.end()) continue;
+          row.spread[it->first] = ComputeStatistics(it->second);
+          row.scores.*(m.field) = row.spread[it->first].mean;
+        }
+        for (auto& [id, metrics] : per_sequence) {
+          for (auto& [metric, values] : metrics) row.sequence_spread[id][metric] = ComputeStatistics(std::move(values));
+        }
+        std::size_t fewest = row.trials.front().sequences, most = fewest;
+        for (const TrialRuns& trial : row.trials) {
+          fewest = std::min(fewest, trial.sequences);
+          most = std::max(most, trial.sequences);
+        }
+        if (fewest != most) {
+          row.notes.push_back("the " + std::to_string(row.trials.size()) + " trials scored " + std::to_string(fewest) +
+                              " to " + std::to_string(most) + " sequences; each trial's mean is over its own");
+        }
+      } else {
+        row.scores = row.trials.front().scores;
+      }
+      for (const std::string& n : trial_notes) row.notes.push_back(n);
+      if (rpe_disagree) {
+        row.notes.push_back("the sequences were stored with different RPE options; RPE values are not comparable");
+      }
       if (!other_configs.empty()) {
         std::string n = "other configurations of " + method + " on " + dataset + " not shown (runs";
         for (std::int64_t id : other_configs) n += " " + std::to_string(id);

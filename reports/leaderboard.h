@@ -38,6 +38,21 @@ struct SequenceRow {
   bool segments_stored = false;
 };
 
+// One trial of a repeated configuration: its runs (one per shard), its
+// sequences and their aggregate under the report's protocol.
+struct TrialRuns {
+  std::uint64_t seed = 0;  // the run's --seed, or the method option "seed" when set
+  std::vector<std::int64_t> run_ids;
+  std::vector<SequenceRow> per_sequence;
+  Scores scores;
+  std::size_t sequences = 0;
+};
+
+// Per metric name (MetricDefinition::name), the spread of a value over the
+// trials that define it (count = those trials): mean, std (population, as
+// every Statistics), min, median, max.
+using TrialSpread = std::map<std::string, Statistics>;
+
 // One method on one dataset.
 struct LeaderboardRow {
   std::string method;
@@ -45,13 +60,24 @@ struct LeaderboardRow {
   std::string method_kind;
   std::string alignment;
   bool privileged = false;
-  Scores scores;  // the dataset aggregate under the report's protocol
+  // The dataset aggregate under the report's protocol; with repeated trials,
+  // the mean over trials of each trial's aggregate.
+  Scores scores;
   std::size_t sequences = 0;                // scored (status ok)
   std::size_t sequences_with_segments = 0;  // of those, with a t_err
   std::size_t failed = 0;
   std::vector<std::int64_t> run_ids;
   std::vector<std::string> notes;  // why a value is n/a, other configurations...
-  std::vector<SequenceRow> per_sequence;  // every stored sequence, ok and failed
+  std::vector<SequenceRow> per_sequence;  // every stored sequence, ok and failed (of the newest trial)
+  // Runs of the same configuration with different seeds (vo-bench run
+  // --trials K), oldest first; one entry for a configuration run once.
+  std::vector<TrialRuns> trials;
+  TrialSpread spread;  // of the trial aggregates; empty for one trial
+  std::map<std::string, TrialSpread> sequence_spread;  // per sequence id, over the trials that scored it
+  // The RPE's pairs (delta, unit, pairs, from) of the stored sequences; a
+  // note says so when they disagree. nullopt: none stored (imported results).
+  std::optional<RpeOptions> rpe;
+  bool repeated() const { return trials.size() > 1; }
 };
 
 struct Leaderboard {
@@ -86,6 +112,15 @@ bool IsMetricName(const std::string& metric);
 std::string MetricLabel(const std::string& metric);
 // The four headline metrics in Table 1 order.
 const std::vector<std::string>& MetricNames();
+// The pose-error metrics (ate, ape_rot, rpe_trans, rpe_rot), in table order.
+const std::vector<std::string>& PoseErrorMetricNames();
+// The per-sequence tables' columns: the headline metrics, then the pose
+// errors beyond ATE.
+const std::vector<std::string>& SequenceMetricNames();
+// The spread of `metric` over trials: the row's, or one sequence's. nullptr
+// without repeated trials or when fewer than 2 trials define it.
+const Statistics* TrialSpreadOf(const LeaderboardRow& row, const std::string& metric);
+const Statistics* TrialSpreadOf(const LeaderboardRow& row, const std::string& sequence, const std::string& metric);
 
 // Display name of a dataset ("kitti" -> "KITTI", "nuscenes" -> "nuScenes").
 std::string DatasetTitle(const std::string& dataset);

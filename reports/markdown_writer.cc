@@ -12,8 +12,8 @@ void Provenance(std::string& out, const ReportDocument& doc, const std::vector<s
   out += "\n";
 }
 
-std::string Value(const std::optional<double>& v, bool best, bool privileged) {
-  std::string s = FormatOptional(v, kTableDecimals);
+std::string Value(const std::optional<double>& v, bool best, bool privileged, const Statistics* spread = nullptr) {
+  std::string s = CellText(v, spread, " ± ");
   if (best) s = "**" + s + "**";
   if (privileged) s = "*" + s + "*";
   return s;
@@ -41,20 +41,75 @@ void LeaderboardSection(std::string& out, const ReportDocument& doc) {
             continue;
           }
           const std::optional<double> v = MetricOf(*row, m);
-          out += " " + Value(v, lb.IsBest(*row, m), privileged) + " |";
+          out += " " + Value(v, lb.IsBest(*row, m), privileged, TrialSpreadOf(*row, m)) + " |";
         }
       }
       out += "\n";
     }
   }
   out += "\nLower is better; **bold**: best among methods that used no ground truth; n/a: undefined "
-         "(e.g. no segment of 100 m or more).\n";
+         "(e.g. no segment of 100 m or more).";
+  if (AnyRepeatedTrials(lb)) out += " a ± b: mean ± standard deviation over repeated trials (see Repeated trials).";
+  out += "\n";
   const std::vector<std::string> notes = LeaderboardFootnotes(lb);
   if (!notes.empty()) {
     out += "\n";
     for (const std::string& n : notes) out += "- " + M(n) + "\n";
   }
   Provenance(out, doc, AllRunIds(lb));
+}
+
+void PoseErrors(std::string& out, const ReportDocument& doc) {
+  const auto& lb = doc.leaderboard;
+  if (!AnyPoseErrors(lb)) return;
+  out += "## Pose errors (APE, RPE)\n\n| Method | Dataset |";
+  std::string rule = "| --- | --- |";
+  for (const std::string& m : PoseErrorMetricNames()) {
+    out += " " + M(MetricLabel(m)) + " |";
+    rule += " ---: |";
+  }
+  out += " RPE pairs |\n" + rule + " --- |\n";
+  for (bool privileged : {false, true}) {
+    for (const std::string& method : OrderedMethods(lb, privileged)) {
+      for (const std::string& d : lb.datasets) {
+        const LeaderboardRow* row = lb.Find(method, d);
+        if (row == nullptr) continue;
+        out += "| " + (privileged ? "*" + M(method) + "* †" : M(method)) + " | " + M(DatasetTitle(d)) + " |";
+        for (const std::string& m : PoseErrorMetricNames()) {
+          out += " " + Value(MetricOf(*row, m), false, privileged, TrialSpreadOf(*row, m)) + " |";
+        }
+        out += " " + M(RpePairsText(*row)) + " |\n";
+      }
+    }
+  }
+  out += "\n" + M(PoseErrorsNote(*lb.protocol)) + "\n\n";
+}
+
+void Trials(std::string& out, const ReportDocument& doc) {
+  const auto& lb = doc.leaderboard;
+  if (!AnyRepeatedTrials(lb)) return;
+  out += "## Repeated trials\n\n| Method | Dataset | Trials |";
+  std::string rule = "| --- | --- | ---: |";
+  for (const std::string& m : MetricNames()) {
+    out += " " + M(MetricLabel(m)) + " mean ± std (min / median / max) |";
+    rule += " ---: |";
+  }
+  out += "\n" + rule + "\n";
+  for (const LeaderboardRow& row : lb.rows) {
+    if (!row.repeated()) continue;
+    out += "| " + M(row.method) + " | " + M(DatasetTitle(row.dataset)) + " | " + std::to_string(row.trials.size()) + " |";
+    for (const std::string& m : MetricNames()) {
+      const Statistics* s = TrialSpreadOf(row, m);
+      out += s == nullptr ? " n/a |"
+                          : " " + FormatFixed(s->mean, kTableDecimals) + " ± " + FormatFixed(s->std, kTableDecimals) +
+                                " (" + FormatFixed(s->min, kTableDecimals) + " / " + FormatFixed(s->median, kTableDecimals) +
+                                " / " + FormatFixed(s->max, kTableDecimals) + ") |";
+    }
+    out += "\n";
+  }
+  out += "\nOne entry per configuration: runs that differ only in their seed (`vo-bench run --trials K`). Each "
+         "trial is aggregated under the protocol first; the leaderboard shows the mean over trials; std is the "
+         "population deviation over trials.\n\n";
 }
 
 void Conditions(std::string& out, const ReportDocument& doc) {
@@ -99,17 +154,24 @@ void Sequences(std::string& out, const ReportDocument& doc) {
       const LeaderboardRow* row = lb.Find(method, d);
       if (row == nullptr) continue;
       out += "### " + M(DatasetTitle(d)) + ": " + M(method) + " per sequence\n\n";
-      out += "| sequence | status | t_err [%] | r_err [deg/100m] | ATE [m] | s_err | segments | tags | reason |\n";
-      out += "| --- | --- | ---: | ---: | ---: | ---: | ---: | --- | --- |\n";
+      out += "| sequence | status |";
+      std::string rule = "| --- | --- |";
+      for (const std::string& m : SequenceMetricNames()) {
+        out += " " + M(MetricLabel(m)) + " |";
+        rule += " ---: |";
+      }
+      out += " segments | tags | reason |\n" + rule + " ---: | --- | --- |\n";
       for (const SequenceRow& s : row->per_sequence) {
         const SequenceRecord& r = s.record;
         std::string tags;
         if (r.tags.is_object()) {
           for (const auto& [k, v] : r.tags.items()) tags += (tags.empty() ? "" : ", ") + k + "=" + (v.is_string() ? v.get<std::string>() : v.dump());
         }
-        out += "| " + M(r.sequence_id) + " | " + ToString(r.status) + " | " + FormatOptional(r.scores.t_err, kTableDecimals) + " | " + FormatOptional(r.scores.r_err, kTableDecimals) +
-               " | " + FormatOptional(r.scores.ate, kTableDecimals) + " | " + FormatOptional(r.scores.s_err, kTableDecimals) + " | " + std::to_string(r.segments) + " | " + M(tags) +
-               " | " + M(r.reason) + " |\n";
+        out += "| " + M(r.sequence_id) + " | " + ToString(r.status) + " |";
+        for (const std::string& m : SequenceMetricNames()) {
+          out += " " + CellText(MetricOf(r, m), TrialSpreadOf(*row, r.sequence_id, m), " ± ") + " |";
+        }
+        out += " " + std::to_string(r.segments) + " | " + M(tags) + " | " + M(r.reason) + " |\n";
       }
       Provenance(out, doc, row->run_ids);
     }
@@ -121,6 +183,8 @@ void Sequences(std::string& out, const ReportDocument& doc) {
 std::string RenderMarkdown(const ReportDocument& doc) {
   std::string out = "# vo-bench report\n\n";
   LeaderboardSection(out, doc);
+  PoseErrors(out, doc);
+  Trials(out, doc);
   Conditions(out, doc);
   if (doc.options.sequences) Sequences(out, doc);
   return out;

@@ -8,7 +8,7 @@
 #include "util/input_error.h"
 #include "util/utc_time.h"
 #include "reports/escaping.h"
-#include "reports/svg_plots.h"
+#include "reports/figures.h"
 #include "vo_bench/version.h"
 
 namespace vo::reports {
@@ -111,6 +111,44 @@ std::vector<std::string> ProvenanceLines(const ReportDocument& doc, const std::v
   return lines;
 }
 
+std::string CellText(const std::optional<double>& value, const Statistics* spread, const std::string& plus_minus) {
+  std::string s = FormatOptional(value, kTableDecimals);
+  if (value && spread != nullptr) s += plus_minus + FormatFixed(spread->std, kTableDecimals);
+  return s;
+}
+
+std::string RpePairsText(const LeaderboardRow& row) {
+  return row.rpe ? DescribeRpeOptions(*row.rpe) : std::string("not stored (imported or older results)");
+}
+
+std::string PoseErrorsNote(const Protocol& protocol) {
+  return "ATE and APE rot: RMSE of the per-frame translation (m) and rotation (deg) errors after the run's alignment; "
+         "RPE trans and rot: RMSE over the pairs named, E = inv(inv(G_i) G_j) inv(P_i) P_j (" +
+         ToString(protocol.pose_inverse) + " inverse, " + ToString(protocol.rotation_angle) +
+         " angle); per dataset the mean of the sequences' RMSEs. Every statistic (rmse, mean, median, std, min, max, "
+         "sse, count) of every sequence is in the JSON report.";
+}
+
+std::string TrialSeedsText(const LeaderboardRow& row) {
+  std::string s = "seeds";
+  for (std::size_t i = 0; i < row.trials.size(); ++i) s += (i == 0 ? " " : ", ") + std::to_string(row.trials[i].seed);
+  return s;
+}
+
+bool AnyPoseErrors(const Leaderboard& lb) {
+  for (const LeaderboardRow& r : lb.rows) {
+    if (r.rpe) return true;
+  }
+  return false;
+}
+
+bool AnyRepeatedTrials(const Leaderboard& lb) {
+  for (const LeaderboardRow& r : lb.rows) {
+    if (r.repeated()) return true;
+  }
+  return false;
+}
+
 namespace {
 
 // The sequences whose trajectories are drawn: scored ones in the order of
@@ -151,6 +189,51 @@ std::pair<Trajectory, Trajectory> ScoredTrajectories(ResultsStore& store, const 
   return {std::move(gt), std::move(est)};
 }
 
+// Top-down (x right, z forward in camera-0 axes), thinned to at most
+// `max_points` points, the last pose kept.
+std::vector<std::pair<double, double>> TopDown(const Trajectory& t, std::size_t max_points = 800) {
+  std::vector<std::pair<double, double>> points;
+  if (t.empty()) return points;
+  const std::size_t stride = std::max<std::size_t>(1, (t.size() + max_points - 1) / max_points);
+  for (std::size_t i = 0; i < t.size(); i += stride) points.emplace_back(t.poses[i].translation.x(), t.poses[i].translation.z());
+  if ((t.size() - 1) % stride != 0) points.emplace_back(t.poses.back().translation.x(), t.poses.back().translation.z());
+  return points;
+}
+
+std::string TrajectoryFigureSvg(const std::string& title, const Trajectory& gt,
+                                const std::vector<std::pair<std::string, Trajectory>>& estimates) {
+  LineChart chart;
+  chart.title = title;
+  chart.x_label = "x [m]";
+  chart.y_label = "z [m]";
+  chart.equal_aspect = true;
+  if (!gt.empty()) chart.series.push_back({"ground truth", TopDown(gt), true, false, {}});
+  for (const auto& [name, t] : estimates) chart.series.push_back({name, TopDown(t), false, false, {}});
+  FigureSize size;
+  size.width = 366;
+  size.height = 330;
+  return RenderFigure(chart, FigureFormat::kSvg, size);
+}
+
+std::string PerLengthFigureSvg(const std::string& title, bool rotation,
+                               const std::vector<std::pair<std::string, std::vector<LengthErrors>>>& methods) {
+  LineChart chart;
+  chart.title = title;
+  chart.x_label = "segment length [m]";
+  chart.y_label = rotation ? "r_err [deg/100m]" : "t_err [%]";
+  for (const auto& [name, lengths] : methods) {
+    LineSeries s{name, {}, false, true, {}};
+    for (const LengthErrors& l : lengths) {
+      if (l.segments > 0) s.points.emplace_back(l.length_m, rotation ? ToDegPer100m(l.r_err) : ToPercent(l.t_err));
+    }
+    chart.series.push_back(std::move(s));
+  }
+  FigureSize size;
+  size.width = 556;
+  size.height = 300;
+  return RenderFigure(chart, FigureFormat::kSvg, size);
+}
+
 // One top-down figure per plotted sequence: GT and every method's estimate.
 void AddTrajectoryFigures(ResultsStore& store, const std::string& dataset, ReportDocument& doc) {
   const Leaderboard& lb = doc.leaderboard;
@@ -172,7 +255,7 @@ void AddTrajectoryFigures(ResultsStore& store, const std::string& dataset, Repor
     }
     if (gt.empty() && estimates.empty()) continue;
     doc.trajectories.push_back(
-        {dataset, id, TrajectorySvg(DatasetTitle(dataset) + " " + id + " (top-down)", gt, estimates)});
+        {dataset, id, TrajectoryFigureSvg(DatasetTitle(dataset) + " " + id + " (top-down)", gt, estimates)});
     ++plotted;
   }
   if (plotted == 0) {
@@ -208,8 +291,8 @@ void AddPerLengthCurves(ResultsStore& store, const std::string& dataset, ReportD
     doc.plot_notes.push_back(DatasetTitle(dataset) + ": no per-segment errors stored, no per-length curves");
     return;
   }
-  doc.per_length.push_back({dataset, PerLengthSvg(DatasetTitle(dataset) + ": t_err per segment length", false, curves),
-                            PerLengthSvg(DatasetTitle(dataset) + ": r_err per segment length", true, curves)});
+  doc.per_length.push_back({dataset, PerLengthFigureSvg(DatasetTitle(dataset) + ": t_err per segment length", false, curves),
+                            PerLengthFigureSvg(DatasetTitle(dataset) + ": r_err per segment length", true, curves)});
 }
 
 void AddPlots(ResultsStore& store, ReportDocument& doc) {

@@ -26,6 +26,9 @@ struct ReportOptions {
   std::size_t max_plotted_sequences = 12;
 };
 
+// Figures are drawn with cairo (reports/figures.h) and kept as SVG files;
+// the HTML embeds each as an <img> data: URI, so that the glyph ids cairo
+// writes in every file cannot collide between figures of one page.
 struct TrajectoryFigure {
   std::string dataset, sequence;
   std::string svg;
@@ -59,6 +62,20 @@ std::string RenderCsv(const ReportDocument& document);
 std::string RenderJson(const ReportDocument& document);
 
 // Shared by the writers (plain text; each writer escapes).
+// A metric cell: the value at kTableDecimals ("n/a" when undefined) and,
+// for repeated trials, `plus_minus` and the standard deviation over them.
+std::string CellText(const std::optional<double>& value, const Statistics* spread, const std::string& plus_minus);
+// The pairs a row's RPE was computed on ("delta 1 (frames), consecutive pairs
+// from GT"), or why there is none.
+std::string RpePairsText(const LeaderboardRow& row);
+// What the pose-error tables show, under each of them.
+std::string PoseErrorsNote(const Protocol& protocol);
+// "seeds 1, 2, 3" of a row's trials.
+std::string TrialSeedsText(const LeaderboardRow& row);
+// Whether any row holds stored pose errors / repeated trials (the sections
+// are left out otherwise).
+bool AnyPoseErrors(const Leaderboard& leaderboard);
+bool AnyRepeatedTrials(const Leaderboard& leaderboard);
 // Decimals of every metric cell in md, tex and html tables (FormatOptional).
 inline constexpr int kTableDecimals = 2;
 // Footnotes under the leaderboard: privileged alignments and the rows' notes.

@@ -62,6 +62,20 @@ CREATE TABLE submission_shards (
   stored ${INT} NOT NULL, selected ${INT}, ok ${INT} NOT NULL, failed ${INT} NOT NULL,
   PRIMARY KEY (submission_id, shard));
 )sql",
+    // 3: the pose errors of every sequence (issue 14): the RMSEs as metric
+    // columns (rotation APE, RPE translation and rotation; the translation
+    // APE is ate), their full statistics with the RPE's pairs as JSON, and
+    // per run the configuration without its seed, so that repeated trials of
+    // one configuration are found together. Rows written before stay valid:
+    // NULL metrics (undefined), '{}' statistics, '' trial key (the run is a
+    // trial of its own configuration).
+    R"sql(
+ALTER TABLE sequences ADD COLUMN ape_rot ${REAL};
+ALTER TABLE sequences ADD COLUMN rpe_trans ${REAL};
+ALTER TABLE sequences ADD COLUMN rpe_rot ${REAL};
+ALTER TABLE sequences ADD COLUMN pose_errors_json ${TEXT} NOT NULL DEFAULT '{}';
+ALTER TABLE runs ADD COLUMN trial_key ${TEXT} NOT NULL DEFAULT '';
+)sql",
 };
 static_assert(std::size(kMigrations) == kSchemaVersion, "one migration per schema version");
 

@@ -76,6 +76,8 @@ Scored MakeScored(std::int64_t run, const std::string& id, std::uint32_t seed) {
   s.record.tags = {{"time_of_day", "night"}, {"weather", "rain"}};
   s.record.metadata = {{"scene", "a \"quoted\" name"}};
   s.record.scores = e.scores;
+  s.record.ape = e.ape;
+  s.record.rpe = e.rpe;
   s.record.segments = e.segments;
   s.record.alignment = "none";
   s.record.elapsed_s = 1.25;
@@ -97,6 +99,33 @@ void ExpectSameRecord(const SequenceRecord& a, const SequenceRecord& b) {
   EXPECT_EQ(a.alignment, b.alignment);
   EXPECT_EQ(a.elapsed_s, b.elapsed_s);
   EXPECT_EQ(a.frames_per_s, b.frames_per_s);
+  // Every statistic of the pose errors and the RPE's options, exactly.
+  ASSERT_EQ(a.ape.has_value(), b.ape.has_value());
+  ASSERT_EQ(a.rpe.has_value(), b.rpe.has_value());
+  const auto same = [](const Statistics& x, const Statistics& y) {
+    EXPECT_EQ(x.count, y.count);
+    if (x.count == 0) return;
+    EXPECT_EQ(x.rmse, y.rmse);
+    EXPECT_EQ(x.mean, y.mean);
+    EXPECT_EQ(x.median, y.median);
+    EXPECT_EQ(x.std, y.std);
+    EXPECT_EQ(x.min, y.min);
+    EXPECT_EQ(x.max, y.max);
+    EXPECT_EQ(x.sse, y.sse);
+  };
+  if (a.ape) {
+    same(a.ape->translation_m, b.ape->translation_m);
+    same(a.ape->rotation_deg, b.ape->rotation_deg);
+  }
+  if (a.rpe) {
+    same(a.rpe->translation_m, b.rpe->translation_m);
+    same(a.rpe->rotation_deg, b.rpe->rotation_deg);
+    EXPECT_EQ(a.rpe->options.delta, b.rpe->options.delta);
+    EXPECT_EQ(a.rpe->options.unit, b.rpe->options.unit);
+    EXPECT_EQ(a.rpe->options.pairs, b.rpe->options.pairs);
+    EXPECT_EQ(a.rpe->options.pairs_from, b.rpe->options.pairs_from);
+    EXPECT_EQ(a.rpe->options.tolerance, b.rpe->options.tolerance);
+  }
 }
 
 TEST_P(StoreTest, KeepsRunsSequencesSegmentsAndTrajectoriesExactly) {
@@ -286,7 +315,7 @@ TEST_P(StoreTest, RefusesASchemaOfANewerVoBenchAndChangesNothing) {
     ResultsStore store(location);
     FAIL() << "expected StoreError";
   } catch (const StoreError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("schema version 99 is newer than this vo-bench knows (2)"));
+    EXPECT_THAT(e.what(), HasSubstr("schema version 99 is newer than this vo-bench knows (3)"));
     EXPECT_THAT(std::string(e.what()), Not(HasSubstr("\n")));
   }
 }
@@ -306,6 +335,50 @@ TEST(ResultsStore, RejectsAFileThatIsNotAStore) {
   }
 }
 
+// What schema version 3 added, taken away again: a version 2 store.
+constexpr const char* kDropVersion3 =
+    "ALTER TABLE sequences DROP COLUMN ape_rot; ALTER TABLE sequences DROP COLUMN rpe_trans; "
+    "ALTER TABLE sequences DROP COLUMN rpe_rot; ALTER TABLE sequences DROP COLUMN pose_errors_json; "
+    "ALTER TABLE runs DROP COLUMN trial_key; PRAGMA user_version = 2";
+
+// A store of schema version 2 (before pose errors and trial keys) is migrated
+// on open: its sequences read back with undefined pose errors, its runs as
+// the only trial of their configuration.
+TEST(ResultsStore, MigratesAVersionTwoStore) {
+  const fs::path db = testing::MakeTempDir("store_v2") / "v2.db";
+  const Scored a = MakeScored(1, "00", 3);
+  {
+    ResultsStore store(db.string());
+    const std::int64_t run = store.BeginRun(TestRun("old"));
+    ASSERT_EQ(run, 1);
+    store.RecordSequence(a.record, a.segments, a.gt, a.estimate);
+    store.FinishRun(run, "finished");
+  }
+  sqlite3* raw = nullptr;
+  ASSERT_EQ(sqlite3_open(db.c_str(), &raw), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(raw, kDropVersion3, nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(raw);
+  ResultsStore store(db.string());
+  const std::vector<RunRecord> runs = store.Runs();
+  ASSERT_EQ(runs.size(), 1u);
+  EXPECT_EQ(runs[0].trial_key, "");
+  EXPECT_EQ(TrialGroup(runs[0]), runs[0].config_key);
+  const std::vector<SequenceRecord> sequences = store.Sequences(1);
+  ASSERT_EQ(sequences.size(), 1u);
+  EXPECT_EQ(sequences[0].scores.ate, a.record.scores.ate);
+  EXPECT_FALSE(sequences[0].scores.ape_rot.has_value());
+  EXPECT_FALSE(sequences[0].ape.has_value());
+  EXPECT_FALSE(sequences[0].rpe.has_value());
+  // New writes carry them.
+  RunRecord next = TestRun("new");
+  next.trial_key = "trial-group";
+  const std::int64_t run = store.BeginRun(next);
+  Scored b = MakeScored(run, "00", 4);
+  store.RecordSequence(b.record, b.segments, b.gt, b.estimate);
+  ExpectSameRecord(store.Sequences(run)[0], b.record);
+  EXPECT_EQ(store.Runs()[1].trial_key, "trial-group");
+}
+
 // A store of schema version 1 (before submissions) is migrated on open and
 // keeps its runs.
 TEST(ResultsStore, MigratesAVersionOneStore) {
@@ -317,6 +390,7 @@ TEST(ResultsStore, MigratesAVersionOneStore) {
   }
   sqlite3* raw = nullptr;
   ASSERT_EQ(sqlite3_open(db.c_str(), &raw), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(raw, kDropVersion3, nullptr, nullptr, nullptr), SQLITE_OK);
   ASSERT_EQ(sqlite3_exec(raw, "DROP TABLE submission_shards; DROP TABLE submissions; PRAGMA user_version = 1", nullptr,
                          nullptr, nullptr),
             SQLITE_OK);

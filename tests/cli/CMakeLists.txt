@@ -7,6 +7,8 @@ function(vo_bench_add_cli_test suite)
 endfunction()
 
 vo_bench_add_cli_test(eval_command_test SRCS eval_command_test.cc LINK_LIBS vo_metrics nlohmann_json::nlohmann_json)
+vo_bench_add_cli_test(traj_command_test SRCS traj_command_test.cc LINK_LIBS vo_metrics nlohmann_json::nlohmann_json)
+vo_bench_add_cli_test(plot_command_test SRCS plot_command_test.cc LINK_LIBS vo_metrics)
 vo_bench_add_cli_test(datasets_command_test SRCS datasets_command_test.cc
   LINK_LIBS vo_metrics vo_loaders nlohmann_json::nlohmann_json)
 vo_bench_add_cli_test(run_command_test SRCS run_command_test.cc LINK_LIBS vo_benchmark)

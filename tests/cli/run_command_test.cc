@@ -1,6 +1,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include <gmock/gmock.h>
@@ -39,6 +40,55 @@ TEST(RunCommand, OracleOverAKittiLayoutStoresAndSummarises) {
   ASSERT_EQ(store.Runs().size(), 1u);
   EXPECT_EQ(store.Runs()[0].method, "oracle");
   EXPECT_EQ(store.Sequences(store.Runs()[0].id).size(), 2u);
+}
+
+// --trials 3: three runs, seeds 1..3 reach the oracle as its option seed
+// (different noise, different ATE), one trial group; --rpe-* is stored with
+// every sequence; the report shows the trials.
+TEST(RunCommand, TrialsRunTheConfigurationWithSuccessiveSeedsAndRpeOptionsAreStored) {
+  const fs::path root = MakeKittiDataset(1, 300);
+  const fs::path db = testing::MakeTempDir("run_cli_trials") / "t.db";
+  const testing::CommandResult r =
+      RunVoBench("run --dataset " + Quoted(root) + " --method oracle --method-option translation_sigma=0.02 --trials 3 "
+                 "--rpe-delta 5 --rpe-unit m --db " + Quoted(db));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("trial 3 of 3, seed 3"));
+  {
+    ResultsStore store(db);
+    const std::vector<RunRecord> runs = store.Runs();
+    ASSERT_EQ(runs.size(), 3u);
+    std::set<double> ates;
+    for (std::size_t k = 0; k < 3; ++k) {
+      EXPECT_EQ(runs[k].options["method_options"]["seed"], k + 1);
+      EXPECT_EQ(runs[k].options["seed"], k + 1);
+      EXPECT_EQ(runs[k].trial_key, runs[0].trial_key);
+      EXPECT_NE(runs[k].config_key, runs[(k + 1) % 3].config_key);
+      EXPECT_EQ(runs[k].options["rpe"]["unit"], "m");
+      const SequenceRecord s = store.Sequences(runs[k].id).at(0);
+      ASSERT_TRUE(s.rpe.has_value());
+      EXPECT_EQ(s.rpe->options.delta, 5);
+      EXPECT_EQ(s.rpe->options.unit, RpeUnit::kMeters);
+      EXPECT_EQ(*s.scores.rpe_trans, s.rpe->translation_m.rmse);
+      ates.insert(*s.scores.ate);
+    }
+    EXPECT_EQ(ates.size(), 3u);  // each seed drew its own noise
+  }
+  const testing::CommandResult report = RunVoBench("report --db " + Quoted(db) + " --format md");
+  ASSERT_EQ(report.exit_code, 0) << report.output;
+  EXPECT_THAT(report.output, HasSubstr("## Repeated trials"));
+  EXPECT_THAT(report.output, HasSubstr("delta 5 (m), consecutive pairs from GT"));
+
+  const testing::CommandResult conflict =
+      RunVoBench("run --dataset " + Quoted(root) + " --method oracle --method-option seed=4 --trials 2 --db " + Quoted(db));
+  EXPECT_EQ(conflict.exit_code, 2);
+  EXPECT_THAT(conflict.output, HasSubstr("--trials 2: sets the method option seed"));
+  const testing::CommandResult zero = RunVoBench("run --dataset " + Quoted(root) + " --method oracle --trials 0 --db " + Quoted(db));
+  EXPECT_EQ(zero.exit_code, 2);
+  EXPECT_THAT(zero.output, HasSubstr("--trials 0: expected at least 1"));
+  const testing::CommandResult unit =
+      RunVoBench("run --dataset " + Quoted(root) + " --method oracle --rpe-unit meter --db " + Quoted(db));
+  EXPECT_EQ(unit.exit_code, 2);
+  EXPECT_THAT(unit.output, HasSubstr("--rpe-unit meter: unknown unit"));
 }
 
 TEST(RunCommand, MethodOptionsOverrideTheManifestAndBadOnesStopBeforeAnyWork) {

@@ -1,4 +1,4 @@
 foreach(suite pose axes trajectory_io association alignment segment_errors trajectory_errors protocol kitti_reference
-              statistics rpe per_frame_scale peer_reference trajectory_pairing)
+              statistics rpe per_frame_scale peer_reference trajectory_pairing trajectory_edit)
   vo_bench_add_test(${suite}_test SRCS ${suite}_test.cc LINK_LIBS vo_metrics)
 endforeach()

@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include "metrics/evaluation_json.h"
 #include "metrics/synthetic_drive.h"
+#include "metrics/trajectory_errors.h"
+#include "util/input_error.h"
 
 namespace vo {
 namespace {
@@ -71,6 +74,52 @@ TEST(EvaluateSequence, PerFrameScaleIsPrivilegedAndHasNoScaleError) {
   const SequenceEvaluation plain = EvaluateSequence(gt, est, ZeroVoProtocol(), Alignment::kNone);
   EXPECT_FALSE(plain.privileged);
   EXPECT_GT(*plain.scores.s_err, 0.5);
+}
+
+// The pose-error metrics are the RMSEs of the series they summarise; the
+// prepared pair is what EvaluateSequence scores; the statistics read back
+// from their JSON exactly; the dataset mean averages each sequence's RMSE.
+TEST(EvaluateSequence, PoseErrorMetricsAreTheSeriesRmsesAndRoundTripThroughJson) {
+  const Trajectory gt = RandomDrive(900, 21);
+  const Trajectory est = NoisyEstimate(gt, 22);
+  EvaluationOptions options;
+  options.alignment.mode = Alignment::kSe3;
+  RpeOptions rpe;
+  rpe.delta = 10;
+  rpe.unit = RpeUnit::kMeters;
+  options.rpe = rpe;
+  const SequenceEvaluation e = EvaluateSequence(gt, est, ZeroVoProtocol(), options, "a");
+  EXPECT_EQ(*e.scores.ate, e.ape.translation_m.rmse);
+  EXPECT_EQ(*e.scores.ape_rot, e.ape.rotation_deg.rmse);
+  EXPECT_EQ(*e.scores.rpe_trans, e.rpe.translation_m.rmse);
+  EXPECT_EQ(*e.scores.rpe_rot, e.rpe.rotation_deg.rmse);
+  EXPECT_EQ(e.rpe.options.unit, RpeUnit::kMeters);
+  const ScoringInput input = PrepareForScoring(gt, est, ZeroVoProtocol(), options.alignment, "a");
+  const SequenceEvaluation again = EvaluatePrepared(input, ZeroVoProtocol(), options, "a");
+  EXPECT_EQ(again.scores, e.scores);
+  EXPECT_EQ(input.alignment.mode, Alignment::kSe3);
+  const std::vector<double> per_frame = RotationErrorsDeg(input.gt, input.est, PoseInverse::kMatrix, RotationAngleMethod::kTrace);
+  EXPECT_EQ(ComputeStatistics(per_frame).rmse, e.ape.rotation_deg.rmse);
+
+  const RpeResult back = RpeFromJson(ToJson(e.rpe), "test");
+  EXPECT_EQ(back.translation_m.median, e.rpe.translation_m.median);
+  EXPECT_EQ(back.rotation_deg.sse, e.rpe.rotation_deg.sse);
+  EXPECT_EQ(back.translation_m.count, e.rpe.translation_m.count);
+  EXPECT_EQ(back.options.delta, 10);
+  const ApeResult ape = ApeFromJson(ToJson(e.ape), "test");
+  EXPECT_EQ(ape.rotation_deg.max, e.ape.rotation_deg.max);
+  EXPECT_EQ(StatisticsFromJson(ToJson(Statistics{}), "empty").count, 0u);
+  try {
+    StatisticsFromJson({{"count", 3}, {"rmse", 1}}, "stored");
+    FAIL() << "expected InputError";
+  } catch (const InputError& error) {
+    EXPECT_NE(std::string(error.what()).find("stored.mean"), std::string::npos) << error.what();
+  }
+
+  const SequenceEvaluation f = EvaluateSequence(gt, NoisyEstimate(gt, 23), ZeroVoProtocol(), options, "b");
+  const DatasetEvaluation d = AggregateDataset({e, f}, ZeroVoProtocol());
+  EXPECT_DOUBLE_EQ(*d.scores.rpe_trans, (*e.scores.rpe_trans + *f.scores.rpe_trans) / 2);
+  EXPECT_DOUBLE_EQ(*d.scores.ape_rot, (*e.scores.ape_rot + *f.scores.ape_rot) / 2);
 }
 
 TEST(EvaluateSequence, PerfectEstimateScoresZero) {

@@ -34,6 +34,34 @@ TEST(Statistics, StdIsStableForLargeNearlyEqualErrors) {
   EXPECT_DOUBLE_EQ(s.std, 1.0);
 }
 
+// matplotlib's boxplot_stats with its defaults (what rpg_trajectory_evaluation
+// draws): np.percentile's linear quartiles, whiskers at the last values within
+// 1.5 IQR. [1, 2, 3, 4, 100]: q1 2, median 3, q3 4, IQR 2, so the upper
+// whisker stops at 4 (100 > 4 + 3 is an outlier) and the lower at 1.
+TEST(BoxSummary, MatplotlibDefaults) {
+  const std::optional<BoxSummary> b = ComputeBoxSummary({100.0, 3.0, 1.0, 4.0, 2.0});
+  ASSERT_TRUE(b);
+  EXPECT_DOUBLE_EQ(b->q1, 2.0);
+  EXPECT_DOUBLE_EQ(b->median, 3.0);
+  EXPECT_DOUBLE_EQ(b->q3, 4.0);
+  EXPECT_DOUBLE_EQ(b->whisker_low, 1.0);
+  EXPECT_DOUBLE_EQ(b->whisker_high, 4.0);
+  EXPECT_EQ(b->outliers, 1u);
+  EXPECT_EQ(b->count, 5u);
+  // Even count: np.percentile([1, 2, 3, 4], [25, 50, 75]) = 1.75, 2.5, 3.25.
+  const std::optional<BoxSummary> e = ComputeBoxSummary({4.0, 1.0, 3.0, 2.0});
+  ASSERT_TRUE(e);
+  EXPECT_DOUBLE_EQ(e->q1, 1.75);
+  EXPECT_DOUBLE_EQ(e->median, 2.5);
+  EXPECT_DOUBLE_EQ(e->q3, 3.25);
+  EXPECT_DOUBLE_EQ(e->whisker_low, 1.0);
+  EXPECT_DOUBLE_EQ(e->whisker_high, 4.0);
+  EXPECT_EQ(e->outliers, 0u);
+  // The median agrees with the Statistics median.
+  EXPECT_DOUBLE_EQ(e->median, ComputeStatistics({4.0, 1.0, 3.0, 2.0}).median);
+  EXPECT_FALSE(ComputeBoxSummary({}));
+}
+
 TEST(Statistics, EmptySeriesIsUndefined) {
   const Statistics s = ComputeStatistics({});
   EXPECT_EQ(s.count, 0u);

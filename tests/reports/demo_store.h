@@ -26,6 +26,8 @@ inline void StoreScored(ResultsStore& store, std::int64_t run, const std::string
   r.frames = gt.size();
   r.tags = tags;
   r.scores = e.scores;
+  r.ape = e.ape;
+  r.rpe = e.rpe;
   r.segments = e.segments;
   r.privileged = e.privileged;
   r.alignment = ToString(alignment);

@@ -11,6 +11,7 @@
 #include "reports/report.h"
 #include "tests/reports/demo_store.h"
 #include "tests/support/fixtures.h"
+#include "util/number_format.h"
 
 namespace vo::reports {
 namespace {
@@ -286,6 +287,121 @@ TEST(Report, LatexIsABalancedBooktabsFragmentAndCompilesWhenPdflatexIsThere) {
   EXPECT_TRUE(fs::exists(dir / "main.pdf"));
 }
 
+// Every format shows the pose errors with the pairs they were computed on;
+// the JSON carries every statistic of every sequence.
+TEST(Report, PoseErrorsWithTheirRpeProtocolInEveryFormat) {
+  const fs::path db = DemoDb();
+  ResultsStore store(db);
+  ReportOptions options;
+  options.sequences = true;
+  const ReportDocument doc = BuildReport(store, options, false);
+  const LeaderboardRow* row = doc.leaderboard.Find("ZeroVO+", "kitti");
+  ASSERT_NE(row, nullptr);
+  ASSERT_TRUE(row->rpe.has_value());
+  double sum = 0;
+  for (const SequenceRow& s : row->per_sequence) sum += *s.record.scores.rpe_trans;
+  EXPECT_DOUBLE_EQ(*row->scores.rpe_trans, sum / static_cast<double>(row->per_sequence.size()));
+  const std::string pairs = "delta 1 (frames), consecutive pairs from GT";
+  const std::string md = RenderMarkdown(doc);
+  EXPECT_THAT(md, HasSubstr("## Pose errors (APE, RPE)"));
+  EXPECT_THAT(md, HasSubstr(pairs));
+  EXPECT_THAT(md, HasSubstr("RPE_trans [m]"));
+  EXPECT_THAT(RenderLatex(doc), HasSubstr(pairs));
+  EXPECT_THAT(RenderHtml(doc), HasSubstr(pairs));
+  const std::string csv = RenderCsv(doc);
+  EXPECT_THAT(csv, HasSubstr(",ape_rot,rpe_trans,rpe_rot,trial,rpe,note\n"));
+  EXPECT_THAT(csv, HasSubstr(pairs));
+  const nlohmann::json j = nlohmann::json::parse(RenderJson(doc));
+  bool found = false;
+  for (const auto& s : j["sequences"]) {
+    if (s["method"] != "ZeroVO+" || s["dataset"] != "kitti" || s["status"] != "ok") continue;
+    found = true;
+    EXPECT_EQ(s["rpe"]["unit"], "frames");
+    EXPECT_GT(s["rpe"]["trans"]["count"].get<std::size_t>(), 0u);
+    for (const char* k : {"rmse", "mean", "median", "std", "min", "max", "sse"}) {
+      EXPECT_TRUE(s["ape"]["rot"][k].is_number()) << k;
+    }
+  }
+  EXPECT_TRUE(found);
+}
+
+// Three runs of one configuration that differ in the seed only form one
+// entry: the mean of the trial aggregates, their spread, and per sequence the
+// spread of its scores. An older configuration is named, not mixed in.
+TEST(Leaderboard, RepeatedTrialsFormOneEntryWithTheirSpread) {
+  const fs::path db = testing::MakeTempDir("report_trials") / "trials.db";
+  ResultsStore store(db);
+  {
+    RunRecord old = testing::DemoRun("Noisy", "kitti", "none");
+    old.trial_key = "other-configuration";
+    const std::int64_t run = store.BeginRun(old);
+    const Trajectory gt = RandomDrive(900, 40);
+    testing::StoreScored(store, run, "00", gt, NoisyEstimate(gt, 1), Alignment::kNone, {});
+    store.FinishRun(run, "finished");
+  }
+  std::vector<double> trial_ate;
+  std::vector<std::vector<double>> sequence_ate(2);
+  for (std::uint32_t seed = 1; seed <= 3; ++seed) {
+    RunRecord r = testing::DemoRun("Noisy", "kitti", "none");
+    r.config_key = "noisy-seed-" + std::to_string(seed);
+    r.trial_key = "noisy";
+    r.options = {{"seed", seed}};
+    const std::int64_t run = store.BeginRun(r);
+    double sum = 0;
+    for (std::uint32_t s = 0; s < 2; ++s) {
+      const Trajectory gt = RandomDrive(900 + 100 * s, 40 + s);
+      EstimateNoise noise;
+      noise.translation_sigma_m *= seed;
+      const Trajectory est = NoisyEstimate(gt, 100 * seed + s, noise);
+      testing::StoreScored(store, run, "0" + std::to_string(s), gt, est, Alignment::kNone, {});
+      const double ate = *EvaluateSequence(gt, est, ZeroVoProtocol(), Alignment::kNone).scores.ate;
+      sequence_ate[s].push_back(ate);
+      sum += ate;
+    }
+    trial_ate.push_back(sum / 2);
+    store.FinishRun(run, "finished");
+  }
+  const Leaderboard lb = BuildLeaderboard(store, {});
+  const LeaderboardRow* row = lb.Find("Noisy", "kitti");
+  ASSERT_NE(row, nullptr);
+  ASSERT_EQ(row->trials.size(), 3u);
+  EXPECT_TRUE(row->repeated());
+  for (std::size_t k = 0; k < 3; ++k) {
+    EXPECT_EQ(row->trials[k].seed, k + 1);
+    EXPECT_DOUBLE_EQ(*row->trials[k].scores.ate, trial_ate[k]);
+  }
+  const Statistics expected = ComputeStatistics(trial_ate);
+  EXPECT_DOUBLE_EQ(*row->scores.ate, expected.mean);
+  const Statistics* spread = TrialSpreadOf(*row, "ate");
+  ASSERT_NE(spread, nullptr);
+  EXPECT_DOUBLE_EQ(spread->std, expected.std);
+  EXPECT_DOUBLE_EQ(spread->median, expected.median);
+  EXPECT_EQ(spread->count, 3u);
+  const Statistics* seq = TrialSpreadOf(*row, "01", "ate");
+  ASSERT_NE(seq, nullptr);
+  EXPECT_DOUBLE_EQ(seq->mean, ComputeStatistics(sequence_ate[1]).mean);
+  EXPECT_THAT(row->notes.back(), HasSubstr("other configurations of Noisy on kitti not shown (runs 1)"));
+
+  ReportOptions options;
+  options.sequences = true;
+  ReportDocument doc = BuildReport(store, options, false);
+  const std::string md = RenderMarkdown(doc);
+  EXPECT_THAT(md, HasSubstr("## Repeated trials"));
+  EXPECT_THAT(md, HasSubstr(FormatFixed(expected.mean, kTableDecimals) + " ± " + FormatFixed(expected.std, kTableDecimals)));
+  EXPECT_THAT(RenderHtml(doc), HasSubstr("id=\"trials\""));
+  EXPECT_THAT(RenderHtml(doc), HasSubstr("seeds 1, 2, 3"));
+  EXPECT_THAT(RenderLatex(doc), HasSubstr("$\\pm$"));
+  const nlohmann::json j = nlohmann::json::parse(RenderJson(doc));
+  ASSERT_EQ(j["leaderboard"].size(), 1u);
+  EXPECT_EQ(j["leaderboard"][0]["trials"].size(), 3u);
+  EXPECT_DOUBLE_EQ(j["leaderboard"][0]["trial_spread"]["ate"]["std"].get<double>(), expected.std);
+  EXPECT_DOUBLE_EQ(j["leaderboard"][0]["trial_spread"]["ate"]["max"].get<double>(), expected.max);
+  const std::string csv = RenderCsv(doc);
+  std::size_t trial_rows = 0;
+  for (std::size_t at = csv.find("\ntrial,"); at != std::string::npos; at = csv.find("\ntrial,", at + 1)) ++trial_rows;
+  EXPECT_EQ(trial_rows, 3u);
+}
+
 TEST(Report, HtmlIsSelfContained) {
   const fs::path db = DemoDb();
   ResultsStore store(db);
@@ -295,11 +411,19 @@ TEST(Report, HtmlIsSelfContained) {
   const std::string html = RenderHtml(BuildReport(store, options, true));
   EXPECT_THAT(html, Not(HasSubstr("http://")));
   EXPECT_THAT(html, Not(HasSubstr("https://")));
-  EXPECT_THAT(html, Not(HasSubstr("src=")));
+  // The only sources are the embedded figures (cairo SVG as data: URIs).
+  std::size_t sources = 0, embedded = 0;
+  for (std::size_t at = html.find("src=\""); at != std::string::npos; at = html.find("src=\"", at + 1)) {
+    ++sources;
+    embedded += html.compare(at, 31, "src=\"data:image/svg+xml;base64,") == 0 ? 1 : 0;
+  }
+  EXPECT_GT(sources, 0u);
+  EXPECT_EQ(sources, embedded);
   EXPECT_THAT(html, Not(HasSubstr("<link")));
   EXPECT_THAT(html, HasSubstr("<style>"));
   EXPECT_THAT(html, HasSubstr("<script>"));
-  EXPECT_THAT(html, HasSubstr("<svg"));
+  EXPECT_THAT(html, HasSubstr("<img class=\"plot\""));
+  EXPECT_THAT(html, HasSubstr("id=\"pose-errors\""));
   EXPECT_THAT(html, HasSubstr("tracking lost at frame 212"));
   EXPECT_THAT(html, HasSubstr("per segment length"));
   EXPECT_THAT(html, HasSubstr("tbody class=\"privileged\""));

@@ -1,0 +1,482 @@
+#include "reports/figures.h"
+
+#include <cairo-pdf.h>
+#include <cairo-svg.h>
+#include <cairo.h>
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <memory>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+#include "util/input_error.h"
+
+namespace vo::reports {
+namespace {
+
+struct Rgb {
+  double r, g, b;
+};
+
+Rgb FromHex(const char* hex) {
+  unsigned v = 0;
+  std::sscanf(hex + 1, "%6x", &v);
+  return {((v >> 16) & 0xff) / 255.0, ((v >> 8) & 0xff) / 255.0, (v & 0xff) / 255.0};
+}
+
+void SetColor(cairo_t* cr, const Rgb& c, double alpha = 1) { cairo_set_source_rgba(cr, c.r, c.g, c.b, alpha); }
+
+// The viridis colour map at t in [0, 1] (matplotlib's default, what evo
+// colours APE with), from 9 of its entries, interpolated linearly.
+Rgb Viridis(double t) {
+  static const std::array<Rgb, 9> stops = {{{0.267, 0.005, 0.329},
+                                            {0.283, 0.141, 0.458},
+                                            {0.254, 0.265, 0.530},
+                                            {0.207, 0.372, 0.553},
+                                            {0.164, 0.471, 0.558},
+                                            {0.128, 0.567, 0.551},
+                                            {0.135, 0.659, 0.518},
+                                            {0.267, 0.749, 0.441},
+                                            {0.993, 0.906, 0.144}}};
+  t = std::clamp(std::isfinite(t) ? t : 0.0, 0.0, 1.0) * (stops.size() - 1);
+  const std::size_t i = std::min<std::size_t>(static_cast<std::size_t>(t), stops.size() - 2);
+  const double f = t - static_cast<double>(i);
+  return {stops[i].r + f * (stops[i + 1].r - stops[i].r), stops[i].g + f * (stops[i + 1].g - stops[i].g),
+          stops[i].b + f * (stops[i + 1].b - stops[i].b)};
+}
+
+// 1, 2, 5 x 10^k tick step for about `target` ticks over span.
+double TickStep(double span, int target) {
+  if (!(span > 0)) return 1;
+  const double raw = span / target;
+  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
+  const double norm = raw / mag;
+  return (norm < 1.5 ? 1 : norm < 3.5 ? 2 : norm < 7.5 ? 5 : 10) * mag;
+}
+
+std::string TickLabel(double v, double step) {
+  if (std::abs(v) < step * 1e-6) v = 0;  // no "-0"
+  char b[32];
+  if (step >= 1) {
+    std::snprintf(b, sizeof b, "%.0f", v);
+  } else {
+    const int decimals = static_cast<int>(std::ceil(-std::log10(step) - 1e-9));
+    std::snprintf(b, sizeof b, "%.*f", decimals, v);
+  }
+  return b;
+}
+
+const char* const kFont = "DejaVu Sans";
+
+void Font(cairo_t* cr, double size, bool bold = false) {
+  cairo_select_font_face(cr, kFont, CAIRO_FONT_SLANT_NORMAL, bold ? CAIRO_FONT_WEIGHT_BOLD : CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_font_size(cr, size);
+}
+
+double TextWidth(cairo_t* cr, const std::string& text) {
+  cairo_text_extents_t e;
+  cairo_text_extents(cr, text.c_str(), &e);
+  return e.x_advance;
+}
+
+// anchor: 0 left, 0.5 centre, 1 right of x; y is the baseline.
+void Text(cairo_t* cr, double x, double y, const std::string& text, double anchor = 0) {
+  cairo_move_to(cr, x - anchor * TextWidth(cr, text), y);
+  cairo_show_text(cr, text.c_str());
+}
+
+struct Range {
+  double lo = std::numeric_limits<double>::infinity();
+  double hi = -std::numeric_limits<double>::infinity();
+  void Add(double v) {
+    if (!std::isfinite(v)) return;
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+  bool empty() const { return !(lo <= hi); }
+};
+
+// Where the data lands on the page.
+struct Frame {
+  double left, top, width, height;
+  Range x, y;
+  double X(double v) const { return left + (v - x.lo) / (x.hi - x.lo) * width; }
+  double Y(double v) const { return top + height - (v - y.lo) / (y.hi - y.lo) * height; }
+};
+
+struct LegendItem {
+  std::string label;
+  Rgb color;
+  bool dashed;
+};
+
+// Legend items flow in rows under the title; returns the y below them.
+double DrawLegend(cairo_t* cr, const std::vector<LegendItem>& items, double width, double y) {
+  Font(cr, 9.5);
+  double x = 8;
+  const double row = 13;
+  if (!items.empty()) y += row;
+  for (const LegendItem& item : items) {
+    const double w = 26 + TextWidth(cr, item.label);
+    if (x > 8 && x + w > width - 6) x = 8, y += row;
+    SetColor(cr, item.color);
+    cairo_set_line_width(cr, 2);
+    if (item.dashed) {
+      const double dash[] = {5, 3};
+      cairo_set_dash(cr, dash, 2, 0);
+    }
+    cairo_move_to(cr, x, y - 3.5);
+    cairo_line_to(cr, x + 16, y - 3.5);
+    cairo_stroke(cr);
+    cairo_set_dash(cr, nullptr, 0, 0);
+    SetColor(cr, {0.2, 0.2, 0.2});
+    Text(cr, x + 20, y, item.label);
+    x += w + 8;
+  }
+  return y;
+}
+
+double DrawTitle(cairo_t* cr, const std::string& title) {
+  Font(cr, 11.5, true);
+  SetColor(cr, {0.11, 0.14, 0.19});
+  Text(cr, 8, 16, title);
+  return 18;
+}
+
+// Grid, ticks, the frame and the axis labels.
+void DrawAxes(cairo_t* cr, const Frame& f, const std::string& x_label, const std::string& y_label, double page_height,
+              bool x_ticks = true) {
+  Font(cr, 9);
+  cairo_set_line_width(cr, 0.8);
+  const double xs = TickStep(f.x.hi - f.x.lo, 5), ys = TickStep(f.y.hi - f.y.lo, 5);
+  if (x_ticks) {
+    for (double t = std::ceil(f.x.lo / xs) * xs; t <= f.x.hi + xs * 1e-9; t += xs) {
+      SetColor(cr, {0.925, 0.937, 0.957});
+      cairo_move_to(cr, f.X(t), f.top);
+      cairo_line_to(cr, f.X(t), f.top + f.height);
+      cairo_stroke(cr);
+      SetColor(cr, {0.36, 0.39, 0.45});
+      Text(cr, f.X(t), f.top + f.height + 12, TickLabel(t, xs), 0.5);
+    }
+  }
+  for (double t = std::ceil(f.y.lo / ys) * ys; t <= f.y.hi + ys * 1e-9; t += ys) {
+    SetColor(cr, {0.925, 0.937, 0.957});
+    cairo_move_to(cr, f.left, f.Y(t));
+    cairo_line_to(cr, f.left + f.width, f.Y(t));
+    cairo_stroke(cr);
+    SetColor(cr, {0.36, 0.39, 0.45});
+    Text(cr, f.left - 4, f.Y(t) + 3, TickLabel(t, ys), 1);
+  }
+  SetColor(cr, {0.53, 0.53, 0.53});
+  cairo_rectangle(cr, f.left, f.top, f.width, f.height);
+  cairo_stroke(cr);
+  Font(cr, 10);
+  SetColor(cr, {0.2, 0.2, 0.2});
+  Text(cr, f.left + f.width / 2, page_height - 6, x_label, 0.5);
+  cairo_save(cr);
+  cairo_translate(cr, 12, f.top + f.height / 2);
+  cairo_rotate(cr, -std::numbers::pi / 2);
+  Text(cr, 0, 0, y_label, 0.5);
+  cairo_restore(cr);
+}
+
+// The widest y tick label, for the left margin.
+double YTickWidth(cairo_t* cr, const Range& y) {
+  Font(cr, 9);
+  const double ys = TickStep(y.hi - y.lo, 5);
+  double widest = 0;
+  for (double t = std::ceil(y.lo / ys) * ys; t <= y.hi + ys * 1e-9; t += ys) {
+    widest = std::max(widest, TextWidth(cr, TickLabel(t, ys)));
+  }
+  return widest;
+}
+
+void DrawLineChart(cairo_t* cr, const LineChart& chart, double width, double height) {
+  double top = DrawTitle(cr, chart.title);
+  std::vector<LegendItem> legend;
+  std::size_t color = 0;
+  std::vector<Rgb> colors;
+  bool any_values = false;
+  Range values;
+  for (const LineSeries& s : chart.series) {
+    const Rgb c = s.reference ? Rgb{0.07, 0.07, 0.07} : FromHex(SeriesColor(color++));
+    colors.push_back(c);
+    if (!s.values.empty()) {
+      any_values = true;
+      for (double v : s.values) values.Add(v);
+    } else {
+      legend.push_back({s.label, c, s.reference});
+    }
+  }
+  top = DrawLegend(cr, legend, width, top) + 10;
+
+  Range x, y;
+  for (const LineSeries& s : chart.series) {
+    for (const auto& [px, py] : s.points) {
+      if (std::isfinite(px) && std::isfinite(py)) x.Add(px), y.Add(py);
+    }
+  }
+  if (x.empty()) x = {0, 1}, y = {0, 1};
+  if (x.hi - x.lo < 1e-9) x.lo -= 0.5, x.hi += 0.5;
+  if (y.hi - y.lo < 1e-9) y.lo -= 0.5, y.hi += 0.5;
+  if (!chart.equal_aspect && chart.y_from_zero) y.lo = std::min(y.lo, 0.0);
+  const double mx = (x.hi - x.lo) * 0.04, my = (y.hi - y.lo) * 0.04;
+  x.lo -= mx, x.hi += mx, y.hi += my;
+  if (chart.equal_aspect || !chart.y_from_zero) y.lo -= my;
+
+  const double bar = any_values ? 58 : 0;  // the colour bar with its ticks
+  Frame f;
+  f.left = 22 + YTickWidth(cr, y) + 6;
+  f.top = top;
+  f.width = width - f.left - 12 - bar;
+  f.height = height - top - 34;
+  if (chart.equal_aspect) {
+    const double sx = f.width / (x.hi - x.lo), sy = f.height / (y.hi - y.lo);
+    if (sx < sy) {
+      const double extra = f.height / sx - (y.hi - y.lo);
+      y.lo -= extra / 2, y.hi += extra / 2;
+    } else {
+      const double extra = f.width / sy - (x.hi - x.lo);
+      x.lo -= extra / 2, x.hi += extra / 2;
+    }
+  }
+  f.x = x;
+  f.y = y;
+  DrawAxes(cr, f, chart.x_label, chart.y_label, height);
+
+  cairo_save(cr);
+  cairo_rectangle(cr, f.left, f.top, f.width, f.height);
+  cairo_clip(cr);
+  cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
+  cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
+  const double value_span = values.empty() || values.hi - values.lo < 1e-12 ? 1 : values.hi - values.lo;
+  for (std::size_t k = 0; k < chart.series.size(); ++k) {
+    const LineSeries& s = chart.series[k];
+    cairo_set_line_width(cr, s.reference ? 1.4 : 1.3);
+    if (s.reference) {
+      const double dash[] = {5, 3};
+      cairo_set_dash(cr, dash, 2, 0);
+    }
+    const bool coloured = !s.values.empty() && s.values.size() == s.points.size();
+    bool open = false;
+    for (std::size_t i = 0; i < s.points.size(); ++i) {
+      const auto [px, py] = s.points[i];
+      if (!std::isfinite(px) || !std::isfinite(py)) {
+        open = false;
+        continue;
+      }
+      if (coloured && open) {
+        const double v = 0.5 * (s.values[i - 1] + s.values[i]);
+        SetColor(cr, Viridis((v - values.lo) / value_span));
+        cairo_line_to(cr, f.X(px), f.Y(py));
+        cairo_stroke(cr);
+      }
+      if (coloured || !open) cairo_move_to(cr, f.X(px), f.Y(py));
+      if (!coloured && open) cairo_line_to(cr, f.X(px), f.Y(py));
+      open = true;
+    }
+    if (!coloured) {
+      SetColor(cr, colors[k]);
+      cairo_stroke(cr);
+    } else {
+      cairo_new_path(cr);
+    }
+    cairo_set_dash(cr, nullptr, 0, 0);
+    if (s.markers) {
+      SetColor(cr, colors[k]);
+      for (const auto& [px, py] : s.points) {
+        if (!std::isfinite(px) || !std::isfinite(py)) continue;
+        cairo_new_sub_path(cr);
+        cairo_arc(cr, f.X(px), f.Y(py), 2.3, 0, 2 * std::numbers::pi);
+      }
+      cairo_fill(cr);
+    }
+  }
+  cairo_restore(cr);
+
+  if (any_values) {
+    // The colour bar: the scale's range from bottom (low) to top (high).
+    const double bx = f.left + f.width + 12, bw = 10;
+    const int steps = 64;
+    for (int i = 0; i < steps; ++i) {
+      SetColor(cr, Viridis((i + 0.5) / steps));
+      const double y0 = f.top + f.height * (1 - static_cast<double>(i + 1) / steps);
+      cairo_rectangle(cr, bx, y0, bw, f.height / steps + 0.3);
+      cairo_fill(cr);
+    }
+    SetColor(cr, {0.53, 0.53, 0.53});
+    cairo_set_line_width(cr, 0.8);
+    cairo_rectangle(cr, bx, f.top, bw, f.height);
+    cairo_stroke(cr);
+    Font(cr, 9);
+    SetColor(cr, {0.36, 0.39, 0.45});
+    Range v = values;
+    if (v.empty()) v = {0, 1};
+    const double vs = TickStep(value_span, 4);
+    for (double t = std::ceil(v.lo / vs) * vs; t <= v.hi + vs * 1e-9; t += vs) {
+      const double ty = f.top + f.height * (1 - (t - v.lo) / value_span);
+      Text(cr, bx + bw + 3, ty + 3, TickLabel(t, vs));
+    }
+    Font(cr, 10);
+    SetColor(cr, {0.2, 0.2, 0.2});
+    cairo_save(cr);
+    cairo_translate(cr, width - 4, f.top + f.height / 2);
+    cairo_rotate(cr, -std::numbers::pi / 2);
+    Text(cr, 0, 0, chart.value_label, 0.5);
+    cairo_restore(cr);
+  }
+}
+
+void DrawBoxChart(cairo_t* cr, const BoxChart& chart, double width, double height) {
+  double top = DrawTitle(cr, chart.title);
+  std::vector<LegendItem> legend;
+  for (std::size_t m = 0; m < chart.methods.size(); ++m) legend.push_back({chart.methods[m], FromHex(SeriesColor(m)), false});
+  top = DrawLegend(cr, legend, width, top) + 10;
+  Range y;
+  y.Add(0);
+  for (const auto& row : chart.boxes) {
+    for (const std::optional<BoxSummary>& b : row) {
+      if (b) y.Add(b->whisker_high), y.Add(b->whisker_low);
+    }
+  }
+  if (y.hi - y.lo < 1e-12) y.hi = y.lo + 1;
+  y.hi += (y.hi - y.lo) * 0.05;
+  Frame f;
+  f.left = 22 + YTickWidth(cr, y) + 6;
+  f.top = top;
+  f.width = width - f.left - 12;
+  f.height = height - top - 34;
+  const double groups = static_cast<double>(std::max<std::size_t>(1, chart.groups.size()));
+  f.x = {0, groups};
+  f.y = y;
+  DrawAxes(cr, f, chart.x_label, chart.y_label, height, false);
+  Font(cr, 9);
+  SetColor(cr, {0.36, 0.39, 0.45});
+  for (std::size_t g = 0; g < chart.groups.size(); ++g) Text(cr, f.X(static_cast<double>(g) + 0.5), f.top + f.height + 12, chart.groups[g], 0.5);
+  const double methods = static_cast<double>(std::max<std::size_t>(1, chart.methods.size()));
+  const double slot = 0.8 / methods;  // of a group's width
+  cairo_set_line_width(cr, 1);
+  for (std::size_t m = 0; m < chart.boxes.size(); ++m) {
+    const Rgb c = FromHex(SeriesColor(m));
+    for (std::size_t g = 0; g < chart.boxes[m].size() && g < chart.groups.size(); ++g) {
+      const std::optional<BoxSummary>& b = chart.boxes[m][g];
+      if (!b) continue;
+      const double centre = static_cast<double>(g) + 0.1 + slot * (static_cast<double>(m) + 0.5);
+      const double half = 0.35 * slot;
+      const double x0 = f.X(centre - half), x1 = f.X(centre + half), xc = f.X(centre);
+      SetColor(cr, c, 0.25);
+      cairo_rectangle(cr, x0, f.Y(b->q3), x1 - x0, f.Y(b->q1) - f.Y(b->q3));
+      cairo_fill_preserve(cr);
+      SetColor(cr, c);
+      cairo_stroke(cr);
+      cairo_move_to(cr, xc, f.Y(b->q3));
+      cairo_line_to(cr, xc, f.Y(b->whisker_high));
+      cairo_move_to(cr, xc, f.Y(b->q1));
+      cairo_line_to(cr, xc, f.Y(b->whisker_low));
+      const double cap = 0.5 * (x1 - x0);
+      cairo_move_to(cr, xc - cap / 2, f.Y(b->whisker_high));
+      cairo_line_to(cr, xc + cap / 2, f.Y(b->whisker_high));
+      cairo_move_to(cr, xc - cap / 2, f.Y(b->whisker_low));
+      cairo_line_to(cr, xc + cap / 2, f.Y(b->whisker_low));
+      cairo_stroke(cr);
+      cairo_set_line_width(cr, 2);
+      cairo_move_to(cr, x0, f.Y(b->median));
+      cairo_line_to(cr, x1, f.Y(b->median));
+      cairo_stroke(cr);
+      cairo_set_line_width(cr, 1);
+    }
+  }
+}
+
+void Draw(cairo_t* cr, const Figure& figure, double width, double height) {
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_paint(cr);
+  if (const LineChart* line = std::get_if<LineChart>(&figure)) {
+    DrawLineChart(cr, *line, width, height);
+  } else {
+    DrawBoxChart(cr, std::get<BoxChart>(figure), width, height);
+  }
+}
+
+cairo_status_t AppendTo(void* closure, const unsigned char* data, unsigned int length) {
+  static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
+  return CAIRO_STATUS_SUCCESS;
+}
+
+struct SurfaceDeleter {
+  void operator()(cairo_surface_t* s) const { cairo_surface_destroy(s); }
+};
+struct ContextDeleter {
+  void operator()(cairo_t* c) const { cairo_destroy(c); }
+};
+
+void Check(cairo_status_t status, const char* what) {
+  if (status != CAIRO_STATUS_SUCCESS) {
+    throw std::runtime_error(std::string("cairo: ") + what + ": " + cairo_status_to_string(status));
+  }
+}
+
+}  // namespace
+
+std::optional<FigureFormat> FigureFormatOf(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (ext == ".svg") return FigureFormat::kSvg;
+  if (ext == ".pdf") return FigureFormat::kPdf;
+  if (ext == ".png") return FigureFormat::kPng;
+  return std::nullopt;
+}
+
+const char* SeriesColor(std::size_t i) {
+  static const char* const colors[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd",
+                                       "#8c564b", "#e377c2", "#17becf", "#bcbd22", "#7f7f7f"};
+  return colors[i % (sizeof colors / sizeof colors[0])];
+}
+
+std::string RenderFigure(const Figure& figure, FigureFormat format, const FigureSize& size) {
+  std::string bytes;
+  std::unique_ptr<cairo_surface_t, SurfaceDeleter> surface;
+  switch (format) {
+    case FigureFormat::kSvg:
+      surface.reset(cairo_svg_surface_create_for_stream(&AppendTo, &bytes, size.width, size.height));
+      break;
+    case FigureFormat::kPdf:
+      surface.reset(cairo_pdf_surface_create_for_stream(&AppendTo, &bytes, size.width, size.height));
+      break;
+    case FigureFormat::kPng:
+      surface.reset(cairo_image_surface_create(CAIRO_FORMAT_ARGB32,
+                                               static_cast<int>(std::lround(size.width * size.png_scale)),
+                                               static_cast<int>(std::lround(size.height * size.png_scale))));
+      break;
+  }
+  Check(cairo_surface_status(surface.get()), "surface");
+  {
+    std::unique_ptr<cairo_t, ContextDeleter> cr(cairo_create(surface.get()));
+    if (format == FigureFormat::kPng) cairo_scale(cr.get(), size.png_scale, size.png_scale);
+    Draw(cr.get(), figure, size.width, size.height);
+    Check(cairo_status(cr.get()), "drawing");
+  }
+  if (format == FigureFormat::kPng) {
+    Check(cairo_surface_write_to_png_stream(surface.get(), &AppendTo, &bytes), "png");
+  }
+  cairo_surface_finish(surface.get());
+  Check(cairo_surface_status(surface.get()), "finish");
+  return bytes;
+}
+
+void WriteFigure(const std::filesystem::path& path, const Figure& figure, FigureFormat format, const FigureSize& size) {
+  const std::string bytes = RenderFigure(figure, format, size);
+  std::ofstream out(path, std::ios::binary);
+  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  out.close();
+  if (!out) throw InputError(path.string() + ": cannot write the figure");
+}
+
+}  // namespace vo::reports

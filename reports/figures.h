@@ -1,0 +1,69 @@
+#pragma once
+
+#include <cstddef>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <utility>
+#include <variant>
+#include <vector>
+
+#include "metrics/statistics.h"
+
+namespace vo::reports {
+
+// Figures drawn once with cairo and written as SVG, PDF or PNG from the same
+// drawing (`vo-bench plot --out F.pdf|svg|png`, the HTML report's plots), so
+// no format is written by hand. A figure is data in its own units; the
+// drawing (axes, ticks, legend, colours) is decided here.
+
+enum class FigureFormat { kSvg, kPdf, kPng };
+// By extension: .svg, .pdf, .png (case-insensitive); nullopt otherwise.
+std::optional<FigureFormat> FigureFormatOf(const std::filesystem::path& path);
+
+struct LineSeries {
+  std::string label;
+  std::vector<std::pair<double, double>> points;
+  bool reference = false;  // drawn black and dashed (the ground truth)
+  bool markers = false;
+  // One value per point: the line is coloured by it on a colour scale (a
+  // trajectory coloured by its APE), with a colour bar. Empty: one colour.
+  std::vector<double> values;
+};
+
+struct LineChart {
+  std::string title, x_label, y_label;
+  std::vector<LineSeries> series;
+  bool equal_aspect = false;  // one metre is as long on both axes (trajectories)
+  bool y_from_zero = true;    // error curves start at 0 (ignored with equal_aspect)
+  std::string value_label;    // the colour bar's label, for series with values
+};
+
+// rpg_trajectory_evaluation's relative-error box plots: one group per
+// segment length, one box per method in each group.
+struct BoxChart {
+  std::string title, x_label, y_label;
+  std::vector<std::string> groups;                      // "100", "200", ...
+  std::vector<std::string> methods;                     // legend, one colour each
+  std::vector<std::vector<std::optional<BoxSummary>>> boxes;  // [method][group]; nullopt: no data
+};
+
+using Figure = std::variant<LineChart, BoxChart>;
+
+// Size in points (1/72 inch): the page of a PDF, the user units of an SVG;
+// a PNG gets `png_scale` pixels per point.
+struct FigureSize {
+  double width = 480, height = 360;
+  double png_scale = 2;
+};
+
+// The figure as a complete file in `format` (bytes of the SVG, PDF or PNG).
+std::string RenderFigure(const Figure& figure, FigureFormat format, const FigureSize& size = {});
+// Writes it; throws InputError naming the file when it cannot be written.
+void WriteFigure(const std::filesystem::path& path, const Figure& figure, FigureFormat format,
+                 const FigureSize& size = {});
+
+// The colour of series i, the same in every figure and legend ("#1f77b4"...).
+const char* SeriesColor(std::size_t i);
+
+}  // namespace vo::reports
