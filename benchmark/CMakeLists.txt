@@ -59,6 +59,7 @@ vo_bench_add_library(vo_benchmark_backends
     backends/backend_common.cc
     backends/oracle_backend.cc
     backends/classical_backend.cc
+    backends/ground_scale.cc
     backends/shared_library_backend.cc
     backends/process_backend.cc
   PUBLIC_LINK_LIBS vo_loaders vo_metrics nlohmann_json::nlohmann_json ${OpenCV_LIBS} Threads::Threads

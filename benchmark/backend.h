@@ -21,13 +21,16 @@ std::string ToString(TranslationScale scale);  // "metric", "up-to-scale"
 // What a backend learns when a sequence begins. `camera` is absent when the
 // run gives no intrinsics (--intrinsics none). `sequence` is set only for
 // built-in backends that are allowed to see ground truth (the oracle); the
-// runner never passes it across a plugin boundary.
+// runner never passes it across a plugin boundary. `camera_height` is the
+// rig's camera height above the road when the dataset knows it (a rig
+// property, not ground truth of the motion: every method may use it).
 struct SequenceBegin {
   std::string sequence_id;
   int width = 0;
   int height = 0;
   double rate_hz = 0;
   std::optional<Camera> camera;
+  std::optional<CameraHeight> camera_height;
   const Sequence* sequence = nullptr;
 };
 

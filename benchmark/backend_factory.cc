@@ -45,11 +45,17 @@ BackendFactory MakeBackendFactory(const MethodManifest& m, const fs::path& log) 
       const OracleOptions options = ParseOracleOptions(OptionMap(m), m.file.string());
       return [options] { return MakeOracleBackend(options); };
     }
-    if (m.builtin == "classical") {
-      const ClassicalOptions options = ParseClassicalOptions(OptionMap(m), m.file.string());
+    if (m.builtin == "classical" || m.builtin == "classical-metric") {
+      const bool metric = m.builtin == "classical-metric";
+      // The manifest decides the scoring (alignment); it must say what the backend delivers.
+      if (m.translation != (metric ? "metric" : "up-to-scale")) {
+        throw InputError(m.file.string() + ": translation '" + m.translation + "' for builtin '" + m.builtin +
+                         "'; expected " + (metric ? "metric" : "up-to-scale"));
+      }
+      const ClassicalOptions options = ParseClassicalOptions(OptionMap(m), m.file.string(), metric);
       return [options]() -> std::unique_ptr<Backend> { return MakeClassicalBackend(options); };
     }
-    throw InputError(m.file.string() + ": builtin '" + m.builtin + "'; expected oracle or classical");
+    throw InputError(m.file.string() + ": builtin '" + m.builtin + "'; expected oracle, classical or classical-metric");
   }
   if (m.kind == "shared_library") {
     const fs::path library = RelativeToManifest(m, m.library);

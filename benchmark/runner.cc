@@ -130,6 +130,7 @@ std::vector<Rigid3d> RunBackend(Backend& backend, const Sequence& sequence, cons
   begin.height = sequence.camera.height;
   begin.rate_hz = FrameRate(sequence);
   begin.camera = CameraForBackend(sequence, o, seed);
+  begin.camera_height = sequence.camera_height;
   if (method.kind == "builtin") begin.sequence = &sequence;
 
   const bool decode = method.images == "decoded";

@@ -242,6 +242,14 @@ GtaClip ClipFromJson(const json& doc, const fs::path& file, std::size_t* num_fra
   clip.game_weather = f.String("game_weather", false);
   clip.game_clock_start = f.String("game_clock_start", false);
   clip.capture_tool = f.String("capture_tool", false);
+  if (f.Has("camera_height_m")) {
+    const double h = f.Number("camera_height_m", false);
+    if (!(h > 0 && h <= kGtaMaxCameraHeightM)) {
+      f.Fail("camera_height_m", FormatDouble(h),
+             "the camera's height above the road in metres, > 0 and <= " + FormatDouble(kGtaMaxCameraHeightM));
+    }
+    clip.camera_height_m = h;
+  }
   if (f.Has("tags")) clip.tags = TagsFromJson(f.Object("tags"), file);
   return clip;
 }
@@ -404,6 +412,7 @@ void WriteGtaClip(const fs::path& dir, const GtaClip& clip) {
   doc["game_weather"] = clip.game_weather;
   doc["game_clock_start"] = clip.game_clock_start;
   doc["capture_tool"] = clip.capture_tool;
+  if (clip.camera_height_m) doc["camera_height_m"] = *clip.camera_height_m;
   doc["tags"] = TagsToJson(clip.tags);
   WriteText(dir / "clip.json", doc.dump(2) + "\n");
 

@@ -25,6 +25,9 @@ namespace vo {
 
 inline constexpr const char* kGtaFormatName = "vo-gta-capture";
 inline constexpr int kGtaFormatVersion = 1;
+// Upper bound of clip.json camera_height_m: a truck cab's camera is ~3.5 m up;
+// a larger value is a unit mistake (centimetres) or a drone, not a road rig.
+inline constexpr double kGtaMaxCameraHeightM = 10.0;
 
 struct GtaFrame {
   std::int64_t index = 0;                                  // 0-based, row order
@@ -64,6 +67,10 @@ struct GtaClip {
   std::string game_weather;      // native name (EXTRASUNNY, RAIN, ...) at the clip start
   std::string game_clock_start;  // "HH:MM:SS" at the first frame
   std::string capture_tool;      // e.g. "GTAVisionExport", "DeepGTAV", "vo-bench synth"
+  // The camera's height above the road, metres, when the capture tool knows it
+  // (vo-bench synth: its rig; a game capture can read it from the vehicle
+  // model and the camera offset). Optional: absent in older captures.
+  std::optional<double> camera_height_m;
   GtaClipTags tags;
   std::vector<GtaFrame> frames;
 };

@@ -23,6 +23,15 @@ constexpr const char* kPoseFile = "city_SE3_egovehicle.feather";
 constexpr const char* kExtrinsicsFile = "calibration/egovehicle_SE3_sensor.feather";
 constexpr const char* kIntrinsicsFile = "calibration/intrinsics.feather";
 
+// Height of the egovehicle frame's origin (the centre of the rear axle) above
+// the ground. The Argoverse maintainers give ~0.33 m for the Argoverse 1 fleet
+// (argoverse-api issue #286: ring cameras ~1.68 m above the ground); AV2's
+// documentation states no figure. The AV2 calibrations agree with the same
+// offset: ring_front_center sits at tz_m ~1.40 m, which would put a
+// roof-mounted camera below a Ford Fusion's roof if the origin were on the
+// ground.
+constexpr double kEgoOriginAboveGroundM = 0.33;
+
 struct StampedPose {
   std::int64_t t_ns = 0;
   Eigen::Quaterniond rotation;
@@ -393,6 +402,11 @@ Sequence Argoverse2Loader::LoadSequence(const std::string& id) const {
   const ArrowTable extrinsics = ReadFeather(resolve(kExtrinsicsFile, "extrinsics"));
   const StampedPose ego_cam_row = PoseRow(extrinsics, SensorRow(extrinsics, log.camera));
   const Rigid3d T_ego_cam = Rigid3d::FromQuaternion(ego_cam_row.rotation, ego_cam_row.translation);
+  seq.camera_height = CameraHeight{
+      ego_cam_row.translation.z() + kEgoOriginAboveGroundM,
+      "Argoverse 2 egovehicle_SE3_sensor tz_m of " + log.camera + " + 0.33 m: the egovehicle origin is the rear "
+      "axle centre, which the Argoverse maintainers put ~0.33 m above the ground (argoverse-api issue #286, "
+      "Argoverse 1 fleet; the AV2 documentation gives no figure)"};
 
   std::size_t exact = 0, interpolated = 0, dropped = 0;
   std::int64_t max_gap = 0;

@@ -84,6 +84,10 @@ Sequence GtaLoader::LoadSequence(const std::string& id) const {
   sequence.has_gt = true;
   sequence.tags = ClipTags(clip);
   sequence.camera = CameraFromFov(clip.frames.front().fov_v_deg, clip, csv + ":2: fov_v_deg");
+  if (clip.camera_height_m) {
+    sequence.camera_height = CameraHeight{*clip.camera_height_m, "clip.json camera_height_m (capture tool " +
+                                                                     (clip.capture_tool.empty() ? std::string("not recorded") : clip.capture_tool) + ")"};
+  }
   sequence.metadata["game_weather"] = clip.game_weather;
   sequence.metadata["game_clock_start"] = clip.game_clock_start;
   sequence.metadata["capture_tool"] = clip.capture_tool;

@@ -217,6 +217,7 @@ Sequence KittiOdometryLoader::LoadSequence(const std::string& id) const {
   const ImageSize size = ReadPngSize(image_path(0));
   sequence.camera = CameraFromProjection(*P, size.width, size.height);
   sequence.tags = KittiTags();
+  sequence.camera_height = KittiCameraHeight();
   sequence.metadata["camera_folder"] = camera_;
   sequence.metadata["calib"] = calib.path;
   sequence.metadata["world_frame"] = "rectified cam0 of frame 0 (poses/NN.txt)";
@@ -271,6 +272,12 @@ std::vector<ConditionTag> KittiKarlsruheTags(const std::string& evidence) {
   return {{"time_of_day", "day", TagSource::kDatasetField, evidence},
           {"weather", "clear", TagSource::kDatasetField, evidence},
           {"location", "karlsruhe", TagSource::kDatasetField, evidence}};
+}
+
+CameraHeight KittiCameraHeight() {
+  return {kKittiCameraHeightM,
+          "KITTI sensor setup (cvlibs.net/datasets/kitti/setup.php): the cameras 1.65 m above the ground, "
+          "measured on the parked car; not calibrated per drive"};
 }
 
 }  // namespace vo

@@ -73,4 +73,11 @@ LoaderRegistration KittiOdometryRegistration();
 // dry weather, Karlsruhe; `evidence` says which dataset the rule is for.
 std::vector<ConditionTag> KittiKarlsruheTags(const std::string& evidence);
 
+// The camera height of the KITTI rig (odometry and raw, every camera): the
+// setup page's drawing puts all four cameras on one bar 1.65 m above the
+// ground. A static figure for the parked car: suspension travel and load
+// change it by centimetres while driving.
+inline constexpr double kKittiCameraHeightM = 1.65;
+CameraHeight KittiCameraHeight();
+
 }  // namespace vo

@@ -316,6 +316,7 @@ Sequence KittiRawLoader::LoadSequence(const std::string& id) const {
   const ImageSize size = ReadPngSize(image_dir / NumberedFileName(0, 10, ".png"));
   sequence.camera = CameraFromProjection(*P, size.width, size.height);
   sequence.tags = KittiRawTags();
+  sequence.camera_height = KittiCameraHeight();
   sequence.has_gt = true;
   sequence.metadata["camera_folder"] = camera_;
   sequence.metadata["date"] = date;

@@ -289,6 +289,16 @@ Camera CameraFrom(const ni::Calib& calib, std::uint32_t width, std::uint32_t hei
   return camera;
 }
 
+// The camera's height: calibrated_sensor.translation z in the ego body frame,
+// whose origin the devkit's maintainers place at the centre of the rear axle
+// projected onto the ground, z up (nuscenes-devkit issues #161 and #122; an
+// earlier answer in #108 put it at the axle itself, ~0.12 m higher).
+CameraHeight CameraHeightFrom(const ni::Calib& calib, const std::string& channel) {
+  return {calib.translation[2],
+          "nuScenes calibrated_sensor.translation z of " + channel +
+              " (ego frame origin: rear axle centre projected onto the ground), first frame of the scene"};
+}
+
 bool SameCamera(const Camera& a, const Camera& b) {
   return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy && a.cx == b.cx && a.cy == b.cy;
 }
@@ -1000,6 +1010,7 @@ Sequence NuScenesLoader::LoadSequence(const std::string& id) const {
     frame.T_world_cam = PoseFrom(f.ego_rotation, f.ego_translation) * PoseFrom(calib.rotation, calib.translation);
     if (sequence.frames.empty()) {
       sequence.camera = camera;
+      sequence.camera_height = CameraHeightFrom(calib, camera_);
     } else if (!SameCamera(camera, sequence.camera)) {
       frame.camera = camera;
     }

@@ -39,6 +39,16 @@ struct ConditionTag {
   std::string evidence;
 };
 
+// How high the camera's optical centre sits above the road the vehicle stands
+// on, where the dataset documents or calibrates it. Monocular methods recover
+// metric scale from it (the ground-plane height: scale = known height /
+// height estimated from the images); it is a property of the rig, so a method
+// run with --intrinsics none still gets it.
+struct CameraHeight {
+  double metres = 0;
+  std::string source;  // where the number comes from, and its caveats (docs/datasets.md)
+};
+
 struct Frame {
   std::int64_t index = 0;
   std::int64_t t_ns = 0;  // int64 nanoseconds; the source's own value is in `source_time`
@@ -58,6 +68,7 @@ struct Sequence {
   std::vector<ConditionTag> tags;
   nlohmann::json metadata = nlohmann::json::object();  // log, location, city, description...
   bool has_gt = false;
+  std::optional<CameraHeight> camera_height;  // absent when the dataset does not say
 
   // The GT poses as a trajectory with stamps (empty when has_gt is false).
   Trajectory GroundTruth() const;

@@ -4,6 +4,7 @@
 #include <array>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <deque>
 #include <unordered_map>
 #include <vector>
@@ -70,6 +71,24 @@ bool Triangulate(const Rigid3d& a, const Rigid3d& b, const Eigen::Vector2d& xa, 
   return (a * *point).z() > 0 && (b * *point).z() > 0;
 }
 
+// The road region of classical-metric: pixels below the horizon of a level
+// camera whose ray meets flat ground at height `camera_height` below the
+// camera within `max_distance` ahead and `half_width` to either side. Pitch,
+// roll and slopes move the true road a little; the plane fit's RANSAC removes
+// what is not road.
+struct RoadRegion {
+  Intrinsics k;
+  double camera_height = 0, max_distance = 0, half_width = 0;
+  bool Contains(double u, double v) const {
+    const double below = v - k.cy;
+    if (below <= 0) return false;
+    const double distance = k.fy * camera_height / below;
+    if (distance > max_distance) return false;
+    return std::abs((u - k.cx) / k.fx * distance) < half_width;
+  }
+  int FirstRow() const { return static_cast<int>(std::ceil(k.cy + k.fy * camera_height / max_distance)); }
+};
+
 }  // namespace
 
 struct ClassicalBackend::State {
@@ -83,6 +102,12 @@ struct ClassicalBackend::State {
   std::deque<WindowFrame> window;
   std::optional<Rigid3d> last_step;  // the last answered T_(i-1,i)
   bool started = false;
+  // classical-metric
+  double camera_height = 0;
+  std::optional<ScaleFilter> scale;
+  cv::Mat road_mask;     // CV_8U, RoadRegion rows from road_top down
+  int road_top = 0;
+  std::uint64_t frame = 0;
 };
 
 ClassicalBackend::ClassicalBackend(const ClassicalOptions& options) : options_(options) {}
@@ -98,6 +123,19 @@ void ClassicalBackend::BeginSequence(const SequenceBegin& begin) {
     state_->k = {begin.camera->fx, begin.camera->fy, begin.camera->cx, begin.camera->cy};
   } else {
     state_->guessed = true;  // filled from the first image's size
+  }
+  if (options_.metric) {
+    if (options_.camera_height_m) {
+      state_->camera_height = *options_.camera_height_m;
+    } else if (begin.camera_height && begin.camera_height->metres > 0) {
+      state_->camera_height = begin.camera_height->metres;
+    } else {
+      throw BackendError(BackendFailure::kError,
+                         "classical-metric: sequence " + begin.sequence_id +
+                             " has no camera height above the road (the dataset does not record it); give it with "
+                             "--method-option camera_height_m=METRES");
+    }
+    state_->scale.emplace(options_.scale_filter);
   }
 }
 
@@ -120,17 +158,22 @@ void Detect(const cv::Mat& gray, const ClassicalOptions& options, std::vector<cv
   }
 }
 
+// T_cam_world of every window frame, the world being the window's first camera.
+std::vector<Rigid3d> WindowCameraFromWorld(const std::deque<WindowFrame>& window) {
+  std::vector<Rigid3d> cam_from_world(window.size());
+  Rigid3d world_from_cam;
+  for (std::size_t i = 0; i < window.size(); ++i) {
+    if (i > 0) world_from_cam = world_from_cam * window[i].T_prev_this;
+    cam_from_world[i] = world_from_cam.Inverse();
+  }
+  return cam_from_world;
+}
+
 // Bundle adjustment over the window. Returns false (and leaves the window
 // alone) when too few points are usable or the solver fails.
 bool RefineWindow(std::deque<WindowFrame>& window, const Intrinsics& k, const ClassicalOptions& options) {
   const std::size_t n = window.size();
-  // T_cam_world of every frame, the world being the window's first camera.
-  std::vector<Rigid3d> cam_from_world(n);
-  Rigid3d world_from_cam;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (i > 0) world_from_cam = world_from_cam * window[i].T_prev_this;
-    cam_from_world[i] = world_from_cam.Inverse();
-  }
+  const std::vector<Rigid3d> cam_from_world = WindowCameraFromWorld(window);
   // Tracks seen at least twice in the window, triangulated from their first and last views.
   struct Track {
     std::vector<std::pair<std::size_t, cv::Point2d>> views;
@@ -213,6 +256,84 @@ bool RefineWindow(std::deque<WindowFrame>& window, const Intrinsics& k, const Cl
   return true;
 }
 
+// Below this parallax a road point's depth is too uncertain to help: its
+// relative height error (angular noise / parallax) would exceed ~10 % for
+// half a pixel of noise at f ~ 400 px.
+constexpr double kMinGroundParallaxRad = 0.7 * M_PI / 180.0;
+
+// The road candidates of the newest window frame, triangulated from the
+// previous frame, in the newest camera's frame and the window's units. Two
+// views, not the track's whole life in the window: the height is then in
+// units of the newest step itself, so height and step share every error of
+// that one relative pose (an older view would add the errors of the older
+// steps' relative lengths, which measured on KITTI 06 tripled the scatter of
+// the per-frame fits).
+std::vector<GroundPoint> GroundCandidates(const std::deque<WindowFrame>& window, const Intrinsics& k,
+                                          const RoadRegion& road) {
+  std::vector<GroundPoint> out;
+  const std::size_t n = window.size();
+  if (n < 2) return out;
+  const Rigid3d previous;  // the previous camera as the origin
+  const Rigid3d newest = window[n - 1].T_prev_this.Inverse();
+  const Eigen::Vector3d newest_centre = window[n - 1].T_prev_this.translation;
+  auto normalized = [&k](const cv::Point2d& uv) { return Eigen::Vector2d((uv.x - k.cx) / k.fx, (uv.y - k.cy) / k.fy); };
+  for (const auto& [id, uv] : window[n - 1].observations) {
+    if (!road.Contains(uv.x, uv.y)) continue;
+    const auto seen = window[n - 2].observations.find(id);
+    if (seen == window[n - 2].observations.end()) continue;
+    Eigen::Vector3d x;
+    if (!Triangulate(previous, newest, normalized(seen->second), normalized(uv), &x)) continue;
+    const Eigen::Vector3d ray_b = x - newest_centre;
+    const double parallax = std::acos(std::clamp(x.normalized().dot(ray_b.normalized()), -1.0, 1.0));
+    if (parallax >= kMinGroundParallaxRad) out.push_back({newest * x, parallax});
+  }
+  return out;
+}
+
+// Corners in the road region up to `options.ground_features` tracks there.
+void DetectRoad(const cv::Mat& gray, const ClassicalOptions& options, const RoadRegion& road, const cv::Mat& road_mask,
+                int road_top, std::vector<cv::Point2f>& points, std::vector<int>& ids, int& next_id) {
+  if (road_mask.empty()) return;
+  int inside = 0;
+  for (const cv::Point2f& p : points) inside += road.Contains(p.x, p.y) ? 1 : 0;
+  // On top of max_features: facades would otherwise take the whole budget.
+  const int wanted = options.ground_features - inside;
+  if (wanted <= 0) return;
+  cv::Mat mask = road_mask.clone();
+  const int radius = std::max(1, static_cast<int>(options.min_feature_distance_px));
+  for (const cv::Point2f& p : points) {
+    if (p.y >= static_cast<float>(road_top)) cv::circle(mask, cv::Point2f(p.x, p.y - static_cast<float>(road_top)), radius, cv::Scalar(0), -1);
+  }
+  std::vector<cv::Point2f> corners;
+  const cv::Mat strip = gray.rowRange(road_top, gray.rows);
+  cv::goodFeaturesToTrack(strip, corners, wanted, options.feature_quality, options.min_feature_distance_px, mask);
+  for (const cv::Point2f& c : corners) {
+    points.emplace_back(c.x, c.y + static_cast<float>(road_top));
+    ids.push_back(next_id++);
+  }
+}
+
+// The metric length of the newest window step: the road plane's height in
+// window units against the known camera height, through the scale filter.
+double MetricLength(ScaleFilter& filter, const std::deque<WindowFrame>& window, const Intrinsics& k,
+                    const RoadRegion& road, std::uint64_t frame, const GroundFitOptions& fit, ClassicalStats& stats) {
+  filter.Predict();
+  const std::vector<GroundPoint> candidates = GroundCandidates(window, k, road);
+  stats.last_ground_points = static_cast<double>(candidates.size());
+  if (const std::optional<GroundPlane> plane = FitGroundPlane(candidates, fit, frame)) {
+    ++stats.ground_fits;
+    stats.last_height_units = plane->height;
+    if (!filter.Update(road.camera_height / plane->height, plane->relative_sigma)) ++stats.ground_rejected;
+  }
+  const double units = window.back().T_prev_this.translation.norm();
+  const std::optional<double> metres_per_unit = filter.metres_per_unit();
+  if (!metres_per_unit) {
+    ++stats.unscaled_steps;
+    return units;
+  }
+  return *metres_per_unit * units;
+}
+
 }  // namespace
 
 std::optional<Rigid3d> ClassicalBackend::ProcessFrame(const FrameInput& frame) {
@@ -237,11 +358,24 @@ std::optional<Rigid3d> ClassicalBackend::ProcessFrame(const FrameInput& frame) {
     const double f = 0.8 * std::max(gray.cols, gray.rows);
     s.k = {f, f, 0.5 * gray.cols, 0.5 * gray.rows};
   }
+  const RoadRegion road{s.k, s.camera_height, options_.ground_max_distance_m, options_.ground_half_width_m};
+  if (options_.metric && s.road_mask.empty()) {
+    s.road_top = std::clamp(road.FirstRow(), 0, gray.rows);
+    s.road_mask = cv::Mat::zeros(gray.rows - s.road_top, gray.cols, CV_8U);
+    for (int v = 0; v < s.road_mask.rows; ++v) {
+      unsigned char* row = s.road_mask.ptr<unsigned char>(v);
+      for (int u = 0; u < s.road_mask.cols; ++u) row[u] = road.Contains(u + 0.5, v + s.road_top + 0.5) ? 255 : 0;
+    }
+  }
+  auto detect = [&](const cv::Mat& image) {
+    Detect(image, options_, s.points, s.ids, s.next_id);
+    if (options_.metric) DetectRoad(image, options_, road, s.road_mask, s.road_top, s.points, s.ids, s.next_id);
+  };
 
   auto restart = [&](const cv::Mat& image) {
     s.points.clear();
     s.ids.clear();
-    Detect(image, options_, s.points, s.ids, s.next_id);
+    detect(image);
     s.window.clear();
     WindowFrame first;
     for (std::size_t j = 0; j < s.points.size(); ++j) first.observations[s.ids[j]] = s.points[j];
@@ -254,10 +388,14 @@ std::optional<Rigid3d> ClassicalBackend::ProcessFrame(const FrameInput& frame) {
     return std::nullopt;
   }
   ++stats_.steps;
+  ++s.frame;
   auto fallback = [&]() {
     ++stats_.fallbacks;
     restart(gray);
     const Rigid3d step = s.last_step ? *s.last_step : Rigid3d(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, 1));
+    // The window starts over in new units (its first step is one unit long):
+    // assume the speed holds over the gap until the road says otherwise.
+    if (s.scale) s.scale->Restart(step.translation.norm(), 0.2);
     s.last_step = step;
     return step;
   };
@@ -316,7 +454,10 @@ std::optional<Rigid3d> ClassicalBackend::ProcessFrame(const FrameInput& frame) {
   const double length = s.window.size() >= 2 ? s.window.back().T_prev_this.translation.norm() : 1.0;
   current.T_prev_this = Rigid3d(step.rotation, step.translation * length);
   for (std::size_t j = 0; j < s.points.size(); ++j) current.observations[s.ids[j]] = s.points[j];
-  if (static_cast<int>(s.points.size()) < options_.min_features) Detect(gray, options_, s.points, s.ids, s.next_id);
+  if (static_cast<int>(s.points.size()) < options_.min_features) {
+    Detect(gray, options_, s.points, s.ids, s.next_id);
+  }
+  if (options_.metric) DetectRoad(gray, options_, road, s.road_mask, s.road_top, s.points, s.ids, s.next_id);
   // Features born on this frame are observed here, so later frames can use them.
   for (std::size_t j = 0; j < s.points.size(); ++j) current.observations.emplace(s.ids[j], s.points[j]);
   s.window.push_back(std::move(current));
@@ -329,6 +470,9 @@ std::optional<Rigid3d> ClassicalBackend::ProcessFrame(const FrameInput& frame) {
     const Rigid3d& refined = s.window.back().T_prev_this;
     step = Rigid3d(refined.rotation, refined.translation.normalized());
   }
+  if (s.scale) {
+    step.translation *= MetricLength(*s.scale, s.window, s.k, road, s.frame, options_.ground_fit, stats_);
+  }
   s.previous_gray = gray.clone();
   const std::size_t estimated = stats_.steps - stats_.fallbacks;
   stats_.mean_inliers += (static_cast<double>(inliers) - stats_.mean_inliers) / static_cast<double>(estimated);
@@ -336,25 +480,35 @@ std::optional<Rigid3d> ClassicalBackend::ProcessFrame(const FrameInput& frame) {
   return step;
 }
 
-ClassicalOptions ParseClassicalOptions(const std::map<std::string, std::string>& values, const std::string& origin) {
+ClassicalOptions ParseClassicalOptions(const std::map<std::string, std::string>& values, const std::string& origin,
+                                       bool metric) {
   ClassicalOptions options;
+  options.metric = metric;
+  const std::string method = metric ? "classical-metric" : "classical";
   auto integer = [&](const std::string& key, const std::string& text, int low) {
     int value = 0;
     const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
     if (ec != std::errc() || end != text.data() + text.size() || value < low) {
       throw InputError(origin, 0,
-                       "classical option " + key + "='" + text + "'; expected an integer >= " + std::to_string(low));
+                       method + " option " + key + "='" + text + "'; expected an integer >= " + std::to_string(low));
     }
     return value;
   };
-  auto real = [&](const std::string& key, const std::string& text) {
+  auto real = [&](const std::string& key, const std::string& text, double high = 1e300) {
     double value = 0;
     const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-    if (ec != std::errc() || end != text.data() + text.size() || !(value > 0) || !std::isfinite(value)) {
-      throw InputError(origin, 0, "classical option " + key + "='" + text + "'; expected a positive number");
+    if (ec != std::errc() || end != text.data() + text.size() || !(value > 0) || !(value <= high)) {
+      char bound[32] = "";
+      if (high < 1e300) std::snprintf(bound, sizeof bound, " <= %g", high);
+      throw InputError(origin, 0, method + " option " + key + "='" + text + "'; expected a positive number" + bound);
     }
     return value;
   };
+  const std::string common =
+      "max_features, min_features, min_inliers, window, max_iterations, max_points, huber_px, ransac_threshold_px";
+  const std::string ground =
+      "camera_height_m, ground_max_distance_m, ground_half_width_m, ground_features, ground_min_points, "
+      "ground_inlier_ratio, ground_max_tilt_deg, scale_drift, scale_measurement_floor";
   for (const auto& [key, text] : values) {
     if (key == "max_features") options.max_features = integer(key, text, 8);
     else if (key == "min_features") options.min_features = integer(key, text, 0);
@@ -364,11 +518,20 @@ ClassicalOptions ParseClassicalOptions(const std::map<std::string, std::string>&
     else if (key == "max_points") options.max_points = integer(key, text, 30);
     else if (key == "huber_px") options.huber_px = real(key, text);
     else if (key == "ransac_threshold_px") options.ransac_threshold_px = real(key, text);
+    else if (metric && key == "camera_height_m") options.camera_height_m = real(key, text, 10.0);
+    else if (metric && key == "ground_max_distance_m") options.ground_max_distance_m = real(key, text);
+    else if (metric && key == "ground_half_width_m") options.ground_half_width_m = real(key, text);
+    else if (metric && key == "ground_features") options.ground_features = integer(key, text, 0);
+    else if (metric && key == "ground_min_points") {
+      options.ground_fit.min_points = static_cast<std::size_t>(integer(key, text, 3));
+    } else if (metric && key == "ground_inlier_ratio") options.ground_fit.inlier_ratio = real(key, text, 1.0);
+    else if (metric && key == "ground_max_tilt_deg") options.ground_fit.max_tilt_deg = real(key, text, 89.0);
+    else if (metric && key == "scale_drift") options.scale_filter.drift_per_frame = real(key, text, 1.0);
+    else if (metric && key == "scale_measurement_floor") options.scale_filter.measurement_floor = real(key, text, 1.0);
     else {
       throw InputError(origin, 0,
-                       "unknown classical option '" + key +
-                           "'; expected max_features, min_features, min_inliers, window, max_iterations, max_points, "
-                           "huber_px or ransac_threshold_px");
+                       "unknown " + method + " option '" + key + "'; expected " + common +
+                           (metric ? ", " + ground : " (the ground-plane options are classical-metric's)"));
     }
   }
   return options;

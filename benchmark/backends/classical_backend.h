@@ -11,8 +11,27 @@
 //      (poses + points triangulated from the window, reprojection error with
 //      a Huber loss; the window's first pose fixed, the scale gauge fixed by
 //      keeping the first step's length), which refines the newest step.
-// Every answered step has unit translation: the runner rescales per frame
-// with GT (privileged) or scores with a scale-free protocol.
+// Every answered step of `classical` has unit translation: the runner
+// rescales per frame with GT (privileged) or scores with a scale-free
+// protocol.
+//
+// classical-metric (ClassicalOptions::metric) is the same pipeline with
+// metric steps, without ground truth: every frame, the tracks seen in the
+// newest frame inside the road region (pixels whose flat-ground distance,
+// from the known camera height, is below ground_max_distance_m and whose
+// lateral offset is below ground_half_width_m) are triangulated from their
+// oldest view in the window, a plane is fitted to them (ground_scale.h) and
+// known height / fitted height gives metres per window unit, filtered over
+// time; the step's metric length is that times the step's length in window
+// units. The window's bundle adjustment keeps its unit from frame to frame,
+// so the filter only has to follow a slow drift. The height is
+// `camera_height_m` when set, else the dataset's (SequenceBegin); with
+// neither the sequence fails with a message saying how to give it. Extra
+// corners are detected in the road region every frame (ground_features), as
+// road texture is weaker than facades and road points leave the image
+// quickly. Until the first fit of a sequence, steps have length 1 m per
+// window unit (counted in stats().unscaled_steps); after a tracking failure
+// the filter restarts from constant speed.
 //
 // Without intrinsics (--intrinsics none) it assumes a pinhole with
 // f = 0.8 max(W, H) (a ~64 degree horizontal field of view for landscape
@@ -24,9 +43,11 @@
 #include <cstddef>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "benchmark/backend.h"
+#include "benchmark/backends/ground_scale.h"
 
 namespace vo {
 
@@ -45,13 +66,24 @@ struct ClassicalOptions {
   double huber_px = 1.0;
   int max_iterations = 15;
   int max_points = 800;               // points in one window adjustment
+  // classical-metric: metric steps from the camera height (see above).
+  bool metric = false;
+  std::optional<double> camera_height_m;  // overrides the dataset's height
+  double ground_max_distance_m = 25.0;
+  double ground_half_width_m = 4.0;
+  int ground_features = 250;             // corners kept in the road region
+  GroundFitOptions ground_fit;
+  ScaleFilterOptions scale_filter;
 };
 
 // Keys: max_features, min_features, min_inliers, window, huber_px,
-// ransac_threshold_px, max_iterations, max_points. Throws InputError naming
-// `origin` for an unknown key or a bad value.
+// ransac_threshold_px, max_iterations, max_points; with `metric` also
+// camera_height_m, ground_max_distance_m, ground_half_width_m,
+// ground_features, ground_min_points, ground_inlier_ratio, ground_max_tilt_deg,
+// scale_drift, scale_measurement_floor. Throws InputError naming `origin` for
+// an unknown key or a bad value.
 ClassicalOptions ParseClassicalOptions(const std::map<std::string, std::string>& values,
-                                       const std::string& origin = "classical options");
+                                       const std::string& origin = "classical options", bool metric = false);
 
 struct ClassicalStats {
   std::size_t frames = 0;        // frames seen (all sequences)
@@ -61,6 +93,12 @@ struct ClassicalStats {
   std::size_t last_tracks = 0;   // tracks surviving the forward-backward check, last frame
   std::size_t last_inliers = 0;  // recoverPose inliers, last frame
   double mean_inliers = 0;       // over the estimated (non-fallback) steps
+  // classical-metric only:
+  std::size_t ground_fits = 0;      // frames with a ground-plane fit
+  std::size_t ground_rejected = 0;  // fits the scale filter's gate rejected
+  std::size_t unscaled_steps = 0;   // steps answered before the sequence's first fit
+  double last_ground_points = 0;    // road candidates in the last frame
+  double last_height_units = 0;     // the last fit's camera height, window units
 };
 
 class ClassicalBackend : public Backend {
@@ -68,8 +106,10 @@ class ClassicalBackend : public Backend {
   explicit ClassicalBackend(const ClassicalOptions& options);
   ~ClassicalBackend() override;
 
-  std::string name() const override { return "classical"; }
-  TranslationScale scale() const override { return TranslationScale::kUpToScale; }
+  std::string name() const override { return options_.metric ? "classical-metric" : "classical"; }
+  TranslationScale scale() const override {
+    return options_.metric ? TranslationScale::kMetric : TranslationScale::kUpToScale;
+  }
   void BeginSequence(const SequenceBegin& begin) override;
   std::optional<Rigid3d> ProcessFrame(const FrameInput& frame) override;
   void EndSequence() override;

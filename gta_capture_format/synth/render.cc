@@ -99,6 +99,13 @@ Shade Facade(const Hit& hit, double w, const Condition& c) {
 
 V3 Asphalt(double x, double y, double w, std::uint64_t seed) {
   double g = 0.15 * (1.0 + 0.45 * FilteredNoise(x, y, 2.5, 4, w, seed + 31));
+  // The aggregate's grain, a flat spectrum from 25 cm down to 3 cm (coarse
+  // mottling alone has no corners): what a camera tracks on a real road, and
+  // what a ground-plane fit needs. Each band fades with distance like every
+  // texture here.
+  const double grain = FilteredNoise(x, y, 0.25, 1, w, seed + 33) + FilteredNoise(x, y, 0.12, 1, w, seed + 34) +
+                       FilteredNoise(x, y, 0.06, 1, w, seed + 35) + 0.7 * FilteredNoise(x, y, 0.03, 1, w, seed + 36);
+  g *= 1.0 + 0.5 * grain;
   const double patch = ValueNoise2(x / 9.0, y / 9.0, seed + 32);
   g *= 1.0 - 0.25 * SmoothStep(0.68, 0.72, patch);
   return V3(g, g, g * 1.04);

@@ -91,6 +91,7 @@ std::vector<SynthClipPlan> PlanSynthDataset(const SynthOptions& options) {
       clip.game_weather = c->game_weather;
       clip.game_clock_start = c->clock;
       clip.capture_tool = kSynthCaptureTool;
+      clip.camera_height_m = kCameraHeight;
       clip.tags = c->tags;
       for (int i = 0; i < options.frames; ++i) {
         GtaFrame fr;
