@@ -29,7 +29,8 @@ add_executable(vo-bench
   cli/validate_command.cc
   cli/synth_command.cc
   cli/report_command.cc
-  cli/import_command.cc)
+  cli/import_command.cc
+  cli/third_party_log.cc)
 target_include_directories(vo-bench PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(vo-bench PRIVATE vo_reports vo_benchmark vo_gta_synth vo_loaders vo_metrics vo_bench_memory_tuning
   CLI11::CLI11 nlohmann_json::nlohmann_json)

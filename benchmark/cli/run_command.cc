@@ -13,6 +13,7 @@
 #include "benchmark/backend_factory.h"
 #include "benchmark/cli/commands.h"
 #include "benchmark/cli/table.h"
+#include "benchmark/cli/third_party_log.h"
 #include "benchmark/method_manifest.h"
 #include "benchmark/results_store.h"
 #include "benchmark/runner.h"
@@ -33,8 +34,9 @@ void OnInterrupt(int) {
 // `--dataset gta` without VO_BENCH_GTA_ROOT: the built-in rendered sample
 // (`vo-bench synth` defaults) in VO_BENCH_SAMPLE_DIR, default ./vo-bench-sample,
 // rendered first when it is not there. dataset.json is written last, so a
-// folder without it is an interrupted render and is rendered again.
-fs::path BuiltInGtaSample() {
+// folder without it is an interrupted render and is rendered again. Messages
+// go to `out`.
+fs::path BuiltInGtaSample(std::FILE* out) {
   const char* env = std::getenv("VO_BENCH_SAMPLE_DIR");
   const fs::path dir = env != nullptr && *env != '\0' ? fs::path(env) : fs::path("vo-bench-sample");
   std::error_code ec;
@@ -43,7 +45,7 @@ fs::path BuiltInGtaSample() {
       throw InputError((dir / "dataset.json").string() + ": not the built-in sample (name is not " +
                        synth::kSynthDatasetName + "); set VO_BENCH_GTA_ROOT to use it as a GTA dataset");
     }
-    std::fprintf(stderr, "vo-bench run: VO_BENCH_GTA_ROOT is not set: using the built-in rendered sample in %s\n",
+    std::fprintf(out, "vo-bench run: VO_BENCH_GTA_ROOT is not set: using the built-in rendered sample in %s\n",
                  fs::absolute(dir).c_str());
     return dir;
   }
@@ -51,13 +53,13 @@ fs::path BuiltInGtaSample() {
     throw InputError(dir.string() + ": exists and is not the built-in sample; set VO_BENCH_SAMPLE_DIR to another folder");
   }
   const synth::SynthOptions options;
-  std::fprintf(stderr,
+  std::fprintf(out,
                "vo-bench run: VO_BENCH_GTA_ROOT is not set: rendering the built-in sample into %s "
                "(vo-bench synth defaults: %zu conditions x %d clips x %d frames at %dx%d)...\n",
                fs::absolute(dir).c_str(), synth::DefaultSampleConditions().size(), options.clips_per_condition,
                options.frames, options.width, options.height);
   const synth::SynthSummary summary = synth::WriteSynthDataset(dir, options);
-  std::fprintf(stderr, "vo-bench run: rendered %zu clips, %zu frames in %.1f s on %d threads\n",
+  std::fprintf(out, "vo-bench run: rendered %zu clips, %zu frames in %.1f s on %d threads\n",
                summary.clip_ids.size(), summary.frames, summary.seconds, summary.threads);
   return dir;
 }
@@ -65,7 +67,7 @@ fs::path BuiltInGtaSample() {
 // --dataset takes a path, or a registry name whose root comes from
 // VO_BENCH_<NAME>_ROOT (e.g. VO_BENCH_KITTI_ROOT); for gta the built-in
 // sample stands in when the variable is not set.
-fs::path ResolveDataset(const std::string& dataset, std::string& kind) {
+fs::path ResolveDataset(const std::string& dataset, std::string& kind, std::FILE* out) {
   std::error_code ec;
   if (fs::is_directory(dataset, ec)) return dataset;
   const LoaderRegistration* registration = FindLoader(dataset);
@@ -76,7 +78,7 @@ fs::path ResolveDataset(const std::string& dataset, std::string& kind) {
   std::string var = "VO_BENCH_" + dataset + "_ROOT";
   for (char& c : var) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
   const char* root = std::getenv(var.c_str());
-  if ((root == nullptr || *root == '\0') && dataset == "gta") return BuiltInGtaSample();
+  if ((root == nullptr || *root == '\0') && dataset == "gta") return BuiltInGtaSample(out);
   if (root == nullptr || *root == '\0') {
     throw InputError("--dataset " + dataset + ": set " + var + " to the dataset's folder, or pass the folder itself");
   }
@@ -125,7 +127,7 @@ int RunRun(int argc, char** argv) {
   app.add_option("--shard", shard, "i/n: score only sequences with index % n == i");
   app.add_option("--predictions", predictions, "score trajectory files in DIR (one per sequence) instead of running");
   app.add_option("--seed", options.seed, "seed for noise models")->capture_default_str();
-  app.add_option("--log", log, "run log: external methods' stderr, one line per message (default: the store's name with .log)");
+  app.add_option("--log", log, "run log: external methods' stderr and what the libraries print (Ceres, OpenCV, codecs), one line per message (default: the store's name with .log)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -140,7 +142,12 @@ int RunRun(int argc, char** argv) {
     nlohmann::json parsed = nlohmann::json::parse(value, nullptr, false);
     method.options[key] = parsed.is_discarded() || parsed.is_structured() || parsed.is_null() ? nlohmann::json(value) : parsed;
   }
-  options.dataset_root = ResolveDataset(dataset, options.dataset_kind);
+  if (log.empty()) log = fs::path(db).replace_extension(".log").string();
+  // From here on, what the libraries print (glog from Ceres, OpenCV, the
+  // image codecs) goes to the run log; vo-bench's own lines to `terminal`.
+  ThirdPartyLog quiet(log);
+  std::FILE* const terminal = quiet.terminal();
+  options.dataset_root = ResolveDataset(dataset, options.dataset_kind, terminal);
   options.protocol = FindProtocol(protocol_name);
   if (options.protocol == nullptr) throw InputError("--protocol " + protocol_name + ": expected zerovo or kitti");
   if (intrinsics == "gt") {
@@ -181,7 +188,6 @@ int RunRun(int argc, char** argv) {
     if (method.predictions.empty()) throw InputError("method " + method.name + " scores files: give --predictions DIR");
     options.predictions_dir = method.file.parent_path() / method.predictions;
   }
-  if (log.empty()) log = fs::path(db).replace_extension(".log").string();
   // Fails here, before any work, if something the method needs is missing.
   const BackendFactory factory = MakeBackendFactory(method, log);
 
@@ -189,22 +195,24 @@ int RunRun(int argc, char** argv) {
   const bool tty = isatty(STDERR_FILENO) != 0;
   // On a terminal the live line is rewritten in place and the per-sequence
   // lines scroll above it; in a log only the per-sequence lines appear.
-  options.progress = [tty](const std::string& line, bool transient) {
+  options.progress = [tty, terminal](const std::string& line, bool transient) {
     if (!tty) {
-      if (!transient) std::fprintf(stderr, "%s\n", line.c_str());
+      if (!transient) std::fprintf(terminal, "%s\n", line.c_str());
       return;
     }
-    std::fprintf(stderr, "\r\033[K%s%s", line.c_str(), transient ? "" : "\n");
-    std::fflush(stderr);
+    std::fprintf(terminal, "\r\033[K%s%s", line.c_str(), transient ? "" : "\n");
+    std::fflush(terminal);
   };
   std::signal(SIGINT, OnInterrupt);
-  std::fprintf(stderr, "vo-bench run: %s on %s (%s), protocol %s, intrinsics %s, results in %s%s%s\n",
+  std::fprintf(terminal, "vo-bench run: %s on %s (%s), protocol %s, intrinsics %s, results in %s, log %s\n",
                method.name.c_str(), options.dataset_root.c_str(), options.dataset_kind.c_str(),
                options.protocol->Id().c_str(), intrinsics.c_str(), fs::absolute(db).c_str(),
-               method.kind == "process" ? ", log " : "", method.kind == "process" ? fs::absolute(log).c_str() : "");
+               fs::absolute(log).c_str());
   const RunSummary summary = RunBenchmark(options, method, factory, store);
   std::signal(SIGINT, SIG_DFL);
-  if (tty) std::fprintf(stderr, "\r\033[K");
+  if (tty) std::fprintf(terminal, "\r\033[K");
+  quiet.Stop();
+  const std::size_t third_party_lines = quiet.lines();
 
   // Run summary: this run's sequences as stored (resumed ones included).
   std::vector<SequenceEvaluation> scored;
@@ -226,11 +234,16 @@ int RunRun(int argc, char** argv) {
                   Cell(d.s_err)});
   }
   std::printf("%s", table.Render().c_str());
-  std::printf("run %lld: %zu scored, %zu failed, %zu resumed of %zu selected in %.1f s%s; alignment %s%s; store %s\n",
+  std::string third_party;
+  if (third_party_lines > 0) {
+    third_party = "; " + std::to_string(third_party_lines) + " third-party log line" +
+                  (third_party_lines == 1 ? "" : "s") + " (Ceres, OpenCV, codecs) in " + fs::absolute(log).string();
+  }
+  std::printf("run %lld: %zu scored, %zu failed, %zu resumed of %zu selected in %.1f s%s; alignment %s%s; store %s%s\n",
               static_cast<long long>(summary.run_id), summary.scored, summary.failed, summary.resumed, summary.selected,
               summary.elapsed_s, summary.interrupted ? " (interrupted: --resume continues)" : "",
               method.translation == "metric" ? "none" : "per-frame-scale",
-              method.translation == "metric" ? "" : " (privileged)", fs::absolute(db).c_str());
+              method.translation == "metric" ? "" : " (privileged)", fs::absolute(db).c_str(), third_party.c_str());
   (void)failed;
   return summary.interrupted ? 130 : kExitOk;
 }
