@@ -1,0 +1,297 @@
+#include <unistd.h>
+
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "benchmark/backend_factory.h"
+#include "cli/arguments.h"
+#include "cli/commands.h"
+#include "cli/table.h"
+#include "cli/third_party_log.h"
+#include "benchmark/method_manifest.h"
+#include "benchmark/results_store.h"
+#include "benchmark/runner.h"
+#include "gta_capture_format/capture_io.h"
+#include "gta_capture_format/synth/sample.h"
+#include "util/input_error.h"
+#include "metrics/scores.h"
+#include "util/number_format.h"
+
+namespace vo::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+void OnInterrupt(int) {
+  StopRequested() = true;
+  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the process at once
+}
+
+// `--dataset gta` without VO_BENCH_GTA_ROOT: the built-in rendered sample
+// (`vo-bench synth` defaults) in VO_BENCH_SAMPLE_DIR, default ./vo-bench-sample,
+// rendered first when it is not there. dataset.json is written last, so a
+// folder without it is an interrupted render and is rendered again. Messages
+// go to `out`.
+fs::path BuiltInGtaSample(std::FILE* out) {
+  const char* env = std::getenv("VO_BENCH_SAMPLE_DIR");
+  const fs::path dir = env != nullptr && *env != '\0' ? fs::path(env) : fs::path("vo-bench-sample");
+  std::error_code ec;
+  if (fs::is_regular_file(dir / "dataset.json", ec)) {
+    if (ReadGtaDatasetManifest(dir).name != synth::kSynthDatasetName) {
+      throw InputError((dir / "dataset.json").string() + ": not the built-in sample (name is not " +
+                       synth::kSynthDatasetName + "); set VO_BENCH_GTA_ROOT to use it as a GTA dataset");
+    }
+    std::fprintf(out, "vo-bench run: VO_BENCH_GTA_ROOT is not set: using the built-in rendered sample in %s\n",
+                 fs::absolute(dir).c_str());
+    return dir;
+  }
+  if (fs::exists(dir, ec) && !fs::is_empty(dir, ec) && !fs::is_directory(dir / "clips", ec)) {
+    throw InputError(dir.string() + ": exists and is not the built-in sample; set VO_BENCH_SAMPLE_DIR to another folder");
+  }
+  const synth::SynthOptions options;
+  std::fprintf(out,
+               "vo-bench run: VO_BENCH_GTA_ROOT is not set: rendering the built-in sample into %s "
+               "(vo-bench synth defaults: %zu conditions x %d clips x %d frames at %dx%d)...\n",
+               fs::absolute(dir).c_str(), synth::DefaultSampleConditions().size(), options.clips_per_condition,
+               options.frames, options.width, options.height);
+  const synth::SynthSummary summary = synth::WriteSynthDataset(dir, options);
+  std::fprintf(out, "vo-bench run: rendered %zu clips, %zu frames in %.1f s on %d threads\n",
+               summary.clip_ids.size(), summary.frames, summary.seconds, summary.threads);
+  return dir;
+}
+
+// --dataset takes a path, or a registry name whose root comes from
+// VO_BENCH_<NAME>_ROOT (e.g. VO_BENCH_KITTI_ROOT); for gta the built-in
+// sample stands in when the variable is not set.
+fs::path ResolveDataset(const std::string& dataset, std::string& kind, std::FILE* out) {
+  std::error_code ec;
+  if (fs::is_directory(dataset, ec)) return dataset;
+  const LoaderRegistration* registration = FindLoader(dataset);
+  if (registration == nullptr) {
+    throw InputError("--dataset " + dataset + ": not a directory and not a dataset name (`vo-bench datasets list`)");
+  }
+  kind = dataset;
+  std::string var = "VO_BENCH_" + dataset + "_ROOT";
+  for (char& c : var) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  const char* root = std::getenv(var.c_str());
+  if ((root == nullptr || *root == '\0') && dataset == "gta") return BuiltInGtaSample(out);
+  if (root == nullptr || *root == '\0') {
+    throw InputError("--dataset " + dataset + ": set " + var + " to the dataset's folder, or pass the folder itself");
+  }
+  if (!fs::is_directory(root, ec)) throw InputError(var + "=" + root + ": not a directory");
+  return root;
+}
+
+// --intrinsics: gt, none or noisy:LEVEL (a relative sigma).
+void ParseIntrinsics(const std::string& text, RunOptions& options) {
+  if (text == "gt") {
+    options.intrinsics = IntrinsicsMode::kGroundTruth;
+  } else if (text == "none") {
+    options.intrinsics = IntrinsicsMode::kNone;
+  } else if (text.rfind("noisy:", 0) == 0) {
+    options.intrinsics = IntrinsicsMode::kNoisy;
+    try {
+      options.intrinsics_noise = std::stod(text.substr(6));
+    } catch (const std::exception&) {
+      throw InputError("--intrinsics " + text + ": expected noisy:LEVEL, e.g. noisy:0.1");
+    }
+    if (!(options.intrinsics_noise >= 0)) throw InputError("--intrinsics: the noise level must be >= 0");
+  } else {
+    throw InputError("--intrinsics " + text + ": expected gt, none or noisy:LEVEL");
+  }
+}
+
+// --shard i/n.
+void ParseShard(const std::string& text, RunOptions& options) {
+  const std::size_t slash = text.find('/');
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument("no slash");
+    options.shard_index = std::stoul(text.substr(0, slash));
+    options.shard_count = std::stoul(text.substr(slash + 1));
+  } catch (const std::exception&) {
+    throw InputError("--shard " + text + ": expected i/n, e.g. 0/4");
+  }
+}
+
+// --method-option KEY=VALUE over the manifest's options: numbers and
+// booleans keep their JSON type, anything else is a string.
+void ApplyMethodOptions(const std::vector<std::string>& texts, MethodManifest& method) {
+  for (const std::string& text : texts) {
+    const auto [key, value] = SplitKeyValue(text, "--method-option");
+    nlohmann::json parsed = nlohmann::json::parse(value, nullptr, false);
+    method.options[key] = parsed.is_discarded() || parsed.is_structured() || parsed.is_null() ? nlohmann::json(value) : parsed;
+  }
+}
+
+// --predictions DIR turns any method into a predictions method; a
+// predictions manifest names its folder relative to itself.
+void ResolvePredictions(const std::string& predictions, MethodManifest& method, RunOptions& options) {
+  options.predictions_dir = predictions;
+  if (!predictions.empty()) {
+    if (!fs::is_directory(predictions)) throw InputError("--predictions " + predictions + ": not a directory");
+    method.kind = MethodKind::kPredictions;
+  } else if (method.kind == MethodKind::kPredictions) {
+    if (method.predictions.empty()) throw InputError("method " + method.name + " scores files: give --predictions DIR");
+    options.predictions_dir = method.file.parent_path() / method.predictions;
+  }
+}
+
+// On a terminal the live line is rewritten in place and the per-sequence
+// lines scroll above it; in a log only the per-sequence lines appear.
+std::function<void(const std::string&, bool)> TerminalProgress(bool tty, std::FILE* terminal) {
+  return [tty, terminal](const std::string& line, bool transient) {
+    if (!tty) {
+      if (!transient) std::fprintf(terminal, "%s\n", line.c_str());
+      return;
+    }
+    std::fprintf(terminal, "\r\033[K%s%s", line.c_str(), transient ? "" : "\n");
+    std::fflush(terminal);
+  };
+}
+
+// The run's sequences as stored (resumed ones included), their mean under
+// the protocol, and one line on the run (with how many lines the libraries
+// printed into the run log, when they did).
+void PrintRunSummary(ResultsStore& store, const RunSummary& summary, const MethodManifest& method,
+                     const Protocol& protocol, const std::string& db, std::size_t third_party_lines,
+                     const std::string& log) {
+  std::vector<SequenceEvaluation> scored;
+  std::vector<std::string> header = {"sequence", "status", "frames"};
+  for (const MetricDefinition* m : HeadlineMetrics()) header.push_back(MetricHeader(*m));
+  TextTable table(header);
+  auto add_row = [&table](std::vector<std::string> row, const Scores& scores) {
+    for (const MetricDefinition* m : HeadlineMetrics()) row.push_back(FormatOptional(scores.*(m->field), 4));
+    table.AddRow(std::move(row));
+  };
+  for (const SequenceRecord& r : store.Sequences(summary.run_id)) {
+    add_row({r.sequence_id, ToString(r.status), std::to_string(r.frames)}, r.scores);
+    if (r.status == SequenceStatus::kOk) scored.push_back(ToEvaluation(r));
+  }
+  if (!scored.empty()) {
+    const DatasetEvaluation d = AggregateDataset(scored, protocol);
+    table.AddSeparator();
+    add_row({"mean", std::to_string(scored.size()) + " ok", ""}, d.scores);
+  }
+  std::printf("%s", table.Render().c_str());
+  const Alignment alignment = ScoringAlignment(method.translation);
+  std::string third_party;
+  if (third_party_lines > 0) {
+    third_party = "; " + std::to_string(third_party_lines) + " third-party log line" +
+                  (third_party_lines == 1 ? "" : "s") + " (Ceres, OpenCV, codecs) in " + fs::absolute(log).string();
+  }
+  std::printf("run %lld: %zu scored, %zu failed, %zu resumed of %zu selected in %.1f s%s; alignment %s%s; store %s%s\n",
+              static_cast<long long>(summary.run_id), summary.scored, summary.failed, summary.resumed, summary.selected,
+              summary.elapsed_s, summary.interrupted ? " (interrupted: --resume continues)" : "",
+              ToString(alignment).c_str(), IsPrivileged(alignment) ? " (privileged)" : "", fs::absolute(db).c_str(),
+              third_party.c_str());
+}
+
+}  // namespace
+
+int RunRun(int argc, char** argv) {
+  CLI::App app{"Run a VO method over every selected sequence of a dataset, score it and store the results.", argv[0]};
+  std::string dataset, method_name, db = "vo-bench.db", protocol_name = "zerovo", intrinsics, shard, predictions, log;
+  std::vector<std::string> splits, ids, tags, loader_options, method_options;
+  RunOptions options;
+  app.add_option("--dataset", dataset, "dataset folder, or a name (kitti, nuscenes, argoverse2, youtube, gta) with VO_BENCH_<NAME>_ROOT set; "
+                 "gta without VO_BENCH_GTA_ROOT runs on the built-in rendered sample (VO_BENCH_SAMPLE_DIR, "
+                 "default ./vo-bench-sample, rendered when missing)")->required();
+  app.add_option("--method", method_name, "method manifest name (`vo-bench methods`) or path")->required();
+  app.add_option("--db", db, "results store (SQLite)")->capture_default_str();
+  app.add_flag("--resume", options.resume, "continue the unfinished run with the same configuration in --db");
+  app.add_option("--protocol", protocol_name, "zerovo or kitti")->capture_default_str();
+  app.add_option("--intrinsics", intrinsics,
+                 "what the method is given: gt, none, or noisy:LEVEL (relative sigma); default from the manifest "
+                 "(gt when it needs calibration, none when it estimates intrinsics itself or needs none)");
+  app.add_option("--snippet", options.snippet_frames, "restart the method every K frames and chain the snippets");
+  app.add_option("--split", splits, "only sequences of these splits");
+  app.add_option("--sequence", ids, "only these sequence ids");
+  app.add_option("--tag", tags, "only sequences with tag KEY=VALUE (all must match)");
+  app.add_option("--loader-option", loader_options, "loader option KEY=VALUE (camera=CAM_FRONT, ...)");
+  app.add_option("--method-option", method_options,
+                 "set or override an option of the method's manifest, KEY=VALUE (rotation_sigma=0.01, ...)");
+  app.add_option("--jobs", options.jobs, "sequences in parallel")->capture_default_str();
+  app.add_option("--shard", shard, "i/n: score only sequences with index % n == i");
+  app.add_option("--predictions", predictions, "score trajectory files in DIR (one per sequence) instead of running");
+  app.add_option("--seed", options.seed, "seed for noise models")->capture_default_str();
+  app.add_option("--log", log,
+                 "run log: external methods' stderr and what the libraries print (Ceres, OpenCV, codecs), one line "
+                 "per message (default: the store's name with .log)");
+  if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
+
+  MethodManifest method = FindMethodManifest(method_name);
+  if (intrinsics.empty()) intrinsics = method.intrinsics == IntrinsicsNeed::kGroundTruth ? "gt" : "none";
+  ApplyMethodOptions(method_options, method);
+  if (log.empty()) log = fs::path(db).replace_extension(".log").string();
+  // From here on, what the libraries print (glog from Ceres, OpenCV, the
+  // image codecs) goes to the run log; vo-bench's own lines to `terminal`.
+  ThirdPartyLog quiet(log);
+  std::FILE* const terminal = quiet.terminal();
+  options.dataset_root = ResolveDataset(dataset, options.dataset_kind, terminal);
+  options.protocol = FindProtocol(protocol_name);
+  if (options.protocol == nullptr) throw InputError("--protocol " + protocol_name + ": expected zerovo or kitti");
+  ParseIntrinsics(intrinsics, options);
+  if (!shard.empty()) ParseShard(shard, options);
+  options.selection.splits = splits;
+  options.selection.ids = ids;
+  for (const std::string& t : tags) options.selection.tags.push_back(SplitKeyValue(t, "--tag"));
+  for (const std::string& l : loader_options) options.loader_options.insert(SplitKeyValue(l, "--loader-option"));
+  ResolvePredictions(predictions, method, options);
+  // Fails here, before any work, if something the method needs is missing.
+  const BackendFactory factory = MakeBackendFactory(method, log);
+
+  ResultsStore store(db);
+  const bool tty = isatty(STDERR_FILENO) != 0;
+  options.progress = TerminalProgress(tty, terminal);
+  std::signal(SIGINT, OnInterrupt);
+  std::fprintf(terminal, "vo-bench run: %s on %s (%s), protocol %s, intrinsics %s, results in %s, log %s\n",
+               method.name.c_str(), options.dataset_root.c_str(), options.dataset_kind.c_str(),
+               options.protocol->Id().c_str(), intrinsics.c_str(), fs::absolute(db).c_str(),
+               fs::absolute(log).c_str());
+  const RunSummary summary = RunBenchmark(options, method, factory, store);
+  std::signal(SIGINT, SIG_DFL);
+  if (tty) std::fprintf(terminal, "\r\033[K");
+  quiet.Stop();
+  PrintRunSummary(store, summary, method, *options.protocol, db, quiet.lines(), log);
+  return summary.interrupted ? 130 : kExitOk;
+}
+
+int RunMethods(int argc, char** argv) {
+  CLI::App app{"List the method manifests vo-bench finds.", argv[0]};
+  if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
+  TextTable table({"method", "kind", "translation", "intrinsics", "manifest"});
+  for (const MethodManifest& m : ListMethodManifests()) {
+    table.AddRow({m.name, ToString(m.kind), ToString(m.translation), ToString(m.intrinsics), m.file.string()});
+  }
+  std::printf("%s", table.Render().c_str());
+  std::printf("searched: ");
+  for (const fs::path& d : MethodSearchPath()) std::printf("%s ", d.c_str());
+  std::printf("\n");
+  return kExitOk;
+}
+
+int RunMerge(int argc, char** argv) {
+  CLI::App app{"Merge result stores (e.g. one per shard) into one.", argv[0]};
+  std::string out;
+  std::vector<std::string> inputs;
+  app.add_option("out", out, "the store to merge into (created if absent)")->required();
+  app.add_option("inputs", inputs, "stores to copy from")->required();
+  if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
+  ResultsStore store(out);
+  for (const std::string& in : inputs) {
+    if (!fs::is_regular_file(in)) throw InputError(in + ": no such results store");
+    const std::size_t n = store.MergeFrom(in);
+    std::printf("%s: %zu run(s) merged into %s\n", in.c_str(), n, out.c_str());
+  }
+  return kExitOk;
+}
+
+}  // namespace vo::cli
