@@ -49,6 +49,7 @@ if(VO_BENCH_BENCHMARKS)
   vo_bench_add_benchmark(vo_bench_backend_bench SRCS bench/backend_bench.cc LINK_LIBS vo_benchmark_backends)
   target_compile_definitions(vo_bench_backend_bench PRIVATE VO_PYTHON_DIR="${PROJECT_SOURCE_DIR}/python")
   vo_bench_add_benchmark(vo_bench_runner_bench SRCS bench/runner_bench.cc LINK_LIBS vo_benchmark)
+  vo_bench_add_benchmark(vo_bench_classical_bench SRCS bench/classical_bench.cc LINK_LIBS vo_benchmark_backends vo_gta_synth)
   target_compile_definitions(vo_bench_runner_bench PRIVATE VO_BENCH_METHODS_DIR="${PROJECT_SOURCE_DIR}/methods"
                                                            VO_BENCH_DEFAULT_FIXTURES="${PROJECT_SOURCE_DIR}/../shared/fixtures")
 endif()

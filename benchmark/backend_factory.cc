@@ -48,9 +48,10 @@ BackendFactory MakeBackendFactory(const MethodManifest& m, const fs::path& log) 
     if (m.builtin == "classical" || m.builtin == "classical-metric") {
       const bool metric = m.builtin == "classical-metric";
       // The manifest decides the scoring (alignment); it must say what the backend delivers.
-      if (m.translation != (metric ? "metric" : "up-to-scale")) {
-        throw InputError(m.file.string() + ": translation '" + m.translation + "' for builtin '" + m.builtin +
-                         "'; expected " + (metric ? "metric" : "up-to-scale"));
+      const TranslationScale delivers = metric ? TranslationScale::kMetric : TranslationScale::kUpToScale;
+      if (m.translation != delivers) {
+        throw InputError(m.file.string() + ": translation '" + ToString(m.translation) + "' for builtin '" +
+                         m.builtin + "'; expected " + ToString(delivers));
       }
       const ClassicalOptions options = ParseClassicalOptions(OptionMap(m), m.file.string(), metric);
       return [options]() -> std::unique_ptr<Backend> { return MakeClassicalBackend(options); };

@@ -27,7 +27,7 @@ namespace vo {
 // environment variables that must name existing paths before any work starts.
 // How a method is run (`kind`).
 enum class MethodKind {
-  kBuiltin,        // compiled in ("builtin": oracle, classical)
+  kBuiltin,        // compiled in ("builtin": oracle, classical, classical-metric)
   kSharedLibrary,  // a C ABI plugin ("library": path)
   kProcess,        // an external process speaking line-delimited JSON ("command": [argv...])
   kPredictions,    // trajectory files produced elsewhere ("predictions": folder)

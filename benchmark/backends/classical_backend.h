@@ -65,7 +65,7 @@ struct ClassicalOptions {
   int window = 5;                     // frames in the bundle adjustment; < 2 disables it
   double huber_px = 1.0;
   int max_iterations = 15;
-  int max_points = 800;               // points in one window adjustment
+  int max_points = 500;               // points in one window adjustment (the longest tracks)
   // classical-metric: metric steps from the camera height (see above).
   bool metric = false;
   std::optional<double> camera_height_m;  // overrides the dataset's height
@@ -77,7 +77,8 @@ struct ClassicalOptions {
 };
 
 // Keys: max_features, min_features, min_inliers, window, huber_px,
-// ransac_threshold_px, max_iterations, max_points; with `metric` also
+// ransac_threshold_px, max_iterations, max_points, lk_window_px, lk_levels;
+// with `metric` also
 // camera_height_m, ground_max_distance_m, ground_half_width_m,
 // ground_features, ground_min_points, ground_inlier_ratio, ground_max_tilt_deg,
 // scale_drift, scale_measurement_floor. Throws InputError naming `origin` for

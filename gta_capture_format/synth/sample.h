@@ -35,7 +35,7 @@ inline constexpr GtaRotationOrder kSynthRotationOrder = GtaRotationOrder::kZXY;
 
 struct SynthOptions {
   int clips_per_condition = 2;
-  int frames = 50;  // per clip
+  int frames = 250;  // per clip: 25 s at 10 Hz, as the ZeroVO paper's GTA clips
   int width = 640;
   int height = 384;
   std::uint64_t seed = 1;
