@@ -12,6 +12,7 @@ vo_bench_add_library(vo_metrics
     trajectory_pairing.cc
     evaluation_json.cc
     synthetic_drive.cc
+    axes.cc
   PUBLIC_LINK_LIBS vo_util Eigen3::Eigen nlohmann_json::nlohmann_json)
 
 if(VO_BENCH_BENCHMARKS)
