@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -94,6 +95,13 @@ nlohmann::json CameraJson(const Camera& c) {
           {"cx", c.cx},       {"cy", c.cy},         {"provenance", ToString(c.provenance)}};
 }
 
+// The camera's height above the road and where it comes from; null when the
+// dataset does not say.
+nlohmann::json CameraHeightJson(const std::optional<CameraHeight>& h) {
+  if (!h) return nullptr;
+  return {{"metres", h->metres}, {"source", h->source}};
+}
+
 nlohmann::json TagsJson(const std::vector<ConditionTag>& tags) {
   nlohmann::json j = nlohmann::json::array();
   for (const ConditionTag& t : tags) {
@@ -135,7 +143,8 @@ int RunInfo(int argc, char** argv) {
   const OpenedDataset opened = Open(a);
 
   nlohmann::json sequences = nlohmann::json::array();
-  TextTable table({"sequence", "split", "frames", "duration[s]", "GT length[m]", "camera", "fx", "provenance", "tags"});
+  TextTable table({"sequence", "split", "frames", "duration[s]", "GT length[m]", "camera", "fx", "provenance",
+                   "cam height[m]", "tags"});
   std::size_t total_frames = 0, with_gt = 0;
   double total_duration = 0, total_length = 0;
   for (const SequenceInfo& info : opened.selected) {
@@ -153,11 +162,12 @@ int RunInfo(int argc, char** argv) {
                          {"has_gt", s.has_gt},
                          {"gt_path_length_m", s.has_gt ? nlohmann::json(length) : nlohmann::json(nullptr)},
                          {"camera", CameraJson(s.camera)},
+                         {"camera_height", CameraHeightJson(s.camera_height)},
                          {"tags", TagsJson(s.tags)}});
     const std::string size = std::to_string(s.camera.width) + "x" + std::to_string(s.camera.height);
     table.AddRow({s.id, s.split, std::to_string(s.frames.size()), Fixed(duration, 3), s.has_gt ? Fixed(length, 3) : "n/a",
                   size, s.camera.has_intrinsics() ? Fixed(s.camera.fx, 2) : "n/a", ToString(s.camera.provenance),
-                  TagsText(s.tags)});
+                  s.camera_height ? Fixed(s.camera_height->metres, 3) : "n/a", TagsText(s.tags)});
   }
   if (format == "json") {
     const nlohmann::json j = {{"dataset", opened.loader->name()},
@@ -340,6 +350,7 @@ int RunConvert(int argc, char** argv) {
                             {"has_gt", s.has_gt},
                             {"poses_form", poses_form},
                             {"camera", CameraJson(s.camera)},
+                            {"camera_height", CameraHeightJson(s.camera_height)},
                             {"tags", TagsJson(s.tags)},
                             {"metadata", s.metadata},
                             {"files", files},

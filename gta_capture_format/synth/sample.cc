@@ -69,7 +69,12 @@ std::vector<SynthClipPlan> PlanSynthDataset(const SynthOptions& options) {
       plan.index_in_condition = k;
       plan.clip_number = static_cast<int>(plans.size());
       plan.route_seed = HashCombine(options.seed, (c->scene == SceneKind::kCity ? 0ULL : 1000ULL) + static_cast<std::uint64_t>(k));
-      plan.noise_seed = HashCombine(HashCombine(options.seed, 7000ULL), static_cast<std::uint64_t>(plan.clip_number));
+      // Sensor noise from (seed, condition, k), not from the clip's position in
+      // this dataset: `--conditions day,fog` renders exactly the day and fog
+      // clips of the full sample.
+      const auto condition_index = static_cast<std::uint64_t>(c - SynthConditions().data());
+      plan.noise_seed = HashCombine(HashCombine(HashCombine(options.seed, 7000ULL), condition_index),
+                                    static_cast<std::uint64_t>(k));
       const Scene scene = MakeSynthScene(plan, options);
       const CameraPath path = PlanCameraPath(scene, plan.route_seed, options.frames, options.rate_hz);
       plan.T_world_cam = path.T_world_cam;

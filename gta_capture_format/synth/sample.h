@@ -11,8 +11,9 @@
 // (camera_path.h) and written as GTA Euler angles in rotation order 2 (ZXY)
 // with GtaEulerFromCameraToWorld, so GtaCameraToWorld of the written angles
 // gives the planned pose back. Rendering runs over (clip, frame) jobs on
-// `jobs` threads; every frame is a function of (seed, clip, frame) only, so
-// the bytes do not depend on the thread count.
+// `jobs` threads; every frame is a function of (seed, condition, clip index k,
+// frame) only, so the bytes depend neither on the thread count nor on which
+// other conditions are rendered with it.
 
 #include <cstdint>
 #include <filesystem>

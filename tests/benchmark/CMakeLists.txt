@@ -6,6 +6,8 @@ target_compile_definitions(${VO_BENCH_TEST} PRIVATE
   VO_EXAMPLE_PLUGIN_NO_ENTRY="$<TARGET_FILE:example_oracle_plugin_no_entry>"
   VO_PYTHON_DIR="${PROJECT_SOURCE_DIR}/python")
 
+vo_bench_add_test(ground_scale_test SRCS ground_scale_test.cc LINK_LIBS vo_benchmark_backends)
+
 foreach(suite runner method_manifest)
   vo_bench_add_test(${suite}_test SRCS ${suite}_test.cc LINK_LIBS vo_benchmark)
   target_compile_definitions(${VO_BENCH_TEST} PRIVATE VO_BENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -12,6 +12,7 @@
 #include "benchmark/backends/oracle_backend.h"
 #include "benchmark/backends/process_backend.h"
 #include "benchmark/backends/shared_library_backend.h"
+#include "loaders/kitti_odometry.h"
 #include "util/input_error.h"
 #include "metrics/protocol.h"
 #include "metrics/synthetic_drive.h"
@@ -46,6 +47,7 @@ std::vector<Rigid3d> RunSequence(Backend& backend, const Sequence& sequence, boo
   begin.height = sequence.camera.height;
   begin.rate_hz = 10;
   begin.camera = sequence.camera;
+  begin.camera_height = sequence.camera_height;
   begin.sequence = pass_gt ? &sequence : nullptr;
   backend.BeginSequence(begin);
   std::vector<Rigid3d> relative;
@@ -534,6 +536,7 @@ KittiClip LoadKitti06Clip() {
   clip.sequence = SequenceFrom(clip.gt, "06");
   clip.sequence.dataset = "kitti";
   clip.sequence.camera = Camera{1226, 370, p[0], p[5], p[2], p[6], CameraProvenance::kCalibrated};
+  clip.sequence.camera_height = KittiCameraHeight();  // what the KITTI loaders set
   for (Frame& frame : clip.sequence.frames) {
     char name[16];
     std::snprintf(name, sizeof(name), "%06lld.png", static_cast<long long>(frame.index));
@@ -647,6 +650,73 @@ TEST(ClassicalBackend, Kitti06TwoViewOnlyWithoutTheWindowAdjustment) {
   EXPECT_LT(score.mean_rotation_error_deg, 0.3);
 }
 
+// classical-metric on the same 51 real frames, scored as the zerovo
+// protocol scores a metric method: no alignment at all, the trajectory in
+// metres from the road plane and KITTI's documented 1.65 m camera height.
+TEST(ClassicalMetricBackend, Kitti06First51FramesInMetresFromTheCameraHeight) {
+  VO_SKIP_WITHOUT_FIXTURES();
+  const KittiClip clip = LoadKitti06Clip();
+  ClassicalOptions options;
+  options.metric = true;
+  auto backend = MakeClassicalBackend(options);
+  EXPECT_EQ(backend->scale(), TranslationScale::kMetric);
+  const std::vector<Rigid3d> relative = RunSequence(*backend, clip.sequence, false);
+  ASSERT_EQ(relative.size(), 50u);
+  const SequenceEvaluation eval =
+      EvaluateSequence(clip.gt, ChainRelativePoses(relative), ZeroVoProtocol(), Alignment::kNone, "06");
+  EXPECT_FALSE(eval.privileged);
+  ASSERT_TRUE(eval.scores.ate.has_value());
+  ASSERT_TRUE(eval.scores.s_err.has_value());
+  double estimated_length = 0;
+  for (const Rigid3d& step : relative) estimated_length += step.translation.norm();
+  const ClassicalStats& stats = backend->stats();
+  std::cout << "classical-metric KITTI 06 (0-50), camera height 1.65 m: ATE " << *eval.scores.ate << " m, s_err "
+            << *eval.scores.s_err << ", path " << estimated_length << " m (GT 59.86 m); ground fits "
+            << stats.ground_fits << ", rejected " << stats.ground_rejected << ", unscaled steps "
+            << stats.unscaled_steps << ", fallbacks " << stats.fallbacks << "\n";
+  EXPECT_EQ(stats.fallbacks, 0u);
+  EXPECT_GE(stats.ground_fits, 40u);
+  EXPECT_LE(stats.unscaled_steps, 3u);
+  // Measured 2026-12-16: ATE 1.00 m, s_err 0.055, path 59.25 m (1.0 % short),
+  // 48 fits, 9 gated out. Bounds:
+  // - s_err < 0.08: the per-frame step-length error; ZeroVO, the paper's
+  //   best metric method, scores 0.07 on KITTI (Table 1), so a baseline
+  //   without learning that stays below 0.08 is in the range of the learned
+  //   ones; the margin over 0.055 covers other OpenCV/Ceres builds (RANSAC
+  //   draws differ).
+  // - ATE < 1.5 m (2.5 % of the 60 m path): a common scale error k gives an
+  //   ATE of ~k x 30 m (the mean distance from the start), so this holds the
+  //   scale to ~3 % together with the rotation drift the test above bounds.
+  // - the path length within 5 % of GT: no drift of the unit over the clip.
+  EXPECT_LT(*eval.scores.s_err, 0.08);
+  EXPECT_LT(*eval.scores.ate, 1.5);
+  EXPECT_NEAR(estimated_length / 59.86, 1.0, 0.05);
+}
+
+TEST(ClassicalMetricBackend, NeedsACameraHeight) {
+  VO_SKIP_WITHOUT_FIXTURES();
+  KittiClip clip = LoadKitti06Clip();
+  clip.sequence.camera_height.reset();
+  ClassicalOptions options;
+  options.metric = true;
+  auto backend = MakeClassicalBackend(options);
+  SequenceBegin begin;
+  begin.sequence_id = "06";
+  begin.width = 1226;
+  begin.height = 370;
+  begin.camera = clip.sequence.camera;
+  try {
+    backend->BeginSequence(begin);
+    ADD_FAILURE() << "expected a BackendError";
+  } catch (const BackendError& e) {
+    EXPECT_NE(std::string(e.what()).find("camera_height_m=METRES"), std::string::npos) << e.what();
+  }
+  // The option stands in for the dataset's height.
+  options.camera_height_m = 1.65;
+  auto given = MakeClassicalBackend(options);
+  EXPECT_NO_THROW(given->BeginSequence(begin));
+}
+
 TEST(ClassicalBackend, ParsesOptions) {
   const ClassicalOptions options = ParseClassicalOptions({{"window", "7"}, {"huber_px", "2.5"}});
   EXPECT_EQ(options.window, 7);
@@ -654,6 +724,16 @@ TEST(ClassicalBackend, ParsesOptions) {
   EXPECT_THROW(ParseClassicalOptions({{"windw", "7"}}), InputError);
   EXPECT_THROW(ParseClassicalOptions({{"window", "-1"}}), InputError);
   EXPECT_THROW(ParseClassicalOptions({{"huber_px", "0"}}), InputError);
+  // The metric keys exist only for classical-metric.
+  EXPECT_THROW(ParseClassicalOptions({{"camera_height_m", "1.6"}}), InputError);
+  const ClassicalOptions metric =
+      ParseClassicalOptions({{"camera_height_m", "1.6"}, {"scale_drift", "0.01"}, {"ground_min_points", "20"}}, "m.json", true);
+  EXPECT_TRUE(metric.metric);
+  EXPECT_EQ(metric.camera_height_m, 1.6);
+  EXPECT_EQ(metric.scale_filter.drift_per_frame, 0.01);
+  EXPECT_EQ(metric.ground_fit.min_points, 20u);
+  EXPECT_THROW(ParseClassicalOptions({{"camera_height_m", "12"}}, "m.json", true), InputError);
+  EXPECT_THROW(ParseClassicalOptions({{"camera_height_m", "-1"}}, "m.json", true), InputError);
 }
 
 }  // namespace

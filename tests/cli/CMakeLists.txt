@@ -13,6 +13,7 @@ vo_bench_add_cli_test(run_command_test SRCS run_command_test.cc LINK_LIBS vo_ben
 target_compile_definitions(${VO_BENCH_TEST} PRIVATE VO_BENCH_PYTHON_DIR="${PROJECT_SOURCE_DIR}/python"
   VO_EXAMPLE_PLUGIN="$<TARGET_FILE:example_oracle_plugin>")
 add_dependencies(${VO_BENCH_TEST} example_oracle_plugin)
+vo_bench_add_cli_test(sample_conditions_test SRCS sample_conditions_test.cc LINK_LIBS vo_benchmark nlohmann_json::nlohmann_json)
 vo_bench_add_cli_test(synth_command_test SRCS synth_command_test.cc LINK_LIBS vo_gta_capture_format)
 vo_bench_add_cli_test(report_command_test SRCS report_command_test.cc LINK_LIBS vo_reports)
 vo_bench_add_cli_test(tag_command_test SRCS tag_command_test.cc LINK_LIBS vo_benchmark vo_loaders nlohmann_json::nlohmann_json)

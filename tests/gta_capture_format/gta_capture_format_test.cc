@@ -285,8 +285,10 @@ TEST(GtaCaptureIo, RoundTripKeepsPosesTagsAndMatrices) {
   clip.frames[1].projection_matrix = view.transpose();
   clip.frames[2].vehicle_speed_mps.reset();
   clip.frames[3].game_time.clear();
+  clip.camera_height_m = 1.6;
   WriteGtaClip(dir, clip);
   const GtaClip back = ReadGtaClip(dir);
+  EXPECT_EQ(back.camera_height_m, 1.6);
 
   EXPECT_EQ(back.clip_id, "clip_a");
   EXPECT_EQ(back.rotation_order, GtaRotationOrder::kYXZ);
@@ -333,6 +335,7 @@ TEST(GtaCaptureIo, DatasetRoundTrip) {
   ASSERT_EQ(back.clips.size(), 2u);
   EXPECT_EQ(back.clips[1].frames.size(), 4u);
   EXPECT_EQ(back.clips[1].tags.road, "off_road");
+  EXPECT_FALSE(back.clips[1].camera_height_m.has_value());  // optional, absent unless written
   EXPECT_TRUE(fs::is_regular_file(root / "clips" / "b" / "clip.json"));
 }
 
@@ -356,6 +359,14 @@ TEST(GtaCaptureIo, ErrorsNameFileLineAndField) {
   WriteGtaClip(dir, MakeClip("c", 3));
   ReplaceInFile(dir / "frames.csv", "100000000,", "1e8,");
   EXPECT_EQ(ExpectInputError([&] { ReadGtaClip(dir); }), csv + ":3: t_ns '1e8'; expected an integer (nanoseconds)");
+
+  GtaClip tall = MakeClip("c", 3);
+  tall.camera_height_m = 1.5;
+  WriteGtaClip(dir, tall);
+  ReplaceInFile(dir / "clip.json", "\"camera_height_m\": 1.5", "\"camera_height_m\": 150");
+  EXPECT_EQ(ExpectInputError([&] { ReadGtaClip(dir); }),
+            (dir / "clip.json").string() +
+                ": field 'camera_height_m': 150; expected the camera's height above the road in metres, > 0 and <= 10");
 
   WriteGtaClip(dir, MakeClip("c", 3));
   ReplaceInFile(dir / "clip.json", "\"width\": 64", "\"width\": \"64\"");

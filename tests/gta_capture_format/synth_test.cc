@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <iostream>
 #include <iterator>
 #include <map>
 
@@ -18,6 +19,7 @@
 #include "gta_capture_format/validator.h"
 #include "loaders/gta.h"
 #include "loaders/loader.h"
+#include "metrics/segment_errors.h"
 #include "util/input_error.h"
 #include "tests/support/fixtures.h"
 
@@ -135,7 +137,7 @@ TEST_F(SynthSample, OffRoadClipsPitchAndRollCityClipsBarely) {
   }
 }
 
-TEST(SynthDeterminism, SameSeedSameBytesWithOneOrTwoThreadsOtherSeedOtherBytes) {
+TEST(SynthDeterminism, SameSeedSameBytesWithOneOrTwoThreadsAndAloneOtherSeedOtherBytes) {
   SynthOptions o = SmallOptions();
   o.frames = 3;
   o.conditions = {"night", "rain", "lens_raindrops", "off_road"};
@@ -158,6 +160,16 @@ TEST(SynthDeterminism, SameSeedSameBytesWithOneOrTwoThreadsOtherSeedOtherBytes) 
     const fs::path rows = fs::path("clips") / ("synth_" + c + "_00") / "frames.csv";
     EXPECT_EQ(Bytes(one / rows), Bytes(two / rows));
   }
+  // A clip does not depend on the other conditions rendered with it:
+  // `--conditions lens_raindrops` gives the lens_raindrops clip of the full set.
+  o.seed = SmallOptions().seed;
+  o.conditions = {"lens_raindrops"};
+  const fs::path alone = vo::testing::MakeTempDir("synth_alone");
+  WriteSynthDataset(alone, o);
+  for (int i = 0; i < o.frames; ++i) {
+    const fs::path image = fs::path("clips") / "synth_lens_raindrops_00" / GtaDefaultImagePath(i);
+    EXPECT_EQ(Bytes(alone / image), Bytes(one / image)) << image;
+  }
 }
 
 TEST(SynthMotionBlur, StillCameraKeepsTheImageMovingCameraSmearsIt) {
@@ -179,6 +191,30 @@ TEST(SynthMotionBlur, StillCameraKeepsTheImageMovingCameraSmearsIt) {
   const cv::Scalar bottom = cv::mean(diff(cv::Rect(0, 3 * o.height / 4, o.width, o.height / 4)));
   EXPECT_GT(bottom[1], 0.002);
   EXPECT_GT(bottom[1], top[1]);
+}
+
+// The sample `vo-bench run --dataset gta` renders: 25 s clips at 10 Hz, as
+// the ZeroVO paper's GTA clips, long enough that the protocol's 100 m
+// segments exist on every clip of every condition, so t_err and r_err are
+// defined everywhere (planning only: no pixel is rendered).
+TEST(SynthDefaultSample, EveryClipIsLongEnoughForTheSegmentMetrics) {
+  const SynthOptions o;
+  EXPECT_EQ(o.frames, 250);
+  EXPECT_EQ(o.rate_hz, 10.0);
+  const std::vector<SynthClipPlan> plans = PlanSynthDataset(o);
+  ASSERT_EQ(plans.size(), DefaultSampleConditions().size() * static_cast<std::size_t>(o.clips_per_condition));
+  for (const SynthClipPlan& plan : plans) {
+    Trajectory gt;
+    gt.poses = plan.T_world_cam;
+    ASSERT_EQ(gt.poses.size(), 250u) << plan.clip.clip_id;
+    const double length = PathDistances(gt).back();
+    std::size_t of_100m = 0;
+    for (const SegmentError& e : ComputeSegmentErrors(gt, gt)) of_100m += e.length_m == 100 ? 1 : 0;
+    std::cout << plan.clip.clip_id << ": " << length << " m, " << of_100m << " segments of 100 m\n";
+    // 5 m/s at least (the slowest off-road pace) over 24.9 s: > 120 m.
+    EXPECT_GT(length, 120.0) << plan.clip.clip_id;
+    EXPECT_GE(of_100m, 2u) << plan.clip.clip_id;
+  }
 }
 
 TEST(SynthOptionsCheck, RejectsBadValuesNamingTheOption) {

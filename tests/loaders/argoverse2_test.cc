@@ -182,6 +182,13 @@ TEST_F(Argoverse2Test, RingFrontCenterTrajectoryMatchesTheDecodedTables) {
   EXPECT_EQ(seq.camera.provenance, CameraProvenance::kCalibrated);
 
   const CsvPose& ego_cam = sensors_.at("ring_front_center");
+  // Camera height: egovehicle_SE3_sensor tz_m of the camera plus the rear
+  // axle's ~0.33 m above the ground (the egovehicle origin).
+  ASSERT_TRUE(seq.camera_height.has_value());
+  EXPECT_DOUBLE_EQ(seq.camera_height->metres, ego_cam.t.z() + 0.33);
+  EXPECT_GT(seq.camera_height->metres, 1.5);
+  EXPECT_LT(seq.camera_height->metres, 2.2);
+  EXPECT_NE(seq.camera_height->source.find("egovehicle_SE3_sensor"), std::string::npos);
   const Eigen::Isometry3d T_ego_cam = ToIsometry(ego_cam.q, ego_cam.t);
   const std::vector<Eigen::Isometry3d> T_city_ego = {
       ToIsometry(poses_[5].q, poses_[5].t), Interpolate(poses_[100], poses_[101], stamps_[2]),

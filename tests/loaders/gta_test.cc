@@ -44,6 +44,8 @@ fs::path MakeDataset() {
   GtaDataset dataset;
   dataset.manifest.name = "test";
   dataset.clips.push_back(MakeClip("night_rain", 4, 90, "THUNDER", "23:10:00"));
+  dataset.clips.back().capture_tool = "DeepGTAV";
+  dataset.clips.back().camera_height_m = 1.8;
   dataset.clips.back().tags.road = "on_road";
   dataset.clips.back().tags.lens = "raindrops";
   dataset.clips.push_back(MakeClip("day_clear", 3, 90, "EXTRASUNNY", "12:00:00"));
@@ -118,6 +120,10 @@ TEST(GtaLoader, SequenceFramesPosesCameraAndTags) {
     EXPECT_EQ(tag.source, TagSource::kCaptureMetadata);
     EXPECT_EQ(tag.evidence, "clip.json tags." + tag.key);
   }
+  ASSERT_TRUE(seq.camera_height.has_value());
+  EXPECT_EQ(seq.camera_height->metres, 1.8);
+  EXPECT_EQ(seq.camera_height->source, "clip.json camera_height_m (capture tool DeepGTAV)");
+  EXPECT_FALSE(loader->LoadSequence("day_clear").camera_height.has_value());  // not in its clip.json
   EXPECT_EQ(seq.metadata["game_weather"], "THUNDER");
   EXPECT_EQ(seq.metadata["rotation_order"], "ZXY");
   EXPECT_EQ(seq.GroundTruth().poses.size(), 4u);

@@ -114,6 +114,10 @@ TEST(KittiOdometry, LoadsRealSeq06Frames) {
   EXPECT_EQ(seq.Tag("weather"), "clear");
   EXPECT_EQ(seq.Tag("location"), "karlsruhe");
   EXPECT_EQ(seq.metadata["raw_drive"], "2011_09_30_drive_0020");
+  // KITTI's documented rig: the cameras 1.65 m above the ground.
+  ASSERT_TRUE(seq.camera_height.has_value());
+  EXPECT_EQ(seq.camera_height->metres, 1.65);
+  EXPECT_NE(seq.camera_height->source.find("KITTI sensor setup"), std::string::npos);
 
   const std::vector<SequenceInfo> infos = loader.ListSequences();
   ASSERT_EQ(infos.size(), 1u);

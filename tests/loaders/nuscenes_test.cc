@@ -254,6 +254,11 @@ TEST(NuScenesLoader, LyftFixtureTables) {
   EXPECT_DOUBLE_EQ(s.camera.cx, 957.849065461);
   EXPECT_DOUBLE_EQ(s.camera.cy, 539.672710373);
   EXPECT_EQ(s.camera.provenance, CameraProvenance::kCalibrated);
+  // calibrated_sensor 8e73e320... translation z: the ego frame is the rear
+  // axle centre projected onto the ground, so z is the height above it.
+  ASSERT_TRUE(s.camera_height.has_value());
+  EXPECT_DOUBLE_EQ(s.camera_height->metres, 1.6584901808053665);
+  EXPECT_NE(s.camera_height->source.find("calibrated_sensor.translation z of CAM_FRONT"), std::string::npos);
   // ego_pose c8cc0f98... * calibrated_sensor 8e73e320..., numbers copied from the JSON rows.
   const Eigen::Matrix4d world_ego = Transform(0.9771074820865069, 0.02441896418134605, 0.0005714443495801867,
                                               -0.21133943335362704,
