@@ -35,8 +35,13 @@ inline constexpr const char* kSynthCaptureTool = "vo-bench synth";
 inline constexpr GtaRotationOrder kSynthRotationOrder = GtaRotationOrder::kZXY;
 
 struct SynthOptions {
-  int clips_per_condition = 2;
-  int frames = 250;  // per clip: 25 s at 10 Hz, as the ZeroVO paper's GTA clips
+  // One 25 s clip per condition at 10 Hz, as the ZeroVO paper's GTA clips:
+  // long enough for the protocol's 100 m segments, and a sample that renders
+  // (~0.1 CPU-s a frame) and runs two CPU pipelines within the README demo's
+  // budget. Clip k of every on-road condition drives the same route, so even
+  // one clip each compares conditions on paired drives.
+  int clips_per_condition = 1;
+  int frames = 250;
   int width = 640;
   int height = 384;
   std::uint64_t seed = 1;
