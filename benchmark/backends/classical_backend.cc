@@ -226,6 +226,12 @@ bool RefineWindow(std::deque<WindowFrame>& window, const Intrinsics& k, const Cl
   }
   // Gauge: the first pose fixed, and the second's translation kept on the
   // sphere of its current length (the first step's length fixes the scale).
+  // Both frames must be seen by a kept point: Ceres aborts the process when
+  // a block that no residual uses is set constant (seen on a snow clip,
+  // where every long track started after the window's first frame).
+  if (!problem.HasParameterBlock(rotations[0].data()) || !problem.HasParameterBlock(translations[1].data())) {
+    return false;
+  }
   problem.SetParameterBlockConstant(rotations[0].data());
   problem.SetParameterBlockConstant(translations[0].data());
   const double first_step =
