@@ -39,3 +39,7 @@ if(VO_BENCH_BENCHMARKS)
   target_link_libraries(vo_bench_nuscenes_index PRIVATE vo_loaders)
   vo_bench_set_warnings(vo_bench_nuscenes_index)
 endif()
+
+# Image-derived condition tags (vo-bench tag): OpenCV measures per frame and
+# over a window of frames, their cache, and how they meet dataset labels.
+add_subdirectory(conditions)
