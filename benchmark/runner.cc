@@ -500,26 +500,40 @@ Alignment ScoringAlignment(TranslationScale scale) {
   return scale == TranslationScale::kMetric ? Alignment::kNone : Alignment::kPerFrameScale;
 }
 
+RunPlan PlanRun(const RunOptions& o, const MethodManifest& method) {
+  if (o.shard_count == 0 || o.shard_index >= o.shard_count) {
+    throw InputError("--shard: expected i/n with 0 <= i < n");
+  }
+  if (method.kind == MethodKind::kPredictions && o.predictions_dir.empty()) {
+    throw InputError("method " + method.name + " scores trajectory files: give --predictions DIR");
+  }
+  RunPlan plan;
+  plan.loader = OpenDataset(o.dataset_root, o.dataset_kind, o.loader_options);
+  if (method.colour && method.kind != MethodKind::kPredictions) plan.loader->PreferColour();
+  std::vector<SequenceInfo> listed = plan.loader->ListSequences();
+  AttachCachedTags(o, *plan.loader, listed);
+  plan.selected = SelectRequiredSequences(listed, o.selection,
+                                          o.dataset_root.string() + " (" + plan.loader->name() + ")");
+  return plan;
+}
+
 RunSummary RunBenchmark(const RunOptions& o, const MethodManifest& method, const BackendFactory& factory,
                         ResultsStore& store) {
+  return RunBenchmark(o, method, factory, store, PlanRun(o, method));
+}
+
+RunSummary RunBenchmark(const RunOptions& o, const MethodManifest& method, const BackendFactory& factory,
+                        ResultsStore& store, RunPlan plan) {
   const auto started = Clock::now();
   auto report = [&](const std::string& line, bool transient) {
     if (o.progress) o.progress(line, transient);
   };
-  if (o.shard_count == 0 || o.shard_index >= o.shard_count) {
-    throw InputError("--shard: expected i/n with 0 <= i < n");
-  }
-  const std::unique_ptr<DatasetLoader> loader = OpenDataset(o.dataset_root, o.dataset_kind, o.loader_options);
-  if (method.colour && method.kind != MethodKind::kPredictions) loader->PreferColour();
-  std::vector<SequenceInfo> listed = loader->ListSequences();
-  AttachCachedTags(o, *loader, listed);
-  std::vector<SequenceInfo> selected = SelectSequences(listed, o.selection);
+  const std::unique_ptr<DatasetLoader> loader = std::move(plan.loader);
+  const std::vector<SequenceInfo>& selected = plan.selected;
+  // A shard may be empty (more shards than sequences); the selection is not.
   std::vector<SequenceInfo> mine;
   for (std::size_t i = 0; i < selected.size(); ++i) {
     if (i % o.shard_count == o.shard_index) mine.push_back(selected[i]);
-  }
-  if (method.kind == MethodKind::kPredictions && o.predictions_dir.empty()) {
-    throw InputError("method " + method.name + " scores trajectory files: give --predictions DIR");
   }
   const RunRecord run = MakeRunRecord(o, method, loader->name(), mine.size());
 

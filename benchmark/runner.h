@@ -82,10 +82,25 @@ std::atomic<bool>& StopRequested();
 // per-frame GT scale (privileged, the paper's grey rows).
 Alignment ScoringAlignment(TranslationScale scale);
 
+// What a run will work on, decided before the store is opened or the method
+// started: the dataset opened and the selected sequences (all shards).
+struct RunPlan {
+  std::unique_ptr<DatasetLoader> loader;
+  std::vector<SequenceInfo> selected;
+};
+
+// Opens the dataset and selects the sequences. Throws InputError for a bad
+// dataset, shard or manifest, OptionError (exit 2) for a selection that
+// selects nothing (SelectRequiredSequences), so a typo stores no run.
+RunPlan PlanRun(const RunOptions& options, const MethodManifest& method);
+
 // Runs `method` over every selected sequence, scores each under the protocol
 // (metric output: no alignment; up-to-scale: per-frame GT scale, privileged)
 // and stores it. A backend failure costs only that sequence. Throws
 // InputError only for problems found before any work (dataset, manifest).
+RunSummary RunBenchmark(const RunOptions& options, const MethodManifest& method, const BackendFactory& factory,
+                        ResultsStore& store, RunPlan plan);
+// PlanRun, then the above.
 RunSummary RunBenchmark(const RunOptions& options, const MethodManifest& method, const BackendFactory& factory,
                         ResultsStore& store);
 

@@ -65,11 +65,9 @@ OpenedDataset Open(const DatasetArgs& a) {
   OpenedDataset opened;
   opened.loader = OpenDataset(a.path, a.kind, options);
   const std::vector<SequenceInfo> all = opened.loader->ListSequences();
-  for (const std::string& id : a.sequences) {
-    const bool known = std::any_of(all.begin(), all.end(), [&](const SequenceInfo& s) { return s.id == id; });
-    if (!known) throw InputError("--sequence " + id + ": no such sequence in " + a.path + " (" + opened.loader->name() + ")");
-  }
-  opened.selected = SelectSequences(all, selection);
+  const bool selects = !selection.ids.empty() || !selection.splits.empty() || !selection.tags.empty();
+  opened.selected =
+      selects ? SelectRequiredSequences(all, selection, a.path + " (" + opened.loader->name() + ")") : all;
   return opened;
 }
 
@@ -244,7 +242,7 @@ int RunConvert(int argc, char** argv) {
   app.add_option("--out", out_dir, "output folder (created; must be empty if it exists)")->required();
   if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
   const OpenedDataset opened = Open(a);
-  if (opened.selected.empty()) throw InputError(a.path + ": no sequence matches the selection; nothing to convert");
+  if (opened.selected.empty()) throw InputError(a.path + ": the dataset lists no sequence; nothing to convert");
 
   // File names first, so a collision is refused before anything is written.
   std::map<std::string, std::string> name_owner;  // sanitized name -> id

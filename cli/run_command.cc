@@ -259,6 +259,9 @@ int RunRun(int argc, char** argv) {
   if (const std::optional<int> exit = ParseRunInvocation(argc, argv, run)) return *exit;
   RunOptions& options = run.options;
   const MethodManifest& method = run.method;
+  // The dataset and the selection first: a typo in --sequence or --tag
+  // starts no method and creates no store.
+  RunPlan plan = PlanRun(options, method);
   // Fails here, before any work, if something the method needs is missing.
   const BackendFactory factory = MakeBackendFactory(method, run.log);
 
@@ -274,7 +277,7 @@ int RunRun(int argc, char** argv) {
                method.name.c_str(), options.dataset_root.c_str(), options.dataset_kind.c_str(),
                options.protocol->Id().c_str(), run.intrinsics.c_str(), DescribeStoreLocation(run.db).c_str(),
                logs ? ", log " : "", logs ? fs::absolute(run.log).c_str() : "");
-  const RunSummary summary = RunBenchmark(options, method, factory, store);
+  const RunSummary summary = RunBenchmark(options, method, factory, store, std::move(plan));
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
   if (tty) std::fprintf(stderr, "\r\033[K");

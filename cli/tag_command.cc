@@ -201,14 +201,11 @@ int RunTag(int argc, char** argv) {
   if (loader) {
     dataset_name = loader->name();
     const std::vector<SequenceInfo> all = loader->ListSequences();
-    for (const std::string& id : sequences) {
-      if (std::none_of(all.begin(), all.end(), [&](const SequenceInfo& s) { return s.id == id; })) {
-        throw InputError("--sequence " + id + ": no such sequence in " + path + " (" + loader->name() + ")");
-      }
-    }
     SequenceSelection selection;
     selection.ids = sequences;
-    for (const SequenceInfo& info : SelectSequences(all, selection)) ids.push_back(info.id);
+    for (const SequenceInfo& info : SelectRequiredSequences(all, selection, path + " (" + loader->name() + ")")) {
+      ids.push_back(info.id);
+    }
   } else {
     if (!options.empty()) throw InputError(path + ": a folder of images takes no --loader-option");
     ids.push_back(cond::ImageFolderSequence(path).id);

@@ -114,12 +114,8 @@ int RunValidate(int argc, char** argv) {
     SequenceSelection selection;
     selection.ids = sequences;
     const std::vector<SequenceInfo> all = loader->ListSequences();
-    for (const std::string& id : sequences) {
-      if (std::none_of(all.begin(), all.end(), [&](const SequenceInfo& s) { return s.id == id; })) {
-        throw InputError("--sequence " + id + ": no such sequence in " + path + " (" + loader->name() + ")");
-      }
-    }
-    const std::vector<SequenceInfo> selected = SelectSequences(all, selection);
+    const std::vector<SequenceInfo> selected =
+        sequences.empty() ? all : SelectRequiredSequences(all, selection, path + " (" + loader->name() + ")");
     const fs::path tag_cache_dir = conditions::TagCacheDir(tag_cache, loader->name(), path, loader_opts);
     if (all.empty()) findings.push_back({"", {IssueSeverity::kError, path, 0, -1, "no sequences found"}});
 
@@ -144,6 +140,8 @@ int RunValidate(int argc, char** argv) {
         findings.push_back({info.id, issue});
       }
     }
+  } catch (const OptionError&) {
+    throw;  // a selection typo is a usage error, not a finding
   } catch (const InputError& e) {
     findings.push_back({"", IssueFromError(e)});
   }

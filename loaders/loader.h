@@ -73,4 +73,13 @@ struct SequenceSelection {
 };
 std::vector<SequenceInfo> SelectSequences(const std::vector<SequenceInfo>& all, const SequenceSelection& selection);
 
+// SelectSequences for a command the user typed a selection into: a
+// selection that names something the dataset does not have, or selects
+// nothing, is a usage error (OptionError, exit 2) before any work, never an
+// empty run. The message names the option and the value and lists what
+// exists: the closest sequence ids ("did you mean"), the splits, the values
+// the tag key takes (or the tag keys). `dataset` names the dataset in it.
+std::vector<SequenceInfo> SelectRequiredSequences(const std::vector<SequenceInfo>& all,
+                                                  const SequenceSelection& selection, const std::string& dataset);
+
 }  // namespace vo

@@ -1,6 +1,7 @@
 #include "loaders/loader.h"
 
 #include <algorithm>
+#include <set>
 
 #include "loaders/argoverse2.h"
 #include "loaders/gta.h"
@@ -8,6 +9,7 @@
 #include "loaders/kitti_raw.h"
 #include "loaders/nuscenes.h"
 #include "loaders/youtube.h"
+#include "util/did_you_mean.h"
 #include "util/input_error.h"
 
 namespace vo {
@@ -69,6 +71,78 @@ std::vector<SequenceInfo> SelectSequences(const std::vector<SequenceInfo>& all, 
   std::vector<SequenceInfo> selected;
   for (const SequenceInfo& info : all) {
     if (selection.Matches(info)) selected.push_back(info);
+  }
+  return selected;
+}
+
+namespace {
+
+template <typename Container>
+std::vector<std::string> Listed(const Container& values, std::size_t max) {
+  std::vector<std::string> out;
+  for (const std::string& v : values) {
+    if (out.size() == max) {
+      out.push_back("... (" + std::to_string(values.size()) + " in all)");
+      break;
+    }
+    out.push_back(v);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<SequenceInfo> SelectRequiredSequences(const std::vector<SequenceInfo>& all,
+                                                  const SequenceSelection& selection, const std::string& dataset) {
+  if (all.empty()) throw InputError(dataset + ": the dataset lists no sequence; expected at least one to work on");
+  std::vector<std::string> ids;
+  std::set<std::string> splits;
+  std::map<std::string, std::set<std::string>> tag_values;
+  for (const SequenceInfo& info : all) {
+    ids.push_back(info.id);
+    splits.insert(info.split);
+    for (const ConditionTag& t : info.tags) tag_values[t.key].insert(t.value);
+  }
+  for (const std::string& id : selection.ids) {
+    if (std::find(ids.begin(), ids.end(), id) != ids.end()) continue;
+    const std::vector<std::string> close = ClosestNames(id, ids);
+    std::string message = "no such sequence in " + dataset + " (" + std::to_string(ids.size()) + " sequences";
+    message += close.empty() ? ": " + JoinAlternatives(Listed(ids, 8)) + ")" : "); " + DidYouMean(id, ids);
+    throw OptionError("--sequence", id, message);
+  }
+  for (const std::string& split : selection.splits) {
+    if (splits.count(split) > 0) continue;
+    const std::vector<std::string> known(splits.begin(), splits.end());
+    std::string message = "no sequence of that split in " + dataset + "; splits: " + JoinAlternatives(known, "and");
+    if (const std::string hint = DidYouMean(split, known); !hint.empty()) message += "; " + hint;
+    throw OptionError("--split", split, message);
+  }
+  for (const auto& [key, value] : selection.tags) {
+    const auto it = tag_values.find(key);
+    if (it == tag_values.end()) {
+      std::vector<std::string> keys;
+      for (const auto& [k, values] : tag_values) keys.push_back(k);
+      std::string message = "no sequence of " + dataset + " has the tag " + key + "; " +
+                            (keys.empty() ? std::string("its sequences carry no tags")
+                                          : "tags: " + JoinAlternatives(keys, "and"));
+      if (const std::string hint = DidYouMean(key, keys); !hint.empty()) message += "; " + hint;
+      throw OptionError("--tag", key + "=" + value, message);
+    }
+    if (it->second.count(value) > 0) continue;
+    const std::vector<std::string> known(it->second.begin(), it->second.end());
+    std::string message = "no sequence of " + dataset + " has " + key + "=" + value + "; " + key + " takes " +
+                          JoinAlternatives(Listed(known, 12));
+    if (const std::string hint = DidYouMean(value, known); !hint.empty()) message += "; " + hint;
+    throw OptionError("--tag", key + "=" + value, message);
+  }
+  std::vector<SequenceInfo> selected = SelectSequences(all, selection);
+  if (selected.empty()) {
+    // Each part exists, but no sequence has all of them.
+    std::string parts;
+    for (const std::string& s : selection.splits) parts += (parts.empty() ? "" : " ") + std::string("--split ") + s;
+    for (const std::string& s : selection.ids) parts += (parts.empty() ? "" : " ") + std::string("--sequence ") + s;
+    for (const auto& [k, v] : selection.tags) parts += (parts.empty() ? "" : " ") + std::string("--tag ") + k + "=" + v;
+    throw OptionError(parts, "", "no sequence of " + dataset + " matches all of these; each matches some alone");
   }
   return selected;
 }

@@ -138,7 +138,7 @@ TEST(DatasetsCommand, InfoGivesFramesDurationAndGtPathLength) {
   EXPECT_THAT(t.output, HasSubstr("time_of_day=day weather=clear location=karlsruhe"));
 
   const testing::CommandResult bad = RunVoBench("datasets info " + Quoted(root) + " --sequence 07");
-  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_EQ(bad.exit_code, 2);  // a selection typo is a usage error
   EXPECT_THAT(bad.output, HasSubstr("--sequence 07: no such sequence"));
 }
 

@@ -1,0 +1,3 @@
+foreach(suite did_you_mean)
+  vo_bench_add_test(${suite}_test SRCS ${suite}_test.cc LINK_LIBS vo_util)
+endforeach()
