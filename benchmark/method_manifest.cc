@@ -1,9 +1,11 @@
 #include "benchmark/method_manifest.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
 #include <set>
 
+#include "util/did_you_mean.h"
 #include "util/input_error.h"
 
 #ifndef VO_BENCH_METHODS_DIR
@@ -195,14 +197,22 @@ std::vector<fs::path> MethodSearchPath() {
 MethodManifest FindMethodManifest(const std::string& name) {
   if (name.find('/') != std::string::npos && fs::is_regular_file(name)) return ReadMethodManifest(name);
   std::string searched;
+  std::vector<std::string> known;  // manifest names (file stems), for the suggestion
   for (const fs::path& dir : MethodSearchPath()) {
     const fs::path file = dir / (name + ".json");
     std::error_code ec;
     if (fs::is_regular_file(file, ec)) return ReadMethodManifest(file);
     searched += (searched.empty() ? "" : ", ") + dir.string();
+    if (!fs::is_directory(dir, ec)) continue;
+    for (const auto& entry : fs::directory_iterator(dir, ec)) {
+      if (entry.path().extension() == ".json") known.push_back(entry.path().stem().string());
+    }
   }
-  throw InputError("--method " + name + ": no manifest " + name + ".json in " + searched +
-                   " (add a folder with VO_BENCH_METHODS_PATH; `vo-bench methods` lists what is there)");
+  std::sort(known.begin(), known.end());
+  const std::string hint = DidYouMean(name, known);
+  throw OptionError("--method", name, "no manifest " + name + ".json in " + searched +
+                                          (hint.empty() ? "" : "; " + hint) +
+                                          " (add a folder with VO_BENCH_METHODS_PATH; `vo-bench methods` lists what is there)");
 }
 
 std::vector<MethodManifest> ListMethodManifests() {

@@ -19,6 +19,7 @@
 #include "cli/table.h"
 #include "loaders/loader.h"
 #include "loaders/youtube.h"
+#include "util/did_you_mean.h"
 #include "util/input_error.h"
 #include "metrics/trajectory_io.h"
 #include "vo_bench/version.h"
@@ -117,7 +118,7 @@ int RunList(int argc, char** argv) {
     std::printf("%s\n", j.dump(2).c_str());
     return kExitOk;
   }
-  if (format != "table") throw InputError("--format: '" + format + "'; expected table or json");
+  if (format != "table") throw OptionError("--format", format, ExpectedNames(format, {"table", "json"}));
   for (const LoaderRegistration& r : LoaderRegistry()) std::printf("%-12s %s\n", r.name.c_str(), r.description.c_str());
   return kExitOk;
 }
@@ -129,7 +130,7 @@ int RunInfo(int argc, char** argv) {
   AddDatasetOptions(app, a);
   app.add_option("--format", format, "output: table or json")->capture_default_str();
   if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
-  if (format != "table" && format != "json") throw InputError("--format: '" + format + "'; expected table or json");
+  if (format != "table" && format != "json") throw OptionError("--format", format, ExpectedNames(format, {"table", "json"}));
   const OpenedDataset opened = Open(a);
 
   nlohmann::json sequences = nlohmann::json::array();
@@ -228,7 +229,9 @@ int RunDatasets(int argc, char** argv) {
   const int n = static_cast<int>(args.size());
   if (std::strcmp(argv[1], "list") == 0) return RunList(n, args.data());
   if (std::strcmp(argv[1], "info") == 0) return RunInfo(n, args.data());
-  std::fprintf(stderr, "vo-bench datasets: unknown subcommand '%s'\n%s", argv[1], usage.c_str());
+  const std::string hint = DidYouMean(argv[1], {"list", "info"});
+  std::fprintf(stderr, "vo-bench datasets: unknown subcommand '%s'%s\n%s", argv[1], hint.empty() ? "" : ("; " + hint).c_str(),
+               usage.c_str());
   return kExitUsage;
 }
 

@@ -14,6 +14,7 @@
 #include "cli/commands.h"
 #include "cli/table.h"
 #include "metrics/evaluation_json.h"
+#include "util/did_you_mean.h"
 #include "util/input_error.h"
 #include "util/number_format.h"
 #include "metrics/protocol.h"
@@ -78,7 +79,7 @@ struct ScoredPair {
 
 TrajectoryFormat FormatOption(const std::string& name, const char* option) {
   const std::optional<TrajectoryFormat> format = ParseTrajectoryFormat(name);
-  if (!format) throw OptionError(option, name, "unknown format; expected auto, kitti, tum or euroc");
+  if (!format) throw OptionError(option, name, "unknown format; " + ExpectedNames(name, {"auto", "kitti", "tum", "euroc"}));
   return *format;
 }
 
@@ -95,11 +96,12 @@ std::string Number(double value) {
 Settings MakeSettings(const EvalOptions& o, const CLI::App& app) {
   Settings s;
   s.protocol = FindProtocol(o.protocol);
-  if (s.protocol == nullptr) throw OptionError("--protocol", o.protocol, "unknown protocol; expected zerovo, kitti or evo");
+  if (s.protocol == nullptr) throw OptionError("--protocol", o.protocol, "unknown protocol; " + ExpectedNames(o.protocol, ProtocolNames()));
   const std::optional<Alignment> alignment = ParseAlignment(o.alignment);
   if (!alignment) {
     throw OptionError("--align", o.alignment,
-                      "unknown alignment; expected none, scale, scale-7dof, se3, sim3, posyaw or per-frame-scale");
+                      "unknown alignment; " + ExpectedNames(o.alignment, AlignmentNames()) +
+                          " (kitti-odom-eval's 6dof and 7dof are se3 and sim3)");
   }
   AlignmentOptions& a = s.evaluation.alignment;
   a.mode = *alignment;
@@ -118,19 +120,19 @@ Settings MakeSettings(const EvalOptions& o, const CLI::App& app) {
   bool rpe_set = false;
   if (app.count("--rpe-unit") > 0) {
     const std::optional<RpeUnit> unit = ParseRpeUnit(o.rpe_unit);
-    if (!unit) throw OptionError("--rpe-unit", o.rpe_unit, "unknown unit; expected frames, m, deg or rad");
+    if (!unit) throw OptionError("--rpe-unit", o.rpe_unit, "unknown unit; " + ExpectedNames(o.rpe_unit, {"frames", "m", "deg", "rad"}));
     rpe.unit = *unit;
     rpe_set = true;
   }
   if (app.count("--rpe-pairs") > 0) {
     const std::optional<RpePairs> pairs = ParseRpePairs(o.rpe_pairs);
-    if (!pairs) throw OptionError("--rpe-pairs", o.rpe_pairs, "expected consecutive or all");
+    if (!pairs) throw OptionError("--rpe-pairs", o.rpe_pairs, ExpectedNames(o.rpe_pairs, {"consecutive", "all"}));
     rpe.pairs = *pairs;
     rpe_set = true;
   }
   if (app.count("--rpe-pairs-from") > 0) {
     const std::optional<RpePairsFrom> from = ParseRpePairsFrom(o.rpe_pairs_from);
-    if (!from) throw OptionError("--rpe-pairs-from", o.rpe_pairs_from, "expected est or gt");
+    if (!from) throw OptionError("--rpe-pairs-from", o.rpe_pairs_from, ExpectedNames(o.rpe_pairs_from, {"est", "gt"}));
     rpe.pairs_from = *from;
     rpe_set = true;
   }
@@ -167,7 +169,7 @@ Settings MakeSettings(const EvalOptions& o, const CLI::App& app) {
     }
     p.max_interpolation_gap_ns = SecondsToNs(o.max_interpolation_gap_s);
   }
-  if (o.format != "table" && o.format != "json") throw OptionError("--format", o.format, "expected table or json");
+  if (o.format != "table" && o.format != "json") throw OptionError("--format", o.format, ExpectedNames(o.format, {"table", "json"}));
   return s;
 }
 

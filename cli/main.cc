@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "cli/commands.h"
+#include "util/did_you_mean.h"
 #include "util/memory_tuning.h"
 #include "util/input_error.h"
 #include "vo_bench/version.h"
@@ -77,7 +78,10 @@ int main(int argc, char** argv) {
       return vo::cli::kExitInputError;
     }
   }
-  std::fprintf(stderr, "vo-bench: unknown command '%s'\n\n", argv[1]);
+  std::vector<std::string> names;
+  for (const vo::cli::Command& command : Commands()) names.push_back(command.name);
+  const std::string hint = vo::DidYouMean(argv[1], names);
+  std::fprintf(stderr, "vo-bench: unknown command '%s'%s\n\n", argv[1], hint.empty() ? "" : ("; " + hint).c_str());
   PrintUsage(stderr);
   return vo::cli::kExitUsage;
 }

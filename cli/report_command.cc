@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -9,6 +10,7 @@
 #include "cli/arguments.h"
 #include "cli/commands.h"
 #include "benchmark/results_store.h"
+#include "util/did_you_mean.h"
 #include "util/input_error.h"
 #include "reports/report.h"
 
@@ -36,10 +38,8 @@ std::vector<std::string> SplitCommas(const std::vector<std::string>& values) {
 void CheckKnown(const std::vector<std::string>& wanted, const std::vector<std::string>& known, const char* option) {
   for (const std::string& w : wanted) {
     if (std::find(known.begin(), known.end(), w) != known.end()) continue;
-    std::string list;
-    for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
-    throw InputError(std::string(option) + " " + w + ": no run of that name in the store; expected one of: " +
-                     (list.empty() ? "(the store has no runs)" : list));
+    throw OptionError(option, w, "no run of that name in the store; " +
+                                     (known.empty() ? std::string("the store has no runs") : ExpectedNames(w, known)));
   }
 }
 
@@ -69,7 +69,9 @@ int RunReport(int argc, char** argv) {
   if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
   reports::ReportOptions options;
   options.leaderboard.protocol = FindProtocol(protocol_name);
-  if (options.leaderboard.protocol == nullptr) throw InputError("--protocol " + protocol_name + ": expected zerovo or kitti");
+  if (options.leaderboard.protocol == nullptr) {
+    throw OptionError("--protocol", protocol_name, "unknown protocol; " + ExpectedNames(protocol_name, ProtocolNames()));
+  }
   if (format_name.empty()) {
     const std::string ext = fs::path(out).extension().string();
     format_name = ext == ".html" || ext == ".htm" ? "html"
@@ -79,9 +81,13 @@ int RunReport(int argc, char** argv) {
                                                   : "md";
   }
   const std::optional<reports::Format> format = reports::ParseFormat(format_name);
-  if (!format) throw InputError("--format " + format_name + ": expected md, tex, html, csv or json");
-  if (!reports::IsMetricName(metric)) throw InputError("--metric " + metric + ": expected ate, t_err, r_err or s_err");
-  options.metric = metric;
+  if (!format) throw OptionError("--format", format_name, ExpectedNames(format_name, {"md", "tex", "html", "csv", "json"}));
+  // Metric names in any case (--metric ATE).
+  const std::vector<std::string>& metrics = reports::MetricNames();
+  const auto named = std::find_if(metrics.begin(), metrics.end(),
+                                  [&](const std::string& m) { return CanonicalName(m) == CanonicalName(metric); });
+  if (named == metrics.end()) throw OptionError("--metric", metric, ExpectedNames(metric, metrics));
+  options.metric = *named;
   options.by_tags = SplitCommas(by);
   for (const std::string& group : by) options.breakdowns.push_back(SplitCommas({group}));
   options.sequences = sequences || *format == reports::Format::kHtml;

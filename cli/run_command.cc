@@ -22,6 +22,7 @@
 #include "benchmark/runner.h"
 #include "gta_capture_format/capture_io.h"
 #include "gta_capture_format/synth/sample.h"
+#include "util/did_you_mean.h"
 #include "util/input_error.h"
 #include "metrics/scores.h"
 #include "util/number_format.h"
@@ -239,7 +240,9 @@ std::optional<int> ParseRunInvocation(int argc, char** argv, RunInvocation& out)
   ApplyMethodOptions(method_options, method);
   options.dataset_root = ResolveDataset(dataset, options.dataset_kind);
   options.protocol = FindProtocol(protocol_name);
-  if (options.protocol == nullptr) throw InputError("--protocol " + protocol_name + ": expected zerovo or kitti");
+  if (options.protocol == nullptr) {
+    throw OptionError("--protocol", protocol_name, "unknown protocol; " + ExpectedNames(protocol_name, ProtocolNames()));
+  }
   ParseIntrinsics(intrinsics, options);
   if (!out.shard.empty()) ParseShard(out.shard, options);
   options.selection.splits = splits;

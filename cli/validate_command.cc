@@ -17,6 +17,7 @@
 #include "loaders/conditions/tag_cache.h"
 #include "loaders/loader.h"
 #include "loaders/sequence_validation.h"
+#include "util/did_you_mean.h"
 #include "util/input_error.h"
 
 namespace vo::cli {
@@ -98,7 +99,7 @@ int RunValidate(int argc, char** argv) {
   app.add_option("--tag-cache", tag_cache, "root of the tag cache (default $XDG_CACHE_HOME/vo-bench or ~/.cache/vo-bench)");
   if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
   const conditions::InferredTagsMode tags_mode = conditions::ParseInferredTagsMode(inferred_tags);
-  if (format != "table" && format != "json") throw InputError("--format: '" + format + "'; expected table or json");
+  if (format != "table" && format != "json") throw OptionError("--format", format, ExpectedNames(format, {"table", "json"}));
   LoaderOptions loader_opts;
   for (const std::string& o : loader_options) {
     const auto [key, value] = SplitKeyValue(o, "--loader-option");

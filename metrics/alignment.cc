@@ -5,6 +5,7 @@
 
 #include <Eigen/SVD>
 
+#include "util/did_you_mean.h"
 #include "util/input_error.h"
 
 namespace vo {
@@ -30,10 +31,21 @@ const std::vector<Alignment>& AllAlignments() {
 }
 
 std::optional<Alignment> ParseAlignment(const std::string& name) {
+  const std::string canonical = CanonicalName(name);
   for (Alignment a : AllAlignments()) {
-    if (ToString(a) == name) return a;
+    if (ToString(a) == canonical) return a;
   }
+  // The peers' names for the same modes (kitti-odom-eval --align 6dof /
+  // 7dof; the group names as papers write them).
+  if (canonical == "6dof" || canonical == "se(3)") return Alignment::kSe3;
+  if (canonical == "7dof" || canonical == "sim(3)") return Alignment::kSim3;
   return std::nullopt;
+}
+
+std::vector<std::string> AlignmentNames() {
+  std::vector<std::string> names;
+  for (Alignment a : AllAlignments()) names.push_back(ToString(a));
+  return names;
 }
 
 bool IsPrivileged(Alignment alignment) { return alignment != Alignment::kNone; }

@@ -30,7 +30,11 @@ enum class Alignment { kNone, kScale, kScale7Dof, kPerFrameScale, kSe3, kSim3, k
 
 // none, scale, scale-7dof, per-frame-scale, se3, sim3, posyaw
 std::string ToString(Alignment alignment);
+// Those names in any case, '_' for '-', and the peers' aliases 6dof / se(3)
+// (= se3) and 7dof / sim(3) (= sim3, kitti-odom-eval's names).
 std::optional<Alignment> ParseAlignment(const std::string& name);
+// The names of AllAlignments(), for messages and suggestions.
+std::vector<std::string> AlignmentNames();
 const std::vector<Alignment>& AllAlignments();
 bool IsPrivileged(Alignment alignment);
 

@@ -2,6 +2,7 @@
 
 #include <numbers>
 
+#include "util/did_you_mean.h"
 #include "util/input_error.h"
 
 namespace vo {
@@ -67,9 +68,15 @@ const std::vector<const Protocol*>& Protocols() {
   return all;
 }
 
+std::vector<std::string> ProtocolNames() {
+  std::vector<std::string> names;
+  for (const Protocol* p : Protocols()) names.push_back(p->name);
+  return names;
+}
+
 const Protocol* FindProtocol(const std::string& name) {
   for (const Protocol* p : Protocols()) {
-    if (name == p->name || name == p->Id()) return p;
+    if (CanonicalName(name) == p->name || CanonicalName(name) == p->Id()) return p;
   }
   return nullptr;
 }

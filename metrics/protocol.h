@@ -65,6 +65,8 @@ const Protocol& EvoProtocol();
 const std::vector<const Protocol*>& Protocols();
 // Accepts "zerovo", "zerovo/v1", "kitti"... Returns nullptr when unknown.
 const Protocol* FindProtocol(const std::string& name);
+// The protocols' names (zerovo, kitti, evo), for messages and suggestions.
+std::vector<std::string> ProtocolNames();
 
 // Everything measured on one sequence: the headline scores (units as
 // papers print them, nullopt = undefined) and what they were computed from.

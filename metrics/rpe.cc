@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <numbers>
 
+#include "util/did_you_mean.h"
 #include "util/input_error.h"
 
 namespace vo {
@@ -151,7 +152,8 @@ std::string ToString(RpeUnit unit) {
   return "frames";
 }
 
-std::optional<RpeUnit> ParseRpeUnit(std::string_view name) {
+std::optional<RpeUnit> ParseRpeUnit(std::string_view typed) {
+  const std::string name = CanonicalName(typed);
   if (name == "frames" || name == "f") return RpeUnit::kFrames;
   if (name == "m") return RpeUnit::kMeters;
   if (name == "deg" || name == "d") return RpeUnit::kDegrees;
@@ -161,7 +163,8 @@ std::optional<RpeUnit> ParseRpeUnit(std::string_view name) {
 
 std::string ToString(RpePairs pairs) { return pairs == RpePairs::kConsecutive ? "consecutive" : "all"; }
 
-std::optional<RpePairs> ParseRpePairs(std::string_view name) {
+std::optional<RpePairs> ParseRpePairs(std::string_view typed) {
+  const std::string name = CanonicalName(typed);
   if (name == "consecutive") return RpePairs::kConsecutive;
   if (name == "all") return RpePairs::kAll;
   return std::nullopt;
@@ -169,7 +172,8 @@ std::optional<RpePairs> ParseRpePairs(std::string_view name) {
 
 std::string ToString(RpePairsFrom from) { return from == RpePairsFrom::kEstimate ? "est" : "gt"; }
 
-std::optional<RpePairsFrom> ParseRpePairsFrom(std::string_view name) {
+std::optional<RpePairsFrom> ParseRpePairsFrom(std::string_view typed) {
+  const std::string name = CanonicalName(typed);
   if (name == "est") return RpePairsFrom::kEstimate;
   if (name == "gt") return RpePairsFrom::kGroundTruth;
   return std::nullopt;

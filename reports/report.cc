@@ -5,6 +5,7 @@
 #include <set>
 
 #include "metrics/alignment.h"
+#include "util/did_you_mean.h"
 #include "util/input_error.h"
 #include "util/utc_time.h"
 #include "reports/escaping.h"
@@ -13,7 +14,8 @@
 
 namespace vo::reports {
 
-std::optional<Format> ParseFormat(const std::string& name) {
+std::optional<Format> ParseFormat(const std::string& typed) {
+  const std::string name = CanonicalName(typed);
   if (name == "md" || name == "markdown") return Format::kMarkdown;
   if (name == "tex" || name == "latex") return Format::kLatex;
   if (name == "html") return Format::kHtml;

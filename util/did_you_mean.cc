@@ -88,12 +88,15 @@ std::string DidYouMean(std::string_view typed, const std::vector<std::string>& c
   return "did you mean " + JoinAlternatives(close) + "?";
 }
 
-std::string UnknownNameMessage(std::string_view what, std::string_view typed, const std::vector<std::string>& known) {
-  std::string message = "unknown " + std::string(what) + " '" + std::string(typed) + "'; expected " +
-                        (known.empty() ? std::string("(none known)") : JoinAlternatives(known));
+std::string ExpectedNames(std::string_view typed, const std::vector<std::string>& known) {
+  std::string message = "expected " + (known.empty() ? std::string("(none known)") : JoinAlternatives(known));
   const std::string hint = DidYouMean(typed, known);
   if (!hint.empty()) message += "; " + hint;
   return message;
+}
+
+std::string UnknownNameMessage(std::string_view what, std::string_view typed, const std::vector<std::string>& known) {
+  return "unknown " + std::string(what) + " '" + std::string(typed) + "'; " + ExpectedNames(typed, known);
 }
 
 }  // namespace vo

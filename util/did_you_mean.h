@@ -34,7 +34,11 @@ std::string DidYouMean(std::string_view typed, const std::vector<std::string>& c
 // "a", "a or b", "a, b or c" (`last` is the final joining word).
 std::string JoinAlternatives(const std::vector<std::string>& names, std::string_view last = "or");
 
-// "unknown alignment 'Sim(3)'; expected none, scale or sim3; did you mean
+// "expected none, scale or sim3; did you mean 'sim3'?": the tail of every
+// message about a name that is not one of `known`.
+std::string ExpectedNames(std::string_view typed, const std::vector<std::string>& known);
+
+// "unknown alignment 'sim4'; expected none, scale or sim3; did you mean
 // 'sim3'?": the one message shape of an unknown name.
 std::string UnknownNameMessage(std::string_view what, std::string_view typed, const std::vector<std::string>& known);
 

@@ -274,7 +274,14 @@ TEST(AlignmentModes, TooFewOrUnusablePosesAreOptionErrors) {
 TEST(Alignment, NamesRoundTrip) {
   for (Alignment a : AllAlignments()) EXPECT_EQ(ParseAlignment(ToString(a)), a);
   EXPECT_EQ(AllAlignments().size(), 7u);
-  EXPECT_FALSE(ParseAlignment("7dof").has_value());
+  // Case-insensitive, '_' for '-', and the peers' names (issue 11).
+  EXPECT_EQ(ParseAlignment("Sim3"), Alignment::kSim3);
+  EXPECT_EQ(ParseAlignment("7dof"), Alignment::kSim3);
+  EXPECT_EQ(ParseAlignment("6DoF"), Alignment::kSe3);
+  EXPECT_EQ(ParseAlignment("scale_7dof"), Alignment::kScale7Dof);
+  EXPECT_EQ(ParseAlignment("PER_FRAME_SCALE"), Alignment::kPerFrameScale);
+  EXPECT_FALSE(ParseAlignment("sim4").has_value());
+  EXPECT_FALSE(ParseAlignment("").has_value());
 }
 
 }  // namespace
