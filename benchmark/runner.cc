@@ -371,6 +371,9 @@ ScoredSequence ScoreSequence(const RunOptions& o, const MethodManifest& method, 
     record.frames = sequence.frames.size();
     record.tags = TagsJson(sequence);
     record.metadata = sequence.metadata;
+    // Nothing to run a method on: failed, with the loader's reason, never a row of n/a.
+    if (sequence.frames.empty()) throw InputError("0 frames: " + NoFramesReason(sequence));
+    if (sequence.frames.size() < 2) throw InputError("1 frame; a trajectory needs at least 2");
     const std::uint32_t seed = o.seed + static_cast<std::uint32_t>(std::hash<std::string>{}(info.id) & 0xffff);
     if (method.kind == MethodKind::kPredictions) {
       out.estimate = ReadPrediction(o.predictions_dir, sequence, method);

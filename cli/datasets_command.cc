@@ -137,8 +137,11 @@ int RunInfo(int argc, char** argv) {
   TextTable table({"sequence", "split", "frames", "duration[s]", "GT length[m]", "camera", "fx", "provenance", "tags"});
   std::size_t total_frames = 0, with_gt = 0;
   double total_duration = 0, total_length = 0;
+  std::vector<std::string> notes;  // why a sequence has no frames
   for (const SequenceInfo& info : opened.selected) {
     const Sequence s = opened.loader->LoadSequence(info.id);
+    const std::string no_frames = NoFramesReason(s);
+    if (!no_frames.empty()) notes.push_back(s.id + ": 0 frames: " + no_frames);
     const double duration = DurationSeconds(s);
     const double length = s.has_gt ? PathLength(s) : 0.0;
     total_frames += s.frames.size();
@@ -152,8 +155,10 @@ int RunInfo(int argc, char** argv) {
                          {"has_gt", s.has_gt},
                          {"gt_path_length_m", s.has_gt ? nlohmann::json(length) : nlohmann::json(nullptr)},
                          {"camera", CameraJson(s.camera)},
-                         {"tags", TagsJson(s.tags)}});
-    const std::string size = std::to_string(s.camera.width) + "x" + std::to_string(s.camera.height);
+                         {"tags", TagsJson(s.tags)},
+                         {"no_frames", no_frames.empty() ? nlohmann::json(nullptr) : nlohmann::json(no_frames)}});
+    const std::string size =
+        s.camera.width > 0 ? std::to_string(s.camera.width) + "x" + std::to_string(s.camera.height) : "n/a";
     table.AddRow({s.id, s.split, std::to_string(s.frames.size()), Fixed(duration, 3), s.has_gt ? Fixed(length, 3) : "n/a",
                   size, s.camera.has_intrinsics() ? Fixed(s.camera.fx, 2) : "n/a", ToString(s.camera.provenance),
                   TagsText(s.tags)});
@@ -176,6 +181,7 @@ int RunInfo(int argc, char** argv) {
                 Fixed(total_duration, 3), Fixed(total_length, 3), "", "", "", ""});
   std::printf("dataset %s at %s\n%s", opened.loader->name().c_str(), opened.loader->root().string().c_str(),
               table.Render().c_str());
+  for (const std::string& note : notes) std::printf("%s\n", note.c_str());
   return kExitOk;
 }
 
@@ -219,7 +225,23 @@ int RunDatasets(int argc, char** argv) {
       "       vo-bench datasets info PATH [--kind K] [--loader-option K=V ...] [--split S] [--sequence ID ...]\n"
       "                                   [--tag K=V ...] [--format table|json]\n";
   if (argc < 2 || std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0) {
-    std::fprintf(argc < 2 ? stderr : stdout, "%s", usage.c_str());
+    std::FILE* out = argc < 2 ? stderr : stdout;
+    std::fprintf(out, "vo-bench datasets: the dataset loaders, and what a dataset folder holds (read only).\n\n%s\n",
+                 usage.c_str());
+    std::fprintf(out,
+                 "subcommands:\n"
+                 "  list   the loaders: the names --kind takes and the layout each one detects\n"
+                 "  info   one row per sequence: split, frames, duration, GT path length, image size, fx,\n"
+                 "         intrinsics provenance, condition tags; why a sequence has no frames\n\n"
+                 "loaders (detected in this order when --kind is auto):\n");
+    for (const LoaderRegistration& r : LoaderRegistry()) std::fprintf(out, "  %-11s %s\n", r.name.c_str(), r.description.c_str());
+    std::fprintf(out,
+                 "\nexamples:\n"
+                 "  vo-bench datasets info /data/kitti/odometry --sequence 00\n"
+                 "  vo-bench datasets info /data/av2/sensor --split val --format json\n"
+                 "  vo-bench datasets info ./vo-bench-sample --tag time_of_day=night\n\n"
+                 "`vo-bench datasets info --help` lists every option. Related: `vo-bench convert` (the plain layout,\n"
+                 "--poses-only for trajectories alone), `vo-bench validate` (checks), `vo-bench tag` (image-derived tags).\n");
     return argc < 2 ? kExitUsage : kExitOk;
   }
   std::string program = std::string(argv[0]) + " " + argv[1];
@@ -243,6 +265,10 @@ int RunConvert(int argc, char** argv) {
                argv[0]};
   AddDatasetOptions(app, a);
   app.add_option("--out", out_dir, "output folder (created; must be empty if it exists)")->required();
+  bool poses_only = false;
+  app.add_flag("--poses-only", poses_only,
+               "poses, times and intrinsics without image links: the ground-truth trajectories, also where the "
+               "images are absent (an Argoverse 2 log without camera images: the camera's pose at every ego pose)");
   if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
   const OpenedDataset opened = Open(a);
   if (opened.selected.empty()) throw InputError(a.path + ": the dataset lists no sequence; nothing to convert");
@@ -265,16 +291,23 @@ int RunConvert(int argc, char** argv) {
   if (fs::exists(out, ec) && (!fs::is_directory(out, ec) || !fs::is_empty(out, ec))) {
     throw InputError(out.string() + ": exists and is not an empty folder; expected a new or empty output folder");
   }
-  for (const char* sub : {"poses", "times", "intrinsics", "images"}) {
+  std::vector<const char*> folders = {"poses", "times", "intrinsics"};
+  if (!poses_only) folders.push_back("images");
+  for (const char* sub : folders) {
     fs::create_directories(out / sub, ec);
     if (ec) throw InputError((out / sub).string() + ": cannot create (" + ec.message() + ")");
   }
 
   nlohmann::json manifest_sequences = nlohmann::json::array();
-  std::size_t total_frames = 0;
+  std::size_t total_frames = 0, without_frames = 0;
   for (std::size_t k = 0; k < opened.selected.size(); ++k) {
-    const Sequence s = opened.loader->LoadSequence(opened.selected[k].id);
+    const Sequence s = poses_only ? opened.loader->LoadPoses(opened.selected[k].id)
+                                  : opened.loader->LoadSequence(opened.selected[k].id);
     const std::string& name = names[k];
+    if (const std::string why = NoFramesReason(s); !why.empty()) {
+      std::fprintf(stderr, "vo-bench convert: %s: 0 frames: %s\n", s.id.c_str(), why.c_str());
+      ++without_frames;
+    }
     nlohmann::json files = {{"times", "times/" + name + ".txt"}, {"intrinsics", "intrinsics/" + name + ".txt"}};
     total_frames += s.frames.size();
 
@@ -312,14 +345,16 @@ int RunConvert(int argc, char** argv) {
 
     // Image links: absolute targets; a sampled video frame has no file to link.
     const fs::path image_dir = out / "images" / name;
-    fs::create_directories(image_dir, ec);
-    if (ec) throw InputError(image_dir.string() + ": cannot create (" + ec.message() + ")");
+    if (!poses_only) {
+      fs::create_directories(image_dir, ec);
+      if (ec) throw InputError(image_dir.string() + ": cannot create (" + ec.message() + ")");
+    }
     const int digits = s.frames.size() > 1000000 ? 9 : 6;
     std::size_t links = 0;
     nlohmann::json link_names = nlohmann::json::array();
     for (std::size_t i = 0; i < s.frames.size(); ++i) {
       const Frame& f = s.frames[i];
-      if (f.image_path.empty() || ParseVideoFrameImagePath(f.image_path)) {
+      if (poses_only || f.image_path.empty() || ParseVideoFrameImagePath(f.image_path)) {
         link_names.push_back(nullptr);
         continue;
       }
@@ -332,7 +367,7 @@ int RunConvert(int argc, char** argv) {
       link_names.push_back(link_name);
       ++links;
     }
-    files["images"] = "images/" + name;
+    files["images"] = poses_only ? nlohmann::json(nullptr) : nlohmann::json("images/" + name);
 
     nlohmann::json entry = {{"id", s.id},
                             {"name", name},
@@ -355,14 +390,18 @@ int RunConvert(int argc, char** argv) {
                                    {"tool_version", kToolVersion},
                                    {"dataset", opened.loader->name()},
                                    {"source_root", opened.loader->root().string()},
+                                   {"poses_only", poses_only},
                                    {"conventions",
                                     {{"poses", "KITTI 3x4 row-major T_world_cam, OpenCV camera axes, re-based on frame 0"},
                                      {"times", "seconds since the first frame; absolute t_ns here"},
                                      {"intrinsics", "fx fy cx cy width height"}}},
                                    {"sequences", manifest_sequences}};
   WriteTextFile(out / "manifest.json", manifest.dump(2) + "\n");
-  std::printf("wrote %zu sequences (%zu frames) of %s to %s\n", opened.selected.size(), total_frames,
-              opened.loader->name().c_str(), out.string().c_str());
+  std::printf("wrote %zu sequences (%zu frames%s) of %s to %s%s\n", opened.selected.size(), total_frames,
+              poses_only ? ", poses only" : "", opened.loader->name().c_str(), out.string().c_str(),
+              without_frames > 0
+                  ? ("; " + std::to_string(without_frames) + " of them without frames (the reasons above)").c_str()
+                  : "");
   return kExitOk;
 }
 

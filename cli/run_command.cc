@@ -81,7 +81,12 @@ fs::path ResolveDataset(const std::string& dataset, std::string& kind) {
   if (fs::is_directory(dataset, ec)) return dataset;
   const LoaderRegistration* registration = FindLoader(dataset);
   if (registration == nullptr) {
-    throw InputError("--dataset " + dataset + ": not a directory and not a dataset name (`vo-bench datasets list`)");
+    std::vector<std::string> names;
+    for (const LoaderRegistration& r : LoaderRegistry()) names.push_back(r.name);
+    const std::string hint = DidYouMean(dataset, names);
+    throw OptionError("--dataset", dataset,
+                      "not a directory and not a dataset name (" + JoinAlternatives(names) + ")" +
+                          (hint.empty() ? "" : "; " + hint));
   }
   kind = dataset;
   std::string var = "VO_BENCH_" + dataset + "_ROOT";

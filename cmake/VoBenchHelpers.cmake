@@ -46,8 +46,10 @@ function(vo_bench_add_test suite)
   target_link_libraries(${name} PRIVATE ${ARG_LINK_LIBS} vo_bench_test_support GTest::gtest_main GTest::gmock)
   vo_bench_set_warnings(${name})
   include(GoogleTest)
+  # XDG_CACHE_HOME: loaders keep their caches (the nuScenes index, condition
+  # tags) in the user's cache folder; under CTest that is one in the build tree.
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "VO_BENCH_FIXTURES=${PROJECT_SOURCE_DIR}/../shared/fixtures")
+    PROPERTIES ENVIRONMENT "VO_BENCH_FIXTURES=${PROJECT_SOURCE_DIR}/../shared/fixtures;XDG_CACHE_HOME=${PROJECT_BINARY_DIR}/test-cache")
   set(VO_BENCH_TEST ${name} PARENT_SCOPE)
 endfunction()
 

@@ -226,6 +226,13 @@ std::vector<ConditionTag> LocationTags(const std::string& city, const std::strin
   return {{"location", city, TagSource::kDatasetField, "map/" + map_file}};
 }
 
+// T_ego_cam of `camera` from calibration/egovehicle_SE3_sensor.feather.
+Rigid3d CameraExtrinsics(const fs::path& file, const std::string& camera) {
+  const ArrowTable extrinsics = ReadFeather(file);
+  const StampedPose row = PoseRow(extrinsics, SensorRow(extrinsics, camera));
+  return Rigid3d::FromQuaternion(row.rotation, row.translation);
+}
+
 }  // namespace
 
 const std::vector<std::string>& Argoverse2CameraNames() {
@@ -368,14 +375,26 @@ Sequence Argoverse2Loader::LoadSequence(const std::string& id) const {
 
   const std::string rel_images = Rel(log.split, log.log_id, "sensors/cameras/" + log.camera);
   const fs::path image_dir = resolve("sensors/cameras/" + log.camera, "camera folder");
+  const fs::path pose_file = resolve(kPoseFile, "ego poses");
   if (!IsDirectory(image_dir)) {
     seq.metadata["missing_camera"] = "no image folder " + rel_images;
+    std::string reason = "no image folder " + rel_images;
+    if (Exists(pose_file)) {
+      std::size_t duplicates = 0;
+      try {
+        reason += "; its " + std::to_string(ReadEgoPoses(pose_file, &duplicates).size()) +
+                  " ego poses export as the camera's trajectory with `vo-bench convert --poses-only`";
+      } catch (const InputError& e) {
+        reason += "; its ego poses cannot be read either (" + std::string(e.what()) + ")";
+      }
+    }
+    seq.metadata[kNoFramesKey] = reason;
     return seq;
   }
   seq.camera = ReadIntrinsics(resolve(kIntrinsicsFile, "intrinsics"), log.camera);
   const std::vector<Image> images = ListImages(root_, rel_images, image_dir);
+  if (images.empty()) seq.metadata[kNoFramesKey] = "no .jpg image in " + rel_images;
 
-  const fs::path pose_file = resolve(kPoseFile, "ego poses");
   if (!Exists(pose_file)) {
     seq.metadata["poses"] = "absent: no " + std::string(kPoseFile);
     for (const Image& image : images) {
@@ -390,9 +409,7 @@ Sequence Argoverse2Loader::LoadSequence(const std::string& id) const {
   }
   std::size_t duplicates = 0;
   const std::vector<StampedPose> ego = ReadEgoPoses(pose_file, &duplicates);
-  const ArrowTable extrinsics = ReadFeather(resolve(kExtrinsicsFile, "extrinsics"));
-  const StampedPose ego_cam_row = PoseRow(extrinsics, SensorRow(extrinsics, log.camera));
-  const Rigid3d T_ego_cam = Rigid3d::FromQuaternion(ego_cam_row.rotation, ego_cam_row.translation);
+  const Rigid3d T_ego_cam = CameraExtrinsics(resolve(kExtrinsicsFile, "extrinsics"), log.camera);
 
   std::size_t exact = 0, interpolated = 0, dropped = 0;
   std::int64_t max_gap = 0;
@@ -414,6 +431,10 @@ Sequence Argoverse2Loader::LoadSequence(const std::string& id) const {
     seq.frames.push_back(std::move(frame));
   }
   seq.has_gt = !seq.frames.empty();
+  if (!images.empty() && seq.frames.empty()) {
+    seq.metadata[kNoFramesKey] = "all " + std::to_string(images.size()) + " images of " + rel_images +
+                                 " lie outside the time span of the ego poses";
+  }
   seq.metadata["ego_pose_rows"] = ego.size();
   seq.metadata["frames_exact_pose"] = exact;
   seq.metadata["frames_interpolated_pose"] = interpolated;
@@ -423,6 +444,44 @@ Sequence Argoverse2Loader::LoadSequence(const std::string& id) const {
   if (!ego.empty()) {
     seq.metadata["pose_time_span_ns"] = {ego.front().t_ns, ego.back().t_ns};
   }
+  return seq;
+}
+
+Sequence Argoverse2Loader::LoadPoses(const std::string& id) const {
+  Sequence seq = LoadSequence(id);
+  if (!seq.frames.empty()) {
+    for (Frame& frame : seq.frames) frame.image_path.clear();
+    return seq;
+  }
+  const LogRef log = FindSequence(id);
+  const auto resolve = [&](const std::string& tail, const std::string& what) {
+    const std::string rel = Rel(log.split, log.log_id, tail);
+    return ResolveInsideRoot(root_, rel, "argoverse2 " + what + " " + (root_ / rel).string());
+  };
+  const fs::path pose_file = resolve(kPoseFile, "ego poses");
+  if (!Exists(pose_file)) return seq;  // no poses either: the reason stays
+  // No image to stamp frames: one frame per ego pose row, the camera's pose
+  // through its extrinsics.
+  std::size_t duplicates = 0;
+  const std::vector<StampedPose> ego = ReadEgoPoses(pose_file, &duplicates);
+  const Rigid3d T_ego_cam = CameraExtrinsics(resolve(kExtrinsicsFile, "extrinsics"), log.camera);
+  const fs::path intrinsics = resolve(kIntrinsicsFile, "intrinsics");
+  if (Exists(intrinsics)) seq.camera = ReadIntrinsics(intrinsics, log.camera);
+  for (const StampedPose& p : ego) {
+    Frame frame;
+    frame.index = static_cast<std::int64_t>(seq.frames.size());
+    frame.t_ns = p.t_ns;
+    frame.source_time = std::to_string(p.t_ns);
+    frame.T_world_cam = Rigid3d::FromQuaternion(p.rotation, p.translation) * T_ego_cam;
+    seq.frames.push_back(std::move(frame));
+  }
+  seq.has_gt = !seq.frames.empty();
+  seq.metadata.erase(kNoFramesKey);
+  seq.metadata["poses_only"] = "the " + log.camera + " pose at each of the " + std::to_string(ego.size()) +
+                               " ego poses of " + std::string(kPoseFile) +
+                               " (T_city_ego * T_ego_cam); the log has no images of that camera";
+  seq.metadata["ego_pose_rows"] = ego.size();
+  if (duplicates > 0) seq.metadata["duplicate_pose_stamps_ignored"] = duplicates;
   return seq;
 }
 

@@ -28,8 +28,11 @@
 //
 // A log without the selected camera's image folder is still listed, with 0
 // frames; loading it gives a sequence with no frames, has_gt false and
-// metadata "missing_camera" saying which folder is absent (av2-api#274: some
-// val logs lack the stereo pair). With camera=all such a camera is not listed.
+// metadata "missing_camera" and kNoFramesKey saying which folder is absent
+// (av2-api#274: some val logs lack the stereo pair). LoadPoses gives such a
+// log's camera trajectory all the same: one frame per ego pose row, T_world_cam
+// = T_city_ego * T_ego_cam, no image (`convert --poses-only`). With
+// camera=all such a camera is not listed.
 // A log without city_SE3_egovehicle.feather loads without poses (has_gt false).
 //
 // Every path is resolved with ResolveInsideRoot: a log, camera folder or image
@@ -65,6 +68,7 @@ class Argoverse2Loader : public DatasetLoader {
   // number of .jpg files of the camera.
   std::vector<SequenceInfo> ListSequences() const override;
   Sequence LoadSequence(const std::string& id) const override;
+  Sequence LoadPoses(const std::string& id) const override;
 
  private:
   struct LogRef {

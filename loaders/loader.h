@@ -33,7 +33,14 @@ class DatasetLoader {
   virtual const std::filesystem::path& root() const = 0;
   virtual std::vector<SequenceInfo> ListSequences() const = 0;
   // Throws InputError naming the file and field when the data is unusable.
+  // A sequence loaded without frames says why in metadata[kNoFramesKey].
   virtual Sequence LoadSequence(const std::string& id) const = 0;
+  // The sequence as poses only (`convert --poses-only`): frames with t_ns and
+  // T_world_cam and no image. A loader whose dataset keeps poses where the
+  // images are absent overrides it (Argoverse 2: the camera's pose at every
+  // ego pose of a log without the camera's images). Default: LoadSequence
+  // with the image paths cleared.
+  virtual Sequence LoadPoses(const std::string& id) const;
   // The method wants colour images (manifest "colour": true). A loader whose
   // dataset has a grey and a colour camera serves the colour one from now on,
   // unless its options name a camera; where a sequence has no colour images
@@ -41,6 +48,14 @@ class DatasetLoader {
   // ignores the wish (loaders of one camera; so far only KITTI odometry acts).
   virtual void PreferColour() {}
 };
+
+// Sequence::metadata key of the one-line reason a sequence has no frames (no
+// image folder for the camera, every image outside the poses' time span):
+// `datasets info`, `convert`, `validate` and `run` print it.
+inline constexpr const char* kNoFramesKey = "no_frames";
+// That reason, or a generic one when the loader gave none; "" when the
+// sequence has frames.
+std::string NoFramesReason(const Sequence& sequence);
 
 // Sequence::metadata key of the one-line reason a sequence is served in grey
 // although colour was preferred; the runner prints it.
@@ -59,9 +74,16 @@ const std::vector<LoaderRegistration>& LoaderRegistry();
 const LoaderRegistration* FindLoader(const std::string& name);
 
 // Opens `root` with the loader `name`, or the first whose detect() accepts
-// the root when name is "auto". Throws InputError when none fits.
+// the root when name is "auto". Throws InputError when none fits, with
+// LayoutHint(root).
 std::unique_ptr<DatasetLoader> OpenDataset(const std::filesystem::path& root, const std::string& name,
                                            const LoaderOptions& options);
+
+// For a folder no loader detects: "; it is inside the argoverse2 dataset
+// /data/av2/sensor: pass that folder ..." when a parent up to 3 levels up is
+// a dataset (a split or log folder was given), "; its subfolder sensor holds
+// a dataset ..." when a direct subfolder is one; "" otherwise.
+std::string LayoutHint(const std::filesystem::path& path);
 
 // Sequence selection by split, id and condition tags (key=value). Empty
 // fields select everything.

@@ -691,11 +691,14 @@ NuScenesLoader::NuScenesLoader(const fs::path& root, const LoaderOptions& option
       // read by NuScenesTablesDir
     } else if (key == "cache_dir") {
       cache_dir_ = value;
+    } else if (key == "index_beside_data") {
+      index_beside_data_ = ParseBool(value, key);
     } else if (key == "rebuild_index") {
       rebuild_index_ = ParseBool(value, key);
     } else {
       throw InputError("nuscenes option '" + key +
-                       "': unknown; expected camera, keyframes_only, version, cache_dir or rebuild_index");
+                       "': unknown; expected camera, keyframes_only, version, cache_dir, index_beside_data or "
+                       "rebuild_index");
     }
   }
   tables_dir_ = NuScenesTablesDir(root, options);
@@ -707,17 +710,25 @@ NuScenesLoader::NuScenesLoader(const fs::path& root, const LoaderOptions& option
   }
   const std::vector<ni::SourceStamp> stamps = StampSources(tables_dir_);
 
-  std::vector<fs::path> candidates;
+  // Where an index is read from, and where a new one is written. Opening a
+  // dataset never writes into it unless asked (index_beside_data=true, for a
+  // shared dataset whose users should all find one index): the default is
+  // the user's cache folder, which also reads an index someone put beside
+  // the data.
+  std::vector<fs::path> readable, writable;
+  const fs::path beside = tables_dir_ / kIndexName;
   if (!cache_dir_.empty()) {
-    candidates.push_back(cache_dir_ / CacheFileName(tables_dir_));
+    writable.push_back(cache_dir_ / CacheFileName(tables_dir_));
   } else {
-    candidates.push_back(tables_dir_ / kIndexName);
-    if (const fs::path user = UserCacheDir(); !user.empty()) candidates.push_back(user / CacheFileName(tables_dir_));
+    if (index_beside_data_) writable.push_back(beside);
+    if (const fs::path user = UserCacheDir(); !user.empty()) writable.push_back(user / CacheFileName(tables_dir_));
   }
+  readable = writable;
+  if (cache_dir_.empty() && !index_beside_data_) readable.push_back(beside);
 
   bool loaded = false;
   if (!rebuild_index_) {
-    for (const fs::path& candidate : candidates) {
+    for (const fs::path& candidate : readable) {
       std::error_code ec;
       if (!fs::is_regular_file(candidate, ec)) continue;
       try {
@@ -740,7 +751,7 @@ NuScenesLoader::NuScenesLoader(const fs::path& root, const LoaderOptions& option
     Built built = ParseTables(tables_dir_);
     built.directory.sources = stamps;
     index_origin_ = IndexOrigin::kBuilt;
-    for (const fs::path& candidate : candidates) {
+    for (const fs::path& candidate : writable) {
       ni::Directory directory = built.directory;
       const std::string why =
           ni::WriteIndex(candidate, directory, [&](std::size_t i) { return EncodeBlock(built, i); });

@@ -14,7 +14,9 @@
 //   camera=CAM_FRONT        channel of the sequences (any camera channel of sensor.json)
 //   keyframes_only=false    true: only the 2 Hz keyframes (samples/), else keyframes + sweeps (~12 Hz)
 //   version=NAME            tables subfolder of <root>
-//   cache_dir=DIR           where the binary index goes when <tables>/ is not writable
+//   cache_dir=DIR           where the binary index goes (default: the user's cache folder)
+//   index_beside_data=false true: write the index into <tables>/ (a shared dataset, built once
+//                           for every user); the user's cache folder when that is not writable
 //   rebuild_index=false     true: ignore an existing index and rebuild it
 //
 // Frames of a scene are its camera's sample_data rows sorted by timestamp
@@ -35,11 +37,14 @@
 // three): "zerovo_train", "zerovo_test", or "other" for any other location.
 //
 // The first open builds a binary index (loaders/nuscenes_index.h) and writes
-// it to <tables>/.vo_bench_index.bin, else cache_dir, else
-// $XDG_CACHE_HOME/vo-bench (or ~/.cache/vo-bench) under a name derived from
-// the tables' absolute path; later opens read only the index's directory,
-// and LoadSequence reads one block. The index records each table's size and
-// mtime; a changed table, or an index that fails any check, is rebuilt.
+// it to cache_dir, else $XDG_CACHE_HOME/vo-bench (or ~/.cache/vo-bench),
+// under a name derived from the tables' absolute path: opening a dataset
+// never writes into its folder (with index_beside_data=true it goes to
+// <tables>/.vo_bench_index.bin first). Without cache_dir an index found at
+// <tables>/.vo_bench_index.bin is read too. Later opens read only the
+// index's directory, and LoadSequence reads one block. The index records
+// each table's size and mtime; a changed table, or an index that fails any
+// check, is rebuilt (into the cache folder). Nowhere writable: in memory.
 
 #include <filesystem>
 #include <memory>
@@ -83,6 +88,7 @@ class NuScenesLoader : public DatasetLoader {
   std::uint32_t channel_ = 0;
   bool keyframes_only_ = false;
   std::filesystem::path cache_dir_;
+  bool index_beside_data_ = false;
   bool rebuild_index_ = false;
 
   nuscenes_index::Directory directory_;

@@ -14,6 +14,19 @@
 
 namespace vo {
 
+Sequence DatasetLoader::LoadPoses(const std::string& id) const {
+  Sequence sequence = LoadSequence(id);
+  for (Frame& frame : sequence.frames) frame.image_path.clear();
+  return sequence;
+}
+
+std::string NoFramesReason(const Sequence& sequence) {
+  if (!sequence.frames.empty()) return "";
+  const auto it = sequence.metadata.find(kNoFramesKey);
+  if (it != sequence.metadata.end() && it->is_string()) return it->get<std::string>();
+  return "the " + sequence.dataset + " loader found no frame for it";
+}
+
 const std::vector<LoaderRegistration>& LoaderRegistry() {
   // One line per loader, in detection order (most specific layout first).
   static const std::vector<LoaderRegistration> registry = {
@@ -43,16 +56,49 @@ std::unique_ptr<DatasetLoader> OpenDataset(const std::filesystem::path& root, co
   if (name != "auto") {
     const LoaderRegistration* registration = FindLoader(name);
     if (registration == nullptr) {
-      std::string known;
-      for (const LoaderRegistration& r : LoaderRegistry()) known += (known.empty() ? "" : ", ") + r.name;
-      throw InputError("unknown dataset kind '" + name + "'; expected one of: " + known);
+      std::vector<std::string> known;
+      for (const LoaderRegistration& r : LoaderRegistry()) known.push_back(r.name);
+      throw OptionError("--kind", name, "unknown dataset kind; " + ExpectedNames(name, known));
     }
     return registration->open(root, options);
   }
   for (const LoaderRegistration& registration : LoaderRegistry()) {
     if (registration.detect(root)) return registration.open(root, options);
   }
-  throw InputError(root.string() + ": no known dataset layout found (tried every loader in `vo-bench datasets`)");
+  throw InputError(root.string() + ": no known dataset layout found (tried every loader in `vo-bench datasets list`)" +
+                   LayoutHint(root));
+}
+
+std::string LayoutHint(const std::filesystem::path& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const auto detected = [](const fs::path& dir) -> const LoaderRegistration* {
+    for (const LoaderRegistration& registration : LoaderRegistry()) {
+      if (registration.detect(dir)) return &registration;
+    }
+    return nullptr;
+  };
+  // Inside a dataset (a split, log or sequence folder): the nearest parent.
+  fs::path dir = fs::absolute(path, ec).lexically_normal();
+  if (!dir.has_filename()) dir = dir.parent_path();  // a trailing separator
+  fs::path parent = dir;
+  for (int up = 1; up <= 3 && parent.has_parent_path() && parent.parent_path() != parent; ++up) {
+    parent = parent.parent_path();
+    if (const LoaderRegistration* r = detected(parent)) {
+      return "; it is inside the " + r->name + " dataset " + parent.string() + ": pass that folder (`vo-bench datasets info " +
+             parent.string() + "` lists its sequences; --sequence selects one)";
+    }
+  }
+  // Above a dataset (the download folder holding it): a subfolder.
+  std::size_t looked = 0;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end && looked < 64; it.increment(ec), ++looked) {
+    if (!it->is_directory(ec)) continue;
+    if (const LoaderRegistration* r = detected(it->path())) {
+      return "; its subfolder " + it->path().filename().string() + " holds a dataset (" + r->name + "): pass " +
+             it->path().string();
+    }
+  }
+  return "";
 }
 
 bool SequenceSelection::Matches(const SequenceInfo& info) const {

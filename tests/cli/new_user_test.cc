@@ -164,5 +164,122 @@ TEST_F(NewUser, ReportMetricNamesTakeAnyCaseAndTyposGetASuggestion) {
   EXPECT_THAT(method.output, HasSubstr("did you mean 'oracle'?"));
 }
 
+fs::path Av2Root() { return FixturesDir() / "argoverse2" / "sensor"; }
+const char* const kAv2Log = "7fab2350-7eaf-3b7e-a39d-6937a4c1bede";
+
+// Every zero-frame sequence says why, in datasets info, convert and run; the
+// ego poses of a log without images export as a trajectory.
+TEST_F(NewUser, ZeroFrameSequencesSayWhyAndEgoPosesExportAsATrajectory) {
+  VO_SKIP_WITHOUT_FIXTURES();
+  const CommandResult info = RunVoBench("datasets info " + Quoted(Av2Root()));
+  ASSERT_EQ(info.exit_code, 0) << info.output;
+  EXPECT_THAT(info.output, HasSubstr(std::string(kAv2Log) + ": 0 frames: no image folder val/" + kAv2Log +
+                                     "/sensors/cameras/ring_front_center; its 2706 ego poses export as the camera's "
+                                     "trajectory with `vo-bench convert --poses-only`"));
+  EXPECT_THAT(info.output, Not(HasSubstr("0x0")));
+  const CommandResult json = RunVoBench("datasets info " + Quoted(Av2Root()) + " --format json");
+  ASSERT_EQ(json.exit_code, 0) << json.output;
+  EXPECT_THAT(nlohmann::json::parse(json.output)["sequences"][0]["no_frames"].get<std::string>(),
+              HasSubstr("no image folder"));
+
+  const CommandResult convert = RunVoBench("convert " + Quoted(Av2Root()) + " --out " + Quoted(work_ / "plain"));
+  ASSERT_EQ(convert.exit_code, 0) << convert.output;
+  EXPECT_THAT(convert.output, HasSubstr("vo-bench convert: " + std::string(kAv2Log) + ": 0 frames: no image folder"));
+  EXPECT_THAT(convert.output, HasSubstr("wrote 1 sequences (0 frames) of argoverse2"));
+  EXPECT_THAT(convert.output, HasSubstr("1 of them without frames (the reasons above)"));
+
+  const fs::path poses = work_ / "poses";
+  const CommandResult only =
+      RunVoBench("convert " + Quoted(Av2Root()) + " --poses-only --out " + Quoted(poses));
+  ASSERT_EQ(only.exit_code, 0) << only.output;
+  EXPECT_THAT(only.output, HasSubstr("wrote 1 sequences (2706 frames, poses only) of argoverse2"));
+  EXPECT_THAT(only.output, Not(HasSubstr("0 frames")));
+  std::ifstream in(poses / "poses" / (std::string(kAv2Log) + ".txt"));
+  std::size_t lines = 0;
+  for (std::string line; std::getline(in, line);) lines += line.empty() ? 0 : 1;
+  EXPECT_EQ(lines, 2706u);
+  EXPECT_FALSE(fs::exists(poses / "images"));
+  std::ifstream manifest_in(poses / "manifest.json");
+  const nlohmann::json manifest = nlohmann::json::parse(manifest_in);
+  EXPECT_EQ(manifest["poses_only"], true);
+  EXPECT_EQ(manifest["sequences"][0]["poses_form"], "kitti12");
+  EXPECT_EQ(manifest["sequences"][0]["frames"], 2706);
+  // 2706 poses over 15.95 s.
+  EXPECT_NEAR(manifest["sequences"][0]["t_ns"].back().get<double>() - manifest["sequences"][0]["t_ns"][0].get<double>(),
+              15.95e9, 0.01e9);
+
+  // run: failed, with the reason, never a row of n/a.
+  const fs::path db = work_ / "r.db";
+  const CommandResult run = RunVoBench("run --dataset " + Quoted(Av2Root()) + " --method oracle --db " + Quoted(db));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_THAT(run.output, HasSubstr(std::string(kAv2Log) + ": failed (input: 0 frames: no image folder"));
+}
+
+// A path inside a dataset (a split or log folder) names the dataset folder.
+TEST_F(NewUser, APathInsideADatasetNamesTheDatasetFolder) {
+  VO_SKIP_WITHOUT_FIXTURES();
+  const CommandResult split = RunVoBench("datasets info " + Quoted(Av2Root() / "val"));
+  EXPECT_EQ(split.exit_code, 1);
+  EXPECT_THAT(split.output, HasSubstr("no known dataset layout found"));
+  EXPECT_THAT(split.output, HasSubstr("it is inside the argoverse2 dataset " + Av2Root().string() + ": pass that folder"));
+  const CommandResult log = RunVoBench("validate " + Quoted(Av2Root() / "val" / kAv2Log));
+  EXPECT_EQ(log.exit_code, 1);
+  EXPECT_THAT(log.output, HasSubstr("it is inside the argoverse2 dataset " + Av2Root().string()));
+  const CommandResult above = RunVoBench("datasets info " + Quoted(Av2Root().parent_path()));
+  EXPECT_EQ(above.exit_code, 1);
+  EXPECT_THAT(above.output, HasSubstr("its subfolder sensor holds a dataset (argoverse2): pass " + Av2Root().string()));
+  const CommandResult clips = RunVoBench("datasets info " + Quoted(*sample_ / "clips"));
+  EXPECT_EQ(clips.exit_code, 1);
+  EXPECT_THAT(clips.output, HasSubstr("it is inside the gta dataset " + sample_->string()));
+}
+
+// Every file under `dir`, with its size and modification time.
+std::string Listing(const fs::path& dir) {
+  std::string out;
+  for (const auto& entry : fs::recursive_directory_iterator(dir)) {
+    out += fs::relative(entry.path(), dir).string();
+    if (entry.is_regular_file()) {
+      out += " " + std::to_string(entry.file_size()) + " " +
+             std::to_string(fs::last_write_time(entry.path()).time_since_epoch().count());
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+// `datasets info` is a read-only look: the nuScenes index goes to the user's
+// cache folder (XDG_CACHE_HOME), never into the dataset.
+TEST_F(NewUser, DatasetsInfoWritesNothingIntoTheDataset) {
+  VO_SKIP_WITHOUT_FIXTURES();
+  const fs::path data = work_ / "lyft";
+  fs::copy(FixturesDir() / "nuscenes" / "schema_examples" / "lyft_v1.01-train_tables", data);
+  const std::string before = Listing(data);
+  const fs::path cache = work_ / "xdg";
+  const std::string env = "env XDG_CACHE_HOME=" + Quoted(cache) + " ";
+  for (const char* command : {"datasets info", "validate", "datasets info --format json"}) {
+    const CommandResult r = RunShell(env + VO_BENCH_EXECUTABLE + " " + command + " " + Quoted(data));
+    EXPECT_NE(r.output.find("nuscenes"), std::string::npos) << command << ": " << r.output;
+    EXPECT_EQ(Listing(data), before) << command << " wrote into the dataset";
+  }
+  std::size_t cached = 0;
+  for (const auto& entry : fs::directory_iterator(cache / "vo-bench")) {
+    cached += entry.path().filename().string().rfind("nuscenes-", 0) == 0 ? 1 : 0;
+  }
+  EXPECT_EQ(cached, 1u) << "the index is in the user's cache folder";
+}
+
+TEST_F(NewUser, DatasetsHelpSaysWhatEachSubcommandDoes) {
+  const CommandResult help = RunVoBench("datasets --help");
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_THAT(help.output, HasSubstr("subcommands:"));
+  EXPECT_THAT(help.output, HasSubstr("  info   one row per sequence"));
+  EXPECT_THAT(help.output, HasSubstr("  argoverse2  Argoverse 2 sensor logs"));
+  EXPECT_THAT(help.output, HasSubstr("examples:"));
+  EXPECT_THAT(help.output, HasSubstr("--poses-only"));
+  const CommandResult bare = RunVoBench("datasets");
+  EXPECT_EQ(bare.exit_code, 2);
+  EXPECT_THAT(bare.output, HasSubstr("subcommands:"));
+}
+
 }  // namespace
 }  // namespace vo::testing

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "loaders/condition_phrases.h"
+#include "loaders/dataset_paths.h"
 #include "loaders/json_rows.h"
 #include "loaders/loader.h"
 #include "loaders/nuscenes.h"
@@ -399,7 +400,10 @@ TEST(NuScenesLoader, GeneratedDatasetFramesPosesTagsSplit) {
   EXPECT_FALSE(DetectNuScenes(g.root / "v1.0-mini" / "nothing"));
   NuScenesLoader loader(g.root, {});
   EXPECT_EQ(loader.tables_dir(), g.tables);
-  EXPECT_EQ(loader.index_path(), g.tables / ".vo_bench_index.bin");  // writable: next to the data
+  // Opening never writes into the dataset (issue 11): the index goes to the user's cache folder.
+  EXPECT_FALSE(fs::exists(g.tables / ".vo_bench_index.bin"));
+  ASSERT_FALSE(loader.index_path().empty());
+  EXPECT_EQ(loader.index_path().parent_path(), UserCacheDir());
   EXPECT_EQ(loader.channels(), (std::vector<std::string>{"CAM_BACK", "CAM_FRONT"}));
 
   const std::vector<SequenceInfo> infos = loader.ListSequences();
@@ -534,7 +538,18 @@ TEST(NuScenesLoader, IndexCacheIsReusedAndInvalidated) {
   EXPECT_EQ(fifth.index_origin(), NuScenesLoader::IndexOrigin::kBuilt);
 }
 
-TEST(NuScenesLoader, UnwritableDataFolderFallsBackToUserCache) {
+// index_beside_data=true writes the index into the tables folder, or, when
+// that fails, into the user's cache folder.
+TEST(NuScenesLoader, IndexBesideDataFallsBackToUserCache) {
+  const LoaderOptions beside = {{"index_beside_data", "true"}};
+  {
+    const Generated writable = WriteDataset("nusc_beside");
+    EXPECT_EQ(NuScenesLoader(writable.root, beside).index_path(), writable.tables / ".vo_bench_index.bin");
+    // Without the option the index found there is read, and nothing new is written.
+    NuScenesLoader plain(writable.root, {});
+    EXPECT_EQ(plain.index_origin(), NuScenesLoader::IndexOrigin::kCache);
+    EXPECT_EQ(plain.index_path(), writable.tables / ".vo_bench_index.bin");
+  }
   const Generated g = WriteDataset("nusc_xdg");
   // The index cannot be renamed into place (a directory holds its name), as
   // when the data folder is read-only (chmod does not stop root, so this test
@@ -545,12 +560,12 @@ TEST(NuScenesLoader, UnwritableDataFolderFallsBackToUserCache) {
   const std::string saved = old != nullptr ? old : "";
   setenv("XDG_CACHE_HOME", xdg.c_str(), 1);
   {
-    NuScenesLoader first(g.root, {});
+    NuScenesLoader first(g.root, beside);
     EXPECT_EQ(first.index_origin(), NuScenesLoader::IndexOrigin::kBuilt);
     EXPECT_EQ(first.index_path().parent_path(), xdg / "vo-bench");
     EXPECT_THAT(first.index_path().filename().string(), ::testing::StartsWith("nuscenes-v1.0-mini-"));
     EXPECT_THAT(first.index_note(), HasSubstr("cannot rename"));
-    NuScenesLoader second(g.root, {});
+    NuScenesLoader second(g.root, beside);
     EXPECT_EQ(second.index_origin(), NuScenesLoader::IndexOrigin::kCache);
     EXPECT_EQ(second.index_path(), first.index_path());
     EXPECT_EQ(second.LoadSequence("scene-0002").frames.size(), 3u);
@@ -559,7 +574,7 @@ TEST(NuScenesLoader, UnwritableDataFolderFallsBackToUserCache) {
   fs::remove_all(xdg / "vo-bench");
   WriteAll(xdg / "vo-bench", "a file where the cache folder should be");
   {
-    NuScenesLoader memory(g.root, {});
+    NuScenesLoader memory(g.root, beside);
     EXPECT_EQ(memory.index_origin(), NuScenesLoader::IndexOrigin::kBuilt);
     EXPECT_TRUE(memory.index_path().empty());
     EXPECT_EQ(memory.LoadSequence("scene-0001").frames.size(), 5u);
@@ -574,7 +589,8 @@ TEST(NuScenesLoader, UnwritableDataFolderFallsBackToUserCache) {
 TEST(NuScenesLoader, CorruptIndexIsRebuiltOrRejectedNeverTrusted) {
   namespace ni = nuscenes_index;
   const Generated g = WriteDataset("nusc_corrupt");
-  const fs::path index = NuScenesLoader(g.root, {}).index_path();
+  const LoaderOptions beside = {{"index_beside_data", "true"}};
+  const fs::path index = NuScenesLoader(g.root, beside).index_path();
   ASSERT_EQ(index, g.tables / ".vo_bench_index.bin");
   const std::string good = ReadAll(index);
   const auto u64_at = [](const std::string& bytes, std::size_t offset) {
@@ -603,10 +619,10 @@ TEST(NuScenesLoader, CorruptIndexIsRebuiltOrRejectedNeverTrusted) {
       EXPECT_THAT(e.what(), HasSubstr(index.string())) << why;
       EXPECT_THAT(e.what(), HasSubstr(why));
     }
-    NuScenesLoader loader(g.root, {});
+    NuScenesLoader loader(g.root, beside);
     EXPECT_EQ(loader.index_origin(), NuScenesLoader::IndexOrigin::kBuilt) << why;
     EXPECT_EQ(loader.LoadSequence("scene-0001").frames.size(), 5u);
-    NuScenesLoader again(g.root, {});
+    NuScenesLoader again(g.root, beside);
     EXPECT_EQ(again.index_origin(), NuScenesLoader::IndexOrigin::kCache) << why;
   };
   expect_rebuilt(patched(12, 0xFFFFFFFFu), "need at least");  // scene count 4 billion
@@ -633,18 +649,18 @@ TEST(NuScenesLoader, CorruptIndexIsRebuiltOrRejectedNeverTrusted) {
   std::memcpy(huge_frames.data() + 40, &checksum, 8);
   WriteAll(index, huge_frames);
   EXPECT_THROW(ni::ReadDirectory(index), InputError);
-  EXPECT_EQ(NuScenesLoader(g.root, {}).index_origin(), NuScenesLoader::IndexOrigin::kBuilt);
+  EXPECT_EQ(NuScenesLoader(g.root, beside).index_origin(), NuScenesLoader::IndexOrigin::kBuilt);
 
   // A flipped byte inside a frame block: the directory is intact, the block is refused.
   std::string block_flip = ReadAll(index);
   const ni::Directory d2 = ni::ReadDirectory(index);
   block_flip[d2.blocks[0].offset + 9] ^= 0x01;
   WriteAll(index, block_flip);
-  NuScenesLoader loader(g.root, {});
+  NuScenesLoader loader(g.root, beside);
   EXPECT_EQ(loader.index_origin(), NuScenesLoader::IndexOrigin::kCache);
   try {
     // d2.blocks[0] is scene-0001 CAM_BACK; open that channel.
-    NuScenesLoader back(g.root, {{"camera", "CAM_BACK"}});
+    NuScenesLoader back(g.root, {{"camera", "CAM_BACK"}, {"index_beside_data", "true"}});
     back.LoadSequence("scene-0001");
     ADD_FAILURE() << "a corrupted block was trusted";
   } catch (const InputError& e) {
