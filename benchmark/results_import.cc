@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "metrics/alignment.h"
+#include "util/did_you_mean.h"
 #include "util/input_error.h"
 #include "util/utc_time.h"
 #include "vo_bench/version.h"
@@ -108,6 +109,53 @@ void CheckMethod(const std::string& found, const ImportOptions& options, const s
   }
 }
 
+// `vo-bench eval --format json` output: {"tool": "vo-bench", "protocol": {"id"},
+// "alignment", "sequences": [{"sequence", "t_err", ..., "segments"}], "dataset"?}.
+std::vector<ImportedSequence> ReadEvalJson(const nlohmann::json& j, const std::string& file,
+                                           const ImportOptions& options) {
+  if (!j["sequences"].is_array()) throw InputError(file + ": \"sequences\" is not an array; expected `vo-bench eval --format json` output");
+  std::string dataset = options.dataset;
+  if (dataset.empty() && j.contains("dataset") && j["dataset"].is_string()) dataset = j["dataset"].get<std::string>();
+  if (dataset.empty()) {
+    throw InputError(file + ": `vo-bench eval` output names no dataset; expected --dataset NAME (or eval --dataset NAME)");
+  }
+  std::string protocol;
+  if (j.contains("protocol") && j["protocol"].is_object() && j["protocol"].contains("id") && j["protocol"]["id"].is_string()) {
+    protocol = j["protocol"]["id"].get<std::string>();
+  }
+  std::vector<ImportedSequence> out;
+  for (std::size_t i = 0; i < j["sequences"].size(); ++i) {
+    const nlohmann::json& row = j["sequences"][i];
+    const std::string where = file + ": sequences[" + std::to_string(i) + "]";
+    if (!row.is_object() || !row.contains("sequence") || !row["sequence"].is_string()) {
+      throw InputError(where + ": expected an object with a \"sequence\" string");
+    }
+    ImportedSequence s;
+    s.dataset = dataset;
+    s.sequence = row["sequence"].get<std::string>();
+    s.protocol = protocol;
+    for (const MetricDefinition* m : HeadlineMetrics()) {
+      const std::string key(m->name);
+      if (!row.contains(key)) throw InputError(where + ": no \"" + key + "\"; expected a number or null (undefined)");
+      if (row[key].is_null()) continue;
+      if (!row[key].is_number() || !std::isfinite(row[key].get<double>())) {
+        throw InputError(where + "." + key + ": " + row[key].dump() + "; expected a finite number or null");
+      }
+      s.scores.*(m->field) = row[key].get<double>();
+    }
+    if (row.contains("alignment") && row["alignment"].is_string()) {
+      const std::string alignment = row["alignment"].get<std::string>();
+      if (!ParseAlignment(alignment)) {
+        throw InputError(where + ".alignment: '" + alignment + "'; " + ExpectedNames(alignment, AlignmentNames()));
+      }
+      s.tags["__alignment"] = ToString(*ParseAlignment(alignment));
+    }
+    if (row.contains("segments") && row["segments"].is_number_unsigned()) s.segments = row["segments"].get<std::size_t>();
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
 }  // namespace
 
 std::optional<ImportFormat> ParseImportFormat(const std::string& name) {
@@ -189,6 +237,7 @@ std::vector<ImportedSequence> ReadImportJson(const fs::path& path, const ImportO
   } catch (const nlohmann::json::parse_error& e) {
     throw InputError(file + ": not valid JSON (" + e.what() + "); expected an array of result objects");
   }
+  if (j.is_object() && j.value("tool", "") == "vo-bench" && j.contains("sequences")) return ReadEvalJson(j, file, options);
   if (j.is_object() && j.contains("rows")) j = j["rows"];
   if (!j.is_array()) throw InputError(file + ": top level is not an array; expected [{\"sequence\": ..., \"t_err\": ...}, ...] or {\"rows\": [...]}");
   std::vector<ImportedSequence> out;
@@ -330,11 +379,12 @@ ImportSummary StoreImported(ResultsStore& store, const std::vector<ImportedSeque
   }
   const std::string now = UtcTimestamp();
   for (const std::string& dataset : summary.datasets) {
-    std::string alignment = "none";
+    std::string alignment = "none", protocol;
     std::set<std::string> ids;
     for (const ImportedSequence& s : sequences) {
       if (s.dataset == dataset) ids.insert(s.sequence);
       if (s.dataset == dataset && s.tags.contains("__alignment")) alignment = s.tags["__alignment"].get<std::string>();
+      if (s.dataset == dataset && !s.protocol.empty()) protocol = s.protocol;
     }
     RunRecord run;
     run.method = options.method;
@@ -342,7 +392,7 @@ ImportSummary StoreImported(ResultsStore& store, const std::vector<ImportedSeque
     run.translation_scale = "unknown";
     run.dataset = dataset;
     run.dataset_root = source;
-    run.protocol = format == "zerovo" ? "zerovo/v1 (as published)" : "external";
+    run.protocol = format == "zerovo" ? "zerovo/v1 (as published)" : !protocol.empty() ? protocol : "external";
     run.alignment = alignment;
     run.intrinsics = "unknown";
     run.options = {{"format", format}, {"source", source}, {"selected", ids.size()}};
@@ -364,6 +414,11 @@ ImportSummary StoreImported(ResultsStore& store, const std::vector<ImportedSeque
       r.privileged = IsPrivileged(ParseAlignment(alignment).value_or(Alignment::kNone));
       r.scores = s.scores;
       r.metadata = {{"imported_from", source}};
+      // The segment count, where the file gives it (a report shows none otherwise).
+      if (s.segments) {
+        r.segments = *s.segments;
+        r.metadata["segments_known"] = true;
+      }
       store.RecordSequence(r, {}, Trajectory{}, Trajectory{});
       ++summary.sequences;
     }
@@ -371,6 +426,57 @@ ImportSummary StoreImported(ResultsStore& store, const std::vector<ImportedSeque
     summary.run_ids.push_back(id);
   }
   return summary;
+}
+
+}  // namespace vo
+
+namespace vo {
+
+std::int64_t StoreEvaluations(ResultsStore& store, const EvaluationRun& e, const std::vector<EvaluatedSequence>& sequences) {
+  if (e.method.empty()) throw OptionError("--method", "", "expected the method name to store the results under");
+  if (e.dataset.empty()) throw OptionError("--dataset", "", "expected a dataset name");
+  if (e.protocol == nullptr || sequences.empty()) throw InputError(e.source + ": nothing scored to store");
+  std::set<std::string> ids;
+  for (const EvaluatedSequence& s : sequences) {
+    if (!ids.insert(s.sequence).second) {
+      throw InputError(e.source + ": sequence " + s.sequence + " appears twice; expected one estimate per sequence");
+    }
+  }
+  const Alignment alignment = sequences.front().evaluation.alignment;
+  RunRecord run;
+  run.method = e.method;
+  run.method_kind = "eval";
+  run.translation_scale = "unknown";
+  run.dataset = e.dataset;
+  run.dataset_root = e.source;
+  run.protocol = e.protocol->Id();
+  run.alignment = ToString(alignment);
+  run.intrinsics = "unknown";
+  run.options = e.options;
+  run.options["selected"] = sequences.size();
+  run.options["source"] = e.source;
+  run.config_key = "eval:" + e.method + ":" + e.dataset + ":" + e.source + ":" + run.protocol + ":" + e.options.dump();
+  run.tool_version = kToolVersion;
+  run.host = "eval";
+  run.started_at = UtcTimestamp();
+  run.status = "running";
+  const std::int64_t id = store.BeginRun(run);
+  for (const EvaluatedSequence& s : sequences) {
+    const SequenceEvaluation& ev = s.evaluation;
+    SequenceRecord r;
+    r.run_id = id;
+    r.sequence_id = s.sequence;
+    r.status = SequenceStatus::kOk;
+    r.frames = ev.frames;
+    r.scores = ev.scores;
+    r.segments = ev.segments;
+    r.alignment = ToString(ev.alignment);
+    r.privileged = ev.privileged;
+    r.metadata = {{"scored_by", "vo-bench eval"}, {"source", e.source}};
+    store.RecordSequence(r, ev.segment_errors, s.gt, s.estimate);
+  }
+  store.FinishRun(id, "finished");
+  return id;
 }
 
 }  // namespace vo

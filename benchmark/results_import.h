@@ -19,6 +19,8 @@ struct ImportedSequence {
   std::string sequence;
   Scores scores;  // the four headline metrics; s_err_printed is never imported
   nlohmann::json tags = nlohmann::json::object();
+  std::optional<std::size_t> segments;  // when the file says (`vo-bench eval` output)
+  std::string protocol;                 // the protocol id the file was scored under, when it says
 };
 
 struct ImportOptions {
@@ -31,7 +33,9 @@ struct ImportOptions {
 //  csv:  header with sequence,t_err,r_err,ate,s_err and optionally method,
 //        dataset and tag.KEY columns; an empty cell is undefined.
 //  json: an array of objects with the same keys (null = undefined, "tags":
-//        {key: value}); or {"rows": [...]}.
+//        {key: value}); or {"rows": [...]}; or the output of `vo-bench eval
+//        --format json` (its "sequences", with their protocol, alignment and
+//        segment counts; the dataset from --dataset or the file's "dataset").
 //  zerovo: {"000": {"<seq>": [t_err, r_err, ATE, s_err]}}; t_err 0 means no
 //        segment: t_err and r_err undefined. PATH is a file or a folder of
 //        per-dataset files; the file name gives the dataset.
@@ -57,5 +61,29 @@ void CheckImported(const std::vector<ImportedSequence>& sequences, const std::st
 // no trajectories or segments), finished.
 ImportSummary StoreImported(ResultsStore& store, const std::vector<ImportedSequence>& sequences,
                             const ImportOptions& options, const std::string& format, const std::string& source);
+
+// One trajectory file scored by `vo-bench eval`, as the store keeps it: the
+// evaluation (scores, segment errors) and both trajectories as paired.
+struct EvaluatedSequence {
+  std::string sequence;
+  SequenceEvaluation evaluation;
+  Trajectory gt, estimate;
+};
+
+// What `vo-bench eval --db` records about the run.
+struct EvaluationRun {
+  std::string method;   // required
+  std::string dataset;  // required
+  const Protocol* protocol = nullptr;
+  std::string source;   // the GT and estimate paths, for provenance
+  nlohmann::json options = nlohmann::json::object();  // the eval options that change the numbers
+};
+
+// Stores the evaluations as one finished run of method_kind "eval" (with
+// segment errors and trajectories, so reports aggregate under any protocol
+// and plot them). Returns the run id. Throws InputError for a sequence listed
+// twice or a missing method or dataset name.
+std::int64_t StoreEvaluations(ResultsStore& store, const EvaluationRun& run,
+                              const std::vector<EvaluatedSequence>& sequences);
 
 }  // namespace vo

@@ -538,7 +538,7 @@ RunSummary RunBenchmark(const RunOptions& o, const MethodManifest& method, const
   for (std::size_t i = 0; i < selected.size(); ++i) {
     if (i % o.shard_count == o.shard_index) mine.push_back(selected[i]);
   }
-  const RunRecord run = MakeRunRecord(o, method, loader->name(), mine.size());
+  const RunRecord run = MakeRunRecord(o, method, loader->dataset(), mine.size());
 
   RunSummary summary;
   summary.selected = mine.size();

@@ -18,6 +18,7 @@
 #include "cli/commands.h"
 #include "cli/table.h"
 #include "loaders/loader.h"
+#include "loaders/plain.h"
 #include "loaders/youtube.h"
 #include "util/did_you_mean.h"
 #include "util/input_error.h"
@@ -385,10 +386,10 @@ int RunConvert(int argc, char** argv) {
                             {"t_ns", t_ns}};
     manifest_sequences.push_back(std::move(entry));
   }
-  const nlohmann::json manifest = {{"format", "vo-bench-plain"},
-                                   {"format_version", 1},
+  const nlohmann::json manifest = {{"format", kPlainFormat},
+                                   {"format_version", kPlainFormatVersion},
                                    {"tool_version", kToolVersion},
-                                   {"dataset", opened.loader->name()},
+                                   {"dataset", opened.loader->dataset()},
                                    {"source_root", opened.loader->root().string()},
                                    {"poses_only", poses_only},
                                    {"conventions",
@@ -396,7 +397,7 @@ int RunConvert(int argc, char** argv) {
                                      {"times", "seconds since the first frame; absolute t_ns here"},
                                      {"intrinsics", "fx fy cx cy width height"}}},
                                    {"sequences", manifest_sequences}};
-  WriteTextFile(out / "manifest.json", manifest.dump(2) + "\n");
+  WriteTextFile(out / kPlainManifest, manifest.dump(2) + "\n");
   std::printf("wrote %zu sequences (%zu frames%s) of %s to %s%s\n", opened.selected.size(), total_frames,
               poses_only ? ", poses only" : "", opened.loader->name().c_str(), out.string().c_str(),
               without_frames > 0

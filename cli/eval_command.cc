@@ -13,6 +13,8 @@
 #include "cli/arguments.h"
 #include "cli/commands.h"
 #include "cli/table.h"
+#include "benchmark/results_import.h"
+#include "benchmark/results_store.h"
 #include "metrics/evaluation_json.h"
 #include "util/did_you_mean.h"
 #include "util/input_error.h"
@@ -41,6 +43,8 @@ struct EvalOptions {
   bool allow_missing = false;
   bool strict_stamps = false;
   std::string out;
+  // Storing the results as a run (--db).
+  std::string db, method, dataset;
   // Alignment beyond the mode.
   std::size_t align_frames = 0;
   bool align_origin = false;
@@ -75,6 +79,8 @@ struct ScoredPair {
   // EuRoC files have a few); reported, never silent.
   std::vector<std::size_t> gt_dropped_lines;
   std::vector<std::size_t> est_dropped_lines;
+  // The paired trajectories, kept only when the results go into a store.
+  Trajectory stored_gt, stored_est;
 };
 
 TrajectoryFormat FormatOption(const std::string& name, const char* option) {
@@ -215,6 +221,10 @@ ScoredPair Score(const std::string& name, const fs::path& gt_path, const fs::pat
   scored.est_dropped_lines = est_info.dropped_duplicate_lines;
   scored.pairing = PairTrajectories(std::move(gt), std::move(est), settings.pairing, gt_path.string(), est_path.string());
   scored.matched = scored.pairing.matched();
+  if (!o.db.empty()) {
+    scored.stored_gt = scored.pairing.gt;
+    scored.stored_est = scored.pairing.est;
+  }
   try {
     scored.evaluation = EvaluateSequence(std::move(scored.pairing.gt), std::move(scored.pairing.est), *settings.protocol,
                                          settings.evaluation, name);
@@ -372,7 +382,18 @@ int RunEval(int argc, char** argv) {
   app.add_flag("--strict-stamps", o.strict_stamps,
                "reject files with a repeated timestamp instead of keeping its first pose");
   app.add_option("--out", o.out, "write the output to this file instead of standard output");
+  app.add_option("--db", o.db,
+                 "also store the results as a run in this results store (SQLite file or PostgreSQL URL), so that "
+                 "`vo-bench report` ranks them; needs --method");
+  app.add_option("--method", o.method, "--db: the method name to store the results under");
+  app.add_option("--dataset", o.dataset,
+                 "the dataset the trajectories belong to (kitti, nuscenes, ...): the run's dataset with --db, and "
+                 "\"dataset\" in the JSON output (default with --db: trajectories)");
   if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
+  if (!o.db.empty() && o.method.empty()) {
+    throw OptionError("--db", o.db, "storing results needs the method they belong to; expected --method NAME");
+  }
+  if (o.db.empty() && !o.method.empty()) throw OptionError("--method", o.method, "applies only with --db FILE");
 
   o.t_start_set = app.count("--t-start") > 0;
   o.t_end_set = app.count("--t-end") > 0;
@@ -420,6 +441,12 @@ int RunEval(int argc, char** argv) {
     }
     if (scored.empty()) throw InputError(o.paths[1] + ": no estimate matches a GT sequence");
   } else {
+    // One GT file is one sequence: a store keeps one estimate of it per run.
+    if (!o.db.empty() && o.paths.size() > 2) {
+      throw OptionError("--db", o.db,
+                        "one GT file is one sequence, and a run holds one estimate of it; expected GT EST (one "
+                        "estimate per eval --db), or GT_DIR EST_DIR");
+    }
     for (std::size_t i = 1; i < o.paths.size(); ++i) {
       scored.push_back(Score(fs::path(o.paths[i]).stem().string(), o.paths[0], o.paths[i], o, settings));
     }
@@ -457,9 +484,34 @@ int RunEval(int argc, char** argv) {
     out = std::fopen(o.out.c_str(), "w");
     if (out == nullptr) throw InputError(o.out + ": cannot open for writing");
   }
+  std::int64_t stored_run = 0;
+  if (!o.db.empty()) {
+    EvaluationRun run;
+    run.method = o.method;
+    run.dataset = o.dataset.empty() ? "trajectories" : o.dataset;
+    run.protocol = protocol;
+    run.source = fs::absolute(o.paths[0]).string() + " vs " + fs::absolute(o.paths[1]).string();
+    run.options = {{"alignment", ToString(alignment)}, {"align_frames", o.align_frames},
+                   {"align_origin", o.align_origin}, {"gt_times", o.gt_times},
+                   {"interpolate_gt", o.interpolate_gt}, {"time_offset_s", o.time_offset_s}};
+    std::vector<EvaluatedSequence> sequences;
+    for (ScoredPair& s : scored) {
+      // The file form's one row is the GT file's sequence.
+      const std::string id = directory_form ? s.name : fs::path(o.paths[0]).stem().string();
+      sequences.push_back({id, s.evaluation, std::move(s.stored_gt), std::move(s.stored_est)});
+    }
+    ResultsStore store(o.db);
+    stored_run = StoreEvaluations(store, run, sequences);
+    std::fprintf(stderr, "vo-bench eval: stored as run %lld (%s on %s, %zu sequence(s)) in %s\n",
+                 static_cast<long long>(stored_run), run.method.c_str(), run.dataset.c_str(), sequences.size(),
+                 store.description().c_str());
+  }
+
   if (o.format == "json") {
     nlohmann::json j = {{"tool", "vo-bench"}, {"version", kToolVersion}, {"protocol", ToJson(*protocol)},
                         {"alignment", ToString(alignment)}, {"privileged", privileged}};
+    if (!o.dataset.empty()) j["dataset"] = o.dataset;
+    if (stored_run != 0) j["stored_run"] = stored_run;
     nlohmann::json sequences = nlohmann::json::array();
     for (const ScoredPair& s : scored) {
       nlohmann::json row = ToJson(s.evaluation, o.with_segments);

@@ -25,6 +25,7 @@ vo_bench_add_library(vo_loaders
     nuscenes_index.cc
     nuscenes_tokens.cc
     nuscenes.cc
+    plain.cc
     condition_vocabulary.cc
     sequence_validation.cc
   PUBLIC_LINK_LIBS vo_metrics vo_gta_capture_format vo_util nlohmann_json::nlohmann_json ${OpenCV_LIBS}

@@ -30,6 +30,9 @@ class DatasetLoader {
  public:
   virtual ~DatasetLoader() = default;
   virtual std::string name() const = 0;
+  // The dataset the sequences belong to, for runs and reports: name(), but
+  // the source dataset for a converted copy (the plain layout).
+  virtual std::string dataset() const { return name(); }
   virtual const std::filesystem::path& root() const = 0;
   virtual std::vector<SequenceInfo> ListSequences() const = 0;
   // Throws InputError naming the file and field when the data is unusable.

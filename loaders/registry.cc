@@ -8,6 +8,7 @@
 #include "loaders/kitti_odometry.h"
 #include "loaders/kitti_raw.h"
 #include "loaders/nuscenes.h"
+#include "loaders/plain.h"
 #include "loaders/youtube.h"
 #include "util/did_you_mean.h"
 #include "util/input_error.h"
@@ -35,6 +36,7 @@ const std::vector<LoaderRegistration>& LoaderRegistry() {
       {"nuscenes", "nuScenes / Lyft L5 JSON tables (v1.0-trainval, v1.0-test, v1.0-mini)", DetectNuScenes, OpenNuScenes},
       {"argoverse2", "Argoverse 2 sensor logs: <split>/<log>/*.feather, sensors/", DetectArgoverse2, OpenArgoverse2},
       {"gta", "GTA V captures (vo-gta-capture): dataset.json, clips/<id>/clip.json, frames.csv", DetectGta, OpenGta},
+      PlainRegistration(),
       YouTubeRegistration(),  // last: its layout is only a list file
   };
   return registry;

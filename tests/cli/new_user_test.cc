@@ -281,5 +281,93 @@ TEST_F(NewUser, DatasetsHelpSaysWhatEachSubcommandDoes) {
   EXPECT_THAT(bare.output, HasSubstr("subcommands:"));
 }
 
+// eval output reaches a leaderboard: `import json` takes `eval --format
+// json`, and `eval --db` stores a run with its segments and trajectories.
+TEST_F(NewUser, EvalResultsReachTheLeaderboard) {
+  VO_SKIP_WITHOUT_FIXTURES();
+  const std::string gt = Quoted(FixturesDir() / "kitti" / "poses" / "00.txt");
+  const std::string orb = Quoted(FixturesDir() / "kitti" / "estimates" / "00_orbslam2.txt");
+  const fs::path json = work_ / "orb.json";
+  const CommandResult eval = RunVoBench("eval " + gt + " " + orb + " --protocol kitti --format json --out " + Quoted(json));
+  ASSERT_EQ(eval.exit_code, 0) << eval.output;
+  const fs::path imported = work_ / "imported.db";
+  const CommandResult missing_dataset = RunVoBench("import json " + Quoted(json) + " --method ORB-SLAM2 --db " + Quoted(imported));
+  EXPECT_EQ(missing_dataset.exit_code, 1);
+  EXPECT_THAT(missing_dataset.output, HasSubstr("names no dataset; expected --dataset NAME"));
+  EXPECT_FALSE(fs::exists(imported));
+  const CommandResult import =
+      RunVoBench("import json " + Quoted(json) + " --method ORB-SLAM2 --dataset kitti --db " + Quoted(imported));
+  ASSERT_EQ(import.exit_code, 0) << import.output;
+  EXPECT_THAT(import.output, HasSubstr("1 sequences imported"));
+  const CommandResult report = RunVoBench("report --db " + Quoted(imported) + " --sequences");
+  ASSERT_EQ(report.exit_code, 0) << report.output;
+  EXPECT_THAT(report.output, HasSubstr("| ORB-SLAM2 | 0.70 | 0.25 | 7.79 |"));
+  EXPECT_THAT(report.output, HasSubstr("| 00_orbslam2 | ok | 0.70 | 0.25 | 7.79 | 0.02 | 3283 |"));
+
+  // eval --db: one estimate per GT file; the run keeps segments and trajectories.
+  const fs::path db = work_ / "eval.db";
+  const std::string sptam = Quoted(FixturesDir() / "kitti" / "estimates" / "00_sptam.txt");
+  const CommandResult two = RunVoBench("eval " + gt + " " + orb + " " + sptam + " --db " + Quoted(db) + " --method ORB");
+  EXPECT_EQ(two.exit_code, 2);
+  EXPECT_THAT(two.output, HasSubstr("one estimate per eval --db"));
+  const CommandResult no_method = RunVoBench("eval " + gt + " " + orb + " --db " + Quoted(db));
+  EXPECT_EQ(no_method.exit_code, 2);
+  EXPECT_THAT(no_method.output, HasSubstr("expected --method NAME"));
+  EXPECT_FALSE(fs::exists(db));
+  for (const auto& [method, estimate] : {std::pair{"ORB-SLAM2", orb}, std::pair{"S-PTAM", sptam}}) {
+    const CommandResult r =
+        RunVoBench("eval " + gt + " " + estimate + " --db " + Quoted(db) + " --method " + method + " --dataset kitti");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("stored as run"));
+  }
+  // Pooled over the stored segments under the kitti protocol: the devkit's numbers.
+  const CommandResult pooled = RunVoBench("report --db " + Quoted(db) + " --protocol kitti");
+  ASSERT_EQ(pooled.exit_code, 0) << pooled.output;
+  EXPECT_THAT(pooled.output, HasSubstr("| ORB-SLAM2 | **0.70** | **0.25** | **7.79** |"));
+  EXPECT_THAT(pooled.output, HasSubstr("| S-PTAM | 1.49 | 0.56 | 9.22 |"));
+  const fs::path html = work_ / "r.html";
+  const CommandResult page = RunVoBench("report --db " + Quoted(db) + " --out " + Quoted(html));
+  ASSERT_EQ(page.exit_code, 0) << page.output;
+  std::ifstream in(html);
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_THAT(text.str(), HasSubstr("<svg"));
+  EXPECT_THAT(text.str(), Not(HasSubstr("no stored trajectories to plot")));
+}
+
+// The plain layout `convert` writes is a dataset every command reads back.
+TEST_F(NewUser, ThePlainLayoutIsADataset) {
+  const fs::path plain = work_ / "plain";
+  ASSERT_EQ(RunVoBench("convert " + Sample() + " --out " + Quoted(plain)).exit_code, 0);
+  const CommandResult source = RunVoBench("datasets info " + Sample() + " --format json");
+  const CommandResult copy = RunVoBench("datasets info " + Quoted(plain) + " --format json");
+  ASSERT_EQ(copy.exit_code, 0) << copy.output;
+  const nlohmann::json a = nlohmann::json::parse(source.output), b = nlohmann::json::parse(copy.output);
+  EXPECT_EQ(b["dataset"], "plain");
+  EXPECT_EQ(b["totals"]["frames"], a["totals"]["frames"]);
+  EXPECT_NEAR(b["totals"]["gt_path_length_m"].get<double>(), a["totals"]["gt_path_length_m"].get<double>(), 1e-6);
+  for (std::size_t i = 0; i < a["sequences"].size(); ++i) {
+    EXPECT_EQ(b["sequences"][i]["id"], a["sequences"][i]["id"]);
+    EXPECT_EQ(b["sequences"][i]["camera"], a["sequences"][i]["camera"]);
+    EXPECT_EQ(b["sequences"][i]["tags"], a["sequences"][i]["tags"]);
+  }
+  const CommandResult validate = RunVoBench("validate " + Quoted(plain));
+  EXPECT_EQ(validate.exit_code, 0) << validate.output;
+  EXPECT_THAT(validate.output, HasSubstr("OK plain: 2 sequences checked"));
+  const fs::path db = work_ / "r.db";
+  const CommandResult run = RunVoBench("run --dataset " + Quoted(plain) + " --method oracle --db " + Quoted(db));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_THAT(run.output, HasSubstr("2 scored, 0 failed"));
+  // A run on the copy counts for the source dataset.
+  const CommandResult report = RunVoBench("report --db " + Quoted(db) + " --format json");
+  ASSERT_EQ(report.exit_code, 0) << report.output;
+  EXPECT_THAT(report.output, HasSubstr("\"dataset\": \"gta\""));
+  // And a copy of the copy.
+  ASSERT_EQ(RunVoBench("convert " + Quoted(plain) + " --out " + Quoted(work_ / "again")).exit_code, 0);
+  const CommandResult again = RunVoBench("datasets info " + Quoted(work_ / "again") + " --format json");
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_EQ(nlohmann::json::parse(again.output)["totals"]["frames"], a["totals"]["frames"]);
+}
+
 }  // namespace
 }  // namespace vo::testing
