@@ -388,6 +388,9 @@ ScoredSequence ScoreSequence(const RunOptions& o, const MethodManifest& method, 
     if (sequence.has_gt) {
       out.gt = sequence.GroundTruth();
       const TrajectoryPair pair = PairForScoring(out.gt, out.estimate, info.id);
+      const std::string axes = AxesMismatchWarning(
+          pair.gt, pair.est, method.kind == MethodKind::kPredictions ? method.prediction_axes : Axes::kRdf);
+      if (!axes.empty()) record.metadata[kAxesWarningKey] = axes;
       const SequenceEvaluation e = EvaluateSequence(pair.gt, pair.est, *o.protocol, alignment, info.id);
       record.scores = e.scores;
       record.segments = e.segments;
@@ -603,6 +606,10 @@ RunSummary RunBenchmark(const RunOptions& o, const MethodManifest& method, const
       const double eta = elapsed / static_cast<double>(finished) * static_cast<double>(pending.size() - finished);
       if (scored.record.metadata.contains(kColourFallbackKey)) {
         report(scored.record.sequence_id + ": " + scored.record.metadata[kColourFallbackKey].get<std::string>(), false);
+      }
+      if (scored.record.metadata.contains(kAxesWarningKey)) {
+        report(scored.record.sequence_id + ": warning: " + scored.record.metadata[kAxesWarningKey].get<std::string>(),
+               false);
       }
       report(StoredSequenceLine(scored.record, finished, pending.size(), eta), false);
     }

@@ -77,6 +77,11 @@ using BackendFactory = std::function<std::unique_ptr<Backend>()>;
 // keeps the sequences already stored and marks the run interrupted.
 std::atomic<bool>& StopRequested();
 
+// SequenceRecord::metadata key of the warning that the estimate moves along
+// another axis than the ground truth (AxesMismatchWarning): likely a
+// prediction file in other axes than its manifest says.
+inline constexpr const char* kAxesWarningKey = "axes_warning";
+
 // How the runner scores a method's output: metric translation as it is (no
 // alignment beyond first-frame re-basing), up-to-scale translation with
 // per-frame GT scale (privileged, the paper's grey rows).

@@ -15,6 +15,7 @@
 #include "cli/table.h"
 #include "benchmark/results_import.h"
 #include "benchmark/results_store.h"
+#include "metrics/axes.h"
 #include "metrics/evaluation_json.h"
 #include "util/did_you_mean.h"
 #include "util/input_error.h"
@@ -36,6 +37,8 @@ struct EvalOptions {
   std::string format = "table";
   std::string gt_format = "auto";
   std::string est_format = "auto";
+  std::string gt_axes = "rdf";
+  std::string est_axes = "rdf";
   std::string gt_times;
   double max_time_diff_s = 0.01;
   double time_offset_s = 0.0;
@@ -65,6 +68,8 @@ struct Settings {
   const Protocol* protocol = nullptr;
   EvaluationOptions evaluation;
   PairingOptions pairing;
+  Axes gt_axes = Axes::kRdf;
+  Axes est_axes = Axes::kRdf;
 };
 
 struct ScoredPair {
@@ -81,6 +86,8 @@ struct ScoredPair {
   std::vector<std::size_t> est_dropped_lines;
   // The paired trajectories, kept only when the results go into a store.
   Trajectory stored_gt, stored_est;
+  // The estimate moves along another axis than GT: likely other axes.
+  std::string axes_warning;
 };
 
 TrajectoryFormat FormatOption(const std::string& name, const char* option) {
@@ -176,6 +183,12 @@ Settings MakeSettings(const EvalOptions& o, const CLI::App& app) {
     p.max_interpolation_gap_ns = SecondsToNs(o.max_interpolation_gap_s);
   }
   if (o.format != "table" && o.format != "json") throw OptionError("--format", o.format, ExpectedNames(o.format, {"table", "json"}));
+  const std::vector<std::string> axes_names = {"rdf", "ned", "flu", "enu"};
+  const std::optional<Axes> gt_axes = ParseAxes(o.gt_axes), est_axes = ParseAxes(o.est_axes);
+  if (!gt_axes) throw OptionError("--gt-axes", o.gt_axes, "unknown axes; " + ExpectedNames(o.gt_axes, axes_names));
+  if (!est_axes) throw OptionError("--est-axes", o.est_axes, "unknown axes; " + ExpectedNames(o.est_axes, axes_names));
+  s.gt_axes = *gt_axes;
+  s.est_axes = *est_axes;
   return s;
 }
 
@@ -204,6 +217,7 @@ ScoredPair Score(const std::string& name, const fs::path& gt_path, const fs::pat
   read.format = FormatOption(o.gt_format, "--gt-format");
   TrajectoryReadInfo gt_info, est_info;
   Trajectory gt = ReadTrajectory(gt_path, read, &gt_info);
+  if (settings.gt_axes != Axes::kRdf) gt = ChangeAxes(gt, settings.gt_axes, Axes::kRdf);
   if (!o.gt_times.empty()) {
     gt.t_ns = ReadKittiTimes(o.gt_times);
     if (gt.t_ns.size() != gt.size()) {
@@ -213,6 +227,7 @@ ScoredPair Score(const std::string& name, const fs::path& gt_path, const fs::pat
   }
   read.format = FormatOption(o.est_format, "--est-format");
   Trajectory est = ReadTrajectory(est_path, read, &est_info);
+  if (settings.est_axes != Axes::kRdf) est = ChangeAxes(est, settings.est_axes, Axes::kRdf);
   ScoredPair scored;
   scored.name = name;
   scored.gt_path = gt_path.string();
@@ -221,6 +236,7 @@ ScoredPair Score(const std::string& name, const fs::path& gt_path, const fs::pat
   scored.est_dropped_lines = est_info.dropped_duplicate_lines;
   scored.pairing = PairTrajectories(std::move(gt), std::move(est), settings.pairing, gt_path.string(), est_path.string());
   scored.matched = scored.pairing.matched();
+  scored.axes_warning = AxesMismatchWarning(scored.pairing.gt, scored.pairing.est, settings.est_axes);
   if (!o.db.empty()) {
     scored.stored_gt = scored.pairing.gt;
     scored.stored_est = scored.pairing.est;
@@ -371,6 +387,12 @@ int RunEval(int argc, char** argv) {
   app.add_option("--format", o.format, "output: table or json")->capture_default_str();
   app.add_option("--gt-format", o.gt_format, "GT file format: auto, kitti, tum, euroc")->capture_default_str();
   app.add_option("--est-format", o.est_format, "estimate file format: auto, kitti, tum, euroc")->capture_default_str();
+  app.add_option("--gt-axes", o.gt_axes,
+                 "axes of the GT file: rdf (camera: x right, y down, z forward; KITTI), ned (TartanAir), flu, enu")
+      ->capture_default_str();
+  app.add_option("--est-axes", o.est_axes,
+                 "axes of the estimate files: rdf, ned (TartanVO's output), flu or enu; converted to camera axes")
+      ->capture_default_str();
   app.add_option("--gt-times", o.gt_times, "KITTI times.txt giving the GT file's stamps (to pair with TUM estimates)");
   app.add_option("--max-time-diff", o.max_time_diff_s, "timestamp association tolerance in seconds")
       ->capture_default_str();
@@ -484,6 +506,10 @@ int RunEval(int argc, char** argv) {
     out = std::fopen(o.out.c_str(), "w");
     if (out == nullptr) throw InputError(o.out + ": cannot open for writing");
   }
+  for (const ScoredPair& s : scored) {
+    if (!s.axes_warning.empty()) std::fprintf(stderr, "vo-bench eval: warning: %s: %s\n", s.name.c_str(), s.axes_warning.c_str());
+  }
+
   std::int64_t stored_run = 0;
   if (!o.db.empty()) {
     EvaluationRun run;
@@ -492,6 +518,7 @@ int RunEval(int argc, char** argv) {
     run.protocol = protocol;
     run.source = fs::absolute(o.paths[0]).string() + " vs " + fs::absolute(o.paths[1]).string();
     run.options = {{"alignment", ToString(alignment)}, {"align_frames", o.align_frames},
+                   {"gt_axes", ToString(settings.gt_axes)}, {"est_axes", ToString(settings.est_axes)},
                    {"align_origin", o.align_origin}, {"gt_times", o.gt_times},
                    {"interpolate_gt", o.interpolate_gt}, {"time_offset_s", o.time_offset_s}};
     std::vector<EvaluatedSequence> sequences;
@@ -516,6 +543,8 @@ int RunEval(int argc, char** argv) {
     for (const ScoredPair& s : scored) {
       nlohmann::json row = ToJson(s.evaluation, o.with_segments);
       row["pairing"] = PairingJson(s);
+      row["axes"] = {{"gt", ToString(settings.gt_axes)}, {"estimate", ToString(settings.est_axes)}};
+      row["warnings"] = s.axes_warning.empty() ? nlohmann::json::array() : nlohmann::json::array({s.axes_warning});
       sequences.push_back(row);
     }
     j["sequences"] = sequences;

@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
+#include <vector>
+
+#include "util/did_you_mean.h"
 
 namespace vo {
 namespace {
@@ -66,6 +70,43 @@ Trajectory ChangeAxes(const Trajectory& trajectory, Axes from, Axes to) {
   Trajectory out = trajectory;
   for (Rigid3d& pose : out.poses) pose = ChangeAxes(pose, from, to);
   return out;
+}
+
+std::optional<int> DominantMotionAxis(const Trajectory& trajectory) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (std::size_t i = 1; i < trajectory.size(); ++i) {
+    sum += RelativePose(trajectory.poses[i - 1], trajectory.poses[i]).translation.cwiseAbs();
+  }
+  const double total = sum.sum();
+  if (!(total > 1e-9) || !std::isfinite(total)) return std::nullopt;
+  int axis = 0;
+  sum.maxCoeff(&axis);
+  if (sum[axis] < 0.5 * total) return std::nullopt;
+  return axis;
+}
+
+std::string AxesMismatchWarning(const Trajectory& gt, const Trajectory& estimate, Axes estimate_axes) {
+  const std::optional<int> g = DominantMotionAxis(gt);
+  const std::optional<int> e = DominantMotionAxis(estimate);
+  if (!g || !e || *g == *e) return "";
+  const char* names[] = {"x", "y", "z"};
+  std::vector<std::string> fits;
+  // The conventions under which the estimate's axis would be GT's.
+  for (Axes candidate : {Axes::kRdf, Axes::kNed, Axes::kFlu, Axes::kEnu}) {
+    if (candidate == estimate_axes) continue;
+    // The file's own numbers, read in the candidate convention instead.
+    const Trajectory changed = ChangeAxes(ChangeAxes(estimate, Axes::kRdf, estimate_axes), candidate, Axes::kRdf);
+    if (DominantMotionAxis(changed) == g) fits.push_back(ToString(candidate));
+  }
+  std::string message = std::string("the estimate moves mostly along its ") + names[*e] +
+                        " axis and the ground truth along its " + names[*g] + " axis, read as " +
+                        ToString(estimate_axes) + ": the estimate's file is likely in other axes (its t_err, r_err "
+                        "and RPE mean little)";
+  if (!fits.empty()) {
+    message += "; expected its axes as --est-axes (or \"axes\" in a predictions manifest): " +
+               JoinAlternatives(fits) + " would make them agree";
+  }
+  return message;
 }
 
 }  // namespace vo

@@ -42,4 +42,20 @@ Rigid3d ChangeAxes(const Rigid3d& pose, Axes from, Axes to);
 // Every pose; stamps and frame ids are kept.
 Trajectory ChangeAxes(const Trajectory& trajectory, Axes from, Axes to);
 
+// The body axis a trajectory mostly moves along (0 x, 1 y, 2 z): the axis
+// holding at least half of the summed |components| of its relative
+// translations, each in the body frame it starts from (a car's camera moves
+// along its forward axis whatever the scale). nullopt when no axis holds half,
+// or the trajectory hardly moves (summed steps below 1e-9).
+std::optional<int> DominantMotionAxis(const Trajectory& trajectory);
+
+// A one-line warning when the estimate moves mostly along another body axis
+// than the ground truth (both in camera axes, after the conversion of their
+// files; `estimate_axes` is the convention the estimate's file was read in):
+// what a file in other axes looks like (TartanVO's NED files read as camera
+// axes move along x, KITTI's ground truth along z). Names the axes and the
+// conventions under which they would agree; "" when they agree or either has
+// no dominant axis.
+std::string AxesMismatchWarning(const Trajectory& gt, const Trajectory& estimate, Axes estimate_axes);
+
 }  // namespace vo

@@ -352,6 +352,13 @@ TEST(Predictions, TartanVoKitti10ThroughItsManifestGivesThePublishedSe3Ate) {
             << *rdf_se3.scores.ate << " m\n";
   EXPECT_NEAR(*rdf_se3.scores.ate, 11.8605, 0.5e-4);
   EXPECT_GT(*rdf.record.scores.t_err, 10.0 * *ned.record.scores.t_err);
+  // Issue 11: the wrong axes are said, the right ones are not.
+  EXPECT_FALSE(ned.record.metadata.contains(kAxesWarningKey)) << ned.record.metadata.dump();
+  ASSERT_TRUE(rdf.record.metadata.contains(kAxesWarningKey));
+  const std::string warning = rdf.record.metadata[kAxesWarningKey].get<std::string>();
+  EXPECT_NE(warning.find("moves mostly along its x axis and the ground truth along its z axis, read as rdf"),
+            std::string::npos) << warning;
+  EXPECT_NE(warning.find("ned"), std::string::npos) << warning;
 }
 
 // DPVO's KITTI script stamps poses with the frame index (every 2nd frame

@@ -301,7 +301,7 @@ TEST_F(NewUser, EvalResultsReachTheLeaderboard) {
   EXPECT_THAT(import.output, HasSubstr("1 sequences imported"));
   const CommandResult report = RunVoBench("report --db " + Quoted(imported) + " --sequences");
   ASSERT_EQ(report.exit_code, 0) << report.output;
-  EXPECT_THAT(report.output, HasSubstr("| ORB-SLAM2 | 0.70 | 0.25 | 7.79 |"));
+  EXPECT_THAT(report.output, HasSubstr("| ORB-SLAM2 | **0.70** | **0.25** | **7.79** |"));
   EXPECT_THAT(report.output, HasSubstr("| 00_orbslam2 | ok | 0.70 | 0.25 | 7.79 | 0.02 | 3283 |"));
 
   // eval --db: one estimate per GT file; the run keeps segments and trajectories.
@@ -367,6 +367,33 @@ TEST_F(NewUser, ThePlainLayoutIsADataset) {
   const CommandResult again = RunVoBench("datasets info " + Quoted(work_ / "again") + " --format json");
   ASSERT_EQ(again.exit_code, 0) << again.output;
   EXPECT_EQ(nlohmann::json::parse(again.output)["totals"]["frames"], a["totals"]["frames"]);
+}
+
+// TartanVO's KITTI output is in NED axes: read as camera axes its t_err is
+// meaningless and said to be; --est-axes ned converts it.
+TEST_F(NewUser, EstimateAxesAreAnOptionAndAMismatchIsWarned) {
+  VO_SKIP_WITHOUT_FIXTURES();
+  const std::string gt = Quoted(FixturesDir() / "kitti" / "poses" / "10.txt");
+  const std::string tartan = Quoted(FixturesDir() / "kitti" / "estimates" / "10_tartanvo_tum.txt");
+  const CommandResult rdf = RunVoBench("eval " + gt + " " + tartan + " --align sim3 --format json");
+  ASSERT_EQ(rdf.exit_code, 0) << rdf.output;
+  EXPECT_THAT(rdf.output, HasSubstr("vo-bench eval: warning: 10_tartanvo_tum: the estimate moves mostly along its x axis"));
+  EXPECT_THAT(rdf.output, HasSubstr("expected its axes as --est-axes (or \"axes\" in a predictions manifest): ned or flu "
+                                    "would make them agree"));
+  const CommandResult ned = RunVoBench("eval " + gt + " " + tartan + " --align sim3 --est-axes NED --format json");
+  ASSERT_EQ(ned.exit_code, 0) << ned.output;
+  EXPECT_THAT(ned.output, Not(HasSubstr("warning")));
+  const nlohmann::json j = nlohmann::json::parse(ned.output);
+  EXPECT_EQ(j["sequences"][0]["axes"]["estimate"], "ned");
+  EXPECT_TRUE(j["sequences"][0]["warnings"].empty());
+  // Sim(3) ATE does not see the axes (the rotation absorbs them); t_err does.
+  const std::string rdf_json = rdf.output.substr(rdf.output.find('{'));
+  const nlohmann::json wrong = nlohmann::json::parse(rdf_json);
+  EXPECT_NEAR(wrong["sequences"][0]["ate"].get<double>(), j["sequences"][0]["ate"].get<double>(), 1e-6);
+  EXPECT_GT(wrong["sequences"][0]["t_err"].get<double>(), 5 * j["sequences"][0]["t_err"].get<double>());
+  const CommandResult bad = RunVoBench("eval " + gt + " " + tartan + " --est-axes nde");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_THAT(bad.output, HasSubstr("--est-axes nde: unknown axes; expected rdf, ned, flu or enu; did you mean 'ned'?"));
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // Axis conventions on constructed motions whose meaning is known in every
 // convention: one metre forward with a 10 degree right turn.
 #include "metrics/axes.h"
+#include "metrics/synthetic_drive.h"
 
 #include <cmath>
 #include <numbers>
@@ -107,6 +108,32 @@ TEST(Axes, TrajectoryKeepsStampsIdsAndRelativeMotionSizes) {
     // The relative translation itself is in other axes: forward motion in rdf z is ned x.
     EXPECT_NEAR(after[i].translation.x(), before[i].translation.z(), 1e-14);
   }
+}
+
+// Issue 11: a file in other axes than it is read in moves along another
+// body axis than GT; the warning says so and which axes would agree.
+TEST(Axes, DominantMotionAxisAndTheMismatchWarning) {
+  const Trajectory drive = RandomDrive(300, 7);  // camera axes: forward is z
+  EXPECT_EQ(DominantMotionAxis(drive), 2);
+  // The same drive written by a NED tool: forward is x.
+  const Trajectory ned_file = ChangeAxes(drive, Axes::kRdf, Axes::kNed);
+  EXPECT_EQ(DominantMotionAxis(ned_file), 0);
+  EXPECT_EQ(AxesMismatchWarning(drive, drive, Axes::kRdf), "");
+  // Read as camera axes (no conversion): warned, with the conventions that fit.
+  const std::string warning = AxesMismatchWarning(drive, ned_file, Axes::kRdf);
+  EXPECT_NE(warning.find("moves mostly along its x axis and the ground truth along its z axis, read as rdf"),
+            std::string::npos) << warning;
+  EXPECT_NE(warning.find("ned or flu would make them agree"), std::string::npos) << warning;
+  // Converted as it should be: no warning.
+  EXPECT_EQ(AxesMismatchWarning(drive, ChangeAxes(ned_file, Axes::kNed, Axes::kRdf), Axes::kNed), "");
+  // Standing still, or no axis holding half the motion: no claim.
+  Trajectory still;
+  still.poses.assign(10, Rigid3d());
+  EXPECT_FALSE(DominantMotionAxis(still).has_value());
+  Trajectory diagonal;
+  for (int i = 0; i < 10; ++i) diagonal.poses.emplace_back(Eigen::Matrix3d::Identity(), Eigen::Vector3d(i, i, i));
+  EXPECT_FALSE(DominantMotionAxis(diagonal).has_value());
+  EXPECT_EQ(AxesMismatchWarning(drive, diagonal, Axes::kRdf), "");
 }
 
 }  // namespace
