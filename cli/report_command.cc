@@ -72,16 +72,33 @@ int RunReport(int argc, char** argv) {
   if (options.leaderboard.protocol == nullptr) {
     throw OptionError("--protocol", protocol_name, "unknown protocol; " + ExpectedNames(protocol_name, ProtocolNames()));
   }
-  if (format_name.empty()) {
-    const std::string ext = fs::path(out).extension().string();
-    format_name = ext == ".html" || ext == ".htm" ? "html"
-                  : ext == ".tex"                 ? "tex"
-                  : ext == ".csv"                 ? "csv"
-                  : ext == ".json"                ? "json"
-                                                  : "md";
+  // The --out extension names the format; one that names none (x.pdf, x.docx)
+  // is refused rather than filled with Markdown.
+  const std::vector<std::string> formats = {"md", "tex", "html", "csv", "json"};
+  std::optional<reports::Format> from_extension;
+  if (!out.empty()) {
+    const std::string ext = CanonicalName(fs::path(out).extension().string());
+    from_extension = ext == ".md" || ext == ".markdown" ? std::optional(reports::Format::kMarkdown)
+                                                        : reports::ParseFormat(ext.empty() ? "" : ext.substr(1));
+    if (!from_extension && format_name.empty()) {
+      throw OptionError("--out", out,
+                        "vo-bench writes md, tex, html, csv or json reports, chosen by the extension (.md, .tex, "
+                        ".html, .csv, .json) or --format" +
+                            std::string(ext == ".pdf" ? "; for a PDF, write .tex and run pdflatex, or print the .html" : ""));
+    }
   }
-  const std::optional<reports::Format> format = reports::ParseFormat(format_name);
-  if (!format) throw OptionError("--format", format_name, ExpectedNames(format_name, {"md", "tex", "html", "csv", "json"}));
+  if (format_name.empty()) format_name = from_extension ? "" : "md";
+  const std::optional<reports::Format> format =
+      format_name.empty() ? from_extension : reports::ParseFormat(format_name);
+  if (!format) throw OptionError("--format", format_name, ExpectedNames(format_name, formats));
+  if (from_extension && *from_extension != *format) {
+    throw OptionError("--out", out, "the extension says one format and --format " + format_name +
+                                        " another; expected them to agree");
+  }
+  if (!out.empty() && !from_extension && fs::path(out).has_extension()) {
+    throw OptionError("--out", out, "the extension names no report format; expected ." + format_name +
+                                        " (or no extension) with --format " + format_name);
+  }
   // Metric names in any case (--metric ATE).
   const std::vector<std::string>& metrics = reports::MetricNames();
   const auto named = std::find_if(metrics.begin(), metrics.end(),

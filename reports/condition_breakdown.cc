@@ -29,7 +29,8 @@ bool ConditionTable::IsBest(std::size_t row, std::size_t column) const {
   const std::optional<double>& value = cells[row][column].value;
   if (privileged[row] || !value) return false;
   for (std::size_t o = 0; o < methods.size(); ++o) {
-    if (!privileged[o] && cells[o][column].value && *cells[o][column].value < *value) return false;
+    const std::optional<double>& other = cells[o][column].value;
+    if (!privileged[o] && other && PrintedValue(*other) < PrintedValue(*value)) return false;
   }
   return true;
 }
@@ -105,11 +106,18 @@ std::vector<ConditionTable> BuildConditionBreakdown(const Leaderboard& lb, const
       }
       table.cells.push_back(std::move(row));
     }
+    // One line per sequence count, not one per value.
+    std::map<std::size_t, std::vector<std::string>> few;
     for (std::size_t i = 0; i < table.values.size(); ++i) {
-      if (table.value_sequences[i] < kFewSequences) {
-        table.notes.push_back("'" + table.values[i] + "' is on only " + std::to_string(table.value_sequences[i]) +
-                              " sequence(s): a small sample");
+      if (table.value_sequences[i] < kFewSequences) few[table.value_sequences[i]].push_back("'" + table.values[i] + "'");
+    }
+    for (const auto& [count, values] : few) {
+      std::string list;
+      for (std::size_t i = 0; i < values.size(); ++i) {
+        list += (i == 0 ? "" : i + 1 == values.size() ? " and " : ", ") + values[i];
       }
+      table.notes.push_back(list + (values.size() == 1 ? " is" : " are") + " on only " + std::to_string(count) +
+                            " sequence(s)" + (values.size() == 1 ? "" : " each") + ": a small sample");
     }
     tables.push_back(std::move(table));
   }

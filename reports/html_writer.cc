@@ -214,6 +214,12 @@ void Conditions(std::string& out, const ReportDocument& doc) {
 }
 
 void Plots(std::string& out, const ReportDocument& doc) {
+  if (!doc.distributions.empty()) {
+    out += "<h2 id=\"distributions\">Per-sequence distributions</h2>\n<div class=\"figs\">";
+    for (const DistributionFigure& f : doc.distributions) out += "<figure>" + f.svg + "</figure>";
+    out += "</div>\n<p class=\"notes\">Each dot is one scored sequence; the box spans the quartiles, the line is "
+           "the median. \u2020: used ground truth in its alignment.</p>\n";
+  }
   if (!doc.per_length.empty()) {
     out += "<h2 id=\"per-length\">Errors per segment length</h2>\n<div class=\"figs\">";
     for (const PerLengthFigure& f : doc.per_length) out += "<figure>" + f.t_svg + "</figure><figure>" + f.r_svg + "</figure>";
@@ -289,7 +295,7 @@ void Sequences(std::string& out, const ReportDocument& doc) {
         out += "<tr><td class=\"method\">" + H(r.sequence_id) + "</td><td class=\"status-" + ToString(r.status) + "\">" +
                ToString(r.status) + "</td>" + NumCell(r.scores.t_err, false, false) + NumCell(r.scores.r_err, false, false) +
                NumCell(r.scores.ate, false, false) + NumCell(r.scores.s_err, false, false) + "<td class=\"num\" data-v=\"" +
-               std::to_string(r.segments) + "\">" + std::to_string(r.segments) + "</td><td>" + H(tags) +
+               (s.segment_count_known ? std::to_string(r.segments) : std::string("-1")) + "\">" + SegmentsCell(s) + "</td><td>" + H(tags) +
                "</td><td class=\"reason\">" + H(r.reason) + "</td></tr>\n";
       }
       out += "</tbody></table></div>\n";
@@ -313,6 +319,7 @@ std::string RenderHtml(const ReportDocument& doc) {
          " datasets &middot; vo-bench " + H(kToolVersion) + " &middot; generated " + H(doc.generated_at) + "</p></header>\n";
   out += "<main><nav><a href=\"#leaderboard\">Leaderboard</a>";
   if (!doc.conditions.empty()) out += "<a href=\"#conditions\">Conditions</a>";
+  if (!doc.distributions.empty()) out += "<a href=\"#distributions\">Distributions</a>";
   if (!doc.per_length.empty()) out += "<a href=\"#per-length\">Per-length errors</a>";
   out += "<a href=\"#trajectories\">Trajectories</a><a href=\"#failures\">Failures</a><a href=\"#sequences\">Per "
          "sequence</a></nav>\n";

@@ -64,7 +64,7 @@ std::string RenderJson(const ReportDocument& doc) {
                                     {"sequence", r.sequence_id},
                                     {"status", ToString(r.status)},
                                     {"reason", r.reason},
-                                    {"segments", r.segments},
+                                    {"segments", s.segment_count_known ? nlohmann::json(r.segments) : nlohmann::json(nullptr)},
                                     {"privileged", r.privileged},
                                     {"alignment", r.alignment},
                                     {"tags", r.tags}};

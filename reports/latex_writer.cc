@@ -6,6 +6,15 @@ namespace {
 
 std::string L(const std::string& s) { return EscapeLatex(s); }
 
+// Text for a "%" comment line: one line, whatever it holds.
+std::string CommentText(const std::string& s) {
+  std::string out = s;
+  for (char& c : out) {
+    if (c == '\n' || c == '\r') c = ' ';
+  }
+  return out;
+}
+
 std::string Value(const std::optional<double>& v, bool best, bool privileged) {
   std::string s = FormatOptional(v, kTableDecimals);
   if (best) s = "\\textbf{" + s + "}";
@@ -13,20 +22,32 @@ std::string Value(const std::optional<double>& v, bool best, bool privileged) {
   return s;
 }
 
+// A column header with its unit (metrics/scores.h), as papers print it:
+// "$t_{err}$ [\%]", "$r_{err}$ [$^\circ$/100\,m]", "ATE [m]", "$s_{err}$".
 std::string TexMetric(const std::string& m) {
-  if (m == "t_err") return "$t_{err}$";
-  if (m == "r_err") return "$r_{err}$";
-  if (m == "ate") return "ATE";
-  return "$s_{err}$";
+  std::string name = m == "t_err" ? "$t_{err}$" : m == "r_err" ? "$r_{err}$" : m == "ate" ? "ATE" : "$s_{err}$";
+  const MetricDefinition* d = FindMetric(m);
+  const std::string unit = d != nullptr ? std::string(d->unit) : "";
+  if (unit == "%") return name + " [\\%]";
+  if (unit == "deg/100m") return name + " [$^\\circ$/100\\,m]";
+  if (!unit.empty()) return name + " [" + L(unit) + "]";
+  return name;
+}
+
+// Provenance is for the reader of the source, not of the paper: comment
+// lines below the fragment, never typeset.
+void ProvenanceComment(std::string& out, const ReportDocument& doc, const std::vector<std::int64_t>& runs) {
+  for (const std::string& line : ProvenanceLines(doc, runs)) out += "% provenance: " + CommentText(line) + "\n";
 }
 
 void Notes(std::string& out, const std::vector<std::string>& notes, const ReportDocument& doc,
            const std::vector<std::int64_t>& runs) {
-  out += "\\par\\smallskip\\noindent{\\footnotesize\\setlength{\\parindent}{0pt}\n";
-  for (const std::string& n : notes) out += L(n) + "\\par\n";
-  out += "Provenance: ";
-  for (const std::string& line : ProvenanceLines(doc, runs)) out += L(line) + "\\par\n";
-  out += "}\n";
+  if (!notes.empty()) {
+    out += "\\par\\smallskip\\noindent{\\footnotesize\\setlength{\\parindent}{0pt}\n";
+    for (const std::string& n : notes) out += L(n) + "\\par\n";
+    out += "}\n";
+  }
+  ProvenanceComment(out, doc, runs);
 }
 
 void LeaderboardSection(std::string& out, const ReportDocument& doc) {
@@ -76,9 +97,8 @@ void LeaderboardSection(std::string& out, const ReportDocument& doc) {
       out += L(notes[i]) + "\\par\n";
     }
   }
-  out += "Provenance: ";
-  for (const std::string& line : ProvenanceLines(doc, AllRunIds(lb))) out += L(line) + "\\par\n";
   out += "}\n";
+  ProvenanceComment(out, doc, AllRunIds(lb));
 }
 
 void Conditions(std::string& out, const ReportDocument& doc) {
@@ -114,12 +134,13 @@ void Sequences(std::string& out, const ReportDocument& doc) {
       const LeaderboardRow* row = lb.Find(method, d);
       if (row == nullptr) continue;
       out += "\n\\medskip\\noindent\\textbf{" + L(DatasetTitle(d) + ": " + method + " per sequence") +
-             "}\\par\\smallskip\n\\begin{tabular}{llrrrrrl}\n\\toprule\nSequence & Status & $t_{err}$ & $r_{err}$ & ATE "
-             "& $s_{err}$ & Segments & Reason \\\\\n\\midrule\n";
+             "}\\par\\smallskip\n\\begin{tabular}{llrrrrrl}\n\\toprule\nSequence & Status & " + TexMetric("t_err") +
+             " & " + TexMetric("r_err") + " & " + TexMetric("ate") + " & " + TexMetric("s_err") +
+             " & Segments & Reason \\\\\n\\midrule\n";
       for (const SequenceRow& s : row->per_sequence) {
         const SequenceRecord& r = s.record;
         out += L(r.sequence_id) + " & " + ToString(r.status) + " & " + FormatOptional(r.scores.t_err, kTableDecimals) + " & " + FormatOptional(r.scores.r_err, kTableDecimals) + " & " +
-               FormatOptional(r.scores.ate, kTableDecimals) + " & " + FormatOptional(r.scores.s_err, kTableDecimals) + " & " + std::to_string(r.segments) + " & " + L(r.reason) +
+               FormatOptional(r.scores.ate, kTableDecimals) + " & " + FormatOptional(r.scores.s_err, kTableDecimals) + " & " + SegmentsCell(s) + " & " + L(r.reason) +
                " \\\\\n";
       }
       out += "\\bottomrule\n\\end{tabular}\n";

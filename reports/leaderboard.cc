@@ -1,6 +1,7 @@
 #include "reports/leaderboard.h"
 
 #include <algorithm>
+#include <cmath>
 #include <set>
 
 #include "util/input_error.h"
@@ -48,11 +49,16 @@ const LeaderboardRow* Leaderboard::Find(const std::string& method, const std::st
   return nullptr;
 }
 
+double PrintedValue(double value) {
+  const double scale = std::pow(10.0, kTableDecimals);
+  return std::round(value * scale) / scale;
+}
+
 bool Leaderboard::IsBest(const LeaderboardRow& row, const std::string& metric) const {
   if (row.privileged) return false;
   const std::optional<double> v = MetricOf(row, metric);
   const std::optional<double> best = Best(row.dataset, metric);
-  return v && best && *v == *best;
+  return v && best && PrintedValue(*v) == *best;
 }
 
 std::optional<double> Leaderboard::Best(const std::string& dataset, const std::string& metric) const {
@@ -60,7 +66,7 @@ std::optional<double> Leaderboard::Best(const std::string& dataset, const std::s
   for (const LeaderboardRow& r : rows) {
     if (r.dataset != dataset || r.privileged) continue;
     const std::optional<double> v = MetricOf(r, metric);
-    if (v && (!best || *v < *best)) best = v;
+    if (v && (!best || PrintedValue(*v) < *best)) best = PrintedValue(*v);
   }
   return best;
 }
@@ -210,6 +216,8 @@ Leaderboard BuildLeaderboard(ResultsStore& store, const LeaderboardOptions& opti
           }
           SequenceRow seq;
           seq.run_id = run->id;
+          seq.segment_count_known = run->method_kind != "imported" ||
+                                    (s.metadata.is_object() && s.metadata.value("segments_known", false));
           if (const auto it = segments.find(s.sequence_id); it != segments.end()) {
             seq.segments = std::move(it->second);
             seq.segments_stored = true;

@@ -11,6 +11,13 @@
 
 namespace vo::reports {
 
+// Decimals of every metric cell in md, tex and html tables (FormatOptional);
+// "best" (bold) is decided on the values as printed at this precision, so
+// two cells that read the same are both bold.
+inline constexpr int kTableDecimals = 2;
+// `value` as a table prints it.
+double PrintedValue(double value);
+
 // Which runs and how to aggregate them.
 struct LeaderboardOptions {
   const Protocol* protocol = &ZeroVoProtocol();
@@ -36,6 +43,9 @@ struct SequenceRow {
   SequenceRecord record;
   std::vector<SegmentError> segments;  // only when the protocol pools segments
   bool segments_stored = false;
+  // Whether record.segments is a count the run knew (a run, an eval; an
+  // imported file that gave it), not the 0 of an import without it.
+  bool segment_count_known = true;
 };
 
 // One method on one dataset.
@@ -61,9 +71,10 @@ struct Leaderboard {
   std::vector<LeaderboardRow> rows;   // method-major; only pairs that have runs
   std::vector<RunProvenance> runs;    // the runs used, by id
   const LeaderboardRow* Find(const std::string& method, const std::string& dataset) const;
-  // Smallest value of `metric` among non-privileged rows of `dataset`.
+  // Smallest value of `metric` among non-privileged rows of `dataset`, as printed (PrintedValue).
   std::optional<double> Best(const std::string& dataset, const std::string& metric) const;
-  // Whether `row` holds that best value (bold in every format); never for a privileged row.
+  // Whether `row` holds that best value as printed (bold in every format);
+  // never for a privileged row.
   bool IsBest(const LeaderboardRow& row, const std::string& metric) const;
 };
 

@@ -108,7 +108,7 @@ void Sequences(std::string& out, const ReportDocument& doc) {
           for (const auto& [k, v] : r.tags.items()) tags += (tags.empty() ? "" : ", ") + k + "=" + (v.is_string() ? v.get<std::string>() : v.dump());
         }
         out += "| " + M(r.sequence_id) + " | " + ToString(r.status) + " | " + FormatOptional(r.scores.t_err, kTableDecimals) + " | " + FormatOptional(r.scores.r_err, kTableDecimals) +
-               " | " + FormatOptional(r.scores.ate, kTableDecimals) + " | " + FormatOptional(r.scores.s_err, kTableDecimals) + " | " + std::to_string(r.segments) + " | " + M(tags) +
+               " | " + FormatOptional(r.scores.ate, kTableDecimals) + " | " + FormatOptional(r.scores.s_err, kTableDecimals) + " | " + SegmentsCell(s) + " | " + M(tags) +
                " | " + M(r.reason) + " |\n";
       }
       Provenance(out, doc, row->run_ids);

@@ -25,6 +25,10 @@ std::optional<Format> ParseFormat(const std::string& typed) {
 }
 
 
+std::string SegmentsCell(const SequenceRow& row) {
+  return row.segment_count_known ? std::to_string(row.record.segments) : std::string("n/a");
+}
+
 bool MethodPrivileged(const Leaderboard& lb, const std::string& method) {
   for (const LeaderboardRow& r : lb.rows) {
     if (r.method == method && r.privileged) return true;
@@ -115,20 +119,39 @@ std::vector<std::string> ProvenanceLines(const ReportDocument& doc, const std::v
 
 namespace {
 
-// The sequences whose trajectories are drawn: scored ones in the order of
-// the methods' rows, capped; `total` counts every scored one.
+// The condition a sequence is plotted for: its values of the --by tags, else
+// the derived condition (Day / Night / Rainy / ...), else "(untagged)".
+std::string PlotCondition(const SequenceRecord& record, const std::vector<std::string>& by_tags) {
+  if (!by_tags.empty()) return ConditionKey(record, by_tags);
+  return DerivedCondition(record.tags).value_or("(untagged)");
+}
+
+// The sequences whose trajectories are drawn: scored ones, taken in turn
+// from each condition (round robin, each condition's in row order) so that
+// a capped selection still shows every condition; `total` counts every
+// scored one, `conditions` the conditions there are.
 std::vector<std::string> PlottedSequences(const Leaderboard& lb, const std::string& dataset, std::size_t max,
-                                          std::size_t& total) {
-  std::vector<std::string> ids;
+                                          const std::vector<std::string>& by_tags, std::size_t& total,
+                                          std::size_t& conditions) {
+  std::vector<std::string> keys;  // in order of first appearance
+  std::map<std::string, std::vector<std::string>> ids_of;
   std::set<std::string> seen;
-  total = 0;
   for (const std::string& m : lb.methods) {
     const LeaderboardRow* row = lb.Find(m, dataset);
     if (row == nullptr) continue;
     for (const SequenceRow& s : row->per_sequence) {
       if (s.record.status != SequenceStatus::kOk || !seen.insert(s.record.sequence_id).second) continue;
-      ++total;
-      if (ids.size() < max) ids.push_back(s.record.sequence_id);
+      const std::string key = PlotCondition(s.record, by_tags);
+      if (!ids_of.contains(key)) keys.push_back(key);
+      ids_of[key].push_back(s.record.sequence_id);
+    }
+  }
+  total = seen.size();
+  conditions = keys.size();
+  std::vector<std::string> ids;
+  for (std::size_t pass = 0; ids.size() < std::min(max, total); ++pass) {
+    for (const std::string& key : keys) {
+      if (pass < ids_of[key].size() && ids.size() < max) ids.push_back(ids_of[key][pass]);
     }
   }
   return ids;
@@ -156,12 +179,15 @@ std::pair<Trajectory, Trajectory> ScoredTrajectories(ResultsStore& store, const 
 // One top-down figure per plotted sequence: GT and every method's estimate.
 void AddTrajectoryFigures(ResultsStore& store, const std::string& dataset, ReportDocument& doc) {
   const Leaderboard& lb = doc.leaderboard;
-  std::size_t total = 0;
-  const std::vector<std::string> ids = PlottedSequences(lb, dataset, doc.options.max_plotted_sequences, total);
+  std::size_t total = 0, conditions = 0;
+  const std::vector<std::string> ids =
+      PlottedSequences(lb, dataset, doc.options.max_plotted_sequences, doc.options.by_tags, total, conditions);
   std::size_t plotted = 0;
+  std::set<std::string> plotted_conditions;
   for (const std::string& id : ids) {
     Trajectory gt;
     std::vector<std::pair<std::string, Trajectory>> estimates;
+    std::string ates, condition;
     for (const std::string& m : lb.methods) {
       const LeaderboardRow* row = lb.Find(m, dataset);
       if (row == nullptr) continue;
@@ -169,12 +195,19 @@ void AddTrajectoryFigures(ResultsStore& store, const std::string& dataset, Repor
         if (s.record.sequence_id != id || s.record.status != SequenceStatus::kOk) continue;
         auto [run_gt, est] = ScoredTrajectories(store, s);
         if (gt.empty()) gt = std::move(run_gt);
-        if (!est.empty()) estimates.emplace_back(m, std::move(est));
+        if (est.empty()) continue;
+        estimates.emplace_back(m, std::move(est));
+        // The ATE each estimate was scored with, as the tables print it.
+        ates += (ates.empty() ? "ATE " : ", ") + m + " " + FormatOptional(s.record.scores.ate, kTableDecimals) + " m";
+        condition = PlotCondition(s.record, doc.options.by_tags);
       }
     }
     if (gt.empty() && estimates.empty()) continue;
-    doc.trajectories.push_back(
-        {dataset, id, TrajectorySvg(DatasetTitle(dataset) + " " + id + " (top-down)", gt, estimates)});
+    plotted_conditions.insert(condition);
+    doc.trajectories.push_back({dataset, id,
+                                TrajectorySvg(DatasetTitle(dataset) + " " + id + " (top-down" +
+                                                  (condition == "(untagged)" ? "" : ", " + condition) + ")",
+                                              gt, estimates, 800, ates)});
     ++plotted;
   }
   if (plotted == 0) {
@@ -184,8 +217,9 @@ void AddTrajectoryFigures(ResultsStore& store, const std::string& dataset, Repor
   }
   if (total > plotted) {
     doc.plot_notes.push_back(DatasetTitle(dataset) + ": trajectories of " + std::to_string(plotted) + " of " +
-                             std::to_string(total) + " scored sequences plotted (the first " +
-                             std::to_string(doc.options.max_plotted_sequences) + " by id; --max-plots sets how many)");
+                             std::to_string(total) + " scored sequences plotted, taken in turn from each of the " +
+                             std::to_string(conditions) + " conditions (" + std::to_string(plotted_conditions.size()) +
+                             " shown; --max-plots sets how many)");
   }
   doc.plot_notes.push_back(DatasetTitle(dataset) + ": trajectories re-based on their first frame; estimates shown "
                            "after their run's alignment, as scored");
@@ -214,8 +248,33 @@ void AddPerLengthCurves(ResultsStore& store, const std::string& dataset, ReportD
                             PerLengthSvg(DatasetTitle(dataset) + ": r_err per segment length", true, curves)});
 }
 
+// The report metric's per-sequence values per method: for every dataset
+// (imported results have no trajectories, and a mean hides the spread).
+void AddDistribution(const std::string& dataset, ReportDocument& doc) {
+  const Leaderboard& lb = doc.leaderboard;
+  const std::string& metric = doc.options.metric;
+  std::vector<std::pair<std::string, std::vector<double>>> methods;
+  std::size_t values = 0;
+  for (const std::string& m : lb.methods) {
+    const LeaderboardRow* row = lb.Find(m, dataset);
+    if (row == nullptr) continue;
+    std::vector<double> v;
+    for (const SequenceRow& s : row->per_sequence) {
+      if (s.record.status != SequenceStatus::kOk) continue;
+      if (const std::optional<double> x = MetricOf(s.record, metric)) v.push_back(*x);
+    }
+    values += v.size();
+    methods.emplace_back(m + (row->privileged ? " \u2020" : ""), std::move(v));
+  }
+  if (values == 0) return;
+  doc.distributions.push_back({dataset, metric,
+                               DistributionSvg(DatasetTitle(dataset) + ": " + MetricLabel(metric) + " per sequence",
+                                               MetricLabel(metric), methods)});
+}
+
 void AddPlots(ResultsStore& store, ReportDocument& doc) {
   for (const std::string& dataset : doc.leaderboard.datasets) {
+    AddDistribution(dataset, doc);
     AddTrajectoryFigures(store, dataset, doc);
     AddPerLengthCurves(store, dataset, doc);
   }

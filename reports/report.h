@@ -22,7 +22,8 @@ struct ReportOptions {
   std::vector<std::vector<std::string>> breakdowns;
   std::string metric = "ate";        // for the condition breakdown
   bool sequences = false;            // per-sequence drill-down (always in HTML)
-  // HTML plots: sequences per dataset with a trajectory plot.
+  // HTML plots: sequences per dataset with a trajectory plot, chosen to
+  // cover every condition (the --by tags, else the derived condition).
   std::size_t max_plotted_sequences = 12;
 };
 
@@ -36,6 +37,12 @@ struct PerLengthFigure {
   std::string t_svg, r_svg;
 };
 
+// Per-sequence values of the report's metric, per method, on one dataset.
+struct DistributionFigure {
+  std::string dataset, metric;
+  std::string svg;
+};
+
 // Everything a writer renders; built once from the store.
 struct ReportDocument {
   ReportOptions options;
@@ -43,6 +50,7 @@ struct ReportDocument {
   std::vector<ConditionTable> conditions;
   std::vector<TrajectoryFigure> trajectories;  // HTML only
   std::vector<PerLengthFigure> per_length;      // HTML only
+  std::vector<DistributionFigure> distributions;  // HTML only
   std::vector<std::string> plot_notes;          // what was capped or missing
   std::string generated_at;                     // ISO 8601 UTC
 };
@@ -59,8 +67,9 @@ std::string RenderCsv(const ReportDocument& document);
 std::string RenderJson(const ReportDocument& document);
 
 // Shared by the writers (plain text; each writer escapes).
-// Decimals of every metric cell in md, tex and html tables (FormatOptional).
-inline constexpr int kTableDecimals = 2;
+// The segments cell of a per-sequence row: the count, or "n/a" where the
+// results came without one (an imported file).
+std::string SegmentsCell(const SequenceRow& row);
 // Footnotes under the leaderboard: privileged alignments and the rows' notes.
 std::vector<std::string> LeaderboardFootnotes(const Leaderboard& leaderboard);
 // Provenance lines: tool, protocol, then one per run used (with its state).

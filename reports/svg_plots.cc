@@ -60,7 +60,9 @@ std::string LinePlotSvg(const std::vector<PlotSeries>& series, const PlotOptions
     }
   }
   const double left = 52, right = 12, bottom = 40;
-  const double top = (legend_at.empty() ? 32 : legend_at.back().second) + 12;
+  const double subtitle_h = o.subtitle.empty() ? 0 : 14;
+  for (auto& at : legend_at) at.second += subtitle_h;
+  const double top = (legend_at.empty() ? 32 + subtitle_h : legend_at.back().second) + 12;
   const double pw = o.width - left - right, ph = o.height - top - bottom;
   double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
   for (const PlotSeries& s : series) {
@@ -99,6 +101,7 @@ std::string LinePlotSvg(const std::vector<PlotSeries>& series, const PlotOptions
   svg += "<rect x=\"0\" y=\"0\" width=\"" + std::to_string(o.width) + "\" height=\"" + std::to_string(o.height) +
          "\" fill=\"#fff\"/>";
   svg += "<text x=\"8\" y=\"17\" class=\"pt\">" + EscapeHtml(o.title) + "</text>";
+  if (!o.subtitle.empty()) svg += "<text x=\"8\" y=\"31\" class=\"lg\">" + EscapeHtml(o.subtitle) + "</text>";
   // Grid and ticks.
   const double xs = TickStep(x1 - x0, 5), ys = TickStep(y1 - y0, 5);
   for (double t = std::ceil(x0 / xs) * xs; t <= x1; t += xs) {
@@ -117,10 +120,21 @@ std::string LinePlotSvg(const std::vector<PlotSeries>& series, const PlotOptions
          EscapeHtml(o.x_label) + "</text>";
   svg += "<text transform=\"translate(13 " + Num(top + ph / 2) + ") rotate(-90)\" class=\"al\" text-anchor=\"middle\">" +
          EscapeHtml(o.y_label) + "</text>";
-  // Series.
-  std::size_t color = 0;
-  for (const PlotSeries& s : series) {
-    const std::string stroke = s.reference ? "#111" : SeriesColor(color++);
+  // Series: colours by legend order; references drawn last, on top.
+  std::vector<std::string> strokes;
+  {
+    std::size_t next = 0;
+    for (const PlotSeries& s : series) strokes.push_back(s.reference ? "#111" : SeriesColor(next++));
+  }
+  std::vector<std::size_t> draw_order;
+  for (bool reference : {false, true}) {
+    for (std::size_t i = 0; i < series.size(); ++i) {
+      if (series[i].reference == reference) draw_order.push_back(i);
+    }
+  }
+  for (std::size_t i : draw_order) {
+    const PlotSeries& s = series[i];
+    const std::string& stroke = strokes[i];
     std::string points;
     for (const auto& [x, y] : s.points) {
       if (!std::isfinite(x) || !std::isfinite(y)) continue;
@@ -138,10 +152,9 @@ std::string LinePlotSvg(const std::vector<PlotSeries>& series, const PlotOptions
     }
   }
   // Legend.
-  color = 0;
   for (std::size_t i = 0; i < series.size(); ++i) {
     const PlotSeries& s = series[i];
-    const std::string stroke = s.reference ? "#111" : SeriesColor(color++);
+    const std::string& stroke = strokes[i];
     const auto [lx, ly] = legend_at[i];
     svg += "<line x1=\"" + Num(lx) + "\" y1=\"" + Num(ly - 4) + "\" x2=\"" + Num(lx + 16) + "\" y2=\"" + Num(ly - 4) +
            "\" stroke=\"" + stroke + "\" stroke-width=\"2\"" + (s.reference ? " stroke-dasharray=\"5 3\"" : "") +
@@ -151,7 +164,8 @@ std::string LinePlotSvg(const std::vector<PlotSeries>& series, const PlotOptions
 }
 
 std::string TrajectorySvg(const std::string& title, const Trajectory& gt,
-                          const std::vector<std::pair<std::string, Trajectory>>& estimates, std::size_t max_points) {
+                          const std::vector<std::pair<std::string, Trajectory>>& estimates, std::size_t max_points,
+                          const std::string& subtitle) {
   auto top_down = [&](const Trajectory& t) {
     std::vector<std::pair<double, double>> points;
     if (t.empty()) return points;
@@ -169,6 +183,7 @@ std::string TrajectorySvg(const std::string& title, const Trajectory& gt,
   for (const auto& [name, t] : estimates) series.push_back({name, top_down(t), false, false});
   PlotOptions o;
   o.title = title;
+  o.subtitle = subtitle;
   o.x_label = "x [m]";
   o.y_label = "z [m]";
   o.equal_aspect = true;
@@ -197,6 +212,79 @@ std::string PerLengthSvg(const std::string& title, bool rotation,
   o.width = 556;
   o.height = 300;
   return LinePlotSvg(series, o);
+}
+
+}  // namespace vo::reports
+
+namespace vo::reports {
+
+std::string DistributionSvg(const std::string& title, const std::string& y_label,
+                            const std::vector<std::pair<std::string, std::vector<double>>>& methods) {
+  const int width = std::max(260, 70 + 90 * static_cast<int>(methods.size())), height = 300;
+  const double left = 52, right = 12, top = 30, bottom = 46;
+  const double pw = width - left - right, ph = height - top - bottom;
+  double y1 = 0;
+  for (const auto& [name, values] : methods) {
+    for (double v : values) {
+      if (std::isfinite(v)) y1 = std::max(y1, v);
+    }
+  }
+  if (!(y1 > 0)) y1 = 1;
+  y1 *= 1.05;
+  auto Y = [&](double y) { return top + ph - y / y1 * ph; };
+  const double column = pw / static_cast<double>(std::max<std::size_t>(1, methods.size()));
+  std::string svg = "<svg class=\"plot\" width=\"" + std::to_string(width) + "\" height=\"" + std::to_string(height) +
+                    "\" viewBox=\"0 0 " + std::to_string(width) + " " + std::to_string(height) + "\" role=\"img\">";
+  svg += "<title>" + EscapeHtml(title) + "</title><rect x=\"0\" y=\"0\" width=\"" + std::to_string(width) +
+         "\" height=\"" + std::to_string(height) + "\" fill=\"#fff\"/>";
+  svg += "<text x=\"8\" y=\"17\" class=\"pt\">" + EscapeHtml(title) + "</text>";
+  const double ys = TickStep(y1, 5);
+  for (double t = 0; t <= y1; t += ys) {
+    svg += "<line x1=\"" + Num(left) + "\" y1=\"" + Num(Y(t)) + "\" x2=\"" + Num(left + pw) + "\" y2=\"" + Num(Y(t)) +
+           "\" class=\"grid\"/><text x=\"" + Num(left - 4) + "\" y=\"" + Num(Y(t) + 4) +
+           "\" class=\"tick\" text-anchor=\"end\">" + TickLabel(t, ys) + "</text>";
+  }
+  svg += "<rect x=\"" + Num(left) + "\" y=\"" + Num(top) + "\" width=\"" + Num(pw) + "\" height=\"" + Num(ph) +
+         "\" fill=\"none\" stroke=\"#888\"/>";
+  svg += "<text transform=\"translate(13 " + Num(top + ph / 2) + ") rotate(-90)\" class=\"al\" text-anchor=\"middle\">" +
+         EscapeHtml(y_label) + "</text>";
+  for (std::size_t m = 0; m < methods.size(); ++m) {
+    const auto& [name, raw] = methods[m];
+    std::vector<double> values;
+    for (double v : raw) {
+      if (std::isfinite(v)) values.push_back(v);
+    }
+    std::sort(values.begin(), values.end());
+    const double cx = left + column * (static_cast<double>(m) + 0.5);
+    const std::string color = SeriesColor(m);
+    svg += "<text x=\"" + Num(cx) + "\" y=\"" + Num(top + ph + 14) + "\" class=\"tick\" text-anchor=\"middle\">" +
+           EscapeHtml(name.size() > 14 ? name.substr(0, 13) + "\u2026" : name) + "</text>";
+    svg += "<text x=\"" + Num(cx) + "\" y=\"" + Num(top + ph + 27) + "\" class=\"tick\" text-anchor=\"middle\">n=" +
+           std::to_string(values.size()) + "</text>";
+    if (values.empty()) continue;
+    // Quartiles by linear interpolation between order statistics.
+    auto quantile = [&](double q) {
+      const double at = q * static_cast<double>(values.size() - 1);
+      const std::size_t lo = static_cast<std::size_t>(std::floor(at));
+      const std::size_t hi = std::min(values.size() - 1, lo + 1);
+      return values[lo] + (values[hi] - values[lo]) * (at - static_cast<double>(lo));
+    };
+    const double half = std::min(30.0, column * 0.3);
+    svg += "<rect x=\"" + Num(cx - half) + "\" y=\"" + Num(Y(quantile(0.75))) + "\" width=\"" + Num(2 * half) +
+           "\" height=\"" + Num(std::max(0.5, Y(quantile(0.25)) - Y(quantile(0.75)))) + "\" fill=\"" + color +
+           "\" fill-opacity=\"0.15\" stroke=\"" + color + "\"/>";
+    svg += "<line x1=\"" + Num(cx - half) + "\" y1=\"" + Num(Y(quantile(0.5))) + "\" x2=\"" + Num(cx + half) +
+           "\" y2=\"" + Num(Y(quantile(0.5))) + "\" stroke=\"" + color + "\" stroke-width=\"2\"><title>median " +
+           TickLabel(quantile(0.5), ys / 100) + "</title></line>";
+    // Dots spread over the column by a fixed pattern (no randomness: the
+    // same store draws the same figure).
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      const double offset = (static_cast<double>((i * 7) % 11) / 10.0 - 0.5) * 2 * half * 0.8;
+      svg += "<circle cx=\"" + Num(cx + offset) + "\" cy=\"" + Num(Y(values[i])) + "\" r=\"2.2\" fill=\"" + color +
+             "\" fill-opacity=\"0.7\"/>";
+    }
+  }
+  return svg + "</svg>";
 }
 
 }  // namespace vo::reports

@@ -18,19 +18,29 @@ struct PlotSeries {
 
 struct PlotOptions {
   std::string title, x_label, y_label;
+  std::string subtitle;  // a second title line (the ATE of each estimate), when set
   int width = 420, height = 320;
   bool equal_aspect = false;  // one metre is as long on both axes (trajectories)
 };
 
 // An inline <svg> element (no external references), with axes, ticks and a
-// legend; labels are HTML-escaped.
+// legend; labels are HTML-escaped. Reference series (the ground truth) are
+// drawn last, on top, so that an estimate lying on them cannot hide them.
 std::string LinePlotSvg(const std::vector<PlotSeries>& series, const PlotOptions& options);
 
 // Top-down (x right, z forward in camera-0 axes) view of GT and each method's
 // estimate, as given (the caller re-bases and aligns), each thinned to at most
 // `max_points` points.
 std::string TrajectorySvg(const std::string& title, const Trajectory& gt,
-                          const std::vector<std::pair<std::string, Trajectory>>& estimates, std::size_t max_points = 800);
+                          const std::vector<std::pair<std::string, Trajectory>>& estimates, std::size_t max_points = 800,
+                          const std::string& subtitle = "");
+
+// Per-sequence values of one metric, one column per method: every value as
+// a dot (spread sideways so that equal values stay visible) over a box of
+// the quartiles with the median; what a mean hides (imported results have
+// nothing else to plot).
+std::string DistributionSvg(const std::string& title, const std::string& y_label,
+                            const std::vector<std::pair<std::string, std::vector<double>>>& methods);
 
 // Per-length error curves (t_err in % or r_err in deg/100 m against segment
 // length), one line per method, from pooled LengthErrors.

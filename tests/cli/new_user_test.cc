@@ -396,5 +396,109 @@ TEST_F(NewUser, EstimateAxesAreAnOptionAndAMismatchIsWarned) {
   EXPECT_THAT(bad.output, HasSubstr("--est-axes nde: unknown axes; expected rdf, ned, flu or enu; did you mean 'ned'?"));
 }
 
+std::string Slurp(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+void WriteFile(const fs::path& path, const std::string& text) { std::ofstream(path, std::ios::binary) << text; }
+
+// `report --out` takes its format from the extension and refuses one that
+// names none.
+TEST_F(NewUser, ReportOutExtensionNamesTheFormatOrIsRefused) {
+  const fs::path db = work_ / "r.db";
+  ASSERT_EQ(RunVoBench("run --dataset " + Sample() + " --method oracle --db " + Quoted(db)).exit_code, 0);
+  const CommandResult pdf = RunVoBench("report --db " + Quoted(db) + " --out " + Quoted(work_ / "x.pdf"));
+  EXPECT_EQ(pdf.exit_code, 2);
+  EXPECT_THAT(pdf.output, HasSubstr("x.pdf: vo-bench writes md, tex, html, csv or json reports"));
+  EXPECT_THAT(pdf.output, HasSubstr("for a PDF, write .tex and run pdflatex"));
+  EXPECT_FALSE(fs::exists(work_ / "x.pdf"));
+  const CommandResult clash = RunVoBench("report --db " + Quoted(db) + " --format tex --out " + Quoted(work_ / "x.html"));
+  EXPECT_EQ(clash.exit_code, 2);
+  EXPECT_THAT(clash.output, HasSubstr("expected them to agree"));
+  EXPECT_FALSE(fs::exists(work_ / "x.html"));
+  for (const char* name : {"x.tex", "x.MD", "x.json"}) {
+    const CommandResult r = RunVoBench("report --db " + Quoted(db) + " --out " + Quoted(work_ / name));
+    ASSERT_EQ(r.exit_code, 0) << name << ": " << r.output;
+  }
+  EXPECT_THAT(Slurp(work_ / "x.tex"), HasSubstr("\\begin{tabular}"));
+  EXPECT_THAT(Slurp(work_ / "x.MD"), HasSubstr("## Leaderboard"));
+  EXPECT_NO_THROW(nlohmann::json::parse(Slurp(work_ / "x.json")));
+}
+
+// The report fixes of issue 11 on imported results: bold decided on the
+// printed value, one line per small-sample count, no "Segments 0" for files
+// without segments, LaTeX headers with units and provenance as comments, a
+// per-sequence distribution for results that have no trajectories.
+TEST_F(NewUser, ReportsOfImportedResults) {
+  const fs::path db = work_ / "r.db";
+  std::string a = "sequence,t_err,r_err,ate,s_err,tag.weather\n", b = a;
+  const char* weather[] = {"rain", "rain", "fog", "fog", "snow", "snow"};
+  for (int i = 0; i < 6; ++i) {
+    a += "s" + std::to_string(i) + ",5.0,2.0,0.171,0.1," + weather[i] + "\n";
+    b += "s" + std::to_string(i) + ",6.0,2.5,0.174,0.1," + weather[i] + "\n";
+  }
+  WriteFile(work_ / "a.csv", a);
+  WriteFile(work_ / "b.csv", b);
+  ASSERT_EQ(RunVoBench("import csv " + Quoted(work_ / "a.csv") + " --method A --dataset gta --db " + Quoted(db)).exit_code, 0);
+  ASSERT_EQ(RunVoBench("import csv " + Quoted(work_ / "b.csv") + " --method B --dataset gta --db " + Quoted(db)).exit_code, 0);
+
+  const CommandResult md = RunVoBench("report --db " + Quoted(db) + " --by weather --sequences");
+  ASSERT_EQ(md.exit_code, 0) << md.output;
+  // 0.171 and 0.174 both print 0.17: both bold.
+  EXPECT_THAT(md.output, HasSubstr("| A | **5.00** | **2.00** | **0.17** | **0.10** |"));
+  EXPECT_THAT(md.output, HasSubstr("| B | 6.00 | 2.50 | **0.17** | **0.10** |"));
+  EXPECT_THAT(md.output, HasSubstr("- 'fog', 'rain' and 'snow' are on only 2 sequence(s) each: a small sample"));
+  EXPECT_EQ(md.output.find("is on only"), std::string::npos);
+  EXPECT_THAT(md.output, HasSubstr("| s0 | ok | 5.00 | 2.00 | 0.17 | 0.10 | n/a |"));
+  EXPECT_THAT(md.output, Not(HasSubstr("| 0 |")));
+
+  const CommandResult tex = RunVoBench("report --db " + Quoted(db) + " --format tex");
+  ASSERT_EQ(tex.exit_code, 0) << tex.output;
+  EXPECT_THAT(tex.output, HasSubstr("$t_{err}$ [\\%] & $r_{err}$ [$^\\circ$/100\\,m] & ATE [m] & $s_{err}$"));
+  EXPECT_THAT(tex.output, HasSubstr("\n% provenance: vo-bench "));
+  EXPECT_THAT(tex.output, Not(HasSubstr("Provenance: ")));
+  // Every non-comment line after the last table is part of the fragment: no run lines typeset.
+  EXPECT_THAT(tex.output, Not(HasSubstr("\nrun 1 (A on gta)")));
+
+  const fs::path html = work_ / "r.html";
+  ASSERT_EQ(RunVoBench("report --db " + Quoted(db) + " --out " + Quoted(html)).exit_code, 0);
+  const std::string page = Slurp(html);
+  EXPECT_THAT(page, HasSubstr("<h2 id=\"distributions\">Per-sequence distributions</h2>"));
+  EXPECT_THAT(page, HasSubstr("GTA: ATE [m] per sequence"));
+  EXPECT_THAT(page, HasSubstr(">n=6</text>"));
+}
+
+// Trajectory plots: the ATE in the title, the ground truth on top of a
+// perfect estimate, and a capped selection that covers every condition.
+TEST_F(NewUser, TrajectoryPlotsSayTheirAteShowTheGroundTruthAndCoverEveryCondition) {
+  const fs::path sample = work_ / "sample";
+  ASSERT_EQ(RunVoBench("synth --out " + Quoted(sample) + " --clips 2 --frames 6 --size 96x64 --conditions day,night")
+                .exit_code,
+            0);
+  const fs::path db = work_ / "r.db";
+  ASSERT_EQ(RunVoBench("run --dataset " + Quoted(sample) + " --method oracle --db " + Quoted(db)).exit_code, 0);
+  const fs::path html = work_ / "r.html";
+  const CommandResult r = RunVoBench("report --db " + Quoted(db) + " --max-plots 2 --out " + Quoted(html));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string page = Slurp(html);
+  // The first two by id are both day clips; covering the conditions takes one of each.
+  EXPECT_THAT(page, HasSubstr("GTA synth_day_00 (top-down, day)"));
+  EXPECT_THAT(page, HasSubstr("GTA synth_night_00 (top-down, night)"));
+  EXPECT_THAT(page, Not(HasSubstr("GTA synth_day_01 (top-down")));
+  EXPECT_THAT(page, HasSubstr("taken in turn from each of the 2 conditions (2 shown"));
+  EXPECT_THAT(page, HasSubstr(">ATE oracle 0.00 m</text>"));
+  // In each figure the ground truth (#111, dashed) is drawn after the estimate.
+  const std::size_t figure = page.find("GTA synth_day_00 (top-down, day)</title>");
+  ASSERT_NE(figure, std::string::npos);
+  const std::size_t estimate = page.find("<polyline fill=\"none\" stroke=\"#1f77b4\"", figure);
+  const std::size_t truth = page.find("<polyline fill=\"none\" stroke=\"#111\"", figure);
+  ASSERT_NE(estimate, std::string::npos);
+  ASSERT_NE(truth, std::string::npos);
+  EXPECT_LT(estimate, truth);
+}
+
 }  // namespace
 }  // namespace vo::testing

@@ -106,10 +106,10 @@ TEST(ReportCommand, WritesEveryFormatAndRejectsUnknownNames) {
   }
   EXPECT_NO_THROW(nlohmann::json::parse(Slurp(dir / "report.json")));
   testing::CommandResult r = RunVoBench("report --db " + Quoted(db) + " --methods ZeroVO+,Nope");
-  EXPECT_EQ(r.exit_code, 1);
-  EXPECT_THAT(r.output, HasSubstr("--methods Nope: no run of that name in the store; expected one of: ZeroVO+, Classical, TartanVO"));
+  EXPECT_EQ(r.exit_code, 2);  // a usage error
+  EXPECT_THAT(r.output, HasSubstr("--methods Nope: no run of that name in the store; expected ZeroVO+, Classical or TartanVO"));
   r = RunVoBench("report --db " + Quoted(db) + " --metric speed");
-  EXPECT_THAT(r.output, HasSubstr("--metric speed: expected ate, t_err, r_err or s_err"));
+  EXPECT_THAT(r.output, HasSubstr("--metric speed: expected t_err, r_err, ate or s_err"));
   r = RunVoBench("report --db " + Quoted(dir / "absent.db"));
   EXPECT_THAT(r.output, HasSubstr("no such results store"));
   r = RunVoBench("report --db " + Quoted(db) + " --datasets nuscenes --methods TartanVO,ZeroVO+ --sequences");
