@@ -25,7 +25,7 @@ std::string NoFramesReason(const Sequence& sequence) {
   if (!sequence.frames.empty()) return "";
   const auto it = sequence.metadata.find(kNoFramesKey);
   if (it != sequence.metadata.end() && it->is_string()) return it->get<std::string>();
-  return "the " + sequence.dataset + " loader found no frame for it";
+  return "the " + (sequence.dataset.empty() ? std::string("dataset's") : sequence.dataset) + " loader found no frame for it";
 }
 
 const std::vector<LoaderRegistration>& LoaderRegistry() {

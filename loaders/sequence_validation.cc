@@ -11,6 +11,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "loaders/condition_vocabulary.h"
+#include "loaders/loader.h"
 #include "loaders/youtube.h"
 #include "util/input_error.h"
 
@@ -72,9 +73,13 @@ void ValidateTimestamps(const Sequence& sequence, const std::string& origin, Val
     if (why != sequence.metadata.end()) {
       report.issues.push_back({IssueSeverity::kWarning, origin, 0, -1,
                                "sequence " + sequence.id + " has no frames: missing camera (" +
-                                   (why->is_string() ? why->get<std::string>() : why->dump()) + ")"});
+                                   (sequence.metadata.contains(kNoFramesKey) ? NoFramesReason(sequence)
+                                    : why->is_string()                       ? why->get<std::string>()
+                                                                             : why->dump()) +
+                                   ")"});
     } else {
-      report.issues.push_back({IssueSeverity::kError, origin, 0, -1, "sequence " + sequence.id + " has no frames"});
+      report.issues.push_back(
+          {IssueSeverity::kError, origin, 0, -1, "sequence " + sequence.id + " has no frames: " + NoFramesReason(sequence)});
     }
     return;
   }

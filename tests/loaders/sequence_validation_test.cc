@@ -79,7 +79,7 @@ TEST(SequenceValidation, NoFramesIsAnErrorUnlessTheLoaderSaysTheCameraIsMissing)
   ValidationReport r = ValidateSequence(s, NoImages());
   ASSERT_EQ(r.issues.size(), 1u) << r.ToText();
   EXPECT_EQ(r.issues[0].severity, IssueSeverity::kError);
-  EXPECT_EQ(r.issues[0].message, "sequence drive has no frames");
+  EXPECT_EQ(r.issues[0].message, "sequence drive has no frames: the test loader found no frame for it");
   s.metadata["missing_camera"] = "sensors/cameras/stereo_front_left";
   r = ValidateSequence(s, NoImages());
   ASSERT_EQ(r.issues.size(), 1u) << r.ToText();
