@@ -101,7 +101,7 @@ TEST_F(ZerovoReference, MarkdownPrintsTheTwoDecimalTable) {
                                   "| 4.10 | 0.12 | 14.77 | 10.64 | 8.53 | **0.17** |"));
   EXPECT_THAT(r.output, HasSubstr("| ZeroVO+ | **6.82** | **2.69** | **104.85** | **0.06** | **9.74** | **4.38** | "
                                   "**6.03** | **0.12** | **4.64** | **2.84** | **3.05** | **0.09** | **13.42** | "
-                                  "**7.99** | **8.23** | 0.17 |"));
+                                  "**7.99** | **8.23** | **0.17** |"));  // 0.17 as printed: both bold (issue 11)
   // Every printed cell against the paper: within 0.03 (+ 0.005 of rounding)
   // but the two named cells.
   for (const auto& [method, datasets] : kTable1) {
