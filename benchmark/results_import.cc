@@ -133,6 +133,17 @@ std::vector<ImportedSequence> ReadEvalJson(const nlohmann::json& j, const std::s
     ImportedSequence s;
     s.dataset = dataset;
     s.sequence = row["sequence"].get<std::string>();
+    // The file form (no aggregate) names a row by its estimate file; the
+    // sequence is the GT file's, as `eval --db` stores it.
+    if (j.contains("aggregate") && j["aggregate"].is_null() && row.contains("pairing") && row["pairing"].is_object() &&
+        row["pairing"].contains("gt") && row["pairing"]["gt"].is_string()) {
+      if (j["sequences"].size() > 1) {
+        throw InputError(file + ": " + std::to_string(j["sequences"].size()) +
+                         " estimates of one GT file (one sequence); expected the output of one estimate per method "
+                         "(`vo-bench eval GT EST`)");
+      }
+      s.sequence = fs::path(row["pairing"]["gt"].get<std::string>()).stem().string();
+    }
     s.protocol = protocol;
     for (const MetricDefinition* m : HeadlineMetrics()) {
       const std::string key(m->name);

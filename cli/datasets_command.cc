@@ -166,6 +166,7 @@ int RunInfo(int argc, char** argv) {
   }
   if (format == "json") {
     const nlohmann::json j = {{"dataset", opened.loader->name()},
+                              {"source_dataset", opened.loader->dataset()},
                               {"root", opened.loader->root().string()},
                               {"sequences", sequences},
                               {"totals",
@@ -180,8 +181,10 @@ int RunInfo(int argc, char** argv) {
   table.AddSeparator();
   table.AddRow({"total (" + std::to_string(opened.selected.size()) + ")", "", std::to_string(total_frames),
                 Fixed(total_duration, 3), Fixed(total_length, 3), "", "", "", ""});
-  std::printf("dataset %s at %s\n%s", opened.loader->name().c_str(), opened.loader->root().string().c_str(),
-              table.Render().c_str());
+  const std::string name = opened.loader->name() == opened.loader->dataset()
+                               ? opened.loader->name()
+                               : opened.loader->name() + " (converted from " + opened.loader->dataset() + ")";
+  std::printf("dataset %s at %s\n%s", name.c_str(), opened.loader->root().string().c_str(), table.Render().c_str());
   for (const std::string& note : notes) std::printf("%s\n", note.c_str());
   return kExitOk;
 }

@@ -77,8 +77,9 @@ TEST_F(NewUser, SelectionTypoIsAnErrorWithTheClosestIdAndStoresNothing) {
   EXPECT_FALSE(fs::exists(db));
 
   // The other commands that select sequences say the same.
-  for (const std::string command : {"datasets info", "validate", "convert --out " + Quoted(work_ / "plain") + " ",
-                                    "tag --tag-cache " + Quoted(work_ / "cache") + " "}) {
+  for (const std::string& command : std::vector<std::string>{"datasets info", "validate",
+                                                              "convert --out " + Quoted(work_ / "plain"),
+                                                              "tag --tag-cache " + Quoted(work_ / "cache")}) {
     const CommandResult r = RunVoBench(command + " " + Sample() + " --sequence synth_nigth_00");
     EXPECT_EQ(r.exit_code, 2) << command << ": " << r.output;
     EXPECT_THAT(r.output, HasSubstr("did you mean 'synth_night_00'?")) << command;
@@ -131,8 +132,10 @@ TEST_F(NewUser, TyposGetASuggestionAndEnumValuesTakeAnyCaseAndThePeersAliases) {
     ASSERT_EQ(r.exit_code, 0) << name << ": " << r.output;
     const nlohmann::json j = nlohmann::json::parse(r.output);
     EXPECT_EQ(j["alignment"], "sim3") << name;
-    if (first.empty()) first = j["sequences"][0]["scores"].dump();
-    EXPECT_EQ(j["sequences"][0]["scores"].dump(), first) << name;
+    const nlohmann::json& row = j["sequences"][0];
+    const std::string scores = nlohmann::json::array({row["t_err"], row["r_err"], row["ate"], row["s_err"]}).dump();
+    if (first.empty()) first = scores;
+    EXPECT_EQ(scores, first) << name;
   }
   const CommandResult se3 = RunVoBench("eval " + gt + " " + orb + " --align 6dof --format json");
   ASSERT_EQ(se3.exit_code, 0) << se3.output;
@@ -155,7 +158,7 @@ TEST_F(NewUser, ReportMetricNamesTakeAnyCaseAndTyposGetASuggestion) {
   ASSERT_EQ(RunVoBench("run --dataset " + Sample() + " --method oracle --db " + Quoted(db)).exit_code, 0);
   const CommandResult upper = RunVoBench("report --db " + Quoted(db) + " --by time_of_day --metric ATE");
   EXPECT_EQ(upper.exit_code, 0) << upper.output;
-  EXPECT_THAT(upper.output, HasSubstr("Condition breakdown: ATE [m]"));
+  EXPECT_THAT(upper.output, HasSubstr("Condition breakdown: ATE \\[m\\] on GTA"));  // Markdown-escaped
   const CommandResult typo = RunVoBench("report --db " + Quoted(db) + " --metric t_eer");
   EXPECT_EQ(typo.exit_code, 2);
   EXPECT_THAT(typo.output, HasSubstr("--metric t_eer: expected t_err, r_err, ate or s_err; did you mean 't_err'?"));
@@ -302,7 +305,8 @@ TEST_F(NewUser, EvalResultsReachTheLeaderboard) {
   const CommandResult report = RunVoBench("report --db " + Quoted(imported) + " --sequences");
   ASSERT_EQ(report.exit_code, 0) << report.output;
   EXPECT_THAT(report.output, HasSubstr("| ORB-SLAM2 | **0.70** | **0.25** | **7.79** |"));
-  EXPECT_THAT(report.output, HasSubstr("| 00_orbslam2 | ok | 0.70 | 0.25 | 7.79 | 0.02 | 3283 |"));
+  // Named like the GT file's sequence, as eval --db stores it.
+  EXPECT_THAT(report.output, HasSubstr("| 00 | ok | 0.70 | 0.25 | 7.79 | 0.02 | 3283 |"));
 
   // eval --db: one estimate per GT file; the run keeps segments and trajectories.
   const fs::path db = work_ / "eval.db";
@@ -382,7 +386,7 @@ TEST_F(NewUser, EstimateAxesAreAnOptionAndAMismatchIsWarned) {
                                     "would make them agree"));
   const CommandResult ned = RunVoBench("eval " + gt + " " + tartan + " --align sim3 --est-axes NED --format json");
   ASSERT_EQ(ned.exit_code, 0) << ned.output;
-  EXPECT_THAT(ned.output, Not(HasSubstr("warning")));
+  EXPECT_THAT(ned.output, Not(HasSubstr("vo-bench eval: warning")));
   const nlohmann::json j = nlohmann::json::parse(ned.output);
   EXPECT_EQ(j["sequences"][0]["axes"]["estimate"], "ned");
   EXPECT_TRUE(j["sequences"][0]["warnings"].empty());
