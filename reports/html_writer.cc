@@ -110,12 +110,13 @@ void Provenance(std::string& out, const ReportDocument& doc, const std::vector<s
   out += "</details></div>\n";
 }
 
-// Units go in a note under the table (as in the paper), keeping 16 columns narrow.
+// The unit on a small second line (metrics/scores.h), keeping 16 columns narrow.
 std::string MetricHeader(const std::string& m) {
-  if (m == "t_err") return "t<sub>err</sub>";
-  if (m == "r_err") return "r<sub>err</sub>";
-  if (m == "ate") return "ATE";
-  return "s<sub>err</sub>";
+  const std::string name = m == "t_err" ? "t<sub>err</sub>" : m == "r_err" ? "r<sub>err</sub>" : m == "ate" ? "ATE" : "s<sub>err</sub>";
+  const MetricDefinition* d = FindMetric(m);
+  const std::string unit = d != nullptr ? std::string(d->unit) : "";
+  if (unit.empty()) return name;
+  return name + "<br><span class=\"n\">[" + (unit == "deg/100m" ? std::string("&deg;/100 m") : H(unit)) + "]</span>";
 }
 
 void LeaderboardSection(std::string& out, const ReportDocument& doc) {

@@ -138,7 +138,8 @@ std::vector<std::string> PlottedSequences(const Leaderboard& lb, const std::stri
   std::set<std::string> seen;
   for (const std::string& m : lb.methods) {
     const LeaderboardRow* row = lb.Find(m, dataset);
-    if (row == nullptr) continue;
+    // Imported results keep no trajectories: nothing of theirs to draw.
+    if (row == nullptr || row->method_kind == "imported") continue;
     for (const SequenceRow& s : row->per_sequence) {
       if (s.record.status != SequenceStatus::kOk || !seen.insert(s.record.sequence_id).second) continue;
       const std::string key = PlotCondition(s.record, by_tags);
@@ -211,8 +212,10 @@ void AddTrajectoryFigures(ResultsStore& store, const std::string& dataset, Repor
     ++plotted;
   }
   if (plotted == 0) {
+    bool imported = false;
+    for (const LeaderboardRow& r : lb.rows) imported |= r.dataset == dataset && r.method_kind == "imported";
     doc.plot_notes.push_back(DatasetTitle(dataset) + ": no stored trajectories to plot" +
-                             (total > 0 ? " (imported results keep per-sequence values only)" : ""));
+                             (imported ? " (imported results keep per-sequence values only)" : ""));
     return;
   }
   if (total > plotted) {
