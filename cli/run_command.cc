@@ -83,10 +83,11 @@ fs::path ResolveDataset(const std::string& dataset, std::string& kind) {
   if (registration == nullptr) {
     std::vector<std::string> names;
     for (const LoaderRegistration& r : LoaderRegistry()) names.push_back(r.name);
+    const std::string message = "not a directory and not a dataset name (" + JoinAlternatives(names) + ")";
+    // A path that is not there is bad input; a name that is not one, a usage error.
+    if (dataset.find('/') != std::string::npos) throw InputError("--dataset " + dataset + ": " + message);
     const std::string hint = DidYouMean(dataset, names);
-    throw OptionError("--dataset", dataset,
-                      "not a directory and not a dataset name (" + JoinAlternatives(names) + ")" +
-                          (hint.empty() ? "" : "; " + hint));
+    throw OptionError("--dataset", dataset, message + (hint.empty() ? "" : "; " + hint));
   }
   kind = dataset;
   std::string var = "VO_BENCH_" + dataset + "_ROOT";

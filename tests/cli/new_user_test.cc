@@ -167,7 +167,7 @@ TEST_F(NewUser, ReportMetricNamesTakeAnyCaseAndTyposGetASuggestion) {
   EXPECT_THAT(method.output, HasSubstr("did you mean 'oracle'?"));
 }
 
-fs::path Av2Root() { return FixturesDir() / "argoverse2" / "sensor"; }
+fs::path Av2Root() { return (FixturesDir() / "argoverse2" / "sensor").lexically_normal(); }
 const char* const kAv2Log = "7fab2350-7eaf-3b7e-a39d-6937a4c1bede";
 
 // Every zero-frame sequence says why, in datasets info, convert and run; the

@@ -147,7 +147,7 @@ TEST(ReportCommand, MeasuredRunsReportUnderBothProtocolsFromStoredSegments) {
   r = RunVoBench("report --db " + Quoted(db) + " --format html --out " + Quoted(dir / "r.html"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string html = Slurp(dir / "r.html");
-  EXPECT_THAT(html, HasSubstr("KITTI 00 (top-down)"));
+  EXPECT_THAT(html, HasSubstr("KITTI 00 (top-down, day)"));  // with the condition it stands for
   EXPECT_THAT(html, HasSubstr("KITTI: t_err per segment length"));
 }
 
