@@ -1,4 +1,5 @@
 #include <fstream>
+#include <sstream>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -108,7 +109,14 @@ TEST_F(EvilNames, LatexEscapesSpecialCharacters) {
                              "my\\_vo \\textbar{} x, \\textquotedbl{}q\\textquotedbl{} line2"));
   EXPECT_THAT(tex, HasSubstr("seq\\_\\textless{}b\\textgreater{}1"));
   EXPECT_THAT(tex, HasSubstr("crash: \\textless{}img onerror=x\\textgreater{} 100\\% \\&"));
-  EXPECT_THAT(tex, Not(HasSubstr(" 50% ")));
+  // Provenance goes below each fragment as comment lines, which LaTeX does not
+  // typeset, so names stay raw there; a name's newline must not end the comment.
+  std::istringstream lines(tex);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.starts_with("% ")) continue;
+    EXPECT_THAT(line, Not(HasSubstr(" 50% "))) << "an unescaped % outside a comment line";
+    EXPECT_THAT(line, Not(HasSubstr("my_vo"))) << "a raw name outside a comment line";
+  }
 }
 
 TEST_F(EvilNames, CsvQuotesFieldsAndJsonKeepsStringsExact) {

@@ -158,7 +158,7 @@ TEST(Report, ConditionBreakdownShowsEveryValueWithItsCount) {
   ASSERT_NE(night_rain, nusc.values.end());  // one sequence: shown, not hidden
   const std::string md = RenderMarkdown(doc);
   EXPECT_THAT(md, HasSubstr("night, rain (1) ‡"));
-  EXPECT_THAT(md, HasSubstr("'night, rain' is on only 1 sequence(s)"));
+  EXPECT_THAT(md, HasSubstr("'day, rain', 'night, clear' and 'night, rain' are on only 1 sequence(s) each"));
   // t_err for night, rain: its only sequence has no segment -> n/a (1).
   options.metric = "t_err";
   const std::string md_t = RenderMarkdown(BuildReport(store, options, false));
