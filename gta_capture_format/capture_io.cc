@@ -296,7 +296,10 @@ void ReadFramesCsv(const fs::path& path, GtaClip& clip) {
       const std::string& name = entry.first;
       bool ok = std::find(kRequiredColumns.begin(), kRequiredColumns.end(), name) != kRequiredColumns.end() ||
                 name.rfind("view_m", 0) == 0 || name.rfind("proj_m", 0) == 0;
-      if (!ok) throw InputError(file, 1, "unknown column '" + name + "'; expected the columns of SPEC.md");
+      if (!ok) {
+        throw InputError(file, 1,
+                         "unknown column '" + name + "'; expected the frames.csv columns of docs/gta-capture-format.md");
+      }
     }
   }
   std::size_t line_number = 1;

@@ -1,6 +1,6 @@
 #pragma once
 
-// Reader and writer of the GTA capture format (gta_capture_format/SPEC.md):
+// Reader and writer of the GTA capture format (docs/gta-capture-format.md):
 //   <root>/dataset.json                      format, version, clip ids
 //   <root>/clips/<clip_id>/clip.json         clip manifest and condition tags
 //   <root>/clips/<clip_id>/frames.csv        one row per frame
@@ -44,7 +44,7 @@ struct GtaFrame {
   std::optional<Eigen::Matrix4d> projection_matrix;
 };
 
-// Condition tags of a clip; "" = not recorded. Vocabulary in SPEC.md and GtaTagVocabulary().
+// Condition tags of a clip; "" = not recorded. Vocabulary in docs/gta-capture-format.md and GtaTagVocabulary().
 struct GtaClipTags {
   std::string weather;      // clear, cloudy, rain, snow, fog, wet_after_rain
   std::string time_of_day;  // night, dawn, day, dusk

@@ -1,7 +1,7 @@
 #pragma once
 
 // GTA V captures in the vo-bench GTA capture format (registry name "gta";
-// gta_capture_format/SPEC.md): <root>/dataset.json lists the clips, one
+// docs/gta-capture-format.md): <root>/dataset.json lists the clips, one
 // sequence per clip folder <root>/clips/<clip_id>/.
 //
 // Sequence: id = clip_id, split from clip.json (default "test"), t_ns = the

@@ -1,7 +1,7 @@
 #pragma once
 
 // The CPU ray caster of `vo-bench synth`: one ray per pixel through the
-// pixel centre (u + 0.5, v + 0.5) of the pinhole camera (SPEC.md's
+// pixel centre (u + 0.5, v + 0.5) of the pinhole camera (docs/gta-capture-format.md's
 // pixel-edge convention, cx = W/2), intersected with the analytic scene in
 // double precision and shaded with procedural materials (textures filtered
 // by the pixel footprint), sun + sky light, the night lights and fog of the

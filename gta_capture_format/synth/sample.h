@@ -2,7 +2,7 @@
 
 // The built-in rendered sample (`vo-bench synth`): clips of a procedural
 // street (or a dirt track) rendered on the CPU under the conditions of
-// conditions.h and written in the GTA capture format (SPEC.md) through
+// conditions.h and written in the GTA capture format (docs/gta-capture-format.md) through
 // WriteGtaClip / WriteGtaDatasetManifest.
 //
 // Clip k of every on-road condition drives the same route in the same city
