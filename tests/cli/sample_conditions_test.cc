@@ -10,8 +10,9 @@
 // exactly the sample's clips of them, and clip 0 of every on-road condition
 // drives the same route, so the comparison is on paired drives.
 //
-// One test, one process: rendering 1,000 frames and running the pipeline
-// over them is most of its cost (~3 CPU-min on an idle core pair).
+// One test, one process, each clip rendered and run once: rendering 1,000
+// frames and running the pipeline over them is most of its cost, 150 CPU-s
+// (302 s wall at load average 7 to 9 on the 2 cores, 2026-12-16).
 #include <filesystem>
 #include <iostream>
 #include <map>
