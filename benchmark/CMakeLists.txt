@@ -15,6 +15,7 @@ vo_bench_add_library(vo_benchmark_backends
     backend.cc
     backends/oracle_backend.cc
     backends/classical_backend.cc
+    backends/ground_scale.cc
     backends/shared_library_backend.cc
     backends/process_backend.cc
   PUBLIC_LINK_LIBS vo_loaders vo_metrics vo_util nlohmann_json::nlohmann_json ${OpenCV_LIBS} Threads::Threads
@@ -60,6 +61,7 @@ if(VO_BENCH_BENCHMARKS)
   target_compile_definitions(vo_bench_backend_bench PRIVATE VO_PYTHON_DIR="${PROJECT_SOURCE_DIR}/python")
   vo_bench_add_benchmark(vo_bench_store_bench SRCS bench/store_bench.cc LINK_LIBS vo_benchmark)
   vo_bench_add_benchmark(vo_bench_runner_bench SRCS bench/runner_bench.cc LINK_LIBS vo_benchmark)
+  vo_bench_add_benchmark(vo_bench_classical_bench SRCS bench/classical_bench.cc LINK_LIBS vo_benchmark_backends vo_gta_synth)
   target_compile_definitions(vo_bench_runner_bench PRIVATE VO_BENCH_METHODS_DIR="${PROJECT_SOURCE_DIR}/methods"
                                                            VO_BENCH_DEFAULT_FIXTURES="${PROJECT_SOURCE_DIR}/../shared/fixtures")
 endif()

@@ -14,7 +14,11 @@
 #include "cli/commands.h"
 #include "cli/scoring_options.h"
 #include "cli/table.h"
+#include "benchmark/results_import.h"
+#include "benchmark/results_store.h"
+#include "metrics/axes.h"
 #include "metrics/evaluation_json.h"
+#include "util/did_you_mean.h"
 #include "util/input_error.h"
 #include "util/number_format.h"
 #include "metrics/protocol.h"
@@ -33,6 +37,8 @@ struct EvalOptions {
   bool with_segments = false;
   bool allow_missing = false;
   std::string out;
+  // Storing the results as a run (--db).
+  std::string db, method, dataset;
   ScoringArguments scoring;
   PairingArguments pairing;
 };
@@ -41,6 +47,8 @@ struct EvalOptions {
 struct Settings {
   ScoringSettings scoring;
   PairingOptions pairing;
+  Axes gt_axes = Axes::kRdf;
+  Axes est_axes = Axes::kRdf;
 };
 
 struct ScoredPair {
@@ -48,13 +56,21 @@ struct ScoredPair {
   PairedFiles files;
   std::size_t matched = 0;
   SequenceEvaluation evaluation;
+  // The paired trajectories, kept only when the results go into a store.
+  Trajectory stored_gt, stored_est;
+  // The estimate moves along another axis than GT: likely other axes.
+  std::string axes_warning;
 };
 
+// Unknown names and impossible values are usage errors (exit 2), named with
+// the option and the value as typed.
 Settings MakeSettings(const EvalOptions& o, const CLI::App& app) {
   Settings s;
   s.scoring = MakeScoringSettings(o.scoring, app);
   s.pairing = MakePairingOptions(o.pairing, app);
-  if (o.format != "table" && o.format != "json") throw OptionError("--format", o.format, "expected table or json");
+  s.gt_axes = AxesOption(o.pairing.gt_axes, "--gt-axes");
+  s.est_axes = AxesOption(o.pairing.est_axes, "--est-axes");
+  if (o.format != "table" && o.format != "json") throw OptionError("--format", o.format, ExpectedNames(o.format, {"table", "json"}));
   return s;
 }
 
@@ -74,6 +90,11 @@ ScoredPair Score(const std::string& name, const fs::path& gt_path, const fs::pat
   ScoredPair scored;
   scored.files = ReadAndPair(name, gt_path.string(), est_path.string(), o.pairing, settings.pairing);
   scored.matched = scored.files.pairing.matched();
+  scored.axes_warning = AxesMismatchWarning(scored.files.pairing.gt, scored.files.pairing.est, settings.est_axes);
+  if (!o.db.empty()) {
+    scored.stored_gt = scored.files.pairing.gt;
+    scored.stored_est = scored.files.pairing.est;
+  }
   scored.evaluation = NamingFile(est_path.string(), [&] {
     return EvaluateSequence(std::move(scored.files.pairing.gt), std::move(scored.files.pairing.est),
                             *settings.scoring.protocol, settings.scoring.evaluation, name);
@@ -189,7 +210,18 @@ int RunEval(int argc, char** argv) {
   app.add_flag("--allow-missing", o.allow_missing,
                "directory form: score the sequences that have an estimate even if some have none");
   app.add_option("--out", o.out, "write the output to this file instead of standard output");
+  app.add_option("--db", o.db,
+                 "also store the results as a run in this results store (SQLite file or PostgreSQL URL), so that "
+                 "`vo-bench report` ranks them; needs --method");
+  app.add_option("--method", o.method, "--db: the method name to store the results under");
+  app.add_option("--dataset", o.dataset,
+                 "the dataset the trajectories belong to (kitti, nuscenes, ...): the run's dataset with --db, and "
+                 "\"dataset\" in the JSON output (default with --db: trajectories)");
   if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
+  if (!o.db.empty() && o.method.empty()) {
+    throw OptionError("--db", o.db, "storing results needs the method they belong to; expected --method NAME");
+  }
+  if (o.db.empty() && !o.method.empty()) throw OptionError("--method", o.method, "applies only with --db FILE");
 
   const Settings settings = MakeSettings(o, app);
   const Protocol* protocol = settings.scoring.protocol;
@@ -235,6 +267,12 @@ int RunEval(int argc, char** argv) {
     }
     if (scored.empty()) throw InputError(o.paths[1] + ": no estimate matches a GT sequence");
   } else {
+    // One GT file is one sequence: a store keeps one estimate of it per run.
+    if (!o.db.empty() && o.paths.size() > 2) {
+      throw OptionError("--db", o.db,
+                        "one GT file is one sequence, and a run holds one estimate of it; expected GT EST (one "
+                        "estimate per eval --db), or GT_DIR EST_DIR");
+    }
     for (std::size_t i = 1; i < o.paths.size(); ++i) {
       scored.push_back(Score(fs::path(o.paths[i]).stem().string(), o.paths[0], o.paths[i], o, settings));
     }
@@ -272,13 +310,45 @@ int RunEval(int argc, char** argv) {
     out = std::fopen(o.out.c_str(), "w");
     if (out == nullptr) throw InputError(o.out + ": cannot open for writing");
   }
+  for (const ScoredPair& s : scored) {
+    if (!s.axes_warning.empty()) std::fprintf(stderr, "vo-bench eval: warning: %s: %s\n", s.files.name.c_str(), s.axes_warning.c_str());
+  }
+
+  std::int64_t stored_run = 0;
+  if (!o.db.empty()) {
+    EvaluationRun run;
+    run.method = o.method;
+    run.dataset = o.dataset.empty() ? "trajectories" : o.dataset;
+    run.protocol = protocol;
+    run.source = fs::absolute(o.paths[0]).string() + " vs " + fs::absolute(o.paths[1]).string();
+    run.options = {{"alignment", ToString(alignment)}, {"align_frames", o.scoring.align_frames},
+                   {"gt_axes", ToString(settings.gt_axes)}, {"est_axes", ToString(settings.est_axes)},
+                   {"align_origin", o.scoring.align_origin}, {"gt_times", o.pairing.gt_times},
+                   {"interpolate_gt", o.pairing.interpolate_gt}, {"time_offset_s", o.pairing.time_offset_s}};
+    std::vector<EvaluatedSequence> sequences;
+    for (ScoredPair& s : scored) {
+      // The file form's one row is the GT file's sequence.
+      const std::string id = directory_form ? s.files.name : fs::path(o.paths[0]).stem().string();
+      sequences.push_back({id, s.evaluation, std::move(s.stored_gt), std::move(s.stored_est)});
+    }
+    ResultsStore store(o.db);
+    stored_run = StoreEvaluations(store, run, sequences);
+    std::fprintf(stderr, "vo-bench eval: stored as run %lld (%s on %s, %zu sequence(s)) in %s\n",
+                 static_cast<long long>(stored_run), run.method.c_str(), run.dataset.c_str(), sequences.size(),
+                 store.description().c_str());
+  }
+
   if (o.format == "json") {
     nlohmann::json j = {{"tool", "vo-bench"}, {"version", kToolVersion}, {"protocol", ToJson(*protocol)},
                         {"alignment", ToString(alignment)}, {"privileged", privileged}};
+    if (!o.dataset.empty()) j["dataset"] = o.dataset;
+    if (stored_run != 0) j["stored_run"] = stored_run;
     nlohmann::json sequences = nlohmann::json::array();
     for (const ScoredPair& s : scored) {
       nlohmann::json row = ToJson(s.evaluation, o.with_segments);
       row["pairing"] = PairingJson(s);
+      row["axes"] = {{"gt", ToString(settings.gt_axes)}, {"estimate", ToString(settings.est_axes)}};
+      row["warnings"] = s.axes_warning.empty() ? nlohmann::json::array() : nlohmann::json::array({s.axes_warning});
       sequences.push_back(row);
     }
     j["sequences"] = sequences;

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -18,11 +19,13 @@
 #include "cli/scoring_options.h"
 #include "cli/commands.h"
 #include "cli/table.h"
+#include "cli/third_party_log.h"
 #include "benchmark/method_manifest.h"
 #include "benchmark/results_store.h"
 #include "benchmark/runner.h"
 #include "gta_capture_format/capture_io.h"
 #include "gta_capture_format/synth/sample.h"
+#include "util/did_you_mean.h"
 #include "util/input_error.h"
 #include "metrics/scores.h"
 #include "util/number_format.h"
@@ -81,7 +84,13 @@ fs::path ResolveDataset(const std::string& dataset, std::string& kind) {
   if (fs::is_directory(dataset, ec)) return dataset;
   const LoaderRegistration* registration = FindLoader(dataset);
   if (registration == nullptr) {
-    throw InputError("--dataset " + dataset + ": not a directory and not a dataset name (`vo-bench datasets list`)");
+    std::vector<std::string> names;
+    for (const LoaderRegistration& r : LoaderRegistry()) names.push_back(r.name);
+    const std::string message = "not a directory and not a dataset name (" + JoinAlternatives(names) + ")";
+    // A path that is not there is bad input; a name that is not one, a usage error.
+    if (dataset.find('/') != std::string::npos) throw InputError("--dataset " + dataset + ": " + message);
+    const std::string hint = DidYouMean(dataset, names);
+    throw OptionError("--dataset", dataset, message + (hint.empty() ? "" : "; " + hint));
   }
   kind = dataset;
   std::string var = "VO_BENCH_" + dataset + "_ROOT";
@@ -151,21 +160,23 @@ void ResolvePredictions(const std::string& predictions, MethodManifest& method, 
 
 // On a terminal the live line is rewritten in place and the per-sequence
 // lines scroll above it; in a log only the per-sequence lines appear.
-std::function<void(const std::string&, bool)> StderrProgress(bool tty) {
-  return [tty](const std::string& line, bool transient) {
+std::function<void(const std::string&, bool)> TerminalProgress(bool tty, std::FILE* terminal) {
+  return [tty, terminal](const std::string& line, bool transient) {
     if (!tty) {
-      if (!transient) std::fprintf(stderr, "%s\n", line.c_str());
+      if (!transient) std::fprintf(terminal, "%s\n", line.c_str());
       return;
     }
-    std::fprintf(stderr, "\r\033[K%s%s", line.c_str(), transient ? "" : "\n");
-    std::fflush(stderr);
+    std::fprintf(terminal, "\r\033[K%s%s", line.c_str(), transient ? "" : "\n");
+    std::fflush(terminal);
   };
 }
 
 // The run's sequences as stored (resumed ones included), their mean under
-// the protocol, and one line on the run.
+// the protocol, and one line on the run (with how many lines the libraries
+// printed into the run log, when they did).
 void PrintRunSummary(ResultsStore& store, const RunSummary& summary, const MethodManifest& method,
-                     const Protocol& protocol, const std::string& db) {
+                     const Protocol& protocol, const std::string& db, std::size_t third_party_lines,
+                     const std::string& log) {
   std::vector<SequenceEvaluation> scored;
   std::vector<std::string> header = {"sequence", "status", "frames"};
   for (const MetricDefinition* m : SequenceTableMetrics()) header.push_back(MetricHeader(*m));
@@ -185,10 +196,16 @@ void PrintRunSummary(ResultsStore& store, const RunSummary& summary, const Metho
   }
   std::printf("%s", table.Render().c_str());
   const Alignment alignment = ScoringAlignment(method.translation);
-  std::printf("run %lld: %zu scored, %zu failed, %zu resumed of %zu selected in %.1f s%s; alignment %s%s; store %s\n",
+  std::string third_party;
+  if (third_party_lines > 0) {
+    third_party = "; " + std::to_string(third_party_lines) + " third-party log line" +
+                  (third_party_lines == 1 ? "" : "s") + " (Ceres, OpenCV, codecs) in " + fs::absolute(log).string();
+  }
+  std::printf("run %lld: %zu scored, %zu failed, %zu resumed of %zu selected in %.1f s%s; alignment %s%s; store %s%s\n",
               static_cast<long long>(summary.run_id), summary.scored, summary.failed, summary.resumed, summary.selected,
               summary.elapsed_s, summary.interrupted ? " (interrupted: --resume continues)" : "",
-              ToString(alignment).c_str(), IsPrivileged(alignment) ? " (privileged)" : "", DescribeStoreLocation(db).c_str());
+              ToString(alignment).c_str(), IsPrivileged(alignment) ? " (privileged)" : "", DescribeStoreLocation(db).c_str(),
+              third_party.c_str());
 }
 
 }  // namespace
@@ -228,8 +245,9 @@ std::optional<int> ParseRunInvocation(int argc, char** argv, RunInvocation& out)
       ->capture_default_str();
   RpeArguments rpe;
   AddRpeOptions(app, rpe);
-  app.add_option("--log", out.log, "run log: external methods' stderr, one line per message (default: the store's name "
-                 "with .log; vo-bench.log for a PostgreSQL store)");
+  app.add_option("--log", out.log,
+                 "run log: external methods' stderr and what the libraries print (Ceres, OpenCV, codecs), one line "
+                 "per message (default: the store's name with .log; vo-bench.log for a PostgreSQL store)");
   app.add_option("--inferred-tags", inferred_tags,
                  "image-derived condition tags: cached (those `vo-bench tag` cached), compute (tag what the cache "
                  "lacks first: costs a pass over the images), off")
@@ -246,7 +264,9 @@ std::optional<int> ParseRunInvocation(int argc, char** argv, RunInvocation& out)
   ApplyMethodOptions(method_options, method);
   options.dataset_root = ResolveDataset(dataset, options.dataset_kind);
   options.protocol = FindProtocol(protocol_name);
-  if (options.protocol == nullptr) throw InputError("--protocol " + protocol_name + ": expected zerovo or kitti");
+  if (options.protocol == nullptr) {
+    throw OptionError("--protocol", protocol_name, "unknown protocol; " + ExpectedNames(protocol_name, ProtocolNames()));
+  }
   options.rpe = MakeRpeOptions(rpe, app, *options.protocol);
   if (out.trials == 0) throw OptionError("--trials", "0", "expected at least 1");
   for (const std::string& m : method_options) {
@@ -273,7 +293,9 @@ std::optional<int> ParseRunInvocation(int argc, char** argv, RunInvocation& out)
 namespace {
 // One trial: the run of the configuration with the seed set (all of it for
 // a run without --trials).
-int RunOneTrial(RunInvocation& run, ResultsStore& store);
+// The store is opened by the first trial once its selection is planned, so
+// that a typo in --sequence or --tag creates no store.
+int RunOneTrial(RunInvocation& run, std::optional<ResultsStore>& store);
 }  // namespace
 
 void ApplyTrialSeed(RunInvocation& run, std::size_t k, std::uint32_t base_seed) {
@@ -286,7 +308,7 @@ int RunRun(int argc, char** argv) {
   if (const std::optional<int> exit = ParseRunInvocation(argc, argv, run)) return *exit;
   RunOptions& options = run.options;
   const std::uint32_t base_seed = options.seed;
-  ResultsStore store(run.db);
+  std::optional<ResultsStore> store;
   int status = kExitOk;
   for (std::size_t k = 0; k < run.trials && status == kExitOk; ++k) {
     ApplyTrialSeed(run, k, base_seed);
@@ -300,9 +322,16 @@ int RunRun(int argc, char** argv) {
 
 namespace {
 
-int RunOneTrial(RunInvocation& run, ResultsStore& store) {
+int RunOneTrial(RunInvocation& run, std::optional<ResultsStore>& opened) {
   RunOptions& options = run.options;
   const MethodManifest& method = run.method;
+  // The dataset and the selection first: a typo in --sequence or --tag
+  // starts no method and creates no store (nor a log).
+  RunPlan plan = PlanRun(options, method);
+  // From here on, what the libraries print (glog from Ceres, OpenCV, the
+  // image codecs) goes to the run log; vo-bench's own lines to `terminal`.
+  ThirdPartyLog quiet(run.log);
+  std::FILE* const terminal = quiet.terminal();
   // Fails here, before any work, if something the method needs is missing.
   BackendFactory factory;
   try {
@@ -314,22 +343,25 @@ int RunOneTrial(RunInvocation& run, ResultsStore& store) {
                           " does not take (" + e.what() + ")");
   }
 
+  if (!opened) opened.emplace(run.db);
+  ResultsStore& store = *opened;
   const bool tty = isatty(STDERR_FILENO) != 0;
-  options.progress = StderrProgress(tty);
+  options.progress = TerminalProgress(tty, terminal);
   std::signal(SIGINT, OnInterrupt);
   // A cluster's scheduler stops a task (scancel, time limit, preemption,
   // requeue) with SIGTERM before SIGKILL: the same clean stop as Ctrl-C.
   std::signal(SIGTERM, OnInterrupt);
   const bool logs = method.kind == MethodKind::kProcess;
-  std::fprintf(stderr, "vo-bench run: %s on %s (%s), protocol %s, intrinsics %s, results in %s%s%s\n",
+  std::fprintf(terminal, "vo-bench run: %s on %s (%s), protocol %s, intrinsics %s, results in %s%s%s\n",
                method.name.c_str(), options.dataset_root.c_str(), options.dataset_kind.c_str(),
                options.protocol->Id().c_str(), run.intrinsics.c_str(), DescribeStoreLocation(run.db).c_str(),
                logs ? ", log " : "", logs ? fs::absolute(run.log).c_str() : "");
-  const RunSummary summary = RunBenchmark(options, method, factory, store);
+  const RunSummary summary = RunBenchmark(options, method, factory, store, std::move(plan));
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
-  if (tty) std::fprintf(stderr, "\r\033[K");
-  PrintRunSummary(store, summary, method, *options.protocol, run.db);
+  if (tty) std::fprintf(terminal, "\r\033[K");
+  quiet.Stop();
+  PrintRunSummary(store, summary, method, *options.protocol, run.db, quiet.lines(), run.log);
   std::printf("APE and RPE: RMSE; RPE pairs %s\n", DescribeRpeOptions(options.rpe.value_or(options.protocol->rpe)).c_str());
   return summary.interrupted ? 128 + StopSignal() : kExitOk;
 }

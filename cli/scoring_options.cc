@@ -4,18 +4,26 @@
 #include <cstdio>
 #include <utility>
 
+#include "util/did_you_mean.h"
+
 namespace vo::cli {
 namespace {
-
-TrajectoryFormat FormatOption(const std::string& name, const char* option) {
-  const std::optional<TrajectoryFormat> format = ParseTrajectoryFormat(name);
-  if (!format) throw OptionError(option, name, "unknown format; expected auto, kitti, tum or euroc");
-  return *format;
-}
 
 std::int64_t SecondsToNs(double seconds) { return static_cast<std::int64_t>(std::llround(seconds * 1e9)); }
 
 }  // namespace
+
+TrajectoryFormat FormatOption(const std::string& name, const char* option) {
+  const std::optional<TrajectoryFormat> format = ParseTrajectoryFormat(name);
+  if (!format) throw OptionError(option, name, "unknown format; " + ExpectedNames(name, {"auto", "kitti", "tum", "euroc"}));
+  return *format;
+}
+
+Axes AxesOption(const std::string& name, const char* option) {
+  const std::optional<Axes> axes = ParseAxes(name);
+  if (!axes) throw OptionError(option, name, "unknown axes; " + ExpectedNames(name, {"rdf", "ned", "flu", "enu"}));
+  return *axes;
+}
 
 std::string Number(double value) {
   char buffer[32];
@@ -45,19 +53,19 @@ std::optional<RpeOptions> MakeRpeOptions(const RpeArguments& o, const CLI::App& 
   bool set = false;
   if (app.count("--rpe-unit") > 0) {
     const std::optional<RpeUnit> unit = ParseRpeUnit(o.unit);
-    if (!unit) throw OptionError("--rpe-unit", o.unit, "unknown unit; expected frames, m, deg or rad");
+    if (!unit) throw OptionError("--rpe-unit", o.unit, "unknown unit; " + ExpectedNames(o.unit, {"frames", "m", "deg", "rad"}));
     rpe.unit = *unit;
     set = true;
   }
   if (app.count("--rpe-pairs") > 0) {
     const std::optional<RpePairs> pairs = ParseRpePairs(o.pairs);
-    if (!pairs) throw OptionError("--rpe-pairs", o.pairs, "expected consecutive or all");
+    if (!pairs) throw OptionError("--rpe-pairs", o.pairs, ExpectedNames(o.pairs, {"consecutive", "all"}));
     rpe.pairs = *pairs;
     set = true;
   }
   if (app.count("--rpe-pairs-from") > 0) {
     const std::optional<RpePairsFrom> from = ParseRpePairsFrom(o.pairs_from);
-    if (!from) throw OptionError("--rpe-pairs-from", o.pairs_from, "expected est or gt");
+    if (!from) throw OptionError("--rpe-pairs-from", o.pairs_from, ExpectedNames(o.pairs_from, {"est", "gt"}));
     rpe.pairs_from = *from;
     set = true;
   }
@@ -92,11 +100,14 @@ void AddScoringOptions(CLI::App& app, ScoringArguments& s) {
 ScoringSettings MakeScoringSettings(const ScoringArguments& o, const CLI::App& app) {
   ScoringSettings s;
   s.protocol = FindProtocol(o.protocol);
-  if (s.protocol == nullptr) throw OptionError("--protocol", o.protocol, "unknown protocol; expected zerovo, kitti or evo");
+  if (s.protocol == nullptr) {
+    throw OptionError("--protocol", o.protocol, "unknown protocol; " + ExpectedNames(o.protocol, ProtocolNames()));
+  }
   const std::optional<Alignment> alignment = ParseAlignment(o.alignment);
   if (!alignment) {
     throw OptionError("--align", o.alignment,
-                      "unknown alignment; expected none, scale, scale-7dof, se3, sim3, posyaw or per-frame-scale");
+                      "unknown alignment; " + ExpectedNames(o.alignment, AlignmentNames()) +
+                          " (kitti-odom-eval's 6dof and 7dof are se3 and sim3)");
   }
   AlignmentOptions& a = s.evaluation.alignment;
   a.mode = *alignment;
@@ -123,6 +134,12 @@ void AddPairingOptions(CLI::App& app, PairingArguments& p) {
                  "--interpolate-gt: longest GT interval to interpolate across (s; default twice the median GT step)");
   app.add_option("--gt-format", p.gt_format, "GT file format: auto, kitti, tum, euroc")->capture_default_str();
   app.add_option("--est-format", p.est_format, "estimate file format: auto, kitti, tum, euroc")->capture_default_str();
+  app.add_option("--gt-axes", p.gt_axes,
+                 "axes of the GT file: rdf (camera: x right, y down, z forward; KITTI), ned (TartanAir), flu, enu")
+      ->capture_default_str();
+  app.add_option("--est-axes", p.est_axes,
+                 "axes of the estimate files: rdf, ned (TartanVO's output), flu or enu; converted to camera axes")
+      ->capture_default_str();
   app.add_option("--gt-times", p.gt_times, "KITTI times.txt giving the GT file's stamps (to pair with TUM estimates)");
   app.add_option("--max-time-diff", p.max_time_diff_s, "timestamp association tolerance in seconds")
       ->capture_default_str();
@@ -135,6 +152,8 @@ void AddPairingOptions(CLI::App& app, PairingArguments& p) {
 PairingOptions MakePairingOptions(const PairingArguments& o, const CLI::App& app) {
   FormatOption(o.gt_format, "--gt-format");
   FormatOption(o.est_format, "--est-format");
+  AxesOption(o.gt_axes, "--gt-axes");
+  AxesOption(o.est_axes, "--est-axes");
   PairingOptions p;
   if (!std::isfinite(o.max_time_diff_s) || o.max_time_diff_s < 0) {
     throw OptionError("--max-time-diff", Number(o.max_time_diff_s), "expected a non-negative number of seconds");
@@ -168,6 +187,7 @@ PairedFiles ReadAndPair(const std::string& name, const std::string& gt_path, con
   read.format = FormatOption(o.gt_format, "--gt-format");
   TrajectoryReadInfo gt_info, est_info;
   Trajectory gt = ReadTrajectory(gt_path, read, &gt_info);
+  if (const Axes axes = AxesOption(o.gt_axes, "--gt-axes"); axes != Axes::kRdf) gt = ChangeAxes(gt, axes, Axes::kRdf);
   if (!o.gt_times.empty()) {
     gt.t_ns = ReadKittiTimes(o.gt_times);
     if (gt.t_ns.size() != gt.size()) {
@@ -177,6 +197,7 @@ PairedFiles ReadAndPair(const std::string& name, const std::string& gt_path, con
   }
   read.format = FormatOption(o.est_format, "--est-format");
   Trajectory est = ReadTrajectory(est_path, read, &est_info);
+  if (const Axes axes = AxesOption(o.est_axes, "--est-axes"); axes != Axes::kRdf) est = ChangeAxes(est, axes, Axes::kRdf);
   PairedFiles paired;
   paired.name = name;
   paired.gt_path = gt_path;

@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "metrics/axes.h"
 #include "metrics/protocol.h"
 #include "metrics/trajectory_io.h"
 #include "metrics/trajectory_pairing.h"
@@ -46,10 +47,12 @@ struct ScoringSettings {
 };
 ScoringSettings MakeScoringSettings(const ScoringArguments& scoring, const CLI::App& app);
 
-// Formats, stamps, association, crop and interpolation.
+// Formats, axes, stamps, association, crop and interpolation.
 struct PairingArguments {
   std::string gt_format = "auto";
   std::string est_format = "auto";
+  std::string gt_axes = "rdf";
+  std::string est_axes = "rdf";
   std::string gt_times;
   double max_time_diff_s = 0.01;
   double time_offset_s = 0.0;
@@ -61,7 +64,13 @@ struct PairingArguments {
 void AddPairingOptions(CLI::App& app, PairingArguments& pairing);
 PairingOptions MakePairingOptions(const PairingArguments& pairing, const CLI::App& app);
 
-// One GT file and one estimate file, read and paired.
+// --gt-axes / --est-axes as typed, checked (OptionError naming the option).
+Axes AxesOption(const std::string& name, const char* option);
+// --gt-format / --est-format as typed, checked.
+TrajectoryFormat FormatOption(const std::string& name, const char* option);
+
+// One GT file and one estimate file, read, changed to camera axes (rdf) from
+// --gt-axes / --est-axes, and paired.
 struct PairedFiles {
   std::string name;  // the estimate's stem, or the sequence name
   std::string gt_path;

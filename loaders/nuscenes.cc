@@ -166,6 +166,16 @@ Camera CameraFrom(const ni::Calib& calib, std::uint32_t width, std::uint32_t hei
   return camera;
 }
 
+// The camera's height: calibrated_sensor.translation z in the ego body frame,
+// whose origin the devkit's maintainers place at the centre of the rear axle
+// projected onto the ground, z up (nuscenes-devkit issues #161 and #122; an
+// earlier answer in #108 put it at the axle itself, ~0.12 m higher).
+CameraHeight CameraHeightFrom(const ni::Calib& calib, const std::string& channel) {
+  return {calib.translation[2],
+          "nuScenes calibrated_sensor.translation z of " + channel +
+              " (ego frame origin: rear axle centre projected onto the ground), first frame of the scene"};
+}
+
 bool SameCamera(const Camera& a, const Camera& b) {
   return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy && a.cx == b.cx && a.cy == b.cy;
 }
@@ -691,11 +701,14 @@ NuScenesLoader::NuScenesLoader(const fs::path& root, const LoaderOptions& option
       // read by NuScenesTablesDir
     } else if (key == "cache_dir") {
       cache_dir_ = value;
+    } else if (key == "index_beside_data") {
+      index_beside_data_ = ParseBool(value, key);
     } else if (key == "rebuild_index") {
       rebuild_index_ = ParseBool(value, key);
     } else {
       throw InputError("nuscenes option '" + key +
-                       "': unknown; expected camera, keyframes_only, version, cache_dir or rebuild_index");
+                       "': unknown; expected camera, keyframes_only, version, cache_dir, index_beside_data or "
+                       "rebuild_index");
     }
   }
   tables_dir_ = NuScenesTablesDir(root, options);
@@ -707,17 +720,25 @@ NuScenesLoader::NuScenesLoader(const fs::path& root, const LoaderOptions& option
   }
   const std::vector<ni::SourceStamp> stamps = StampSources(tables_dir_);
 
-  std::vector<fs::path> candidates;
+  // Where an index is read from, and where a new one is written. Opening a
+  // dataset never writes into it unless asked (index_beside_data=true, for a
+  // shared dataset whose users should all find one index): the default is
+  // the user's cache folder, which also reads an index someone put beside
+  // the data.
+  std::vector<fs::path> readable, writable;
+  const fs::path beside = tables_dir_ / kIndexName;
   if (!cache_dir_.empty()) {
-    candidates.push_back(cache_dir_ / CacheFileName(tables_dir_));
+    writable.push_back(cache_dir_ / CacheFileName(tables_dir_));
   } else {
-    candidates.push_back(tables_dir_ / kIndexName);
-    if (const fs::path user = UserCacheDir(); !user.empty()) candidates.push_back(user / CacheFileName(tables_dir_));
+    if (index_beside_data_) writable.push_back(beside);
+    if (const fs::path user = UserCacheDir(); !user.empty()) writable.push_back(user / CacheFileName(tables_dir_));
   }
+  readable = writable;
+  if (cache_dir_.empty() && !index_beside_data_) readable.push_back(beside);
 
   bool loaded = false;
   if (!rebuild_index_) {
-    for (const fs::path& candidate : candidates) {
+    for (const fs::path& candidate : readable) {
       std::error_code ec;
       if (!fs::is_regular_file(candidate, ec)) continue;
       try {
@@ -740,7 +761,7 @@ NuScenesLoader::NuScenesLoader(const fs::path& root, const LoaderOptions& option
     Built built = ParseTables(tables_dir_);
     built.directory.sources = stamps;
     index_origin_ = IndexOrigin::kBuilt;
-    for (const fs::path& candidate : candidates) {
+    for (const fs::path& candidate : writable) {
       ni::Directory directory = built.directory;
       const std::string why =
           ni::WriteIndex(candidate, directory, [&](std::size_t i) { return EncodeBlock(built, i); });
@@ -849,6 +870,7 @@ Sequence NuScenesLoader::LoadSequence(const std::string& id) const {
     frame.T_world_cam = PoseFrom(f.ego_rotation, f.ego_translation) * PoseFrom(calib.rotation, calib.translation);
     if (sequence.frames.empty()) {
       sequence.camera = camera;
+      sequence.camera_height = CameraHeightFrom(calib, camera_);
     } else if (!SameCamera(camera, sequence.camera)) {
       frame.camera = camera;
     }

@@ -143,11 +143,16 @@ double DrawLegend(cairo_t* cr, const std::vector<LegendItem>& items, double widt
   return y;
 }
 
-double DrawTitle(cairo_t* cr, const std::string& title) {
+// The title and, when given, a second line under it; returns the y below.
+double DrawTitle(cairo_t* cr, const std::string& title, const std::string& subtitle = "") {
   Font(cr, 11.5, true);
   SetColor(cr, {0.11, 0.14, 0.19});
   Text(cr, 8, 16, title);
-  return 18;
+  if (subtitle.empty()) return 18;
+  Font(cr, 9.5);
+  SetColor(cr, {0.36, 0.39, 0.45});
+  Text(cr, 8, 30, subtitle);
+  return 32;
 }
 
 // Grid, ticks, the frame and the axis labels.
@@ -199,7 +204,7 @@ double YTickWidth(cairo_t* cr, const Range& y) {
 }
 
 void DrawLineChart(cairo_t* cr, const LineChart& chart, double width, double height) {
-  double top = DrawTitle(cr, chart.title);
+  double top = DrawTitle(cr, chart.title, chart.subtitle);
   std::vector<LegendItem> legend;
   std::size_t color = 0;
   std::vector<Rgb> colors;
@@ -257,7 +262,15 @@ void DrawLineChart(cairo_t* cr, const LineChart& chart, double width, double hei
   cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
   cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
   const double value_span = values.empty() || values.hi - values.lo < 1e-12 ? 1 : values.hi - values.lo;
-  for (std::size_t k = 0; k < chart.series.size(); ++k) {
+  // Colours follow the legend order; references (the ground truth) are drawn
+  // last, on top, so that an estimate lying on them cannot hide them.
+  std::vector<std::size_t> draw_order;
+  for (bool reference : {false, true}) {
+    for (std::size_t k = 0; k < chart.series.size(); ++k) {
+      if (chart.series[k].reference == reference) draw_order.push_back(k);
+    }
+  }
+  for (std::size_t k : draw_order) {
     const LineSeries& s = chart.series[k];
     cairo_set_line_width(cr, s.reference ? 1.4 : 1.3);
     if (s.reference) {
@@ -395,13 +408,71 @@ void DrawBoxChart(cairo_t* cr, const BoxChart& chart, double width, double heigh
   }
 }
 
+void DrawDotChart(cairo_t* cr, const DotChart& chart, double width, double height) {
+  const double top = DrawTitle(cr, chart.title) + 12;
+  Range y;
+  y.Add(0);
+  for (const auto& [name, values] : chart.columns) {
+    for (double v : values) y.Add(v);
+  }
+  if (y.hi - y.lo < 1e-12) y.hi = y.lo + 1;
+  y.hi += (y.hi - y.lo) * 0.05;
+  Frame f;
+  f.left = 22 + YTickWidth(cr, y) + 6;
+  f.top = top;
+  f.width = width - f.left - 12;
+  f.height = height - top - 46;
+  const double columns = static_cast<double>(std::max<std::size_t>(1, chart.columns.size()));
+  f.x = {0, columns};
+  f.y = y;
+  DrawAxes(cr, f, "", chart.y_label, height, false);
+  const double column_width = f.width / columns;
+  for (std::size_t m = 0; m < chart.columns.size(); ++m) {
+    const auto& [name, raw] = chart.columns[m];
+    std::vector<double> values;
+    for (double v : raw) {
+      if (std::isfinite(v)) values.push_back(v);
+    }
+    const double cx = f.X(static_cast<double>(m) + 0.5);
+    const Rgb c = FromHex(SeriesColor(m));
+    Font(cr, 9);
+    SetColor(cr, {0.36, 0.39, 0.45});
+    Text(cr, cx, f.top + f.height + 12, name.size() > 14 ? name.substr(0, 13) + "\u2026" : name, 0.5);
+    Text(cr, cx, f.top + f.height + 24, "n=" + std::to_string(values.size()), 0.5);
+    const std::optional<BoxSummary> box = ComputeBoxSummary(values);
+    if (!box) continue;
+    const double half = std::min(30.0, column_width * 0.3);
+    cairo_set_line_width(cr, 1);
+    SetColor(cr, c, 0.15);
+    cairo_rectangle(cr, cx - half, f.Y(box->q3), 2 * half, std::max(0.5, f.Y(box->q1) - f.Y(box->q3)));
+    cairo_fill_preserve(cr);
+    SetColor(cr, c);
+    cairo_stroke(cr);
+    cairo_set_line_width(cr, 2);
+    cairo_move_to(cr, cx - half, f.Y(box->median));
+    cairo_line_to(cr, cx + half, f.Y(box->median));
+    cairo_stroke(cr);
+    // Dots spread over the column by a fixed pattern (no randomness: the
+    // same store draws the same figure).
+    SetColor(cr, c, 0.7);
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      const double offset = (static_cast<double>((i * 7) % 11) / 10.0 - 0.5) * 2 * half * 0.8;
+      cairo_new_sub_path(cr);
+      cairo_arc(cr, cx + offset, f.Y(values[i]), 2.2, 0, 2 * std::numbers::pi);
+    }
+    cairo_fill(cr);
+  }
+}
+
 void Draw(cairo_t* cr, const Figure& figure, double width, double height) {
   cairo_set_source_rgb(cr, 1, 1, 1);
   cairo_paint(cr);
   if (const LineChart* line = std::get_if<LineChart>(&figure)) {
     DrawLineChart(cr, *line, width, height);
+  } else if (const BoxChart* box = std::get_if<BoxChart>(&figure)) {
+    DrawBoxChart(cr, *box, width, height);
   } else {
-    DrawBoxChart(cr, std::get<BoxChart>(figure), width, height);
+    DrawDotChart(cr, std::get<DotChart>(figure), width, height);
   }
 }
 

@@ -33,6 +33,7 @@ struct LineSeries {
 
 struct LineChart {
   std::string title, x_label, y_label;
+  std::string subtitle;  // a second title line (the ATE of each estimate), when set
   std::vector<LineSeries> series;
   bool equal_aspect = false;  // one metre is as long on both axes (trajectories)
   bool y_from_zero = true;    // error curves start at 0 (ignored with equal_aspect)
@@ -48,7 +49,15 @@ struct BoxChart {
   std::vector<std::vector<std::optional<BoxSummary>>> boxes;  // [method][group]; nullopt: no data
 };
 
-using Figure = std::variant<LineChart, BoxChart>;
+// Per-sequence values of one metric, one column per method: every value as
+// a dot (spread sideways so that equal values stay visible) over a box of
+// the quartiles with the median; what a mean hides.
+struct DotChart {
+  std::string title, y_label;
+  std::vector<std::pair<std::string, std::vector<double>>> columns;  // method, values
+};
+
+using Figure = std::variant<LineChart, BoxChart, DotChart>;
 
 // Size in points (1/72 inch): the page of a PDF, the user units of an SVG;
 // a PNG gets `png_scale` pixels per point.

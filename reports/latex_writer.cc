@@ -8,6 +8,15 @@ namespace {
 
 std::string L(const std::string& s) { return EscapeLatex(s); }
 
+// Text for a "%" comment line: one line, whatever it holds.
+std::string CommentText(const std::string& s) {
+  std::string out = s;
+  for (char& c : out) {
+    if (c == '\n' || c == '\r') c = ' ';
+  }
+  return out;
+}
+
 std::string Value(const std::optional<double>& v, bool best, bool privileged, const Statistics* spread = nullptr) {
   std::string s = CellText(v, spread, "$\\pm$");
   if (best) s = "\\textbf{" + s + "}";
@@ -15,20 +24,32 @@ std::string Value(const std::optional<double>& v, bool best, bool privileged, co
   return s;
 }
 
+// A column header with its unit (metrics/scores.h), as papers print it:
+// "$t_{err}$ [\%]", "$r_{err}$ [$^\circ$/100\,m]", "ATE [m]", "$s_{err}$".
 std::string TexMetric(const std::string& m) {
-  if (m == "t_err") return "$t_{err}$";
-  if (m == "r_err") return "$r_{err}$";
-  if (m == "ate") return "ATE";
-  return "$s_{err}$";
+  std::string name = m == "t_err" ? "$t_{err}$" : m == "r_err" ? "$r_{err}$" : m == "ate" ? "ATE" : "$s_{err}$";
+  const MetricDefinition* d = FindMetric(m);
+  const std::string unit = d != nullptr ? std::string(d->unit) : "";
+  if (unit == "%") return name + " [\\%]";
+  if (unit == "deg/100m") return name + " [$^\\circ$/100\\,m]";
+  if (!unit.empty()) return name + " [" + L(unit) + "]";
+  return name;
+}
+
+// Provenance is for the reader of the source, not of the paper: comment
+// lines below the fragment, never typeset.
+void ProvenanceComment(std::string& out, const ReportDocument& doc, const std::vector<std::int64_t>& runs) {
+  for (const std::string& line : ProvenanceLines(doc, runs)) out += "% provenance: " + CommentText(line) + "\n";
 }
 
 void Notes(std::string& out, const std::vector<std::string>& notes, const ReportDocument& doc,
            const std::vector<std::int64_t>& runs) {
-  out += "\\par\\smallskip\\noindent{\\footnotesize\\setlength{\\parindent}{0pt}\n";
-  for (const std::string& n : notes) out += L(n) + "\\par\n";
-  out += "Provenance: ";
-  for (const std::string& line : ProvenanceLines(doc, runs)) out += L(line) + "\\par\n";
-  out += "}\n";
+  if (!notes.empty()) {
+    out += "\\par\\smallskip\\noindent{\\footnotesize\\setlength{\\parindent}{0pt}\n";
+    for (const std::string& n : notes) out += L(n) + "\\par\n";
+    out += "}\n";
+  }
+  ProvenanceComment(out, doc, runs);
 }
 
 void LeaderboardSection(std::string& out, const ReportDocument& doc) {
@@ -79,9 +100,8 @@ void LeaderboardSection(std::string& out, const ReportDocument& doc) {
       out += L(notes[i]) + "\\par\n";
     }
   }
-  out += "Provenance: ";
-  for (const std::string& line : ProvenanceLines(doc, AllRunIds(lb))) out += L(line) + "\\par\n";
   out += "}\n";
+  ProvenanceComment(out, doc, AllRunIds(lb));
 }
 
 std::string TexPoseMetric(const std::string& m) {
@@ -161,7 +181,7 @@ void Sequences(std::string& out, const ReportDocument& doc) {
         for (const std::string& m : SequenceMetricNames()) {
           out += " & " + CellText(MetricOf(r, m), TrialSpreadOf(*row, r.sequence_id, m), "$\\pm$");
         }
-        out += " & " + std::to_string(r.segments) + " & " + L(r.reason) + " \\\\\n";
+        out += " & " + SegmentsCell(s) + " & " + L(r.reason) + " \\\\\n";
       }
       out += "\\bottomrule\n\\end{tabular}\n";
       Notes(out, {}, doc, row->run_ids);

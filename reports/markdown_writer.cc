@@ -171,7 +171,7 @@ void Sequences(std::string& out, const ReportDocument& doc) {
         for (const std::string& m : SequenceMetricNames()) {
           out += " " + CellText(MetricOf(r, m), TrialSpreadOf(*row, r.sequence_id, m), " ± ") + " |";
         }
-        out += " " + std::to_string(r.segments) + " | " + M(tags) + " | " + M(r.reason) + " |\n";
+        out += " " + SegmentsCell(s) + " | " + M(tags) + " | " + M(r.reason) + " |\n";
       }
       Provenance(out, doc, row->run_ids);
     }

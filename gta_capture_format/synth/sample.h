@@ -2,7 +2,7 @@
 
 // The built-in rendered sample (`vo-bench synth`): clips of a procedural
 // street (or a dirt track) rendered on the CPU under the conditions of
-// conditions.h and written in the GTA capture format (SPEC.md) through
+// conditions.h and written in the GTA capture format (docs/gta-capture-format.md) through
 // WriteGtaClip / WriteGtaDatasetManifest.
 //
 // Clip k of every on-road condition drives the same route in the same city
@@ -11,8 +11,9 @@
 // (camera_path.h) and written as GTA Euler angles in rotation order 2 (ZXY)
 // with GtaEulerFromCameraToWorld, so GtaCameraToWorld of the written angles
 // gives the planned pose back. Rendering runs over (clip, frame) jobs on
-// `jobs` threads; every frame is a function of (seed, clip, frame) only, so
-// the bytes do not depend on the thread count.
+// `jobs` threads; every frame is a function of (seed, condition, clip index k,
+// frame) only, so the bytes depend neither on the thread count nor on which
+// other conditions are rendered with it.
 
 #include <cstdint>
 #include <filesystem>
@@ -34,8 +35,13 @@ inline constexpr const char* kSynthCaptureTool = "vo-bench synth";
 inline constexpr GtaRotationOrder kSynthRotationOrder = GtaRotationOrder::kZXY;
 
 struct SynthOptions {
-  int clips_per_condition = 2;
-  int frames = 50;  // per clip
+  // One 25 s clip per condition at 10 Hz, as the ZeroVO paper's GTA clips:
+  // long enough for the protocol's 100 m segments, and a sample that renders
+  // (~0.1 CPU-s a frame) and runs two CPU pipelines within the README demo's
+  // budget. Clip k of every on-road condition drives the same route, so even
+  // one clip each compares conditions on paired drives.
+  int clips_per_condition = 1;
+  int frames = 250;
   int width = 640;
   int height = 384;
   std::uint64_t seed = 1;

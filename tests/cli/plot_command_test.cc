@@ -42,9 +42,11 @@ TEST(PlotCommand, EveryKindInEveryFormatOnKitti00) {
       ASSERT_EQ(r.exit_code, 0) << kind << " " << ext << "\n" << r.output;
       const std::string bytes = ReadBytes(out);
       ASSERT_GT(bytes.size(), 500u) << out;
-      if (std::string(ext) == "svg") EXPECT_THAT(bytes, HasSubstr("<svg")) << out;
-      if (std::string(ext) == "pdf") EXPECT_THAT(bytes, StartsWith("%PDF-")) << out;
-      if (std::string(ext) == "png") EXPECT_THAT(bytes, StartsWith("\x89PNG")) << out;
+      const std::string magic = std::string(ext) == "svg" ? "<?xml" : std::string(ext) == "pdf" ? "%PDF-" : "\x89PNG";
+      EXPECT_THAT(bytes, StartsWith(magic)) << out;
+      if (std::string(ext) == "svg") {
+        EXPECT_THAT(bytes, HasSubstr("<svg")) << out;
+      }
     }
   }
 }
