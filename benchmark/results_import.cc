@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "metrics/alignment.h"
+#include "metrics/evaluation_json.h"
 #include "util/did_you_mean.h"
 #include "util/input_error.h"
 #include "util/utc_time.h"
@@ -162,6 +163,15 @@ std::vector<ImportedSequence> ReadEvalJson(const nlohmann::json& j, const std::s
       s.tags["__alignment"] = ToString(*ParseAlignment(alignment));
     }
     if (row.contains("segments") && row["segments"].is_number_unsigned()) s.segments = row["segments"].get<std::size_t>();
+    if (row.contains("ape") && !row["ape"].is_null()) {
+      s.ape = ApeFromJson(row["ape"], where + ".ape");
+      s.scores.ape_rot = OptionalRmse(s.ape->rotation_deg);
+    }
+    if (row.contains("rpe") && !row["rpe"].is_null()) {
+      s.rpe = RpeFromJson(row["rpe"], where + ".rpe");
+      s.scores.rpe_trans = OptionalRmse(s.rpe->translation_m);
+      s.scores.rpe_rot = OptionalRmse(s.rpe->rotation_deg);
+    }
     out.push_back(std::move(s));
   }
   return out;
@@ -424,6 +434,8 @@ ImportSummary StoreImported(ResultsStore& store, const std::vector<ImportedSeque
       r.alignment = alignment;
       r.privileged = IsPrivileged(ParseAlignment(alignment).value_or(Alignment::kNone));
       r.scores = s.scores;
+      r.ape = s.ape;
+      r.rpe = s.rpe;
       r.metadata = {{"imported_from", source}};
       // The segment count, where the file gives it (a report shows none otherwise).
       if (s.segments) {

@@ -21,6 +21,10 @@ struct ImportedSequence {
   nlohmann::json tags = nlohmann::json::object();
   std::optional<std::size_t> segments;  // when the file says (`vo-bench eval` output)
   std::string protocol;                 // the protocol id the file was scored under, when it says
+  // Pose-error statistics (`vo-bench eval` output): their RMSEs are the
+  // ape_rot / rpe_trans / rpe_rot scores.
+  std::optional<ApeResult> ape;
+  std::optional<RpeResult> rpe;
 };
 
 struct ImportOptions {

@@ -7,11 +7,7 @@
 #include "util/did_you_mean.h"
 
 namespace vo::cli {
-namespace {
-
 std::int64_t SecondsToNs(double seconds) { return static_cast<std::int64_t>(std::llround(seconds * 1e9)); }
-
-}  // namespace
 
 TrajectoryFormat FormatOption(const std::string& name, const char* option) {
   const std::optional<TrajectoryFormat> format = ParseTrajectoryFormat(name);

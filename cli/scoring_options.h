@@ -101,6 +101,9 @@ auto NamingFile(const std::string& path, Score&& score) -> decltype(score()) {
   }
 }
 
+// Seconds as integer nanoseconds (rounded), for the time options.
+std::int64_t SecondsToNs(double seconds);
+
 // "%g" of a number, for messages.
 std::string Number(double value);
 

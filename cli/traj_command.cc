@@ -11,10 +11,12 @@
 
 #include "cli/arguments.h"
 #include "cli/commands.h"
+#include "cli/scoring_options.h"
 #include "metrics/axes.h"
 #include "metrics/trajectory_edit.h"
 #include "metrics/trajectory_io.h"
 #include "metrics/trajectory_pairing.h"
+#include "util/did_you_mean.h"
 #include "util/input_error.h"
 #include "util/number_format.h"
 
@@ -34,6 +36,7 @@ struct TrajOptions {
   double max_time_diff_s = 0.01;
   double time_offset_s = 0;
   std::vector<std::string> out;
+  std::vector<std::string> out_times;
   std::string out_format = "auto";
   std::string info_format = "table";
   double gap_factor = 2.0;
@@ -45,8 +48,6 @@ struct Loaded {
   TrajectoryReadInfo info;
   Trajectory trajectory;
 };
-
-std::int64_t SecondsToNs(double seconds) { return static_cast<std::int64_t>(std::llround(seconds * 1e9)); }
 
 // The text of --transform-left/right: a file holding the numbers, or the
 // numbers themselves.
@@ -151,6 +152,9 @@ int RunTraj(int argc, char** argv) {
   app.add_option("--time-offset", o.time_offset_s, "--associate: seconds added to the second file's stamps")
       ->capture_default_str();
   app.add_option("--out", o.out, "output file per input, in order");
+  app.add_option("--out-times", o.out_times,
+                 "KITTI times.txt of each output, in order (the stamps a KITTI file cannot hold; read back with "
+                 "--times)");
   app.add_option("--out-format", o.out_format,
                  "output format: auto (EuRoC for .csv, else TUM when stamped, else KITTI), kitti, tum, euroc")
       ->capture_default_str();
@@ -159,12 +163,10 @@ int RunTraj(int argc, char** argv) {
       ->capture_default_str();
   if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
 
-  const std::optional<TrajectoryFormat> format = ParseTrajectoryFormat(o.format);
-  if (!format) throw OptionError("--format", o.format, "unknown format; expected auto, kitti, tum or euroc");
-  const std::optional<TrajectoryFormat> out_format = ParseTrajectoryFormat(o.out_format);
-  if (!out_format) throw OptionError("--out-format", o.out_format, "unknown format; expected auto, kitti, tum or euroc");
+  const std::optional<TrajectoryFormat> format = FormatOption(o.format, "--format");
+  const std::optional<TrajectoryFormat> out_format = FormatOption(o.out_format, "--out-format");
   if (o.info_format != "table" && o.info_format != "json") {
-    throw OptionError("--info-format", o.info_format, "expected table or json");
+    throw OptionError("--info-format", o.info_format, ExpectedNames(o.info_format, {"table", "json"}));
   }
   if (!(o.gap_factor > 1)) throw OptionError("--gap-factor", FormatFixed(o.gap_factor, 3), "expected a number above 1");
   std::optional<Axes> axes_from, axes_to;
@@ -173,10 +175,8 @@ int RunTraj(int argc, char** argv) {
       throw OptionError(o.axes_from.empty() ? "--axes-to" : "--axes-from",
                         o.axes_from.empty() ? o.axes_to : o.axes_from, "expected both --axes-from and --axes-to");
     }
-    axes_from = ParseAxes(o.axes_from);
-    if (!axes_from) throw OptionError("--axes-from", o.axes_from, "unknown axes; expected " + AxesNames());
-    axes_to = ParseAxes(o.axes_to);
-    if (!axes_to) throw OptionError("--axes-to", o.axes_to, "unknown axes; expected " + AxesNames());
+    axes_from = AxesOption(o.axes_from, "--axes-from");
+    axes_to = AxesOption(o.axes_to, "--axes-to");
   }
   const Rigid3d left = o.transform_left.empty() ? Rigid3d() : TransformOption(o.transform_left, "--transform-left");
   const Rigid3d right = o.transform_right.empty() ? Rigid3d() : TransformOption(o.transform_right, "--transform-right");
@@ -194,6 +194,10 @@ int RunTraj(int argc, char** argv) {
   if (!o.out.empty() && o.out.size() != o.paths.size()) {
     throw OptionError("--out", "", "got " + std::to_string(o.out.size()) + " output file(s) for " +
                                        std::to_string(o.paths.size()) + " input(s); expected one per input");
+  }
+  if (!o.out_times.empty() && o.out_times.size() != o.paths.size()) {
+    throw OptionError("--out-times", "", "got " + std::to_string(o.out_times.size()) + " times file(s) for " +
+                                             std::to_string(o.paths.size()) + " input(s); expected one per input");
   }
   if (!std::isfinite(o.max_time_diff_s) || o.max_time_diff_s < 0) {
     throw OptionError("--max-time-diff", FormatFixed(o.max_time_diff_s, 6), "expected a non-negative number of seconds");
@@ -254,7 +258,14 @@ int RunTraj(int argc, char** argv) {
     loaded[1].trajectory = std::move(pair.est);
   }
 
+  for (std::size_t i = 0; i < o.out_times.size(); ++i) {
+    if (!loaded[i].trajectory.has_stamps()) {
+      throw OptionError("--out-times", o.out_times[i],
+                        loaded[i].path + " has no timestamps; expected a TUM or EuRoC file, or --times");
+    }
+  }
   for (std::size_t i = 0; i < o.out.size(); ++i) WriteTrajectory(o.out[i], loaded[i].trajectory, *out_format);
+  for (std::size_t i = 0; i < o.out_times.size(); ++i) WriteKittiTimes(o.out_times[i], loaded[i].trajectory.t_ns);
 
   if (o.info_format == "json") {
     nlohmann::json files = nlohmann::json::array();
@@ -270,6 +281,7 @@ int RunTraj(int argc, char** argv) {
     for (const Loaded& l : loaded) PrintSummary(stdout, l, SummarizeTrajectory(l.trajectory, o.gap_factor));
     if (o.associate) std::printf("%s\n", association.c_str());
     for (std::size_t i = 0; i < o.out.size(); ++i) std::printf("wrote %s\n", o.out[i].c_str());
+    for (std::size_t i = 0; i < o.out_times.size(); ++i) std::printf("wrote %s\n", o.out_times[i].c_str());
   }
   return kExitOk;
 }

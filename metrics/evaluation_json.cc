@@ -1,6 +1,7 @@
 #include "metrics/evaluation_json.h"
 
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
 #include <utility>
 
@@ -58,7 +59,9 @@ nlohmann::json ToJson(const RpeResult& rpe) {
 }
 
 Statistics StatisticsFromJson(const nlohmann::json& j, const std::string& where) {
-  if (!j.is_object() || !j.contains("count") || !j["count"].is_number_unsigned()) {
+  // A count parsed from text is unsigned; one built in code may be a signed
+  // integer: either, if not negative.
+  if (!j.is_object() || !j.contains("count") || !j["count"].is_number_integer() || j["count"].get<std::int64_t>() < 0) {
     throw InputError(where + ": found " + j.dump() + "; expected statistics with a count");
   }
   Statistics s;

@@ -687,6 +687,22 @@ std::vector<std::int64_t> ReadKittiTimes(const fs::path& path) {
   return times;
 }
 
+void WriteKittiTimes(const fs::path& path, const std::vector<std::int64_t>& t_ns) {
+  std::string text;
+  text.reserve(t_ns.size() * 22);
+  for (std::size_t i = 0; i < t_ns.size(); ++i) {
+    if (i > 0 && t_ns[i] <= t_ns[i - 1]) {
+      throw InputError(path.string(), 0,
+                       "cannot write: timestamp " + std::to_string(i) + " (" + std::to_string(t_ns[i]) +
+                           " ns) does not follow " + std::to_string(t_ns[i - 1]) +
+                           " ns; expected strictly increasing timestamps");
+    }
+    text += FormatNanosecondsAsSeconds(t_ns[i]);
+    text += '\n';
+  }
+  WriteWholeFile(path, text);
+}
+
 void WriteTrajectory(const fs::path& path, const Trajectory& trajectory, TrajectoryFormat format) {
   const std::string name = path.string();
   if (format == TrajectoryFormat::kAuto) {

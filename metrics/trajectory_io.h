@@ -66,6 +66,9 @@ void WriteTrajectory(const std::filesystem::path& path, const Trajectory& trajec
 // KITTI odometry times.txt: one seconds value a line, converted to int64 nanoseconds with
 // exact decimal rounding. Stamps must increase strictly. Throws InputError.
 std::vector<std::int64_t> ReadKittiTimes(const std::filesystem::path& path);
+// Writes `t_ns` as a KITTI times.txt (9 decimals, exact from the integers), what ReadKittiTimes
+// reads back bit for bit. Throws InputError when the file cannot be written or stamps do not increase.
+void WriteKittiTimes(const std::filesystem::path& path, const std::vector<std::int64_t>& t_ns);
 
 // Exact decimal seconds ("1311868164.363181", "1.403715529112143517e+09") to nanoseconds, rounded
 // half away from zero; std::nullopt when `text` is not a finite decimal number or overflows int64.

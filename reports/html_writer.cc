@@ -307,7 +307,7 @@ void Plots(std::string& out, const ReportDocument& doc) {
   if (!doc.distributions.empty()) {
     out += "<h2 id=\"distributions\">Per-sequence distributions</h2>\n<div class=\"figs\">";
     for (const DistributionFigure& f : doc.distributions) {
-      out += FigureHtml(f.svg, DatasetTitle(f.dataset) + ": " + MetricLabel(f.metric) + " per sequence");
+      out += FigureHtml(f.svg, f.title);
     }
     out += "</div>\n<p class=\"notes\">Each dot is one scored sequence; the box spans the quartiles, the line is "
            "the median. \u2020: used ground truth in its alignment.</p>\n";
@@ -329,7 +329,7 @@ void Plots(std::string& out, const ReportDocument& doc) {
       dataset = f.dataset;
       out += "<h3>" + H(DatasetTitle(dataset)) + "</h3><div class=\"figs\">";
     }
-    out += FigureHtml(f.svg, DatasetTitle(f.dataset) + " " + f.sequence + " trajectories");
+    out += FigureHtml(f.svg, f.title);
   }
   if (!dataset.empty()) out += "</div>\n";
   if (!doc.plot_notes.empty()) {

@@ -290,10 +290,10 @@ void AddTrajectoryFigures(ResultsStore& store, const std::string& dataset, Repor
     }
     if (gt.empty() && estimates.empty()) continue;
     plotted_conditions.insert(condition);
-    doc.trajectories.push_back({dataset, id,
-                                TrajectoryFigureSvg(DatasetTitle(dataset) + " " + id + " (top-down" +
-                                                        (condition == "(untagged)" ? "" : ", " + condition) + ")",
-                                                    gt, estimates, ates)});
+    const std::string title = DatasetTitle(dataset) + " " + id + " (top-down" +
+                              (condition == "(untagged)" ? "" : ", " + condition) + ")";
+    doc.trajectories.push_back({dataset, id, TrajectoryFigureSvg(title, gt, estimates, ates),
+                                ates.empty() ? title : title + "; " + ates});
     ++plotted;
   }
   if (plotted == 0) {
@@ -362,7 +362,10 @@ void AddDistribution(const std::string& dataset, ReportDocument& doc) {
   FigureSize size;
   size.width = std::max(260.0, 70.0 + 90.0 * static_cast<double>(chart.columns.size()));
   size.height = 300;
-  doc.distributions.push_back({dataset, metric, RenderFigure(chart, FigureFormat::kSvg, size)});
+  std::string counts;
+  for (const auto& [name, v] : chart.columns) counts += (counts.empty() ? "" : ", ") + name + " n=" + std::to_string(v.size());
+  doc.distributions.push_back(
+      {dataset, metric, RenderFigure(chart, FigureFormat::kSvg, size), chart.title + " (" + counts + ")"});
 }
 
 void AddPlots(ResultsStore& store, ReportDocument& doc) {

@@ -33,6 +33,7 @@ struct ReportOptions {
 struct TrajectoryFigure {
   std::string dataset, sequence;
   std::string svg;
+  std::string title;  // also the image's alt text (cairo draws text as glyph outlines)
 };
 
 struct PerLengthFigure {
@@ -44,6 +45,7 @@ struct PerLengthFigure {
 struct DistributionFigure {
   std::string dataset, metric;
   std::string svg;
+  std::string title;  // the figure's title with each method's count ("A n=6"), its alt text
 };
 
 // Everything a writer renders; built once from the store.

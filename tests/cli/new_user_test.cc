@@ -306,7 +306,8 @@ TEST_F(NewUser, EvalResultsReachTheLeaderboard) {
   ASSERT_EQ(report.exit_code, 0) << report.output;
   EXPECT_THAT(report.output, HasSubstr("| ORB-SLAM2 | **0.70** | **0.25** | **7.79** |"));
   // Named like the GT file's sequence, as eval --db stores it.
-  EXPECT_THAT(report.output, HasSubstr("| 00 | ok | 0.70 | 0.25 | 7.79 | 0.02 | 3283 |"));
+  // The pose errors come along from eval's JSON: APE rot, RPE trans and rot (1 frame).
+  EXPECT_THAT(report.output, HasSubstr("| 00 | ok | 0.70 | 0.25 | 7.79 | 0.02 | 1.61 | 0.03 | 0.12 | 3283 |"));
 
   // eval --db: one estimate per GT file; the run keeps segments and trajectories.
   const fs::path db = work_ / "eval.db";
@@ -335,7 +336,7 @@ TEST_F(NewUser, EvalResultsReachTheLeaderboard) {
   std::ifstream in(html);
   std::stringstream text;
   text << in.rdbuf();
-  EXPECT_THAT(text.str(), HasSubstr("<svg"));
+  EXPECT_THAT(text.str(), HasSubstr("<img class=\"plot\""));
   EXPECT_THAT(text.str(), Not(HasSubstr("no stored trajectories to plot")));
 }
 
@@ -472,7 +473,26 @@ TEST_F(NewUser, ReportsOfImportedResults) {
   const std::string page = Slurp(html);
   EXPECT_THAT(page, HasSubstr("<h2 id=\"distributions\">Per-sequence distributions</h2>"));
   EXPECT_THAT(page, HasSubstr("GTA: ATE [m] per sequence"));
-  EXPECT_THAT(page, HasSubstr(">n=6</text>"));
+  EXPECT_THAT(page, HasSubstr("GTA: ATE [m] per sequence (A n=6, B n=6)"));
+}
+
+// RFC 4648 base64 (the HTML report's figures are data: URIs).
+std::string DecodeBase64(const std::string& text) {
+  const std::string alphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  unsigned buffer = 0;
+  int bits = 0;
+  for (char c : text) {
+    const std::size_t v = alphabet.find(c);
+    if (v == std::string::npos) continue;  // '=' padding
+    buffer = (buffer << 6) | static_cast<unsigned>(v);
+    bits += 6;
+    if (bits >= 8) {
+      bits -= 8;
+      out += static_cast<char>((buffer >> bits) & 0xffu);
+    }
+  }
+  return out;
 }
 
 // Trajectory plots: the ATE in the title, the ground truth on top of a
@@ -493,12 +513,18 @@ TEST_F(NewUser, TrajectoryPlotsSayTheirAteShowTheGroundTruthAndCoverEveryConditi
   EXPECT_THAT(page, HasSubstr("GTA synth_night_00 (top-down, night)"));
   EXPECT_THAT(page, Not(HasSubstr("GTA synth_day_01 (top-down")));
   EXPECT_THAT(page, HasSubstr("taken in turn from each of the 2 conditions (2 shown"));
-  EXPECT_THAT(page, HasSubstr(">ATE oracle 0.00 m</text>"));
-  // In each figure the ground truth (#111, dashed) is drawn after the estimate.
-  const std::size_t figure = page.find("GTA synth_day_00 (top-down, day)</title>");
+  // The ATE is the subtitle; the figure's alt text carries title and subtitle.
+  const std::string alt = "GTA synth_day_00 (top-down, day); ATE oracle 0.00 m";
+  const std::size_t figure = page.find("alt=\"" + alt + "\" src=\"data:image/svg+xml;base64,");
   ASSERT_NE(figure, std::string::npos);
-  const std::size_t estimate = page.find("<polyline fill=\"none\" stroke=\"#1f77b4\"", figure);
-  const std::size_t truth = page.find("<polyline fill=\"none\" stroke=\"#111\"", figure);
+  const std::size_t begin = page.find("base64,", figure) + 7;
+  const std::string svg = DecodeBase64(page.substr(begin, page.find('"', begin) - begin));
+  ASSERT_THAT(svg, HasSubstr("<svg"));
+  // In the figure the ground truth (#111, dashed) is drawn after the
+  // estimate (#1f77b4); the legend draws both first, so the last stroke of
+  // each colour is its line.
+  const std::size_t estimate = svg.rfind("stroke:rgb(12.156863%,46.666667%,70.588235%)");
+  const std::size_t truth = svg.rfind("stroke:rgb(7%,7%,7%);stroke-opacity:1;stroke-dasharray:5,3");
   ASSERT_NE(estimate, std::string::npos);
   ASSERT_NE(truth, std::string::npos);
   EXPECT_LT(estimate, truth);

@@ -184,8 +184,10 @@ TEST(ReportCommand, HtmlRendersInHeadlessChromium) {
   ASSERT_EQ(std::system(dump.c_str()), 0) << Slurp(dir / "dom.log");
   const std::string dom = Slurp(dir / "dom.html");
   EXPECT_THAT(dom, HasSubstr("<table class=\"sortable leaderboard\">"));
-  EXPECT_THAT(dom, HasSubstr("<svg class=\"plot\""));
-  EXPECT_THAT(dom, HasSubstr("polyline"));
+  // Figures are cairo SVG documents embedded as images (reports/figures.h).
+  EXPECT_THAT(dom, HasSubstr("<img class=\"plot\""));
+  EXPECT_THAT(dom, HasSubstr("src=\"data:image/svg+xml;base64,"));
+  EXPECT_THAT(dom, HasSubstr("(top-down"));
   EXPECT_THAT(dom, HasSubstr("Condition breakdown"));
   EXPECT_THAT(dom, HasSubstr("tracking lost at frame 212"));
   // VO_BENCH_KEEP_SCREENSHOT=FILE.png keeps the screenshot (and the page as FILE.png.html) to look at.

@@ -1,4 +1,5 @@
 #include <filesystem>
+#include <cmath>
 #include <fstream>
 
 #include <gmock/gmock.h>
@@ -45,6 +46,61 @@ TEST(TrajCommand, KittiWithTimesToTumAndBack) {
   ASSERT_EQ(back.exit_code, 0) << back.output;
   const Trajectory again = ReadTrajectory(dir / "00_back.txt", TrajectoryFormat::kKitti);
   EXPECT_LT(MaxPositionDifference(again, gt), 1e-9);
+}
+
+double MaxRotationDifference(const Trajectory& a, const Trajectory& b) {
+  double worst = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) worst = std::max(worst, (a.poses[i].rotation - b.poses[i].rotation).cwiseAbs().maxCoeff());
+  return worst;
+}
+
+// The real fr2_desk ORB estimate (TUM) to KITTI with its stamps in a
+// times.txt, and back to TUM with --times: the same poses (1e-9) and the
+// same stamps (exact nanoseconds).
+TEST(TrajCommand, TumToKittiAndBackIsIdentity) {
+  VO_SKIP_WITHOUT_FIXTURES();
+  const fs::path in = testing::FixturesDir() / "tum" / "fr2_desk_ORB.txt";
+  const fs::path dir = testing::MakeTempDir("traj_tum_kitti");
+  const testing::CommandResult to_kitti =
+      RunVoBench("traj " + Quoted(in) + " --out " + Quoted(dir / "k.txt") + " --out-format kitti --out-times " +
+                 Quoted(dir / "times.txt"));
+  ASSERT_EQ(to_kitti.exit_code, 0) << to_kitti.output;
+  const Trajectory original = ReadTrajectory(in);
+  const Trajectory kitti = ReadTrajectory(dir / "k.txt", TrajectoryFormat::kKitti);
+  EXPECT_FALSE(kitti.has_stamps());
+  ASSERT_EQ(kitti.size(), original.size());
+  const testing::CommandResult back = RunVoBench("traj " + Quoted(dir / "k.txt") + " --times " +
+                                                 Quoted(dir / "times.txt") + " --out " + Quoted(dir / "back.tum"));
+  ASSERT_EQ(back.exit_code, 0) << back.output;
+  const Trajectory again = ReadTrajectory(dir / "back.tum", TrajectoryFormat::kTum);
+  ASSERT_EQ(again.size(), original.size());
+  EXPECT_EQ(again.t_ns, original.t_ns);
+  EXPECT_LT(MaxPositionDifference(again, original), 1e-9);
+  EXPECT_LT(MaxRotationDifference(again, original), 1e-9);
+}
+
+// NED to FLU by hand: both are x forward; FLU's y (left) and z (up) are
+// NED's -y (right) and -z (down). A body at NED (1, 2, 3) yawed 90 deg to
+// the right (about NED's down axis) is at FLU (1, -2, -3), yawed -90 deg
+// about FLU's up axis: the same turn to the right.
+TEST(TrajCommand, NedToFluOfAConstructedTrajectory) {
+  const fs::path dir = testing::MakeTempDir("traj_ned_flu");
+  Trajectory ned;
+  const Eigen::Matrix3d yaw_right_ned = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  ned.poses = {Rigid3d(), Rigid3d(yaw_right_ned, Eigen::Vector3d(1, 2, 3))};
+  WriteTrajectory(dir / "ned.txt", ned, TrajectoryFormat::kKitti);
+  const testing::CommandResult r = RunVoBench("traj " + Quoted(dir / "ned.txt") +
+                                              " --axes-from ned --axes-to flu --out " + Quoted(dir / "flu.txt"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const Trajectory flu = ReadTrajectory(dir / "flu.txt");
+  ASSERT_EQ(flu.size(), 2u);
+  EXPECT_LT((flu.poses[0].translation).norm(), 1e-15);
+  EXPECT_LT((flu.poses[0].rotation - Eigen::Matrix3d::Identity()).norm(), 1e-15);
+  EXPECT_LT((flu.poses[1].translation - Eigen::Vector3d(1, -2, -3)).norm(), 1e-12);
+  const Eigen::Matrix3d yaw_right_flu = Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  EXPECT_LT((flu.poses[1].rotation - yaw_right_flu).norm(), 1e-12);
+  // The body's forward axis (x) points to the right in both: NED +y, FLU -y.
+  EXPECT_LT((flu.poses[1].rotation.col(0) - Eigen::Vector3d(0, -1, 0)).norm(), 1e-12);
 }
 
 // Axis changes are the library's ChangeAxes (world and body axes both);
@@ -130,6 +186,8 @@ TEST(TrajCommand, UsageErrorsNameTheOptionAndExit2) {
       {in + " --associate", "--associate: expected exactly two files"},
       {in + " " + in + " --out a.txt", "--out: got 1 output file(s) for 2 input(s)"},
       {in + " --gap-factor 0.5", "--gap-factor"},
+      {in + " --out-times t.txt", "--out-times t.txt: " + (dir / "in.txt").string() + " has no timestamps"},
+      {in + " --axes-from nde --axes-to flu", "--axes-from nde: unknown axes; expected rdf, ned, flu or enu; did you mean 'ned'?"},
   };
   for (const Case& c : cases) {
     const testing::CommandResult r = RunVoBench("traj " + c.arguments);

@@ -66,7 +66,7 @@ class EvilNames : public ::testing::Test {
 TEST_F(EvilNames, HtmlHasNoLiveMarkupFromData) {
   const std::string html = Render(Format::kHtml);
   EXPECT_THAT(html, Not(HasSubstr("<script>alert")));
-  EXPECT_THAT(html, Not(HasSubstr("<img")));
+  EXPECT_THAT(html, Not(HasSubstr("<img onerror")));
   EXPECT_THAT(html, Not(HasSubstr("<b>1</b>")));
   EXPECT_THAT(html, HasSubstr("&lt;script&gt;alert(1)&lt;/script&gt; A&amp;B 50% my_vo | x, &quot;q&quot;"));
   EXPECT_THAT(html, HasSubstr("crash: &lt;img onerror=x&gt; 100% &amp; &quot;quoted&quot;"));

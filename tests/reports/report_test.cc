@@ -305,7 +305,7 @@ TEST(Report, PoseErrorsWithTheirRpeProtocolInEveryFormat) {
   const std::string md = RenderMarkdown(doc);
   EXPECT_THAT(md, HasSubstr("## Pose errors (APE, RPE)"));
   EXPECT_THAT(md, HasSubstr(pairs));
-  EXPECT_THAT(md, HasSubstr("RPE_trans [m]"));
+  EXPECT_THAT(md, HasSubstr("RPE\\_trans \\[m\\]"));
   EXPECT_THAT(RenderLatex(doc), HasSubstr(pairs));
   EXPECT_THAT(RenderHtml(doc), HasSubstr(pairs));
   const std::string csv = RenderCsv(doc);
