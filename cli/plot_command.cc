@@ -152,24 +152,9 @@ reports::Figure RpeFigure(const std::vector<Scored>& scored, const PlotOptions& 
 // segments: one group per segment length, one box per estimate.
 reports::Figure BoxFigure(const std::vector<Scored>& scored, const PlotOptions& o, const Protocol& protocol,
                           const std::string& title) {
-  reports::BoxChart chart;
-  chart.title = title;
-  chart.x_label = "segment length [m]";
-  chart.y_label = o.rotation ? "r_err [deg/100m]" : "t_err [%]";
-  for (double length : protocol.segments.lengths_m) chart.groups.push_back(Number(length));
-  for (const Scored& s : scored) {
-    chart.methods.push_back(s.label);
-    std::vector<std::optional<BoxSummary>> boxes;
-    for (double length : protocol.segments.lengths_m) {
-      std::vector<double> values;
-      for (const SegmentError& e : s.evaluation.segment_errors) {
-        if (e.length_m == length) values.push_back(o.rotation ? ToDegPer100m(e.r_err) : ToPercent(e.t_err));
-      }
-      boxes.push_back(ComputeBoxSummary(std::move(values)));
-    }
-    chart.boxes.push_back(std::move(boxes));
-  }
-  return chart;
+  std::vector<std::pair<std::string, std::vector<SegmentError>>> methods;
+  for (const Scored& s : scored) methods.emplace_back(s.label, s.evaluation.segment_errors);
+  return reports::SegmentErrorBoxes(title, methods, protocol.segments.lengths_m, o.rotation);
 }
 
 reports::Figure PerLengthFigure(const std::vector<Scored>& scored, const PlotOptions& o, const std::string& title) {

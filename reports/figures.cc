@@ -16,6 +16,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "metrics/protocol.h"
 #include "util/input_error.h"
 
 namespace vo::reports {
@@ -263,21 +264,23 @@ void DrawLineChart(cairo_t* cr, const LineChart& chart, double width, double hei
   cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
   const double value_span = values.empty() || values.hi - values.lo < 1e-12 ? 1 : values.hi - values.lo;
   // Colours follow the legend order; references (the ground truth) are drawn
-  // last, on top, so that an estimate lying on them cannot hide them.
+  // last, on top, so that an estimate lying on them cannot hide them; under
+  // a line coloured by its values (APE) they go first, or they would hide
+  // the colours where the estimate is good.
   std::vector<std::size_t> draw_order;
-  for (bool reference : {false, true}) {
+  for (bool reference : {any_values, !any_values}) {
     for (std::size_t k = 0; k < chart.series.size(); ++k) {
       if (chart.series[k].reference == reference) draw_order.push_back(k);
     }
   }
   for (std::size_t k : draw_order) {
     const LineSeries& s = chart.series[k];
-    cairo_set_line_width(cr, s.reference ? 1.4 : 1.3);
+    const bool coloured = !s.values.empty() && s.values.size() == s.points.size();
+    cairo_set_line_width(cr, s.reference ? 1.4 : coloured ? 2.2 : 1.3);
     if (s.reference) {
       const double dash[] = {5, 3};
       cairo_set_dash(cr, dash, 2, 0);
     }
-    const bool coloured = !s.values.empty() && s.values.size() == s.points.size();
     bool open = false;
     for (std::size_t i = 0; i < s.points.size(); ++i) {
       const auto [px, py] = s.points[i];
@@ -495,6 +498,33 @@ void Check(cairo_status_t status, const char* what) {
 }
 
 }  // namespace
+
+BoxChart SegmentErrorBoxes(const std::string& title,
+                           const std::vector<std::pair<std::string, std::vector<SegmentError>>>& methods,
+                           const std::vector<double>& lengths_m, bool rotation) {
+  BoxChart chart;
+  chart.title = title;
+  chart.x_label = "segment length [m]";
+  chart.y_label = rotation ? "r_err [deg/100m]" : "t_err [%]";
+  for (double length : lengths_m) {
+    char label[32];
+    std::snprintf(label, sizeof label, "%g", length);
+    chart.groups.push_back(label);
+  }
+  for (const auto& [name, segments] : methods) {
+    chart.methods.push_back(name);
+    std::vector<std::optional<BoxSummary>> boxes;
+    for (double length : lengths_m) {
+      std::vector<double> values;
+      for (const SegmentError& e : segments) {
+        if (e.length_m == length) values.push_back(rotation ? ToDegPer100m(e.r_err) : ToPercent(e.t_err));
+      }
+      boxes.push_back(ComputeBoxSummary(std::move(values)));
+    }
+    chart.boxes.push_back(std::move(boxes));
+  }
+  return chart;
+}
 
 std::optional<FigureFormat> FigureFormatOf(const std::filesystem::path& path) {
   std::string ext = path.extension().string();

@@ -8,6 +8,7 @@
 #include <variant>
 #include <vector>
 
+#include "metrics/segment_errors.h"
 #include "metrics/statistics.h"
 
 namespace vo::reports {
@@ -58,6 +59,14 @@ struct DotChart {
 };
 
 using Figure = std::variant<LineChart, BoxChart, DotChart>;
+
+// The box chart of relative errors per segment length and method, as
+// rpg_trajectory_evaluation draws it: for each length of `lengths_m`, one box
+// per method over its segments of that length, t_err in % (r_err in
+// deg/100 m with `rotation`). `vo-bench plot box` and the HTML report.
+BoxChart SegmentErrorBoxes(const std::string& title,
+                           const std::vector<std::pair<std::string, std::vector<SegmentError>>>& methods,
+                           const std::vector<double>& lengths_m, bool rotation);
 
 // Size in points (1/72 inch): the page of a PDF, the user units of an SVG;
 // a PNG gets `png_scale` pixels per point.

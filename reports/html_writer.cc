@@ -316,9 +316,11 @@ void Plots(std::string& out, const ReportDocument& doc) {
     out += "<h2 id=\"per-length\">Errors per segment length</h2>\n<div class=\"figs\">";
     for (const PerLengthFigure& f : doc.per_length) {
       out += FigureHtml(f.t_svg, DatasetTitle(f.dataset) + ": t_err per segment length") +
-             FigureHtml(f.r_svg, DatasetTitle(f.dataset) + ": r_err per segment length");
+             FigureHtml(f.r_svg, DatasetTitle(f.dataset) + ": r_err per segment length") +
+             FigureHtml(f.box_svg, DatasetTitle(f.dataset) + ": t_err of every segment, per length");
     }
-    out += "</div>\n";
+    out += "</div>\n<p class=\"notes\">Curves: the mean error of each length over the dataset's segments (pooled); "
+           "boxes (as rpg_trajectory_evaluation draws them): quartiles, median, whiskers at 1.5 IQR.</p>\n";
   }
   out += "<h2 id=\"trajectories\">Trajectories</h2>\n";
   if (doc.trajectories.empty() && doc.plot_notes.empty()) out += "<p class=\"notes\">No stored trajectories to plot.</p>\n";

@@ -318,6 +318,7 @@ void AddTrajectoryFigures(ResultsStore& store, const std::string& dataset, Repor
 void AddPerLengthCurves(ResultsStore& store, const std::string& dataset, ReportDocument& doc) {
   const Leaderboard& lb = doc.leaderboard;
   std::vector<std::pair<std::string, std::vector<LengthErrors>>> curves;
+  std::vector<std::pair<std::string, std::vector<SegmentError>>> segments_of;
   for (const std::string& m : lb.methods) {
     const LeaderboardRow* row = lb.Find(m, dataset);
     if (row == nullptr) continue;
@@ -327,13 +328,21 @@ void AddPerLengthCurves(ResultsStore& store, const std::string& dataset, ReportD
     }
     if (pooled.empty()) continue;
     curves.emplace_back(m, ErrorsPerLength(pooled, lb.protocol->segments));
+    segments_of.emplace_back(m + (row->privileged ? " \u2020" : ""), std::move(pooled));
   }
   if (curves.empty()) {
     doc.plot_notes.push_back(DatasetTitle(dataset) + ": no per-segment errors stored, no per-length curves");
     return;
   }
-  doc.per_length.push_back({dataset, PerLengthFigureSvg(DatasetTitle(dataset) + ": t_err per segment length", false, curves),
-                            PerLengthFigureSvg(DatasetTitle(dataset) + ": r_err per segment length", true, curves)});
+  FigureSize box_size;
+  box_size.width = 556;
+  box_size.height = 300;
+  doc.per_length.push_back(
+      {dataset, PerLengthFigureSvg(DatasetTitle(dataset) + ": t_err per segment length", false, curves),
+       PerLengthFigureSvg(DatasetTitle(dataset) + ": r_err per segment length", true, curves),
+       RenderFigure(SegmentErrorBoxes(DatasetTitle(dataset) + ": t_err of every segment, per length",
+                                      segments_of, lb.protocol->segments.lengths_m, false),
+                    FigureFormat::kSvg, box_size)});
 }
 
 // The report metric's per-sequence values per method: for every dataset

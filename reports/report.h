@@ -39,6 +39,7 @@ struct TrajectoryFigure {
 struct PerLengthFigure {
   std::string dataset;
   std::string t_svg, r_svg;
+  std::string box_svg;  // rpg-style boxes of t_err per segment length and method
 };
 
 // Per-sequence values of the report's metric, per method, on one dataset.

@@ -1,4 +1,5 @@
 vo_bench_add_test(escaping_test SRCS escaping_test.cc LINK_LIBS vo_reports)
+vo_bench_add_test(figures_test SRCS figures_test.cc LINK_LIBS vo_reports)
 vo_bench_add_test(report_test SRCS report_test.cc LINK_LIBS vo_reports)
 vo_bench_add_test(zerovo_reference_test SRCS zerovo_reference_test.cc LINK_LIBS vo_reports)
 target_compile_definitions(${VO_BENCH_TEST} PRIVATE VO_BENCH_EXECUTABLE="$<TARGET_FILE:vo-bench>")
