@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -115,10 +116,16 @@ void PrintSummary(std::FILE* out, const Loaded& l, const TrajectorySummary& s) {
                FormatFixed(static_cast<double>(s.longest_step_ns) * 1e-9, 6).c_str());
   std::fprintf(out, "  %zu gap(s) longer than %s s (%s x the median step)", s.gaps.size(),
                FormatFixed(s.gap_threshold_s, 6).c_str(), FormatFixed(s.gap_threshold_s / s.median_step_s, 1).c_str());
+  // The longest gaps first: one long dropout matters more than many short ones.
   constexpr std::size_t kListed = 10;
-  for (std::size_t i = 0; i < s.gaps.size() && i < kListed; ++i) {
-    std::fprintf(out, "%s after pose %zu at %s s: %s s", i == 0 ? ": " : "; ", s.gaps[i].after,
-                 Seconds(s.gaps[i].t_ns).c_str(), FormatFixed(static_cast<double>(s.gaps[i].length_ns) * 1e-9, 6).c_str());
+  std::vector<TimeGap> longest = s.gaps;
+  const std::size_t listed = std::min(kListed, longest.size());
+  std::partial_sort(longest.begin(), longest.begin() + static_cast<std::ptrdiff_t>(listed), longest.end(),
+                    [](const TimeGap& a, const TimeGap& b) { return a.length_ns > b.length_ns; });
+  for (std::size_t i = 0; i < listed; ++i) {
+    std::fprintf(out, "%s%s s after pose %zu at %s s", i == 0 ? ", longest first: " : "; ",
+                 FormatFixed(static_cast<double>(longest[i].length_ns) * 1e-9, 6).c_str(), longest[i].after,
+                 Seconds(longest[i].t_ns).c_str());
   }
   if (s.gaps.size() > kListed) std::fprintf(out, "; ... (%zu more; --info-format json lists all)", s.gaps.size() - kListed);
   std::fprintf(out, "\n");

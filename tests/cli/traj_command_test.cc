@@ -17,6 +17,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using ::testing::Not;
 using testing::Quoted;
 using testing::RunVoBench;
 
@@ -153,6 +154,9 @@ TEST(TrajCommand, AssociateAndDescribeRealTumFiles) {
   EXPECT_EQ(f["format"], "tum");
   EXPECT_GT(f["rate_hz"].get<double>(), 250);
   EXPECT_GT(f["gaps"].size(), 0u);
+  // The GT's longest dropout: 1311868195.6079 -> 1311868207.5951 in the file.
+  EXPECT_NEAR(f["longest_step_s"].get<double>(), 11.9872, 1e-9);
+  EXPECT_THAT(info.output, Not(HasSubstr("longest first")));  // json only
   EXPECT_GT(f["path_length_m"].get<double>(), 10);
 }
 
