@@ -348,6 +348,17 @@ Leaderboard BuildLeaderboard(ResultsStore& store, const LeaderboardOptions& opti
         for (auto& [id, metrics] : per_sequence) {
           for (auto& [metric, values] : metrics) row.sequence_spread[id][metric] = ComputeStatistics(std::move(values));
         }
+        // A sequence's values are its means over the trials that scored it,
+        // as the dataset's are (the record otherwise stays the newest trial's:
+        // its run, trajectories and segments).
+        for (SequenceRow& seq : row.per_sequence) {
+          const auto spread = row.sequence_spread.find(seq.record.sequence_id);
+          if (spread == row.sequence_spread.end()) continue;
+          for (const MetricDefinition& m : MetricDefinitions()) {
+            const auto it = spread->second.find(std::string(m.name));
+            if (it != spread->second.end()) seq.record.scores.*(m.field) = it->second.mean;
+          }
+        }
         std::size_t fewest = row.trials.front().sequences, most = fewest;
         for (const TrialRuns& trial : row.trials) {
           fewest = std::min(fewest, trial.sequences);

@@ -78,7 +78,9 @@ struct LeaderboardRow {
   std::size_t failed = 0;
   std::vector<std::int64_t> run_ids;
   std::vector<std::string> notes;  // why a value is n/a, other configurations...
-  std::vector<SequenceRow> per_sequence;  // every stored sequence, ok and failed (of the newest trial)
+  // Every stored sequence, ok and failed, of the newest trial; with repeated
+  // trials each one's scores are its means over the trials that scored it.
+  std::vector<SequenceRow> per_sequence;
   // Runs of the same configuration with different seeds (vo-bench run
   // --trials K), oldest first; one entry for a configuration run once.
   std::vector<TrialRuns> trials;

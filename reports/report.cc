@@ -283,8 +283,13 @@ void AddTrajectoryFigures(ResultsStore& store, const std::string& dataset, Repor
         if (gt.empty()) gt = std::move(run_gt);
         if (est.empty()) continue;
         estimates.emplace_back(m, std::move(est));
-        // The ATE each estimate was scored with, as the tables print it.
+        // The ATE each estimate was scored with, as the tables print it; of
+        // repeated trials the mean, and which trial is drawn.
         ates += (ates.empty() ? "ATE " : ", ") + m + " " + FormatOptional(s.record.scores.ate, kTableDecimals) + " m";
+        if (row->repeated()) {
+          ates += " (mean of " + std::to_string(row->trials.size()) + " trials; drawn: seed " +
+                  std::to_string(row->trials.back().seed) + ")";
+        }
         condition = PlotCondition(s.record, doc.options.by_tags);
       }
     }

@@ -380,6 +380,9 @@ TEST(Leaderboard, RepeatedTrialsFormOneEntryWithTheirSpread) {
   const Statistics* seq = TrialSpreadOf(*row, "01", "ate");
   ASSERT_NE(seq, nullptr);
   EXPECT_DOUBLE_EQ(seq->mean, ComputeStatistics(sequence_ate[1]).mean);
+  // The sequence's row holds that mean too (the tables, distributions and JSON show it).
+  ASSERT_EQ(row->per_sequence.size(), 2u);
+  EXPECT_DOUBLE_EQ(*row->per_sequence[1].record.scores.ate, ComputeStatistics(sequence_ate[1]).mean);
   EXPECT_THAT(row->notes.back(), HasSubstr("other configurations of Noisy on kitti not shown (runs 1)"));
 
   ReportOptions options;
