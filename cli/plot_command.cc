@@ -15,6 +15,7 @@
 #include "metrics/statistics.h"
 #include "metrics/trajectory_errors.h"
 #include "reports/figures.h"
+#include "util/did_you_mean.h"
 #include "util/input_error.h"
 
 namespace vo::cli {
@@ -24,7 +25,8 @@ namespace fs = std::filesystem;
 
 enum class PlotKind { kTrajectory, kApe, kRpe, kBox, kPerLength };
 
-std::optional<PlotKind> ParsePlotKind(const std::string& name) {
+std::optional<PlotKind> ParsePlotKind(const std::string& typed) {
+  const std::string name = CanonicalName(typed);
   if (name == "trajectory") return PlotKind::kTrajectory;
   if (name == "ape") return PlotKind::kApe;
   if (name == "rpe") return PlotKind::kRpe;
@@ -204,7 +206,9 @@ int RunPlot(int argc, char** argv) {
   if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
 
   const std::optional<PlotKind> kind = ParsePlotKind(o.kind);
-  if (!kind) throw OptionError("kind", o.kind, "unknown plot; expected trajectory, ape, rpe, box or per-length");
+  if (!kind) {
+    throw OptionError("kind", o.kind, "unknown plot; " + ExpectedNames(o.kind, {"trajectory", "ape", "rpe", "box", "per-length"}));
+  }
   const std::optional<reports::FigureFormat> format = reports::FigureFormatOf(o.out);
   if (!format) throw OptionError("--out", o.out, "unknown figure format; expected a .svg, .pdf or .png file");
   if (o.paths.size() < 2) throw InputError("expected a GT file and at least one estimate file");
@@ -213,10 +217,10 @@ int RunPlot(int argc, char** argv) {
                                          std::to_string(o.paths.size() - 1) + " estimate(s); expected one each");
   }
   if (o.x_axis != "distance" && o.x_axis != "time" && o.x_axis != "index") {
-    throw OptionError("--x", o.x_axis, "expected distance, time or index");
+    throw OptionError("--x", o.x_axis, ExpectedNames(o.x_axis, {"distance", "time", "index"}));
   }
   if (o.color_by != "auto" && o.color_by != "ape" && o.color_by != "none") {
-    throw OptionError("--color-by", o.color_by, "expected auto, ape or none");
+    throw OptionError("--color-by", o.color_by, ExpectedNames(o.color_by, {"auto", "ape", "none"}));
   }
   if (!(o.width >= 100 && o.width <= 5000)) throw OptionError("--width", Number(o.width), "expected 100 to 5000 points");
   if (!(o.height >= 100 && o.height <= 5000)) throw OptionError("--height", Number(o.height), "expected 100 to 5000 points");

@@ -62,7 +62,7 @@ TEST(PlotCommand, UsageErrorsNameTheOptionAndExit2) {
     std::string arguments, expected;
   };
   const Case cases[] = {
-      {"trajectroy " + files + out, "kind trajectroy: unknown plot"},
+      {"trajectroy " + files + out, "kind trajectroy: unknown plot; expected trajectory, ape, rpe, box or per-length; did you mean 'trajectory'?"},
       {"ape " + files + " --out " + Quoted(dir / "f.jpg"), "unknown figure format"},
       {"trajectory " + files + out + " --plane xw", "--plane xw"},
       {"ape " + files + out + " --x speed", "--x speed"},
