@@ -1,10 +1,11 @@
 #include "benchmark/method_manifest.h"
 
 #include <cstdlib>
-#include <fstream>
 #include <set>
 
+#include "util/finite_number.h"
 #include "util/input_error.h"
+#include "util/input_file.h"
 
 #ifndef VO_BENCH_METHODS_DIR
 #define VO_BENCH_METHODS_DIR "methods"
@@ -91,9 +92,9 @@ std::optional<PredictionStamps> ParsePredictionStamps(std::string_view text) {
 }
 
 MethodManifest ReadMethodManifest(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) throw InputError(file.string() + ": cannot read the method manifest");
-  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  // Manifests are a few hundred bytes; 1 MiB is generous.
+  const std::string text = ReadWholeFile(file, std::uint64_t{1} << 20, "a method manifest (JSON)");
+  const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
   if (j.is_discarded() || !j.is_object()) throw InputError(file.string() + ": not a JSON object; expected a method manifest");
   static const std::set<std::string> known = {"name",       "kind",       "builtin",    "library",     "command",
                                               "predictions", "translation", "intrinsics", "options",    "timeouts",
@@ -159,8 +160,14 @@ MethodManifest ReadMethodManifest(const fs::path& file) {
     }
     if (t.contains("frame_s")) m.frame_timeout_s = t["frame_s"].get<double>();
     if (t.contains("sequence_s")) m.sequence_timeout_s = t["sequence_s"].get<double>();
-    if (!(m.frame_timeout_s > 0) || !(m.sequence_timeout_s > 0)) {
-      throw InputError(file.string() + ": timeouts must be positive seconds");
+    // At most a year: the backends turn timeouts into int64 milliseconds,
+    // which a 1e308 would overflow.
+    constexpr double kMaxTimeoutS = 365.0 * 24 * 3600;
+    if (!(m.frame_timeout_s > 0) || !(m.sequence_timeout_s > 0) || !(m.frame_timeout_s <= kMaxTimeoutS) ||
+        !(m.sequence_timeout_s <= kMaxTimeoutS)) {
+      throw InputError(file.string() + ": timeouts " + NumberText(m.frame_timeout_s) + " s (frame_s), " +
+                       NumberText(m.sequence_timeout_s) + " s (sequence_s); expected positive seconds, at most " +
+                       NumberText(kMaxTimeoutS) + " (a year)");
     }
   }
   if (j.contains("requires")) {

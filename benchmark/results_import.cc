@@ -4,7 +4,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
+#include <functional>
 #include <iterator>
 #include <map>
 #include <set>
@@ -12,6 +12,7 @@
 
 #include "metrics/alignment.h"
 #include "util/input_error.h"
+#include "util/input_file.h"
 #include "util/utc_time.h"
 #include "vo_bench/version.h"
 
@@ -20,12 +21,21 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// Published result files are small (KITTI's 11 sequences, a few thousand GTA clips).
+constexpr std::uint64_t kMaxImportBytes = std::uint64_t{256} << 20;
+
 std::string ReadFile(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(file.string() + ": cannot open for reading");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  return std::string(WithoutUtf8Bom(ReadWholeFile(file, kMaxImportBytes, "a results file")));
+}
+
+// The range rule of every imported metric (MetricDefinition::max_value): a
+// value no measurement can give (a negative error, an s_err above 1, 1e308)
+// is refused with its metric and bound, never stored and ranked.
+double CheckedMetric(const std::string& metric_name, double value, const std::function<void(const std::string&)>& fail) {
+  const MetricDefinition* metric = FindMetric(metric_name);
+  const std::string why = metric != nullptr ? MetricRangeViolation(*metric, value) : "";
+  if (!why.empty()) fail("refused " + why);
+  return value;
 }
 
 std::optional<double> ParseNumber(const std::string& text, const std::string& file, std::size_t line,
@@ -35,14 +45,19 @@ std::optional<double> ParseNumber(const std::string& text, const std::string& fi
   const std::size_t start = t.find_first_not_of(" \t");
   if (start == std::string::npos) return std::nullopt;
   t = t.substr(start);
-  if (t == "null" || t == "n/a" || t == "nan" || t == "NaN") return std::nullopt;
+  if (t == "null" || t == "n/a") return std::nullopt;
+  const auto fail = [&](const std::string& why) { throw InputError(file, line, "column " + column + ": " + why); };
   char* end = nullptr;
   errno = 0;
   const double v = std::strtod(t.c_str(), &end);
-  if (end != t.c_str() + t.size() || errno == ERANGE || !std::isfinite(v)) {
-    throw InputError(file, line, "column " + column + ": '" + t + "' is not a number; expected a finite number or an empty cell (undefined)");
+  if (end != t.c_str() + t.size() || t.empty()) {
+    fail("'" + t + "' is not a number; expected a finite number, or an empty cell, null or n/a (undefined)");
   }
-  return v;
+  // nan is not "undefined": it is a computation that failed, and a reader
+  // cannot tell which. Only an empty cell, null or n/a say undefined.
+  if (std::isnan(v)) fail("refused '" + t + "': expected a finite number, or an empty cell, null or n/a (undefined)");
+  if (errno == ERANGE || !std::isfinite(v)) fail("refused '" + t + "': expected a finite number");
+  return CheckedMetric(column, v, fail);
 }
 
 // RFC 4180 records: quoted fields may hold commas, quotes ("") and newlines.
@@ -207,7 +222,7 @@ std::vector<ImportedSequence> ReadImportJson(const fs::path& path, const ImportO
       if (!row[key].is_number()) throw InputError(where + "." + key + ": " + row[key].dump() + "; expected a number or null");
       const double v = row[key].get<double>();
       if (!std::isfinite(v)) throw InputError(where + "." + key + ": not finite; expected a finite number or null");
-      return v;
+      return CheckedMetric(key, v, [&](const std::string& why) { throw InputError(where + "." + key + ": " + why); });
     };
     ImportedSequence s;
     const std::string method = text("method");
@@ -288,6 +303,11 @@ std::vector<ImportedSequence> ReadImportZerovo(const fs::path& path, const Impor
         ImportedSequence s;
         s.dataset = dataset;
         s.sequence = seq;
+        static const char* const kColumns[] = {"t_err", "r_err", "ate", "s_err"};
+        for (std::size_t k = 0; k < 4; ++k) {
+          CheckedMetric(kColumns[k], values[k].get<double>(),
+                        [&](const std::string& why) { throw InputError(where + "[" + std::to_string(k) + "]: " + why); });
+        }
         // A 0 t_err is the reference code's "no segment of 100 m or more".
         if (values[0].get<double>() != 0.0) {
           s.scores.t_err = values[0].get<double>();

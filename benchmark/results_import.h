@@ -28,8 +28,11 @@ struct ImportOptions {
 
 // Readers; throw InputError naming the file, the line or key, and what was
 // expected. `method` checks a csv/json method column (empty or equal).
+// Every value obeys the metric's range (MetricDefinition::max_value: errors
+// >= 0, s_err in [0, 1], nothing beyond what positions within 1e9 m can give);
+// a value outside it, nan or inf is refused with the metric and the bound.
 //  csv:  header with sequence,t_err,r_err,ate,s_err and optionally method,
-//        dataset and tag.KEY columns; an empty cell is undefined.
+//        dataset and tag.KEY columns; an empty cell, null or n/a is undefined.
 //  json: an array of objects with the same keys (null = undefined, "tags":
 //        {key: value}); or {"rows": [...]}.
 //  zerovo: {"000": {"<seq>": [t_err, r_err, ATE, s_err]}}; t_err 0 means no

@@ -1,11 +1,15 @@
 #include "benchmark/results_store.h"
 
 #include <sqlite3.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstring>
 
 #include "util/input_error.h"
+#include "util/output_file.h"
 
 namespace vo {
 namespace {
@@ -171,7 +175,51 @@ SequenceEvaluation ToEvaluation(const SequenceRecord& r) {
   return e;
 }
 
-ResultsStore::ResultsStore(const std::filesystem::path& path) : path_(path) {
+namespace {
+
+// What stands at `path` when it is not a store file vo-bench can open, "" when
+// it is a regular file or nothing.
+std::string NotAStoreFile(const std::filesystem::path& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return "";
+  if (S_ISREG(st.st_mode)) return "";
+  if (S_ISDIR(st.st_mode)) return "is a directory";
+  if (S_ISFIFO(st.st_mode)) return "is a FIFO (named pipe)";
+  return "is not a regular file";
+}
+
+}  // namespace
+
+void ResultsStore::CreateIfMissing(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec)) return;
+  // The schema is written under a temporary name and linked into place, so
+  // that a store file at `path` is always a complete store: a full disk or a
+  // crash while creating it leaves nothing (not an empty file that the next
+  // command takes for a store). link() keeps a store another process created
+  // meanwhile.
+  const std::filesystem::path temporary = TemporarySibling(path);
+  try {
+    { ResultsStore staged(temporary, OpenMode::kExisting); }
+    std::filesystem::remove(temporary.string() + "-wal", ec);
+    std::filesystem::remove(temporary.string() + "-shm", ec);
+    if (::link(temporary.c_str(), path.c_str()) != 0 && errno != EEXIST) {
+      throw StoreError(path.string() + ": cannot create the results store: " + std::strerror(errno));
+    }
+  } catch (...) {
+    std::filesystem::remove(temporary, ec);
+    throw;
+  }
+  std::filesystem::remove(temporary, ec);
+}
+
+ResultsStore::ResultsStore(const std::filesystem::path& path) : ResultsStore(path, OpenMode::kCreate) {}
+
+ResultsStore::ResultsStore(const std::filesystem::path& path, OpenMode mode) : path_(path) {
+  if (const std::string what = NotAStoreFile(path); !what.empty()) {
+    throw StoreError(path.string() + ": " + what + "; expected a results store file (SQLite)");
+  }
+  if (mode == OpenMode::kCreate) CreateIfMissing(path);
   if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
                       nullptr) != SQLITE_OK) {
     const std::string message = db_ != nullptr ? sqlite3_errmsg(db_) : "out of memory";

@@ -86,8 +86,13 @@ class ResultsStore {
   // Opens or creates; throws StoreError naming the file on any failure
   // (not a SQLite file, a newer schema than this tool knows, locked...).
   // Every other member throws StoreError when SQLite fails.
+  // A path that is a directory or a FIFO is refused with a StoreError saying
+  // so. A new store is created complete or not at all (CreateIfMissing).
   explicit ResultsStore(const std::filesystem::path& path);
   ~ResultsStore();
+  // Creates an empty store at `path` (schema included) when nothing is there:
+  // written under a temporary name and linked into place.
+  static void CreateIfMissing(const std::filesystem::path& path);
   ResultsStore(const ResultsStore&) = delete;
   ResultsStore& operator=(const ResultsStore&) = delete;
 
@@ -120,6 +125,10 @@ class ResultsStore {
   std::size_t MergeFrom(const std::filesystem::path& other);
 
  private:
+  // kExisting lets SQLite create the file itself (only for the temporary of
+  // CreateIfMissing).
+  enum class OpenMode { kCreate, kExisting };
+  ResultsStore(const std::filesystem::path& path, OpenMode mode);
   void Execute(const std::string& sql);
   void Migrate();
 

@@ -9,10 +9,13 @@
 #include <fstream>
 #include <mutex>
 #include <random>
+#include <system_error>
 #include <thread>
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "loaders/image_file.h"
+#include "loaders/sequence_validation.h"
 #include "util/input_error.h"
 #include "metrics/axes.h"
 #include "metrics/trajectory_io.h"
@@ -90,8 +93,11 @@ class ImagePrefetcher {
       item.frame.t_ns = f.t_ns;
       item.frame.image_path = f.image_path;
       if (decode_ && !f.image_path.empty()) {
-        item.frame.image = cv::imread(f.image_path, cv::IMREAD_UNCHANGED);
-        if (item.frame.image.empty()) item.error = f.image_path + ": cannot read or decode the image";
+        try {
+          item.frame.image = DecodeImageFile(f.image_path, cv::IMREAD_UNCHANGED);
+        } catch (const InputError& e) {
+          item.error = e.what();
+        }
       }
       std::unique_lock<std::mutex> lock(mutex_);
       changed_.wait(lock, [&] { return stop_ || ready_.size() < depth_; });
@@ -304,6 +310,25 @@ RunRecord MakeRunRecord(const RunOptions& o, const MethodManifest& method, const
   return run;
 }
 
+// What `vo-bench validate` calls an error is not scored: a sequence with
+// decreasing stamps, a camera jump or a truncated image gives numbers that
+// mean nothing. Throws InputError with the validator's first error (and how
+// many more) so that the sequence is stored as failed, saying why.
+void RefuseInvalid(const DatasetLoader& loader, const Sequence& sequence) {
+  SequenceValidationOptions options;
+  // The run decodes every image it needs itself; the validator reads every
+  // header and decodes only the first and the last.
+  options.decode_every = 0;
+  const ValidationReport report = ValidateLoadedSequence(loader, sequence, options);
+  const std::size_t errors = report.errors();
+  if (errors == 0) return;
+  const auto first = std::find_if(report.issues.begin(), report.issues.end(),
+                                  [](const ValidationIssue& i) { return i.severity == IssueSeverity::kError; });
+  throw InputError("validate: " + IssueText(*first) +
+                   (errors > 1 ? " (and " + std::to_string(errors - 1) + " more errors)" : "") +
+                   "; `vo-bench validate` lists them, --no-validate scores the sequence anyway");
+}
+
 // One sequence's outcome: what the store keeps of it.
 struct ScoredSequence {
   SequenceRecord record;
@@ -332,6 +357,7 @@ ScoredSequence ScoreSequence(const RunOptions& o, const MethodManifest& method, 
     record.frames = sequence.frames.size();
     record.tags = TagsJson(sequence);
     record.metadata = sequence.metadata;
+    if (o.validate) RefuseInvalid(loader, sequence);
     const std::uint32_t seed = o.seed + static_cast<std::uint32_t>(std::hash<std::string>{}(info.id) & 0xffff);
     if (method.kind == MethodKind::kPredictions) {
       out.estimate = ReadPrediction(o.predictions_dir, sequence, method);
@@ -546,8 +572,23 @@ RunSummary RunBenchmark(const RunOptions& o, const MethodManifest& method, const
       std::lock_guard<std::mutex> report_lock(mutex);
       report(line, true);
     });
+    // No more workers than sequences: an idle worker costs a thread and, for
+    // a process method, a started backend.
+    const std::size_t workers = std::min<std::size_t>(static_cast<std::size_t>(std::max(1, o.jobs)),
+                                                      std::max<std::size_t>(pending.size(), 1));
     std::vector<std::thread> threads;
-    for (int j = 1; j < std::max(1, o.jobs); ++j) threads.emplace_back(worker);
+    for (std::size_t j = 1; j < workers; ++j) {
+      try {
+        threads.emplace_back(worker);
+      } catch (const std::system_error& e) {
+        // The system refused another thread: run with the ones there are.
+        const std::lock_guard<std::mutex> lock(mutex);
+        report("--jobs " + std::to_string(o.jobs) + ": only " + std::to_string(threads.size() + 1) +
+                   " workers could be started (" + e.what() + ")",
+               false);
+        break;
+      }
+    }
     worker();
     for (std::thread& t : threads) t.join();
   }

@@ -39,6 +39,10 @@ struct RunOptions {
   std::size_t shard_index = 0;  // this process scores sequences with index % count == index
   std::size_t shard_count = 1;
   bool resume = false;
+  // Refuse, per sequence, what `vo-bench validate` calls an error
+  // (ValidateLoadedSequence): the sequence is stored as failed with the
+  // validator's first message instead of being scored. --no-validate: false.
+  bool validate = true;
   std::filesystem::path predictions_dir;  // for predictions methods (or --predictions)
   // Progress output; the runner never writes to stdout/stderr itself. A
   // line per stored sequence (transient = false) and, every

@@ -1,5 +1,9 @@
 #include "cli/arguments.h"
 
+#include <algorithm>
+#include <limits>
+#include <thread>
+
 #include "cli/commands.h"
 #include "util/input_error.h"
 
@@ -12,6 +16,46 @@ std::optional<int> ParseArguments(CLI::App& app, int argc, char** argv) {
     return app.exit(e) == 0 ? kExitOk : kExitUsage;
   }
   return std::nullopt;
+}
+
+namespace {
+
+template <typename T>
+CLI::Option* AddCheckedCount(CLI::App& app, const std::string& name, T& value, const std::string& help,
+                             long long minimum, long long maximum, const std::string& why_maximum) {
+  CLI::Option* option = app.add_option_function<long long>(
+      name,
+      [&value, name, minimum, maximum, why_maximum](long long given) {
+        if (given < minimum || given > maximum) {
+          throw InputError(name + " " + std::to_string(given) + ": expected " + std::to_string(minimum) + ".." +
+                           std::to_string(maximum) + (why_maximum.empty() ? "" : " (" + why_maximum + ")"));
+        }
+        value = static_cast<T>(given);
+      },
+      help);
+  option->default_str(std::to_string(value));
+  return option;
+}
+
+}  // namespace
+
+CLI::Option* AddCount(CLI::App& app, const std::string& name, std::size_t& value, const std::string& help,
+                      std::size_t minimum, std::size_t maximum, const std::string& why_maximum) {
+  constexpr auto kLongMax = static_cast<std::size_t>(std::numeric_limits<long long>::max());
+  return AddCheckedCount(app, name, value, help, static_cast<long long>(std::min(minimum, kLongMax)),
+                         static_cast<long long>(std::min(maximum, kLongMax)), why_maximum);
+}
+
+CLI::Option* AddCount(CLI::App& app, const std::string& name, int& value, const std::string& help, int minimum,
+                      int maximum, const std::string& why_maximum) {
+  return AddCheckedCount(app, name, value, help, minimum, maximum, why_maximum);
+}
+
+int MaxParallelJobs() { return 8 * static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
+
+std::string MaxParallelJobsReason() {
+  return "8 per core of the " + std::to_string(std::max(1u, std::thread::hardware_concurrency())) +
+         " cores of this machine";
 }
 
 std::pair<std::string, std::string> SplitKeyValue(const std::string& text, const char* option) {

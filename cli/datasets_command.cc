@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <string>
 #include <vector>
@@ -19,7 +18,10 @@
 #include "cli/table.h"
 #include "loaders/loader.h"
 #include "loaders/youtube.h"
+#include "metrics/evaluation_json.h"
 #include "util/input_error.h"
+#include "util/output_file.h"
+#include "util/terminal_text.h"
 #include "metrics/trajectory_io.h"
 #include "vo_bench/version.h"
 
@@ -116,7 +118,7 @@ int RunList(int argc, char** argv) {
   if (format == "json") {
     nlohmann::json j = nlohmann::json::array();
     for (const LoaderRegistration& r : LoaderRegistry()) j.push_back({{"name", r.name}, {"description", r.description}});
-    std::printf("%s\n", j.dump(2).c_str());
+    std::printf("%s\n", DumpFiniteJson(j, 2).c_str());
     return kExitOk;
   }
   if (format != "table") throw InputError("--format: '" + format + "'; expected table or json");
@@ -169,14 +171,14 @@ int RunInfo(int argc, char** argv) {
                                 {"frames", total_frames},
                                 {"duration_s", total_duration},
                                 {"gt_path_length_m", total_length}}}};
-    std::printf("%s\n", j.dump(2).c_str());
+    std::printf("%s\n", DumpFiniteJson(j, 2).c_str());
     return kExitOk;
   }
   table.AddSeparator();
   table.AddRow({"total (" + std::to_string(opened.selected.size()) + ")", "", std::to_string(total_frames),
                 Fixed(total_duration, 3), Fixed(total_length, 3), "", "", "", ""});
-  std::printf("dataset %s at %s\n%s", opened.loader->name().c_str(), opened.loader->root().string().c_str(),
-              table.Render().c_str());
+  std::printf("dataset %s at %s\n%s", opened.loader->name().c_str(),
+              EscapeControlCharacters(opened.loader->root().string()).c_str(), table.Render().c_str());
   return kExitOk;
 }
 
@@ -190,12 +192,7 @@ std::string RelativeSeconds(std::int64_t ns) {
   return buffer;
 }
 
-void WriteTextFile(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  out.close();
-  if (!out) throw InputError(path.string() + ": cannot write (" + std::strerror(errno) + ")");
-}
+void WriteTextFile(const fs::path& path, const std::string& text) { WriteFileAtomically(path, text); }
 
 // Sequence ids become file names by this rule: every character outside
 // [A-Za-z0-9_.-] becomes '_', and a leading '.' becomes '_' (no hidden files,
@@ -259,11 +256,13 @@ int RunConvert(int argc, char** argv) {
     names.push_back(name);
   }
 
-  const fs::path out = fs::absolute(out_dir);
+  // Everything goes into a temporary folder beside --out, renamed onto it
+  // when the last file is written: a failure (a full disk, a bad sequence)
+  // leaves no partial folder to block the retry (util/output_file.h).
+  const fs::path final_out = fs::absolute(out_dir);
+  AtomicDirectory staging(final_out);
+  const fs::path& out = staging.path();
   std::error_code ec;
-  if (fs::exists(out, ec) && (!fs::is_directory(out, ec) || !fs::is_empty(out, ec))) {
-    throw InputError(out.string() + ": exists and is not an empty folder; expected a new or empty output folder");
-  }
   for (const char* sub : {"poses", "times", "intrinsics", "images"}) {
     fs::create_directories(out / sub, ec);
     if (ec) throw InputError((out / sub).string() + ": cannot create (" + ec.message() + ")");
@@ -359,9 +358,10 @@ int RunConvert(int argc, char** argv) {
                                      {"times", "seconds since the first frame; absolute t_ns here"},
                                      {"intrinsics", "fx fy cx cy width height"}}},
                                    {"sequences", manifest_sequences}};
-  WriteTextFile(out / "manifest.json", manifest.dump(2) + "\n");
+  WriteTextFile(out / "manifest.json", DumpFiniteJson(manifest, 2) + "\n");
+  staging.Commit();
   std::printf("wrote %zu sequences (%zu frames) of %s to %s\n", opened.selected.size(), total_frames,
-              opened.loader->name().c_str(), out.string().c_str());
+              opened.loader->name().c_str(), EscapeControlCharacters(final_out.string()).c_str());
   return kExitOk;
 }
 

@@ -1,4 +1,7 @@
+#include <cmath>
 #include <cstdio>
+#include <optional>
+#include <tuple>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -12,7 +15,10 @@
 #include "cli/commands.h"
 #include "cli/table.h"
 #include "metrics/evaluation_json.h"
+#include "util/finite_number.h"
 #include "util/input_error.h"
+#include "util/output_file.h"
+#include "util/terminal_text.h"
 #include "util/number_format.h"
 #include "metrics/protocol.h"
 #include "metrics/trajectory_io.h"
@@ -143,7 +149,8 @@ void PrintTable(std::FILE* out, const std::vector<ScoredPair>& scored, const Dat
   }
   for (const ScoredPair& s : scored) {
     if (s.pairing.method == PairingMethod::kTimestamps) {
-      std::fprintf(out, "%s: %zu of %zu estimate poses matched by timestamp, largest gap %.6f s\n", s.name.c_str(),
+      std::fprintf(out, "%s: %zu of %zu estimate poses matched by timestamp, largest gap %.6f s\n",
+                   EscapeControlCharacters(s.name).c_str(),
                    s.pairing.matched(), s.pairing.est_poses, static_cast<double>(s.pairing.largest_gap_ns) * 1e-9);
     }
   }
@@ -151,10 +158,12 @@ void PrintTable(std::FILE* out, const std::vector<ScoredPair>& scored, const Dat
     for (const auto& [path, lines] : {std::pair{s.gt_path, s.gt_dropped_lines}, std::pair{s.est_path, s.est_dropped_lines}}) {
       if (lines.empty()) continue;
       std::fprintf(out, "%s: %zu line(s) repeat the previous timestamp and were skipped (first: line %zu)\n",
-                   path.c_str(), lines.size(), lines.front());
+                   EscapeControlCharacters(path).c_str(), lines.size(), lines.front());
     }
   }
-  for (const std::string& m : missing) std::fprintf(out, "missing estimate: %s (not scored)\n", m.c_str());
+  for (const std::string& m : missing) {
+    std::fprintf(out, "missing estimate: %s (not scored)\n", EscapeControlCharacters(m).c_str());
+  }
 }
 
 }  // namespace
@@ -192,6 +201,15 @@ int RunEval(int argc, char** argv) {
   if (!alignment) throw InputError("--align: '" + o.alignment + "'; expected none, scale, per-frame-scale, se3 or sim3");
   if (o.format != "table" && o.format != "json") throw InputError("--format: '" + o.format + "'; expected table or json");
   if (o.paths.size() < 2) throw InputError("expected GT and at least one estimate (files), or GT_DIR EST_DIR");
+  // Seconds from the command line obey the finite-number rule too: nan would
+  // become INT64_MIN nanoseconds in the pairing.
+  for (const auto& [value, option, minimum] : {std::tuple{o.max_time_diff_s, "--max-time-diff", 0.0},
+                                               std::tuple{o.time_offset_s, "--time-offset", -kMaxAbsSeconds}}) {
+    if (!(std::isfinite(value) && value >= minimum && value <= kMaxAbsSeconds)) {
+      throw InputError(std::string(option) + " " + NumberText(value) + ": expected a finite number of seconds" +
+                       (minimum == 0.0 ? ", 0 <= value <= " : ", |value| <= ") + NumberText(kMaxAbsSeconds));
+    }
+  }
   for (const std::string& p : o.paths) {
     std::error_code ec;
     if (!fs::exists(p, ec)) throw InputError(p + ": no such file or directory");
@@ -243,11 +261,10 @@ int RunEval(int argc, char** argv) {
     aggregate = AggregateDataset(evaluations, *protocol);
   }
 
-  std::FILE* out = stdout;
-  if (!o.out.empty()) {
-    out = std::fopen(o.out.c_str(), "w");
-    if (out == nullptr) throw InputError(o.out + ": cannot open for writing");
-  }
+  // --out is written whole or not at all (util/output_file.h).
+  std::optional<AtomicFile> out_file;
+  if (!o.out.empty()) out_file.emplace(o.out);
+  std::FILE* out = out_file ? out_file->stream() : stdout;
   if (o.format == "json") {
     nlohmann::json j = {{"tool", "vo-bench"}, {"version", kToolVersion}, {"protocol", ToJson(*protocol)},
                         {"alignment", ToString(*alignment)}, {"privileged", IsPrivileged(*alignment)}};
@@ -260,11 +277,11 @@ int RunEval(int argc, char** argv) {
     j["sequences"] = sequences;
     j["aggregate"] = aggregate ? ToJson(*aggregate) : nlohmann::json(nullptr);
     j["missing"] = missing;
-    std::fprintf(out, "%s\n", j.dump(2).c_str());
+    std::fprintf(out, "%s\n", DumpFiniteJson(j, 2).c_str());
   } else {
     PrintTable(out, scored, aggregate ? &*aggregate : nullptr, *protocol, *alignment, missing);
   }
-  if (out != stdout && std::fclose(out) != 0) throw InputError(o.out + ": write failed");
+  if (out_file) out_file->Commit();
   return kExitOk;
 }
 
@@ -276,7 +293,7 @@ int RunProtocols(int argc, char** argv) {
   if (format == "json") {
     nlohmann::json all = nlohmann::json::array();
     for (const Protocol* p : Protocols()) all.push_back(ToJson(*p));
-    std::printf("%s\n", all.dump(2).c_str());
+    std::printf("%s\n", DumpFiniteJson(all, 2).c_str());
     return kExitOk;
   }
   for (const Protocol* p : Protocols()) std::printf("%-12s %s\n", p->Id().c_str(), p->description.c_str());

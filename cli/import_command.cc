@@ -1,4 +1,8 @@
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <string>
 
@@ -8,6 +12,8 @@
 #include "cli/commands.h"
 #include "benchmark/results_store.h"
 #include "util/input_error.h"
+#include "util/output_file.h"
+#include "util/terminal_text.h"
 #include "benchmark/results_import.h"
 
 namespace vo::cli {
@@ -36,14 +42,36 @@ int RunImport(int argc, char** argv) {
   }
   if (sequences.empty()) throw InputError(path + ": no results found; expected at least one sequence");
   CheckImported(sequences, path);
-  ResultsStore store(db);  // opened only once the input is known to be good
-  const ImportSummary summary =
-      StoreImported(store, sequences, options, format_name, std::filesystem::absolute(path).string());
-  for (std::size_t i = 0; i < summary.run_ids.size(); ++i) {
-    std::printf("run %lld: %s on %s imported\n", static_cast<long long>(summary.run_ids[i]), options.method.c_str(),
-                summary.datasets[i].c_str());
+  // Opened only once the input is known to be good. A new store is filled
+  // under a temporary name and appears only when the import is complete: a
+  // failure (a full disk) leaves no store file behind.
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const bool new_store = !fs::exists(db, ec) && !fs::is_symlink(db, ec);
+  const fs::path target = new_store ? TemporarySibling(db) : fs::path(db);
+  const auto remove_staged = [&] {
+    for (const char* suffix : {"", "-wal", "-shm", "-journal"}) fs::remove(target.string() + suffix, ec);
+  };
+  ImportSummary summary;
+  try {
+    {
+      ResultsStore store(target);
+      summary = StoreImported(store, sequences, options, format_name, fs::absolute(path).string());
+    }
+    if (new_store && ::link(target.c_str(), db.c_str()) != 0) {
+      throw StoreError(db + ": cannot create the results store: " + std::strerror(errno) +
+                       (errno == EEXIST ? " (another process created it meanwhile; import again)" : ""));
+    }
+  } catch (...) {
+    if (new_store) remove_staged();
+    throw;
   }
-  std::printf("%zu sequences imported into %s\n", summary.sequences, db.c_str());
+  if (new_store) remove_staged();
+  for (std::size_t i = 0; i < summary.run_ids.size(); ++i) {
+    std::printf("run %lld: %s on %s imported\n", static_cast<long long>(summary.run_ids[i]),
+                EscapeControlCharacters(options.method).c_str(), EscapeControlCharacters(summary.datasets[i]).c_str());
+  }
+  std::printf("%zu sequences imported into %s\n", summary.sequences, EscapeControlCharacters(db).c_str());
   return kExitOk;
 }
 

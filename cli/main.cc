@@ -1,12 +1,14 @@
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <new>
 #include <string>
 #include <vector>
 
 #include "cli/commands.h"
 #include "util/memory_tuning.h"
 #include "util/input_error.h"
+#include "util/terminal_text.h"
 #include "vo_bench/version.h"
 
 namespace {
@@ -61,10 +63,16 @@ int main(int argc, char** argv) {
     try {
       return command.run(static_cast<int>(args.size()), args.data());
     } catch (const vo::InputError& e) {
-      std::fprintf(stderr, "vo-bench %s: error: %s\n", argv[1], e.what());
+      // Messages quote dataset strings and file names: escaped for the terminal.
+      std::fprintf(stderr, "vo-bench %s: error: %s\n", argv[1], vo::EscapeControlCharacters(e.what()).c_str());
+      return vo::cli::kExitInputError;
+    } catch (const std::bad_alloc&) {
+      // Readers turn their own allocation failures into InputErrors naming the
+      // file; this is what is left (a table or report too large to build).
+      std::fprintf(stderr, "vo-bench %s: error: out of memory; expected input this machine can hold\n", argv[1]);
       return vo::cli::kExitInputError;
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "vo-bench %s: internal error: %s\n", argv[1], e.what());
+      std::fprintf(stderr, "vo-bench %s: internal error: %s\n", argv[1], vo::EscapeControlCharacters(e.what()).c_str());
       return vo::cli::kExitInputError;
     }
   }

@@ -1,6 +1,5 @@
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <string>
 #include <vector>
 
@@ -10,6 +9,8 @@
 #include "cli/commands.h"
 #include "benchmark/results_store.h"
 #include "util/input_error.h"
+#include "util/output_file.h"
+#include "util/terminal_text.h"
 #include "reports/report.h"
 
 namespace vo::cli {
@@ -65,7 +66,8 @@ int RunReport(int argc, char** argv) {
                  "repeat --by for separate breakdowns");
   app.add_option("--metric", metric, "metric of the condition breakdown: ate, t_err, r_err or s_err")->capture_default_str();
   app.add_flag("--sequences", sequences, "per-sequence tables too (always in html)");
-  app.add_option("--max-plots", max_plots, "html: sequences per dataset with a trajectory plot")->capture_default_str();
+  AddCount(app, "--max-plots", max_plots, "html: sequences per dataset with a trajectory plot", 0, 100000,
+           "each plot embeds a trajectory in the page");
   if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
   reports::ReportOptions options;
   options.leaderboard.protocol = FindProtocol(protocol_name);
@@ -88,7 +90,10 @@ int RunReport(int argc, char** argv) {
   options.max_plotted_sequences = max_plots;
   options.leaderboard.datasets = SplitCommas(datasets);
   options.leaderboard.methods = SplitCommas(methods);
-  if (!fs::is_regular_file(db)) throw InputError("--db " + db + ": no such results store");
+  // A report never creates a store: a missing one is named as missing, a
+  // directory or a FIFO as what it is (ResultsStore).
+  std::error_code ec;
+  if (!fs::exists(db, ec)) throw InputError("--db " + db + ": no such results store");
 
   ResultsStore store(db);
   std::vector<std::string> known_methods, known_datasets;
@@ -105,15 +110,11 @@ int RunReport(int argc, char** argv) {
     std::fwrite(text.data(), 1, text.size(), stdout);
     return kExitOk;
   }
-  {
-    std::ofstream file(out, std::ios::binary);
-    if (!file) throw InputError("--out " + out + ": cannot open for writing");
-    file << text;
-    if (!file) throw InputError("--out " + out + ": write failed");
-  }
+  WriteFileAtomically(out, text);  // whole or not at all, with the system's reason
   std::fprintf(stderr, "vo-bench report: %zu methods x %zu datasets (%zu runs) under %s written to %s\n",
                document.leaderboard.methods.size(), document.leaderboard.datasets.size(),
-               document.leaderboard.runs.size(), document.leaderboard.protocol->Id().c_str(), out.c_str());
+               document.leaderboard.runs.size(), document.leaderboard.protocol->Id().c_str(),
+               EscapeControlCharacters(out).c_str());
   return kExitOk;
 }
 

@@ -23,6 +23,7 @@
 #include "util/input_error.h"
 #include "metrics/scores.h"
 #include "util/number_format.h"
+#include "util/terminal_text.h"
 
 namespace vo::cli {
 namespace {
@@ -145,7 +146,10 @@ void ResolvePredictions(const std::string& predictions, MethodManifest& method, 
 // On a terminal the live line is rewritten in place and the per-sequence
 // lines scroll above it; in a log only the per-sequence lines appear.
 std::function<void(const std::string&, bool)> StderrProgress(bool tty) {
-  return [tty](const std::string& line, bool transient) {
+  return [tty](const std::string& raw, bool transient) {
+    // Lines quote sequence ids and failure reasons: escaped before the
+    // terminal sees them; the control sequence for the live line is ours.
+    const std::string line = EscapeControlCharacters(raw);
     if (!tty) {
       if (!transient) std::fprintf(stderr, "%s\n", line.c_str());
       return;
@@ -190,6 +194,7 @@ int RunRun(int argc, char** argv) {
   CLI::App app{"Run a VO method over every selected sequence of a dataset, score it and store the results.", argv[0]};
   std::string dataset, method_name, db = "vo-bench.db", protocol_name = "zerovo", intrinsics, shard, predictions, log;
   std::vector<std::string> splits, ids, tags, loader_options, method_options;
+  bool no_validate = false;
   RunOptions options;
   app.add_option("--dataset", dataset, "dataset folder, or a name (kitti, nuscenes, argoverse2, youtube, gta) with VO_BENCH_<NAME>_ROOT set; "
                  "gta without VO_BENCH_GTA_ROOT runs on the built-in rendered sample (VO_BENCH_SAMPLE_DIR, "
@@ -201,20 +206,25 @@ int RunRun(int argc, char** argv) {
   app.add_option("--intrinsics", intrinsics,
                  "what the method is given: gt, none, or noisy:LEVEL (relative sigma); default from the manifest "
                  "(gt when it needs calibration, none when it estimates intrinsics itself or needs none)");
-  app.add_option("--snippet", options.snippet_frames, "restart the method every K frames and chain the snippets");
+  AddCount(app, "--snippet", options.snippet_frames, "restart the method every K frames and chain the snippets (0: never)",
+           0, std::size_t{1} << 40);
   app.add_option("--split", splits, "only sequences of these splits");
   app.add_option("--sequence", ids, "only these sequence ids");
   app.add_option("--tag", tags, "only sequences with tag KEY=VALUE (all must match)");
   app.add_option("--loader-option", loader_options, "loader option KEY=VALUE (camera=CAM_FRONT, ...)");
   app.add_option("--method-option", method_options,
                  "set or override an option of the method's manifest, KEY=VALUE (rotation_sigma=0.01, ...)");
-  app.add_option("--jobs", options.jobs, "sequences in parallel")->capture_default_str();
+  AddCount(app, "--jobs", options.jobs, "sequences in parallel", 1, MaxParallelJobs(), MaxParallelJobsReason());
   app.add_option("--shard", shard, "i/n: score only sequences with index % n == i");
   app.add_option("--predictions", predictions, "score trajectory files in DIR (one per sequence) instead of running");
   app.add_option("--seed", options.seed, "seed for noise models")->capture_default_str();
+  app.add_flag("--no-validate", no_validate,
+               "score sequences that `vo-bench validate` calls an error (decreasing or repeated stamps, camera jumps, "
+               "broken images, bad intrinsics) instead of storing them as failed with the validator's message");
   app.add_option("--log", log, "run log: external methods' stderr, one line per message (default: the store's name with .log)");
   if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
 
+  options.validate = !no_validate;
   MethodManifest method = FindMethodManifest(method_name);
   if (intrinsics.empty()) intrinsics = method.intrinsics == IntrinsicsNeed::kGroundTruth ? "gt" : "none";
   ApplyMethodOptions(method_options, method);
@@ -271,7 +281,8 @@ int RunMerge(int argc, char** argv) {
   if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
   ResultsStore store(out);
   for (const std::string& in : inputs) {
-    if (!fs::is_regular_file(in)) throw InputError(in + ": no such results store");
+    std::error_code ec;
+    if (!fs::exists(in, ec)) throw InputError(in + ": no such results store");
     const std::size_t n = store.MergeFrom(in);
     std::printf("%s: %zu run(s) merged into %s\n", in.c_str(), n, out.c_str());
   }

@@ -10,6 +10,7 @@
 #include "gta_capture_format/capture_io.h"
 #include "gta_capture_format/synth/sample.h"
 #include "util/input_error.h"
+#include "util/terminal_text.h"
 
 namespace vo::cli {
 namespace {
@@ -64,14 +65,14 @@ int RunSynth(int argc, char** argv) {
   std::string out, size = "640x384", conditions;
   bool force = false;
   app.add_option("--out", out, "output folder (dataset.json, clips/<id>/...)")->required();
-  app.add_option("--clips", options.clips_per_condition, "clips per condition")->capture_default_str();
-  app.add_option("--frames", options.frames, "frames per clip (10 Hz)")->capture_default_str();
+  AddCount(app, "--clips", options.clips_per_condition, "clips per condition", 1, 10000);
+  AddCount(app, "--frames", options.frames, "frames per clip (10 Hz)", 2, 1000000);
   app.add_option("--size", size, "image size WxH")->capture_default_str();
   app.add_option("--seed", options.seed, "seed of routes, scenes and noise")->capture_default_str();
   std::string all;
   for (const std::string& n : synth::DefaultSampleConditions()) all += (all.empty() ? "" : ",") + n;
   app.add_option("--conditions", conditions, "comma-separated conditions (default: all: " + all + ")");
-  app.add_option("--jobs", options.jobs, "render threads (0: all cores)")->capture_default_str();
+  AddCount(app, "--jobs", options.jobs, "render threads (0: all cores)", 0, MaxParallelJobs(), MaxParallelJobsReason());
   app.add_flag("--force", force, "write into a non-empty folder that is not a previous synth output");
   if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
   ParseSize(size, &options.width, &options.height);
@@ -86,17 +87,11 @@ int RunSynth(int argc, char** argv) {
     throw InputError("--out " + out + ": folder is not empty and not a previous `vo-bench synth` output; "
                      "pass --force to write into it anyway");
   }
-  if (previous) {
-    // Replace the previous sample: its clip folders may not match the new ones.
-    fs::remove_all(root / "clips", ec);
-    if (ec) throw InputError(out + "/clips: cannot remove the previous sample (" + ec.message() + ")");
-  }
-  fs::create_directories(root, ec);
-  if (ec) throw InputError("--out " + out + ": cannot create (" + ec.message() + ")");
-
+  // A previous sample's clips/ and dataset.json are replaced whole once the
+  // new sample is rendered (WriteSynthDataset).
   const synth::SynthSummary summary = synth::WriteSynthDataset(root, options);
   std::printf("wrote %zu clips (%zu frames, %dx%d) to %s in %.1f s on %d threads\n", summary.clip_ids.size(),
-              summary.frames, options.width, options.height, out.c_str(), summary.seconds, summary.threads);
+              summary.frames, options.width, options.height, EscapeControlCharacters(out).c_str(), summary.seconds, summary.threads);
   for (const std::string& id : summary.clip_ids) std::printf("  clips/%s\n", id.c_str());
   return kExitOk;
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "metrics/scores.h"
+#include "util/terminal_text.h"
 
 namespace vo::cli {
 
@@ -10,6 +11,15 @@ std::string MetricHeader(const MetricDefinition& metric) {
   std::string header(metric.label);
   header.erase(std::remove(header.begin(), header.end(), ' '), header.end());
   return header;
+}
+
+TextTable::TextTable(std::vector<std::string> header) : header_(std::move(header)) {
+  for (std::string& cell : header_) cell = EscapeControlCharacters(cell);
+}
+
+void TextTable::AddRow(std::vector<std::string> row) {
+  for (std::string& cell : row) cell = EscapeControlCharacters(cell);
+  rows_.push_back(std::move(row));
 }
 
 std::string TextTable::Render() const {

@@ -14,11 +14,13 @@ namespace vo::cli {
 std::string MetricHeader(const MetricDefinition& metric);
 
 // A plain-text table for terminals: columns padded to their widest cell,
-// numbers right-aligned.
+// numbers right-aligned. Every cell is passed through EscapeControlCharacters
+// (util/terminal_text.h) as it is added: cells hold sequence ids, tags and
+// reasons from datasets and methods.
 class TextTable {
  public:
-  explicit TextTable(std::vector<std::string> header) : header_(std::move(header)) {}
-  void AddRow(std::vector<std::string> row) { rows_.push_back(std::move(row)); }
+  explicit TextTable(std::vector<std::string> header);
+  void AddRow(std::vector<std::string> row);
   void AddSeparator() { rows_.emplace_back(); }
   std::string Render() const;
 

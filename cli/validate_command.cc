@@ -12,10 +12,13 @@
 
 #include "cli/arguments.h"
 #include "cli/commands.h"
+#include "gta_capture_format/capture_io.h"
 #include "gta_capture_format/validator.h"
 #include "loaders/loader.h"
 #include "loaders/sequence_validation.h"
+#include "metrics/evaluation_json.h"
 #include "util/input_error.h"
+#include "util/terminal_text.h"
 
 namespace vo::cli {
 namespace {
@@ -32,19 +35,13 @@ ValidationIssue IssueFromError(const InputError& e) {
   return {IssueSeverity::kError, e.file(), e.line(), -1, e.what()};
 }
 
+// One printed line; dataset strings in it (ids, paths, tag values) may hold
+// control characters, escaped here (util/terminal_text.h).
 std::string IssueLine(const Finding& f) {
   const ValidationIssue& i = f.issue;
   std::string line = i.severity == IssueSeverity::kError ? "error" : "warning";
   if (!f.sequence.empty()) line += " [" + f.sequence + "]";
-  // InputError messages carry their own FILE:LINE prefix.
-  const bool prefixed = !i.file.empty() && i.message.rfind(i.file, 0) == 0;
-  if (!i.file.empty() && !prefixed) {
-    line += " " + i.file;
-    if (i.line > 0) line += ":" + std::to_string(i.line);
-    line += ":";
-  }
-  if (i.frame >= 0 && i.message.rfind("frame ", 0) != 0) line += " frame " + std::to_string(i.frame) + ":";
-  return line + " " + i.message;
+  return EscapeControlCharacters(line + " " + IssueText(i));
 }
 
 }  // namespace
@@ -62,8 +59,9 @@ int RunValidate(int argc, char** argv) {
   app.add_option("--loader-option", loader_options, "loader option KEY=VALUE (repeatable)");
   app.add_option("--sequence", sequences, "only this sequence id (repeatable)");
   app.add_flag("--decode-all", options.decode_all, "decode every image (default: first, last and every N-th)");
-  app.add_option("--decode-every", options.decode_every, "N for the decoded sample")->capture_default_str();
-  app.add_option("--max-print", max_print, "table output: print at most this many issues")->capture_default_str();
+  AddCount(app, "--decode-every", options.decode_every, "N for the decoded sample (0: first and last only)", 0,
+           std::size_t{1} << 40);
+  AddCount(app, "--max-print", max_print, "table output: print at most this many issues", 0, std::size_t{1} << 40);
   app.add_option("--format", format, "output: table or json")->capture_default_str();
   if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
   if (format != "table" && format != "json") throw InputError("--format: '" + format + "'; expected table or json");
@@ -90,9 +88,13 @@ int RunValidate(int argc, char** argv) {
     const std::vector<SequenceInfo> selected = SelectSequences(all, selection);
     if (all.empty()) findings.push_back({"", {IssueSeverity::kError, path, 0, -1, "no sequences found"}});
 
-    // The GTA capture format has its own, deeper checks of the files (frames.csv rows, clip.json).
-    if (loader->name() == "gta") {
-      for (const ValidationIssue& issue : ValidateGtaDataset(loader->root()).issues) findings.push_back({"", issue});
+    // The GTA capture format has its own, deeper checks of the files: dataset.json
+    // here, each clip's clip.json, frames.csv rows and images with its sequence.
+    const bool gta = loader->name() == "gta";
+    if (gta) {
+      for (const ValidationIssue& issue : ValidateGtaDatasetManifest(loader->root()).issues) {
+        findings.push_back({"", issue});
+      }
     }
     for (const SequenceInfo& info : selected) {
       ++checked;
@@ -102,9 +104,16 @@ int RunValidate(int argc, char** argv) {
       } catch (const InputError& e) {
         ++failed_to_load;
         findings.push_back({info.id, IssueFromError(e)});
+        // The clip's own checks say more than the loader's first error.
+        if (gta) {
+          for (const ValidationIssue& issue : ValidateGtaClip(GtaClipDir(loader->root(), info.id)).issues) {
+            findings.push_back({info.id, issue});
+          }
+        }
         continue;
       }
-      for (const ValidationIssue& issue : ValidateSequence(sequence, options).issues) {
+      // The same checks `run` refuses a sequence on.
+      for (const ValidationIssue& issue : ValidateLoadedSequence(*loader, sequence, options).issues) {
         findings.push_back({info.id, issue});
       }
     }
@@ -133,7 +142,7 @@ int RunValidate(int argc, char** argv) {
                               {"warnings", warnings},
                               {"ok", errors == 0},
                               {"issues", issues}};
-    std::printf("%s\n", j.dump(2).c_str());
+    std::printf("%s\n", DumpFiniteJson(j, 2).c_str());
   } else {
     std::size_t printed = 0;
     for (const Finding& f : findings) {
@@ -142,7 +151,7 @@ int RunValidate(int argc, char** argv) {
     }
     if (findings.size() > max_print) std::printf("... %zu more issues (--max-print)\n", findings.size() - max_print);
     std::printf("%s %s: %zu sequences checked, %zu errors, %zu warnings%s\n", errors == 0 ? "OK" : "FAILED",
-                dataset_name.c_str(), checked, errors, warnings,
+                EscapeControlCharacters(dataset_name).c_str(), checked, errors, warnings,
                 failed_to_load > 0 ? (" (" + std::to_string(failed_to_load) + " failed to load)").c_str() : "");
   }
   return errors == 0 ? kExitOk : kExitInputError;

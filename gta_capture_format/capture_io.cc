@@ -5,13 +5,15 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <tuple>
 
+#include "util/finite_number.h"
 #include "util/input_error.h"
+#include "util/input_file.h"
+#include "util/output_file.h"
 
 namespace vo {
 namespace fs = std::filesystem;
@@ -30,24 +32,8 @@ std::string MatrixColumn(const char* prefix, int row, int col) {
   return std::string(prefix) + std::to_string(row) + std::to_string(col);
 }
 
-std::string ReadSmallFile(const fs::path& path, std::uintmax_t max_bytes) {
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) throw InputError(path.string(), 0, "file missing; expected a regular file");
-  const std::uintmax_t size = fs::file_size(path, ec);
-  if (ec || size > max_bytes) {
-    throw InputError(path.string(), 0,
-                     "file of " + std::to_string(size) + " bytes; expected at most " + std::to_string(max_bytes));
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string(), 0, "cannot open for reading");
-  std::string text(static_cast<std::size_t>(size), '\0');
-  in.read(text.data(), static_cast<std::streamsize>(size));
-  if (static_cast<std::uintmax_t>(in.gcount()) != size) throw InputError(path.string(), 0, "short read");
-  return text;
-}
-
-json ParseJsonFile(const fs::path& path) {
-  const std::string text = ReadSmallFile(path, kMaxJsonBytes);
+json ParseJsonFile(const fs::path& path, const fs::path& root) {
+  const std::string text = ReadWholeFile(RequireInsideRoot(root, path), kMaxJsonBytes, "a JSON file");
   try {
     return json::parse(text);
   } catch (const json::parse_error& e) {
@@ -193,12 +179,7 @@ GtaClipTags TagsFromJson(const json& object, const fs::path& file) {
   return tags;
 }
 
-void WriteText(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out << text;
-  out.close();
-  if (!out) throw InputError(path.string(), 0, "cannot write file");
-}
+void WriteText(const fs::path& path, const std::string& text) { WriteFileAtomically(path, text); }
 
 GtaClip ClipFromJson(const json& doc, const fs::path& file, std::size_t* num_frames) {
   const Fields f(doc, file, "");
@@ -245,20 +226,30 @@ GtaClip ClipFromJson(const json& doc, const fs::path& file, std::size_t* num_fra
   return clip;
 }
 
-void ReadFramesCsv(const fs::path& path, GtaClip& clip) {
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) throw InputError(path.string(), 0, "file missing; expected the frame table");
-  const std::uintmax_t size = fs::file_size(path, ec);
-  if (ec || size > kMaxCsvBytes) {
-    throw InputError(path.string(), 0,
-                     "file of " + std::to_string(size) + " bytes; expected at most " + std::to_string(kMaxCsvBytes));
+// Lines of a text held in memory, each without its '\n' and a trailing '\r'.
+class TextLines {
+ public:
+  explicit TextLines(std::string_view text) : text_(text) {}
+  bool Next(std::string_view& line) {
+    if (position_ >= text_.size()) return false;
+    const std::size_t end = std::min(text_.find('\n', position_), text_.size());
+    line = text_.substr(position_, end - position_);
+    position_ = end + 1;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    return true;
   }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string(), 0, "cannot open for reading");
+
+ private:
+  std::string_view text_;
+  std::size_t position_ = 0;
+};
+
+void ReadFramesCsv(const fs::path& path, const fs::path& root, GtaClip& clip) {
+  const std::string text = ReadWholeFile(RequireInsideRoot(root, path), kMaxCsvBytes, "the frame table frames.csv");
+  TextLines lines(WithoutUtf8Bom(text));
   const std::string file = path.string();
-  std::string line;
-  if (!std::getline(in, line)) throw InputError(file, 1, "empty file; expected a header row");
-  if (!line.empty() && line.back() == '\r') line.pop_back();
+  std::string_view line;
+  if (!lines.Next(line) || line.empty()) throw InputError(file, 1, "empty file; expected a header row");
   const std::vector<std::string_view> header = SplitCsv(line);
   std::map<std::string, std::size_t> column;
   for (std::size_t i = 0; i < header.size(); ++i) {
@@ -292,9 +283,8 @@ void ReadFramesCsv(const fs::path& path, GtaClip& clip) {
     }
   }
   std::size_t line_number = 1;
-  while (std::getline(in, line)) {
+  while (lines.Next(line)) {
     ++line_number;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty()) continue;
     const std::vector<std::string_view> fields = SplitCsv(line);
     if (fields.size() != header.size()) {
@@ -318,7 +308,13 @@ void ReadFramesCsv(const fs::path& path, GtaClip& clip) {
     if (!frame.game_time.empty() && !ParseGtaGameClock(frame.game_time)) fail("game_time", "HH:MM:SS or empty");
     frame.image = std::string(field("image"));
     if (!IsSafeRelativePath(frame.image)) fail("image", "a relative path inside the clip folder (no '..')");
-    frame.position_m = {number("cam_x_m"), number("cam_y_m"), number("cam_z_m")};
+    auto position = [&](const std::string& name) {
+      const double v = number(name);
+      const std::string why = PositionViolation(v);
+      if (!why.empty()) throw InputError(file, line_number, name + ": " + why);
+      return v;
+    };
+    frame.position_m = {position("cam_x_m"), position("cam_y_m"), position("cam_z_m")};
     frame.rotation_deg = {number("cam_pitch_deg"), number("cam_roll_deg"), number("cam_yaw_deg")};
     frame.fov_v_deg = number("fov_v_deg");
     if (!field("veh_speed_mps").empty()) frame.vehicle_speed_mps = number("veh_speed_mps");
@@ -328,7 +324,7 @@ void ReadFramesCsv(const fs::path& path, GtaClip& clip) {
       if (!has || field(MatrixColumn(prefix, 0, 0)).empty()) continue;
       Eigen::Matrix4d m;
       for (int r = 0; r < 4; ++r) {
-        for (int c = 0; c < 4; ++c) m(r, c) = number(MatrixColumn(prefix, r, c));
+        for (int c = 0; c < 4; ++c) m(r, c) = position(MatrixColumn(prefix, r, c));
       }
       *target = m;
     }
@@ -365,15 +361,23 @@ bool IsValidGtaClipId(const std::string& clip_id) {
 
 fs::path GtaClipDir(const fs::path& root, const std::string& clip_id) { return root / "clips" / clip_id; }
 
+fs::path GtaDatasetRootOfClip(const fs::path& dir) {
+  const fs::path normal = dir.lexically_normal();
+  const fs::path folder = normal.has_filename() ? normal : normal.parent_path();
+  const fs::path parent = folder.parent_path();
+  if (parent.filename() == "clips") return parent.parent_path().empty() ? fs::path(".") : parent.parent_path();
+  return folder;
+}
+
 GtaClip ReadGtaClipManifest(const fs::path& dir, std::size_t* num_frames) {
   const fs::path path = dir / "clip.json";
-  return ClipFromJson(ParseJsonFile(path), path, num_frames);
+  return ClipFromJson(ParseJsonFile(path, GtaDatasetRootOfClip(dir)), path, num_frames);
 }
 
 GtaClip ReadGtaClip(const fs::path& dir) {
   std::size_t num_frames = 0;
   GtaClip clip = ReadGtaClipManifest(dir, &num_frames);
-  ReadFramesCsv(dir / "frames.csv", clip);
+  ReadFramesCsv(dir / "frames.csv", GtaDatasetRootOfClip(dir), clip);
   return clip;
 }
 
@@ -453,7 +457,7 @@ void WriteGtaClip(const fs::path& dir, const GtaClip& clip) {
 
 GtaDatasetManifest ReadGtaDatasetManifest(const fs::path& root) {
   const fs::path path = root / "dataset.json";
-  const json doc = ParseJsonFile(path);
+  const json doc = ParseJsonFile(path, root);
   const Fields f(doc, path, "");
   const std::string format = f.String("format", true);
   if (format != kGtaFormatName) f.Fail("format", "'" + format + "'", std::string("'") + kGtaFormatName + "'");

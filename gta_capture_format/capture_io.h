@@ -103,6 +103,10 @@ GtaDataset ReadGtaDataset(const std::filesystem::path& root);
 void WriteGtaDataset(const std::filesystem::path& root, const GtaDataset& dataset);
 
 std::filesystem::path GtaClipDir(const std::filesystem::path& root, const std::string& clip_id);
+// The dataset root of a clip folder <root>/clips/<id> (the folder itself for a
+// clip outside a dataset): every file the clip's readers and the validator
+// open must resolve inside it (util/input_file.h).
+std::filesystem::path GtaDatasetRootOfClip(const std::filesystem::path& clip_dir);
 bool IsValidGtaClipId(const std::string& clip_id);
 
 }  // namespace vo

@@ -2,11 +2,12 @@
 
 #include <cctype>
 #include <cmath>
-#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "gta_capture_format/conventions.h"
+#include "util/finite_number.h"
 #include "util/input_error.h"
+#include "util/input_file.h"
 
 namespace vo {
 namespace fs = std::filesystem;
@@ -49,6 +50,10 @@ Eigen::Vector3d Vector3(const json& record, const char* key, const std::string& 
   for (int i = 0; i < 3; ++i) {
     if (!v[static_cast<std::size_t>(i)].is_number()) Fail(origin, key, Shown(v), "three finite numbers");
     out[i] = v[static_cast<std::size_t>(i)].get<double>();
+    // Positions, angles and speeds alike: the bound on positions holds them all.
+    if (!IsFiniteWithin(out[i], kMaxAbsPositionM)) {
+      Fail(origin, key, Shown(v), "three finite numbers with |value| <= 1e9 (the bound on positions)");
+    }
   }
   return out;
 }
@@ -61,7 +66,9 @@ std::optional<Eigen::Matrix4d> Matrix4(const json& record, const char* key, cons
   for (std::size_t r = 0; r < 4; ++r) {
     if (!m[r].is_array() || m[r].size() != 4) Fail(origin, key, Shown(m), "a 4x4 array of rows");
     for (std::size_t c = 0; c < 4; ++c) {
-      if (!m[r][c].is_number()) Fail(origin, key, Shown(m[r]), "finite numbers");
+      if (!m[r][c].is_number() || !IsFiniteWithin(m[r][c].get<double>(), kMaxAbsPositionM)) {
+        Fail(origin, key, Shown(m[r]), "finite numbers with |value| <= 1e9");
+      }
       out(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) = m[r][c].get<double>();
     }
   }
@@ -149,6 +156,7 @@ GtaVisionRecord ParseGtaVisionRecord(std::string_view text, const std::string& o
          "the vertical FOV in degrees");
   }
   out.camera_fov = record.at("camera_fov").get<double>();
+  if (!std::isfinite(out.camera_fov)) Fail(origin, "camera_fov", Shown(record.at("camera_fov")), "a finite number of degrees");
   out.view_matrix = Matrix4(record, "view_matrix", origin);
   out.proj_matrix = Matrix4(record, "proj_matrix", origin);
   if (record.contains("velocity") && !record.at("velocity").is_null())
@@ -157,18 +165,8 @@ GtaVisionRecord ParseGtaVisionRecord(std::string_view text, const std::string& o
 }
 
 GtaVisionRecord ReadGtaVisionRecord(const fs::path& path) {
-  std::error_code ec;
-  const std::uintmax_t size = fs::file_size(path, ec);
-  if (ec) throw InputError(path.string(), 0, "cannot read file; expected a GTAVisionExport JSON record");
-  if (size > kMaxRecordBytes) {
-    throw InputError(path.string(), 0,
-                     "file of " + std::to_string(size) + " bytes; expected at most " + std::to_string(kMaxRecordBytes));
-  }
-  std::ifstream in(path, std::ios::binary);
-  std::string text(static_cast<std::size_t>(size), '\0');
-  in.read(text.data(), static_cast<std::streamsize>(size));
-  if (static_cast<std::uintmax_t>(in.gcount()) != size) throw InputError(path.string(), 0, "short read");
-  return ParseGtaVisionRecord(text, path.string());
+  const std::string text = ReadWholeFile(path, kMaxRecordBytes, "a GTAVisionExport JSON record");
+  return ParseGtaVisionRecord(WithoutUtf8Bom(text), path.string());
 }
 
 GtaFrame GtaFrameFromGtaVision(const GtaVisionRecord& record, std::int64_t index, std::int64_t t_ns) {

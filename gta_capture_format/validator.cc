@@ -4,12 +4,12 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <set>
 
 #include "gta_capture_format/capture_io.h"
 #include "gta_capture_format/conventions.h"
 #include "util/input_error.h"
+#include "util/input_file.h"
 
 namespace vo {
 namespace fs = std::filesystem;
@@ -170,11 +170,17 @@ void CheckFrames(const GtaClip& clip, const fs::path& dir, Issues& issues) {
         issues.Error(csv, line, f.index, e.what());
       }
     }
-    // Images: present and of the manifest size.
+    // Images: inside the dataset, present and of the manifest size.
     const fs::path image = dir / f.image;
     referenced.insert(image.lexically_normal());
+    try {
+      RequireInsideRoot(GtaDatasetRootOfClip(dir), image);
+    } catch (const InputError& e) {
+      issues.Error(csv, line, f.index, "image " + f.image + ": " + e.what());
+      continue;
+    }
     std::error_code ec;
-    if (!fs::is_regular_file(image, ec)) {
+    if (!fs::exists(image, ec)) {
       issues.Error(csv, line, f.index, "image " + f.image + " missing");
       continue;
     }
@@ -273,14 +279,22 @@ std::optional<ImageSize> ReadImageHeaderSize(const fs::path& path, std::string* 
     if (why != nullptr) *why = reason;
     return std::nullopt;
   };
-  std::error_code ec;
-  const std::uintmax_t file_size = fs::file_size(path, ec);
-  if (ec) return fail("cannot stat file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return fail("cannot open file");
+  std::optional<ReadableFile> opened;
+  try {
+    opened = ReadableFile::Open(path, "an image file");
+  } catch (const InputError& e) {
+    std::string message = e.what();
+    const std::string prefix = path.string() + ": ";
+    if (message.rfind(prefix, 0) == 0) message = message.substr(prefix.size());
+    return fail(message);
+  }
+  const ReadableFile& file = *opened;
+  const std::uint64_t file_size = file.size();
+  auto read = [&](std::uint64_t offset, unsigned char* out, std::size_t count) {
+    return file.ReadSomeAt(offset, out, count) == count;
+  };
   unsigned char head[24] = {};
-  in.read(reinterpret_cast<char*>(head), sizeof(head));
-  const auto got = static_cast<std::size_t>(in.gcount());
+  const std::size_t got = file.ReadSomeAt(0, head, sizeof(head));
   static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', 0x0D, 0x0A, 0x1A, 0x0A};
   if (got >= 24 && std::equal(kPng, kPng + 8, head)) {
     if (!std::equal(head + 12, head + 16, reinterpret_cast<const unsigned char*>("IHDR"))) {
@@ -288,17 +302,34 @@ std::optional<ImageSize> ReadImageHeaderSize(const fs::path& path, std::string* 
     }
     const std::uint32_t w = BigEndian(head + 16, 4), h = BigEndian(head + 20, 4);
     if (w == 0 || h == 0 || w > 1u << 20 || h > 1u << 20) return fail("PNG IHDR size out of range");
+    // A PNG ends with its 12-byte IEND chunk; a file cut short (a copy
+    // interrupted, a full disk) does not, although its header is intact.
+    static const unsigned char kIend[12] = {0, 0, 0, 0, 'I', 'E', 'N', 'D', 0xAE, 0x42, 0x60, 0x82};
+    unsigned char tail[12] = {};
+    if (file_size < 24 + 12 || !read(file_size - 12, tail, 12) || !std::equal(kIend, kIend + 12, tail)) {
+      return fail("PNG truncated: it does not end with the IEND chunk");
+    }
     return ImageSize{static_cast<int>(w), static_cast<int>(h)};
   }
   if (got < 4 || head[0] != 0xFF || head[1] != 0xD8) return fail("neither a JPEG (FFD8) nor a PNG signature");
+  // A JPEG ends with the EOI marker FFD9 (a few encoders pad with zero bytes
+  // after it). libjpeg decodes a truncated file with a warning, filling the
+  // missing rows grey, so only this check tells a cut file from a whole one.
+  {
+    unsigned char tail[64] = {};
+    const std::size_t n = static_cast<std::size_t>(std::min<std::uint64_t>(sizeof(tail), file_size));
+    if (!read(file_size - n, tail, n)) return fail("JPEG tail unreadable");
+    std::size_t end = n;
+    while (end > 0 && tail[end - 1] == 0x00) --end;
+    if (end < 2 || tail[end - 2] != 0xFF || tail[end - 1] != 0xD9) {
+      return fail("JPEG truncated: it does not end with the end-of-image marker FFD9");
+    }
+  }
   // Walk the JPEG marker segments up to the first SOFn.
-  std::uintmax_t offset = 2;
+  std::uint64_t offset = 2;
   for (int segment = 0; segment < 4096; ++segment) {
     unsigned char marker[4];
-    in.clear();
-    in.seekg(static_cast<std::streamoff>(offset));
-    in.read(reinterpret_cast<char*>(marker), 2);
-    if (in.gcount() != 2) return fail("JPEG ends before a SOF marker");
+    if (!read(offset, marker, 2)) return fail("JPEG ends before a SOF marker");
     if (marker[0] != 0xFF) return fail("JPEG marker expected at byte " + std::to_string(offset));
     if (marker[1] == 0xFF) {  // fill byte
       offset += 1;
@@ -310,16 +341,14 @@ std::optional<ImageSize> ReadImageHeaderSize(const fs::path& path, std::string* 
       continue;
     }
     if (m == 0xD9 || m == 0xDA) return fail("JPEG reaches scan data or EOI before a SOF marker");
-    in.read(reinterpret_cast<char*>(marker + 2), 2);
-    if (in.gcount() != 2) return fail("JPEG segment length truncated");
+    if (!read(offset + 2, marker + 2, 2)) return fail("JPEG segment length truncated");
     const std::uint32_t length = BigEndian(marker + 2, 2);
     if (length < 2 || offset + 2 + length > file_size) return fail("JPEG segment length beyond the file");
     const bool is_sof = m >= 0xC0 && m <= 0xCF && m != 0xC4 && m != 0xC8 && m != 0xCC;
     if (is_sof) {
       unsigned char sof[5];
       if (length < 7) return fail("JPEG SOF segment too short");
-      in.read(reinterpret_cast<char*>(sof), 5);
-      if (in.gcount() != 5) return fail("JPEG SOF truncated");
+      if (!read(offset + 4, sof, 5)) return fail("JPEG SOF truncated");
       const std::uint32_t h = BigEndian(sof + 1, 2), w = BigEndian(sof + 3, 2);
       if (w == 0 || h == 0) return fail("JPEG SOF with zero width or height (DNL not supported)");
       return ImageSize{static_cast<int>(w), static_cast<int>(h)};
@@ -360,7 +389,10 @@ ValidationReport ValidateGtaClip(const fs::path& dir) {
   return report;
 }
 
-ValidationReport ValidateGtaDataset(const fs::path& root) {
+namespace {
+
+// The manifest's issues, and the clip ids to check once each.
+ValidationReport CheckDatasetManifest(const fs::path& root, std::vector<std::string>* clips) {
   ValidationReport report;
   Issues issues(report);
   GtaDatasetManifest manifest;
@@ -376,6 +408,22 @@ ValidationReport ValidateGtaDataset(const fs::path& root) {
       issues.Error(root / "dataset.json", 0, -1, "clip '" + id + "' listed twice");
       continue;
     }
+    clips->push_back(id);
+  }
+  return report;
+}
+
+}  // namespace
+
+ValidationReport ValidateGtaDatasetManifest(const fs::path& root) {
+  std::vector<std::string> clips;
+  return CheckDatasetManifest(root, &clips);
+}
+
+ValidationReport ValidateGtaDataset(const fs::path& root) {
+  std::vector<std::string> clips;
+  ValidationReport report = CheckDatasetManifest(root, &clips);
+  for (const std::string& id : clips) {
     ValidationReport clip_report = ValidateGtaClip(GtaClipDir(root, id));
     report.issues.insert(report.issues.end(), clip_report.issues.begin(), clip_report.issues.end());
   }

@@ -42,13 +42,19 @@ struct ValidationReport {
 // Validates clip.json, frames.csv and the images of the clip folder `dir`.
 // Never throws for bad data: every problem is an issue.
 ValidationReport ValidateGtaClip(const std::filesystem::path& dir);
+// dataset.json alone: readable, and no clip listed twice.
+ValidationReport ValidateGtaDatasetManifest(const std::filesystem::path& root);
 // dataset.json and every clip it lists.
 ValidationReport ValidateGtaDataset(const std::filesystem::path& root);
 
 // Width and height from a JPEG (SOFn marker) or PNG (IHDR) header, without
 // decoding. Reads at most the markers before the first SOF (bounded by the
-// file size and 4096 segments). nullopt for other formats or a truncated or
-// malformed header; `why` says which.
+// file size and 4096 segments), and the file's last bytes: a JPEG must end
+// with its EOI marker, a PNG with its IEND chunk, so that a truncated file
+// (whose header is intact and which libjpeg decodes with grey rows) is
+// caught. The file is opened by the rule of util/input_file.h (regular files
+// only). nullopt for other formats, a truncated or malformed file, or a file
+// that cannot be opened; `why` says which.
 struct ImageSize {
   int width = 0;
   int height = 0;

@@ -11,8 +11,8 @@ find_package(simdjson REQUIRED)
 vo_bench_add_library(vo_loaders
   SRCS
     sequence.cc
-    dataset_paths.cc
     registry.cc
+    image_file.cc
     arrow_ipc.cc
     argoverse2.cc
     calib_parsers.cc

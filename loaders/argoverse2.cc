@@ -10,7 +10,8 @@
 #include <Eigen/Geometry>
 
 #include "loaders/arrow_ipc.h"
-#include "loaders/dataset_paths.h"
+#include "util/finite_number.h"
+#include "util/input_file.h"
 #include "util/input_error.h"
 
 namespace vo {
@@ -60,6 +61,13 @@ StampedPose PoseRow(const ArrowTable& table, std::size_t row) {
                      std::to_string(qz) + ") with norm " + std::to_string(norm) +
                      ", translation finite: " + (t.allFinite() ? "yes" : "no") +
                      "; expected a unit quaternion and a finite translation");
+  }
+  for (int k = 0; k < 3; ++k) {
+    const std::string why = PositionViolation(t[k]);
+    if (!why.empty()) {
+      throw InputError(table.source + ": row " + std::to_string(row) + ": " + (k == 0 ? "tx_m" : k == 1 ? "ty_m" : "tz_m") +
+                       ": " + why);
+    }
   }
   return {0, q.normalized(), t};
 }

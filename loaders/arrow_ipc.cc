@@ -4,7 +4,7 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
-#include <fstream>
+#include <new>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -13,6 +13,7 @@
 #include <zstd.h>
 
 #include "util/input_error.h"
+#include "util/input_file.h"
 
 // Layout references: Arrow columnar format ("IPC File Format", "Encapsulated
 // message format", "Compression"), format/{File,Message,Schema}.fbs for the
@@ -256,19 +257,62 @@ struct Block {
   std::int64_t body_length = 0;
 };
 
+// Where the bytes come from: a span in memory (ReadFeatherBuffer, the fuzzer)
+// or a file read by offset (ReadFeather), so that a file's footer is checked
+// before its body is read, and only the buffers that are decoded are read, one
+// at a time: memory follows what is decoded, never the file's size.
+class ByteSource {
+ public:
+  virtual ~ByteSource() = default;
+  virtual std::uint64_t size() const = 0;
+  // Bytes [offset, offset + count), which the caller has checked lie inside
+  // size(); `storage` holds them when they had to be read.
+  virtual std::span<const std::uint8_t> Read(std::uint64_t offset, std::size_t count,
+                                             std::vector<std::uint8_t>& storage) const = 0;
+};
+
+class MemorySource final : public ByteSource {
+ public:
+  explicit MemorySource(std::span<const std::uint8_t> bytes) : bytes_(bytes) {}
+  std::uint64_t size() const override { return bytes_.size(); }
+  std::span<const std::uint8_t> Read(std::uint64_t offset, std::size_t count,
+                                     std::vector<std::uint8_t>&) const override {
+    return bytes_.subspan(static_cast<std::size_t>(offset), count);
+  }
+
+ private:
+  std::span<const std::uint8_t> bytes_;
+};
+
+class FileSource final : public ByteSource {
+ public:
+  explicit FileSource(ReadableFile file) : file_(std::move(file)) {}
+  std::uint64_t size() const override { return file_.size(); }
+  std::span<const std::uint8_t> Read(std::uint64_t offset, std::size_t count,
+                                     std::vector<std::uint8_t>& storage) const override {
+    storage.resize(count);
+    file_.ReadAt(offset, storage.data(), count);
+    return storage;
+  }
+
+ private:
+  ReadableFile file_;
+};
+
 struct BatchMeta {
   std::int64_t length = 0;
   std::vector<std::pair<std::int64_t, std::int64_t>> nodes;    // length, null_count
   std::vector<std::pair<std::int64_t, std::int64_t>> buffers;  // offset, length (relative to the body)
   int codec = -1;                                              // -1 none, 0 LZ4_FRAME, 1 ZSTD
-  std::span<const std::uint8_t> body;
+  const ByteSource* source = nullptr;
+  std::uint64_t body_offset = 0;  // in the source
   std::string context;
 };
 
 std::size_t BuffersPerField(Type type) { return (type == Type::kUtf8 || type == Type::kLargeUtf8) ? 3 : 2; }
 
-BatchMeta ParseRecordBatch(std::span<const std::uint8_t> file, std::size_t data_end, const Block& block,
-                           std::size_t index, const std::vector<FieldSpec>& fields, const std::string& source) {
+BatchMeta ParseRecordBatch(const ByteSource& bytes, std::size_t data_end, const Block& block, std::size_t index,
+                           const std::vector<FieldSpec>& fields, const std::string& source) {
   BatchMeta meta;
   meta.context = source + ": record batch " + std::to_string(index);
   const std::int64_t end = static_cast<std::int64_t>(data_end);
@@ -280,19 +324,22 @@ BatchMeta ParseRecordBatch(std::span<const std::uint8_t> file, std::size_t data_
   }
   const auto start = static_cast<std::size_t>(block.offset);
   const auto metadata_length = static_cast<std::size_t>(block.metadata_length);
+  // The block's metadata, relative positions from here on.
+  std::vector<std::uint8_t> storage;
+  const std::span<const std::uint8_t> metadata = bytes.Read(start, metadata_length, storage);
   // Encapsulated message: 0xFFFFFFFF, int32 flatbuffer size, flatbuffer; streams
   // before Arrow 0.15 omit the continuation marker.
-  std::size_t fb_start = start + 4;
-  std::int32_t fb_size = Load<std::int32_t>(file.data() + start);
-  if (Load<std::uint32_t>(file.data() + start) == 0xFFFFFFFFu) {
-    fb_start = start + 8;
-    fb_size = Load<std::int32_t>(file.data() + start + 4);
+  std::size_t fb_start = 4;
+  std::int32_t fb_size = Load<std::int32_t>(metadata.data());
+  if (Load<std::uint32_t>(metadata.data()) == 0xFFFFFFFFu) {
+    fb_start = 8;
+    fb_size = Load<std::int32_t>(metadata.data() + 4);
   }
-  if (fb_size <= 0 || static_cast<std::size_t>(fb_size) > start + metadata_length - fb_start) {
+  if (fb_size <= 0 || static_cast<std::size_t>(fb_size) > metadata_length - fb_start) {
     Fail(meta.context, "message metadata size " + std::to_string(fb_size) + " does not fit the block's " +
                            std::to_string(metadata_length) + " metadata bytes");
   }
-  const FlatBuffer fb(file.subspan(fb_start, static_cast<std::size_t>(fb_size)), meta.context + " metadata");
+  const FlatBuffer fb(metadata.subspan(fb_start, static_cast<std::size_t>(fb_size)), meta.context + " metadata");
   const FbTable message = fb.Root();
   const auto header_type = message.Scalar<std::uint8_t>(1, 0);
   if (header_type != 3) {
@@ -304,7 +351,8 @@ BatchMeta ParseRecordBatch(std::span<const std::uint8_t> file, std::size_t data_
   }
   const std::optional<FbTable> batch = message.Table(2);
   if (!batch) Fail(meta.context, "RecordBatch header missing");
-  meta.body = file.subspan(start + metadata_length, static_cast<std::size_t>(block.body_length));
+  meta.source = &bytes;
+  meta.body_offset = start + metadata_length;
 
   meta.length = batch->Scalar<std::int64_t>(0, 0);
   if (meta.length < 0 || meta.length > kArrowMaxCells) {
@@ -445,10 +493,15 @@ class BufferReader {
 
   std::span<const std::uint8_t> Get(std::size_t index, const std::string& column, const char* role) {
     const auto [offset, length] = meta_.buffers[index];
-    const std::span<const std::uint8_t> raw =
-        meta_.body.subspan(static_cast<std::size_t>(offset), static_cast<std::size_t>(length));
-    if (meta_.codec < 0 || raw.empty()) return raw;
     const std::string context = meta_.context + ", column '" + column + "', " + role + " buffer";
+    // Raw buffers are bounded like decompressed ones: they are read into memory.
+    if (length > kArrowMaxDecompressedBuffer) {
+      Fail(context, std::to_string(length) + " bytes; expected at most " + std::to_string(kArrowMaxDecompressedBuffer));
+    }
+    storage_.emplace_back();
+    const std::span<const std::uint8_t> raw = meta_.source->Read(
+        meta_.body_offset + static_cast<std::uint64_t>(offset), static_cast<std::size_t>(length), storage_.back());
+    if (meta_.codec < 0 || raw.empty()) return raw;
     if (raw.size() < 8) Fail(context, std::to_string(raw.size()) + " bytes; a compressed buffer needs an 8-byte length");
     const auto declared = Load<std::int64_t>(raw.data());
     if (declared == -1) return raw.subspan(8);
@@ -719,27 +772,39 @@ const std::vector<std::string>& ArrowTable::StringColumn(std::string_view name) 
   return TypedColumn(*this, name, [](const ArrowColumn& c) { return c.is_string(); }, "utf8 or large_utf8").strings;
 }
 
-ArrowTable ReadFeatherBuffer(std::span<const std::uint8_t> bytes, const std::string& name_for_errors) {
-  const std::string& source = name_for_errors;
+namespace {
+
+ArrowTable ReadArrowTable(const ByteSource& bytes, const std::string& source) {
   static constexpr char kMagic[] = {'A', 'R', 'R', 'O', 'W', '1'};
-  if (bytes.size() >= 4 && std::memcmp(bytes.data(), "FEA1", 4) == 0) {
+  const std::uint64_t file_size = bytes.size();
+  std::vector<std::uint8_t> head_storage, tail_storage, footer_storage;
+  const std::span<const std::uint8_t> head =
+      bytes.Read(0, static_cast<std::size_t>(std::min<std::uint64_t>(file_size, 6)), head_storage);
+  if (head.size() >= 4 && std::memcmp(head.data(), "FEA1", 4) == 0) {
     Fail(source, "Feather V1 file (magic FEA1); expected a Feather V2 / Arrow IPC file (magic ARROW1)");
   }
-  if (bytes.size() < 6 || std::memcmp(bytes.data(), kMagic, 6) != 0) {
+  if (head.size() < 6 || std::memcmp(head.data(), kMagic, 6) != 0) {
     Fail(source, "not an Arrow IPC file: it does not start with the magic ARROW1");
   }
   // "ARROW1" + 2 padding bytes + at least one message + footer + int32 size + "ARROW1".
-  if (bytes.size() < 8 + 4 + 6 || std::memcmp(bytes.data() + bytes.size() - 6, kMagic, 6) != 0) {
-    Fail(source, "truncated Arrow IPC file (" + std::to_string(bytes.size()) +
+  if (file_size < 8 + 4 + 6) {
+    Fail(source, "truncated Arrow IPC file (" + std::to_string(file_size) +
                      " bytes): it does not end with the footer and the magic ARROW1");
   }
-  const std::size_t footer_end = bytes.size() - 10;
-  const auto footer_length = Load<std::int32_t>(bytes.data() + footer_end);
+  const std::span<const std::uint8_t> tail = bytes.Read(file_size - 10, 10, tail_storage);
+  if (std::memcmp(tail.data() + 4, kMagic, 6) != 0) {
+    Fail(source, "truncated Arrow IPC file (" + std::to_string(file_size) +
+                     " bytes): it does not end with the footer and the magic ARROW1");
+  }
+  if (file_size > std::numeric_limits<std::size_t>::max() / 2) Fail(source, "file too large");
+  const auto footer_end = static_cast<std::size_t>(file_size - 10);
+  const auto footer_length = Load<std::int32_t>(tail.data());
   if (footer_length <= 0 || static_cast<std::size_t>(footer_length) > footer_end - 8) {
     Fail(source, "footer length " + std::to_string(footer_length) + "; expected 1.." + std::to_string(footer_end - 8));
   }
   const std::size_t footer_start = footer_end - static_cast<std::size_t>(footer_length);
-  const FlatBuffer footer_fb(bytes.subspan(footer_start, static_cast<std::size_t>(footer_length)), source + ": footer");
+  const FlatBuffer footer_fb(bytes.Read(footer_start, static_cast<std::size_t>(footer_length), footer_storage),
+                             source + ": footer");
   const FbTable footer = footer_fb.Root();
   // MetadataVersion: V4 = 3 (Arrow 0.8+), V5 = 4 (Arrow 1.0+).
   const auto version = footer.Scalar<std::int16_t>(0, 0);
@@ -795,19 +860,18 @@ ArrowTable ReadFeatherBuffer(std::span<const std::uint8_t> bytes, const std::str
   return table;
 }
 
+}  // namespace
+
+ArrowTable ReadFeatherBuffer(std::span<const std::uint8_t> bytes, const std::string& name_for_errors) {
+  return ReadArrowTable(MemorySource(bytes), name_for_errors);
+}
+
 ArrowTable ReadFeather(const std::filesystem::path& path) {
-  std::error_code ec;
-  const std::uintmax_t size = std::filesystem::file_size(path, ec);
-  if (ec) throw InputError(path.string() + ": cannot read (" + ec.message() + ")");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string() + ": cannot open for reading");
-  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(size));
-  in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-  if (in.gcount() != static_cast<std::streamsize>(bytes.size())) {
-    throw InputError(path.string() + ": read " + std::to_string(in.gcount()) + " of " + std::to_string(size) +
-                     " bytes");
+  try {
+    return ReadArrowTable(FileSource(ReadableFile::Open(path, "an Arrow IPC (Feather V2) file")), path.string());
+  } catch (const std::bad_alloc&) {
+    throw InputError(path.string() + ": not enough memory to decode the table; expected a table this machine can hold");
   }
-  return ReadFeatherBuffer(bytes, path.string());
 }
 
 }  // namespace vo

@@ -2,10 +2,11 @@
 
 #include <charconv>
 #include <cmath>
-#include <fstream>
 #include <sstream>
 
+#include "util/finite_number.h"
 #include "util/input_error.h"
+#include "util/input_file.h"
 
 namespace vo {
 namespace {
@@ -73,6 +74,10 @@ std::vector<double> KittiCalibFile::Numbers(const std::string& key, std::size_t 
                        "'" + token + "' in " + key + " is not a finite number; expected " + std::to_string(count) +
                            " numbers (" + shape + ")");
     }
+    // Focal lengths, principal points, fx * baseline and translations: the
+    // bound on positions covers them all with room to spare.
+    const std::string why = FiniteRuleViolation(*value, kMaxAbsPositionM, "the bound on calibration numbers");
+    if (!why.empty()) throw InputError(path, entry->line, key + ": " + why);
     values.push_back(*value);
   }
   return values;
@@ -102,15 +107,8 @@ Eigen::Vector3d KittiCalibFile::Vector3(const std::string& key) const {
 }
 
 KittiCalibFile ReadKittiCalibFile(const std::filesystem::path& path) {
-  std::error_code ec;
-  const std::uintmax_t size = std::filesystem::file_size(path, ec);
-  if (ec) throw InputError(path.string() + ": cannot read (" + ec.message() + "); expected a KITTI calibration file");
-  if (size > kMaxCalibBytes) {
-    throw InputError(path.string() + ": " + std::to_string(size) +
-                     " bytes; expected a KITTI calibration file of at most 1 MiB");
-  }
-  std::ifstream in(path);
-  if (!in) throw InputError(path.string() + ": cannot open; expected a KITTI calibration file");
+  const std::string text = ReadWholeFile(path, kMaxCalibBytes, "a KITTI calibration file");
+  std::istringstream in{std::string(WithoutUtf8Bom(text))};
   KittiCalibFile file;
   file.path = path.string();
   std::string line;

@@ -1,11 +1,10 @@
 #include "loaders/gta.h"
 
 #include <algorithm>
-#include <fstream>
 
 #include "gta_capture_format/capture_io.h"
 #include "gta_capture_format/conventions.h"
-#include "loaders/dataset_paths.h"
+#include "util/input_file.h"
 #include "util/input_error.h"
 
 namespace vo {
@@ -114,10 +113,12 @@ bool DetectGta(const fs::path& root) {
   std::error_code ec;
   const fs::path path = root / "dataset.json";
   if (!fs::is_regular_file(path, ec)) return false;
-  std::ifstream in(path, std::ios::binary);
   std::string head(4096, '\0');
-  in.read(head.data(), static_cast<std::streamsize>(head.size()));
-  head.resize(static_cast<std::size_t>(in.gcount()));
+  try {
+    head.resize(ReadableFile::Open(path).ReadSomeAt(0, head.data(), head.size()));
+  } catch (const InputError&) {
+    return false;
+  }
   return head.find(std::string("\"") + kGtaFormatName + "\"") != std::string::npos;
 }
 

@@ -11,9 +11,11 @@
 #include <cerrno>
 #include <cstring>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "util/input_error.h"
+#include "util/input_file.h"
 
 namespace vo::json_rows {
 namespace {
@@ -22,18 +24,15 @@ namespace od = simdjson::ondemand;
 
 bool IsSpace(char c) { return c == ' ' || c == '\n' || c == '\r' || c == '\t'; }
 
+// A table opened by the file rule (regular files only: a FIFO is refused,
+// never read from), read sequentially.
 class File {
  public:
-  explicit File(const std::filesystem::path& path) : fd_(::open(path.c_str(), O_RDONLY | O_CLOEXEC)) {}
-  ~File() {
-    if (fd_ >= 0) ::close(fd_);
-  }
-  File(const File&) = delete;
-  File& operator=(const File&) = delete;
-  int fd() const { return fd_; }
+  explicit File(const std::filesystem::path& path) : file_(ReadableFile::Open(path, "a JSON table")) {}
+  int fd() const { return file_.fd(); }
 
  private:
-  int fd_;
+  ReadableFile file_;
 };
 
 // Reads up to `size` bytes; returns the count (0 at end of file), -1 on error.
@@ -134,8 +133,13 @@ void RowContext::Fail(const std::string& what) const {
 }
 
 std::size_t LineOfOffset(const std::filesystem::path& file, std::uint64_t byte_offset) {
-  File f(file);
-  if (f.fd() < 0) return 0;
+  std::optional<File> opened;
+  try {
+    opened.emplace(file);
+  } catch (const InputError&) {
+    return 0;  // the error being reported names the file; no line then
+  }
+  const File& f = *opened;
   std::vector<char> block(std::size_t{1} << 20);
   std::uint64_t done = 0;
   std::size_t line = 1;
@@ -150,10 +154,7 @@ std::size_t LineOfOffset(const std::filesystem::path& file, std::uint64_t byte_o
 }
 
 void ForEachRow(const std::filesystem::path& file, const RowCallback& callback, std::size_t block_bytes) {
-  File f(file);
-  if (f.fd() < 0) {
-    throw InputError(file.string() + ": cannot open (" + std::strerror(errno) + "); expected a readable JSON table");
-  }
+  const File f(file);
   ::posix_fadvise(f.fd(), 0, 0, POSIX_FADV_SEQUENTIAL);
   const auto fail_at = [&](std::uint64_t offset, const std::string& what) {
     throw InputError(file.string(), LineOfOffset(file, offset), what);
@@ -183,6 +184,8 @@ void ForEachRow(const std::filesystem::path& file, const RowCallback& callback, 
     char* data = buffer.get();
     const std::size_t end = 1 + size;
     std::size_t p = 1;
+    // A UTF-8 byte order mark before the '[' is skipped, as every text reader does.
+    if (phase == Phase::kStart && base == 0 && size >= 3 && std::memcmp(data + 1, "\xEF\xBB\xBF", 3) == 0) p += 3;
     std::size_t carry_from = end;  // first byte to keep for the next round
     starts.clear();
     offsets.clear();

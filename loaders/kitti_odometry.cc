@@ -3,12 +3,12 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <limits>
 #include <sstream>
 
 #include "loaders/calib_parsers.h"
 #include "util/input_error.h"
+#include "util/input_file.h"
 #include "metrics/trajectory_io.h"
 
 namespace vo {
@@ -49,8 +49,20 @@ long long NumberedFileIndex(const std::string& name, std::size_t digits, const s
   return index;
 }
 
-std::size_t CountNonEmptyLines(const fs::path& path) {
-  std::ifstream in(path);
+// times.txt of the longest KITTI sequence (00, 4541 frames) is 60 KB.
+constexpr std::uint64_t kMaxTimesBytes = std::uint64_t{256} << 20;
+constexpr const char* kTimesWhat = "times.txt, one time in seconds per line";
+
+// The number of frames a listing shows; 0 (unknown) when times.txt cannot be
+// read: LoadSequence then says why.
+std::size_t CountNonEmptyLines(const fs::path& root, const fs::path& path) {
+  std::string text;
+  try {
+    text = ReadWholeFile(RequireInsideRoot(root, path), kMaxTimesBytes, kTimesWhat);
+  } catch (const InputError&) {
+    return 0;
+  }
+  std::istringstream in(text);
   std::size_t count = 0;
   std::string line;
   while (std::getline(in, line)) {
@@ -63,8 +75,7 @@ std::vector<ConditionTag> KittiTags() { return KittiKarlsruheTags("KITTI odometr
 
 // times.txt with each line's text kept for Frame::source_time.
 std::vector<std::int64_t> ReadTimesWithText(const fs::path& path, std::vector<std::string>* source_times) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path.string() + ": cannot open; expected times.txt, one time in seconds per line");
+  std::istringstream in{std::string(WithoutUtf8Bom(ReadWholeFile(path, kMaxTimesBytes, kTimesWhat)))};
   std::vector<std::int64_t> t_ns;
   std::string line;
   std::size_t line_number = 0;
@@ -89,12 +100,11 @@ std::vector<std::int64_t> ReadTimesWithText(const fs::path& path, std::vector<st
 }  // namespace
 
 ImageSize ReadPngSize(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string() + ": cannot open; expected a PNG image");
+  const ReadableFile file = ReadableFile::Open(path, "a PNG image");
   unsigned char header[24] = {};
-  in.read(reinterpret_cast<char*>(header), sizeof(header));
+  const std::size_t got = file.ReadSomeAt(0, header, sizeof(header));
   static constexpr unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  if (in.gcount() != static_cast<std::streamsize>(sizeof(header)) ||
+  if (got != sizeof(header) ||
       !std::equal(std::begin(kSignature), std::end(kSignature), header)) {
     throw InputError(path.string() + ": no PNG signature; expected a PNG image");
   }
@@ -176,7 +186,7 @@ std::vector<SequenceInfo> KittiOdometryLoader::ListSequences() const {
     SequenceInfo info;
     info.id = id;
     info.split = number <= kLastTrainSequence ? "train" : "test";
-    info.frames = CountNonEmptyLines(dir / "times.txt");
+    info.frames = CountNonEmptyLines(root_, dir / "times.txt");
     info.has_gt = number <= kLastTrainSequence && fs::is_regular_file(root_ / "poses" / (id + ".txt"), ec);
     info.tags = KittiTags();
     infos.push_back(std::move(info));
@@ -192,7 +202,7 @@ Sequence KittiOdometryLoader::LoadSequence(const std::string& id) const {
   if (!fs::is_directory(dir, ec)) {
     throw InputError(dir.string() + ": not a directory; expected KITTI odometry sequence " + id);
   }
-  const KittiOdometryCalib calib = ReadKittiOdometryCalib(dir / "calib.txt");
+  const KittiOdometryCalib calib = ReadKittiOdometryCalib(RequireInsideRoot(root_, dir / "calib.txt"));
   std::string camera = camera_;
   std::string colour_fallback;
   if (prefer_colour_) {
@@ -215,7 +225,7 @@ Sequence KittiOdometryLoader::LoadSequence(const std::string& id) const {
   }
 
   std::vector<std::string> source_times;
-  const std::vector<std::int64_t> t_ns = ReadTimesWithText(dir / "times.txt", &source_times);
+  const std::vector<std::int64_t> t_ns = ReadTimesWithText(RequireInsideRoot(root_, dir / "times.txt"), &source_times);
   const std::size_t frame_count = t_ns.size();
   if (frame_count == 0) throw InputError((dir / "times.txt").string() + ": no times; expected one per frame");
 
@@ -224,7 +234,9 @@ Sequence KittiOdometryLoader::LoadSequence(const std::string& id) const {
     throw InputError(image_dir.string() + ": not a directory; expected the images of camera " + camera);
   }
   CheckNumberedFiles(image_dir, 6, ".png", frame_count, dir / "times.txt");
-  auto image_path = [&](std::size_t i) { return image_dir / NumberedFileName(i, 6, ".png"); };
+  // Resolved here, so that an image symlinked out of the root is refused
+  // before anything opens it.
+  auto image_path = [&](std::size_t i) { return RequireInsideRoot(root_, image_dir / NumberedFileName(i, 6, ".png")); };
 
   Sequence sequence;
   sequence.dataset = "kitti";
@@ -251,7 +263,7 @@ Sequence KittiOdometryLoader::LoadSequence(const std::string& id) const {
 
   const fs::path poses_path = root_ / "poses" / (id + ".txt");
   if (number <= kLastTrainSequence && fs::is_regular_file(poses_path, ec)) {
-    const Trajectory gt = ReadTrajectory(poses_path, TrajectoryFormat::kKitti);
+    const Trajectory gt = ReadTrajectory(RequireInsideRoot(root_, poses_path), TrajectoryFormat::kKitti);
     if (gt.size() != frame_count) {
       throw InputError(poses_path.string() + ": " + std::to_string(gt.size()) + " poses; expected " +
                        std::to_string(frame_count) + " (one per row of " + (dir / "times.txt").string() + ")");

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <fstream>
 #include <numbers>
 #include <sstream>
 
@@ -12,7 +11,9 @@
 
 #include "loaders/calib_parsers.h"
 #include "loaders/kitti_odometry.h"
+#include "util/finite_number.h"
 #include "util/input_error.h"
+#include "util/input_file.h"
 
 namespace vo {
 namespace {
@@ -20,6 +21,8 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr std::uintmax_t kMaxOxtsPacketBytes = 64 * 1024;
+// A drive's timestamps.txt: 30 bytes a frame; the longest raw drive has ~5000.
+constexpr std::uint64_t kMaxTimestampsBytes = std::uint64_t{256} << 20;
 
 bool IsDigits(std::string_view text) {
   if (text.empty()) return false;
@@ -55,8 +58,8 @@ std::vector<ConditionTag> KittiRawTags() { return KittiKarlsruheTags("KITTI raw 
 
 // timestamps.txt: one wall-clock string per line.
 std::vector<std::int64_t> ReadTimestamps(const fs::path& path, std::vector<std::string>* texts) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path.string() + ": cannot open; expected timestamps 'YYYY-MM-DD HH:MM:SS.fffffffff'");
+  std::istringstream in{std::string(WithoutUtf8Bom(
+      ReadWholeFile(path, kMaxTimestampsBytes, "timestamps 'YYYY-MM-DD HH:MM:SS.fffffffff', one per line")))};
   std::vector<std::int64_t> t_ns;
   std::string line;
   std::size_t line_number = 0;
@@ -125,13 +128,8 @@ std::optional<std::int64_t> ParseKittiRawTimestamp(std::string_view text) {
 }
 
 OxtsPacket ReadOxtsPacket(const fs::path& path) {
-  std::error_code ec;
-  const std::uintmax_t size = fs::file_size(path, ec);
-  if (ec) throw InputError(path.string() + ": cannot read (" + ec.message() + "); expected an OXTS packet");
-  if (size > kMaxOxtsPacketBytes) {
-    throw InputError(path.string() + ": " + std::to_string(size) + " bytes; expected one line of 30 numbers");
-  }
-  std::ifstream in(path);
+  std::istringstream in{std::string(
+      WithoutUtf8Bom(ReadWholeFile(path, kMaxOxtsPacketBytes, "an OXTS packet, one line of 30 numbers")))};
   std::string line;
   std::size_t line_number = 0;
   std::vector<double> values;
@@ -159,10 +157,11 @@ OxtsPacket ReadOxtsPacket(const fs::path& path) {
   }
   if (values.empty()) throw InputError(path.string() + ": empty; expected one line of 30 OXTS numbers");
   OxtsPacket packet{values[0], values[1], values[2], values[3], values[4], values[5]};
-  if (std::abs(packet.lat) > 90 || std::abs(packet.lon) > 180) {
+  if (std::abs(packet.lat) > 90 || std::abs(packet.lon) > 180 || std::abs(packet.alt) > kMaxAbsPositionM) {
     throw InputError(path.string(), 1,
-                     "lat " + std::to_string(packet.lat) + ", lon " + std::to_string(packet.lon) +
-                         "; expected WGS84 degrees (|lat| <= 90, |lon| <= 180)");
+                     "lat " + std::to_string(packet.lat) + ", lon " + std::to_string(packet.lon) + ", alt " +
+                         NumberText(packet.alt) +
+                         "; expected WGS84 degrees (|lat| <= 90, |lon| <= 180) and |alt| <= 1e9 m");
   }
   return packet;
 }
@@ -271,14 +270,14 @@ Sequence KittiRawLoader::LoadSequence(const std::string& id) const {
   }
   const std::size_t camera_index = static_cast<std::size_t>(camera_.back() - '0');
 
-  const KittiRawCamToCam cam_to_cam = ReadKittiRawCamToCam(date_dir / "calib_cam_to_cam.txt");
+  const KittiRawCamToCam cam_to_cam = ReadKittiRawCamToCam(RequireInsideRoot(root_, date_dir / "calib_cam_to_cam.txt"));
   const std::optional<Matrix34d>& P = cam_to_cam.P_rect[camera_index];
   if (!P) {
     throw InputError(cam_to_cam.path + ": no P_rect_0" + std::to_string(camera_index) +
                      " line; expected the rectified projection of " + camera_);
   }
-  const Rigid3d velo_from_imu = ReadKittiRawRigid(date_dir / "calib_imu_to_velo.txt");
-  const Rigid3d cam0unrect_from_velo = ReadKittiRawRigid(date_dir / "calib_velo_to_cam.txt");
+  const Rigid3d velo_from_imu = ReadKittiRawRigid(RequireInsideRoot(root_, date_dir / "calib_imu_to_velo.txt"));
+  const Rigid3d cam0unrect_from_velo = ReadKittiRawRigid(RequireInsideRoot(root_, date_dir / "calib_velo_to_cam.txt"));
   // Every rectified camera shares R_rect_00; they differ by the translation in P_rect_0X.
   const Rigid3d camx_from_imu =
       CamiFromCam0(*P) * RotationOnly(*cam_to_cam.R_rect[0]) * cam0unrect_from_velo * velo_from_imu;
@@ -286,7 +285,7 @@ Sequence KittiRawLoader::LoadSequence(const std::string& id) const {
 
   const fs::path camera_dir = drive_dir / camera_;
   std::vector<std::string> source_times;
-  const std::vector<std::int64_t> t_ns = ReadTimestamps(camera_dir / "timestamps.txt", &source_times);
+  const std::vector<std::int64_t> t_ns = ReadTimestamps(RequireInsideRoot(root_, camera_dir / "timestamps.txt"), &source_times);
   const std::size_t frame_count = t_ns.size();
   const fs::path image_dir = camera_dir / "data";
   if (!fs::is_directory(image_dir, ec)) {
@@ -295,7 +294,7 @@ Sequence KittiRawLoader::LoadSequence(const std::string& id) const {
   CheckNumberedFiles(image_dir, 10, ".png", frame_count, camera_dir / "timestamps.txt");
 
   const fs::path oxts_dir = drive_dir / "oxts";
-  const std::vector<std::int64_t> oxts_t_ns = ReadTimestamps(oxts_dir / "timestamps.txt", nullptr);
+  const std::vector<std::int64_t> oxts_t_ns = ReadTimestamps(RequireInsideRoot(root_, oxts_dir / "timestamps.txt"), nullptr);
   if (oxts_t_ns.size() != frame_count) {
     throw InputError((oxts_dir / "timestamps.txt").string() + ": " + std::to_string(oxts_t_ns.size()) +
                      " packets; expected " + std::to_string(frame_count) + ", one per image of " +
@@ -305,7 +304,7 @@ Sequence KittiRawLoader::LoadSequence(const std::string& id) const {
   std::vector<OxtsPacket> packets;
   packets.reserve(frame_count);
   for (std::size_t i = 0; i < frame_count; ++i) {
-    packets.push_back(ReadOxtsPacket(oxts_dir / "data" / NumberedFileName(i, 10, ".txt")));
+    packets.push_back(ReadOxtsPacket(RequireInsideRoot(root_, oxts_dir / "data" / NumberedFileName(i, 10, ".txt"))));
   }
   const std::vector<Rigid3d> enu_from_imu = OxtsToImuPoses(packets, position_);
 
@@ -313,7 +312,7 @@ Sequence KittiRawLoader::LoadSequence(const std::string& id) const {
   sequence.dataset = "kitti_raw";
   sequence.id = id;
   sequence.split = "raw";
-  const ImageSize size = ReadPngSize(image_dir / NumberedFileName(0, 10, ".png"));
+  const ImageSize size = ReadPngSize(RequireInsideRoot(root_, image_dir / NumberedFileName(0, 10, ".png")));
   sequence.camera = CameraFromProjection(*P, size.width, size.height);
   sequence.tags = KittiRawTags();
   sequence.has_gt = true;
@@ -334,7 +333,7 @@ Sequence KittiRawLoader::LoadSequence(const std::string& id) const {
     frame.index = static_cast<std::int64_t>(i);
     frame.t_ns = t_ns[i];
     frame.source_time = source_times[i];
-    frame.image_path = (image_dir / NumberedFileName(i, 10, ".png")).string();
+    frame.image_path = RequireInsideRoot(root_, image_dir / NumberedFileName(i, 10, ".png")).string();
     frame.T_world_cam = world_from_enu * enu_from_imu[i] * imu_from_camx;
   }
   return sequence;

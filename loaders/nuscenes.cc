@@ -12,7 +12,8 @@
 #include <Eigen/Geometry>
 
 #include "loaders/condition_phrases.h"
-#include "loaders/dataset_paths.h"
+#include "util/finite_number.h"
+#include "util/input_file.h"
 #include "loaders/json_rows.h"
 #include "loaders/nuscenes_tokens.h"
 #include "util/input_error.h"
@@ -103,12 +104,14 @@ void CheckRotation(const double* q, const RowContext& context, const std::string
   }
 }
 
-void CheckFinite(const double* x, std::size_t n, const RowContext& context, const std::string& table,
-                 const std::string& token, std::string_view field) {
+// A translation: finite and within the physical bound on positions.
+void CheckPosition(const double* x, std::size_t n, const RowContext& context, const std::string& table,
+                   const std::string& token, std::string_view field) {
   for (std::size_t i = 0; i < n; ++i) {
-    if (!std::isfinite(x[i])) {
-      context.Fail("table " + table + ", token " + token + ": field '" + std::string(field) +
-                   "' is not finite; expected finite numbers");
+    const std::string why = PositionViolation(x[i]);
+    if (!why.empty()) {
+      context.Fail("table " + table + ", token " + token + ": field '" + std::string(field) + "' [" +
+                   std::to_string(i) + "]: " + why);
     }
   }
 }
@@ -145,10 +148,10 @@ std::string CacheFileName(const fs::path& tables_dir) {
   return "nuscenes-" + base + "-" + hex + ".bin";
 }
 
-std::vector<ni::SourceStamp> StampSources(const fs::path& tables_dir) {
+std::vector<ni::SourceStamp> StampSources(const fs::path& root, const fs::path& tables_dir) {
   std::vector<ni::SourceStamp> stamps;
   for (const char* table : kTables) {
-    const fs::path file = tables_dir / table;
+    const fs::path file = RequireInsideRoot(root, tables_dir / table);
     struct stat st;
     if (::stat(file.c_str(), &st) != 0) {
       throw InputError(file.string() + ": cannot stat (" + std::strerror(errno) + "); expected the nuScenes table");
@@ -157,6 +160,7 @@ std::vector<ni::SourceStamp> StampSources(const fs::path& tables_dir) {
     stamp.name = table;
     stamp.size = static_cast<std::uint64_t>(st.st_size);
     stamp.mtime_ns = static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec;
+    stamp.content_hash = ni::ContentHash(file);
     stamps.push_back(stamp);
   }
   return stamps;
@@ -286,7 +290,7 @@ TokenMap<std::uint32_t> ParseCalibratedSensors(const fs::path& dir, const TokenM
       return;
     }
     calib.channel = sensor_it->second;
-    CheckFinite(calib.translation, 3, c, "calibrated_sensor", token_text, "translation");
+    CheckPosition(calib.translation, 3, c, "calibrated_sensor", token_text, "translation");
     CheckRotation(calib.rotation, c, "calibrated_sensor", token_text, "rotation");
     const double* K = calib.camera_intrinsic;
     if (!k_ok || k_rows != 3 || !(K[0] > 0) || !(K[4] > 0) || !std::isfinite(K[2]) || !std::isfinite(K[5])) {
@@ -531,7 +535,7 @@ void ParseEgoPoses(const fs::path& dir, const TokenMap<std::uint32_t>& row_of_eg
     fields.Require(seen, 0b111, c, std::string(token));
     const auto it = row_of_ego.find(ParseToken(token, c, "token"));
     if (it == row_of_ego.end()) return;
-    CheckFinite(t, 3, c, "ego_pose", std::string(token), "translation");
+    CheckPosition(t, 3, c, "ego_pose", std::string(token), "translation");
     CheckRotation(q, c, "ego_pose", std::string(token), "rotation");
     for (std::uint32_t i = it->second; i != kNone; i = built.rows[i].next_same_ego) {
       Row& r = built.rows[i];
@@ -719,7 +723,7 @@ NuScenesLoader::NuScenesLoader(const fs::path& root, const LoaderOptions& option
                                      "calibrated_sensor.json, sensor.json, log.json) in " +
                      (version != options.end() ? version->second : std::string("the root or v1.0-trainval/test/mini")));
   }
-  const std::vector<ni::SourceStamp> stamps = StampSources(tables_dir_);
+  const std::vector<ni::SourceStamp> stamps = StampSources(root_, tables_dir_);
 
   std::vector<fs::path> candidates;
   if (!cache_dir_.empty()) {

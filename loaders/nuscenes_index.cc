@@ -7,10 +7,10 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
-#include <random>
 
 #include "util/input_error.h"
+#include "util/input_file.h"
+#include "util/output_file.h"
 
 namespace vo::nuscenes_index {
 namespace {
@@ -18,7 +18,7 @@ namespace {
 constexpr char kMagic[8] = {'V', 'O', 'B', 'N', 'U', 'S', 'C', 'I'};
 constexpr std::uint32_t kByteOrderMark = 0x01020304;
 // Smallest encodings, used to bound counts before allocating.
-constexpr std::uint64_t kMinSourceBytes = 4 + 8 + 8;
+constexpr std::uint64_t kMinSourceBytes = 4 + 8 + 8 + 8;
 constexpr std::uint64_t kMinChannelBytes = 4;
 constexpr std::uint64_t kCalibBytes = 4 + 16 * 8;
 constexpr std::uint64_t kMinSceneBytes = 8 * 4 + 4;
@@ -86,20 +86,6 @@ bool ReadAt(int fd, std::uint64_t offset, char* out, std::size_t size) {
   return true;
 }
 
-class Fd {
- public:
-  explicit Fd(int fd) : fd_(fd) {}
-  ~Fd() {
-    if (fd_ >= 0) ::close(fd_);
-  }
-  Fd(const Fd&) = delete;
-  Fd& operator=(const Fd&) = delete;
-  int get() const { return fd_; }
-
- private:
-  int fd_;
-};
-
 std::string EncodeDirectory(const Directory& d) {
   std::string out;
   Put<std::uint32_t>(out, static_cast<std::uint32_t>(d.sources.size()));
@@ -111,6 +97,7 @@ std::string EncodeDirectory(const Directory& d) {
     PutString(out, s.name);
     Put(out, s.size);
     Put(out, s.mtime_ns);
+    Put(out, s.content_hash);
   }
   for (const std::string& c : d.channels) PutString(out, c);
   for (const Calib& c : d.calibs) {
@@ -153,6 +140,37 @@ std::uint64_t Checksum(const char* data, std::size_t size) {
   std::memcpy(&tail, data + i, size - i);
   h = (h ^ tail) * 0x9E3779B97F4A7C15ull;
   return h ^ (h >> 32);
+}
+
+std::uint64_t ContentHash(const std::filesystem::path& table) {
+  const ReadableFile file = ReadableFile::Open(table, "a nuScenes JSON table");
+  const std::uint64_t size = file.size();
+  // (offset, length) of the ranges hashed, in file order.
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> ranges;
+  if (size <= kFullHashBytes) {
+    ranges.emplace_back(0, size);
+  } else {
+    ranges.emplace_back(0, kEdgeHashBytes);
+    const std::uint64_t inner_begin = kEdgeHashBytes;
+    const std::uint64_t inner_span = size - 2 * kEdgeHashBytes - kChunkHashBytes;
+    for (std::size_t i = 0; i + 2 < kSampledChunks; ++i) {
+      ranges.emplace_back(inner_begin + inner_span * i / (kSampledChunks - 3), kChunkHashBytes);
+    }
+    ranges.emplace_back(size - kEdgeHashBytes, kEdgeHashBytes);
+  }
+  std::uint64_t h = Checksum(reinterpret_cast<const char*>(&size), sizeof(size));
+  std::string buffer;
+  for (const auto& [offset, length] : ranges) {
+    constexpr std::uint64_t kStep = std::uint64_t{4} << 20;
+    for (std::uint64_t done = 0; done < length; done += kStep) {
+      buffer.resize(static_cast<std::size_t>(std::min(kStep, length - done)));
+      file.ReadAt(offset + done, buffer.data(), buffer.size());
+      const std::uint64_t part = Checksum(buffer.data(), buffer.size());
+      h = (h ^ part) * 0x9E3779B97F4A7C15ull;
+      h ^= h >> 31;
+    }
+  }
+  return h;
 }
 
 void AppendFrame(const Frame& frame, std::string& out) {
@@ -215,24 +233,23 @@ std::string WriteIndex(const std::filesystem::path& path, Directory& directory,
                        const std::function<std::string(std::size_t)>& encode_block) {
   std::error_code ec;
   std::filesystem::create_directories(path.parent_path(), ec);
-  std::random_device random;
-  const std::filesystem::path temp = path.string() + ".tmp" + std::to_string(random());
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    if (!out) return "cannot create " + temp.string() + " (" + std::strerror(errno) + ")";
+  try {
+    AtomicFile out(path);
+    // The header goes first as a placeholder; its sizes and checksum are
+    // known once the blocks and the directory are written.
     std::string header(kHeaderBytes, '\0');
-    out.write(header.data(), static_cast<std::streamsize>(header.size()));
+    out.Write(header);
     std::uint64_t offset = kHeaderBytes;
     for (std::size_t i = 0; i < directory.blocks.size(); ++i) {
       const std::string bytes = encode_block(i);
       directory.blocks[i].offset = offset;
       directory.blocks[i].size = bytes.size();
       directory.blocks[i].checksum = Checksum(bytes.data(), bytes.size());
-      out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+      out.Write(bytes);
       offset += bytes.size();
     }
     const std::string dir = EncodeDirectory(directory);
-    out.write(dir.data(), static_cast<std::streamsize>(dir.size()));
+    out.Write(dir);
     header.clear();
     header.append(kMagic, sizeof(kMagic));
     Put(header, kFormatVersion);
@@ -241,32 +258,21 @@ std::string WriteIndex(const std::filesystem::path& path, Directory& directory,
     Put<std::uint64_t>(header, offset);
     Put<std::uint64_t>(header, dir.size());
     Put<std::uint64_t>(header, Checksum(dir.data(), dir.size()));
-    out.seekp(0);
-    out.write(header.data(), static_cast<std::streamsize>(header.size()));
-    out.flush();
-    if (!out) {
-      out.close();
-      std::filesystem::remove(temp, ec);
-      return "cannot write " + temp.string();
-    }
-  }
-  std::filesystem::rename(temp, path, ec);
-  if (ec) {
-    std::filesystem::remove(temp, ec);
-    return "cannot rename " + temp.string() + " to " + path.string();
+    if (std::fseek(out.stream(), 0, SEEK_SET) != 0) return path.string() + ": cannot write: " + std::strerror(errno);
+    out.Write(header);
+    out.Commit();
+  } catch (const InputError& e) {
+    return e.what();
   }
   return "";
 }
 
 Directory ReadDirectory(const std::filesystem::path& path) {
   const std::string origin = path.string();
-  Fd fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
-  if (fd.get() < 0) throw InputError(origin + ": cannot open (" + std::strerror(errno) + ")");
-  struct stat st;
-  if (::fstat(fd.get(), &st) != 0) throw InputError(origin + ": cannot stat");
-  const std::uint64_t file_size = static_cast<std::uint64_t>(st.st_size);
+  const ReadableFile file = ReadableFile::Open(path, "a vo-bench nuScenes index");
+  const std::uint64_t file_size = file.size();
   std::string header(kHeaderBytes, '\0');
-  if (file_size < kHeaderBytes || !ReadAt(fd.get(), 0, header.data(), header.size())) {
+  if (file_size < kHeaderBytes || !ReadAt(file.fd(), 0, header.data(), header.size())) {
     throw InputError(origin + ": " + std::to_string(file_size) + " bytes; expected at least the " +
                      std::to_string(kHeaderBytes) + "-byte header of a vo-bench nuScenes index");
   }
@@ -292,7 +298,7 @@ Directory ReadDirectory(const std::filesystem::path& path) {
                      std::to_string(file_size) + "; expected consistent sizes (truncated or corrupted index)");
   }
   std::string bytes(static_cast<std::size_t>(dir_size), '\0');
-  if (!ReadAt(fd.get(), dir_offset, bytes.data(), bytes.size())) throw InputError(origin + ": read error");
+  if (!ReadAt(file.fd(), dir_offset, bytes.data(), bytes.size())) throw InputError(origin + ": read error");
   if (Checksum(bytes.data(), bytes.size()) != dir_checksum) {
     throw InputError(origin + ": directory checksum mismatch; expected an intact index (corrupted)");
   }
@@ -316,6 +322,7 @@ Directory ReadDirectory(const std::filesystem::path& path) {
     s.name = std::string(r.GetString("source name"));
     s.size = r.Get<std::uint64_t>("source size");
     s.mtime_ns = r.Get<std::int64_t>("source mtime");
+    s.content_hash = r.Get<std::uint64_t>("source content hash");
   }
   d.channels.resize(n_channels);
   for (std::string& c : d.channels) c = std::string(r.GetString("channel"));
@@ -358,16 +365,13 @@ Directory ReadDirectory(const std::filesystem::path& path) {
 
 std::string ReadBlock(const std::filesystem::path& path, const Block& block) {
   const std::string origin = path.string();
-  Fd fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
-  if (fd.get() < 0) throw InputError(origin + ": cannot open (" + std::strerror(errno) + ")");
-  struct stat st;
-  if (::fstat(fd.get(), &st) != 0 || block.offset > static_cast<std::uint64_t>(st.st_size) ||
-      block.size > static_cast<std::uint64_t>(st.st_size) - block.offset) {
+  const ReadableFile file = ReadableFile::Open(path, "a vo-bench nuScenes index");
+  if (block.offset > file.size() || block.size > file.size() - block.offset) {
     throw InputError(origin + ": block at " + std::to_string(block.offset) + " +" + std::to_string(block.size) +
                      " lies outside the file; expected an intact index (changed since it was opened?)");
   }
   std::string bytes(static_cast<std::size_t>(block.size), '\0');
-  if (!ReadAt(fd.get(), block.offset, bytes.data(), bytes.size())) throw InputError(origin + ": read error");
+  if (!ReadAt(file.fd(), block.offset, bytes.data(), bytes.size())) throw InputError(origin + ": read error");
   if (Checksum(bytes.data(), bytes.size()) != block.checksum) {
     throw InputError(origin + ": checksum mismatch in the block at byte " + std::to_string(block.offset) +
                      "; expected an intact index (corrupted: delete it to rebuild)");

@@ -15,7 +15,7 @@
 //     timestamp text, filename
 //   directory:
 //     u32 counts: sources, channels, calibs, scenes, blocks (in that order, first 20 bytes)
-//     sources: string table file name, u64 size, i64 mtime (ns)
+//     sources: string table file name, u64 size, i64 mtime (ns), u64 content hash
 //     channels: string
 //     calibs: u32 channel, f64 translation[3], f64 rotation[4] (w,x,y,z), f64 camera_intrinsic[9]
 //     scenes: strings token, name, description, log_token, logfile, vehicle, date_captured,
@@ -32,17 +32,36 @@
 
 namespace vo::nuscenes_index {
 
-inline constexpr std::uint32_t kFormatVersion = 1;
+// 2: sources carry a content hash (an index of version 1 is rebuilt).
+inline constexpr std::uint32_t kFormatVersion = 2;
 inline constexpr std::size_t kHeaderBytes = 48;
 
-// Size and modification time of one source table when the index was built;
-// any difference invalidates the index.
+// Size, modification time and content hash of one source table when the
+// index was built; any difference invalidates the index. The hash is what
+// catches a table edited in place and given back its size and mtime.
 struct SourceStamp {
   std::string name;  // e.g. "sample_data.json"
   std::uint64_t size = 0;
   std::int64_t mtime_ns = 0;
+  std::uint64_t content_hash = 0;  // ContentHash of the table
   bool operator==(const SourceStamp&) const = default;
 };
+
+// Tables up to this size are hashed whole (64 MiB: ~30 ms from the page
+// cache; v1.0-mini's largest table is 15 MB).
+inline constexpr std::uint64_t kFullHashBytes = std::uint64_t{64} << 20;
+// Larger ones (trainval's sample_data.json is ~1.5 GB) are hashed over their
+// first and last MiB and kSampledChunks - 2 chunks of 64 KiB spread evenly
+// between them, 5 MiB in all: an edit that changes neither size nor mtime and
+// falls entirely between the sampled chunks is missed (rebuild_index=true
+// rebuilds unconditionally).
+inline constexpr std::uint64_t kEdgeHashBytes = std::uint64_t{1} << 20;
+inline constexpr std::uint64_t kChunkHashBytes = std::uint64_t{64} << 10;
+inline constexpr std::size_t kSampledChunks = 50;
+
+// The content hash of a table: Checksum over the bytes described above, and
+// the size. Throws InputError naming the file when it cannot be read.
+std::uint64_t ContentHash(const std::filesystem::path& table);
 
 struct Calib {
   std::uint32_t channel = 0;

@@ -10,7 +10,9 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "gta_capture_format/capture_io.h"
 #include "loaders/condition_vocabulary.h"
+#include "loaders/image_file.h"
 #include "loaders/youtube.h"
 #include "util/input_error.h"
 
@@ -270,7 +272,7 @@ void ValidateImages(const Sequence& sequence, const SequenceValidationOptions& o
         missing.Add(video->video_path, frame.index, frame_text + ": video file missing");
         continue;
       }
-    } else if (!fs::is_regular_file(frame.image_path, ec)) {
+    } else if (!fs::exists(frame.image_path, ec)) {
       missing.Add(frame.image_path, frame.index, frame_text + ": image file missing");
       continue;
     }
@@ -279,7 +281,7 @@ void ValidateImages(const Sequence& sequence, const SequenceValidationOptions& o
     if (!video) size = ReadImageHeaderSize(frame.image_path, &why);
     if (sampled || (!video && !size)) {
       try {
-        const cv::Mat pixels = video ? ReadFrameImage(frame) : cv::imread(frame.image_path, cv::IMREAD_UNCHANGED);
+        const cv::Mat pixels = video ? ReadFrameImage(frame) : DecodeImageFile(frame.image_path, cv::IMREAD_UNCHANGED);
         if (pixels.empty()) {
           undecodable.Add(frame.image_path, frame.index, frame_text + ": image cannot be decoded" +
                                                              (why.empty() ? std::string() : " (" + why + ")"));
@@ -351,6 +353,29 @@ ValidationReport ValidateSequence(const Sequence& sequence, const SequenceValida
   ValidateImages(sequence, options, report);
   ValidateTags(sequence, origin, report);
   return report;
+}
+
+ValidationReport ValidateLoadedSequence(const DatasetLoader& loader, const Sequence& sequence,
+                                        const SequenceValidationOptions& options) {
+  ValidationReport report = ValidateSequence(sequence, options);
+  if (loader.name() == "gta") {
+    const ValidationReport clip = ValidateGtaClip(GtaClipDir(loader.root(), sequence.id));
+    report.issues.insert(report.issues.end(), clip.issues.begin(), clip.issues.end());
+  }
+  return report;
+}
+
+std::string IssueText(const ValidationIssue& issue) {
+  // InputError messages carry their own FILE:LINE prefix.
+  std::string text;
+  const bool prefixed = !issue.file.empty() && issue.message.rfind(issue.file, 0) == 0;
+  if (!issue.file.empty() && !prefixed) {
+    text += issue.file;
+    if (issue.line > 0) text += ":" + std::to_string(issue.line);
+    text += ": ";
+  }
+  if (issue.frame >= 0 && issue.message.rfind("frame ", 0) != 0) text += "frame " + std::to_string(issue.frame) + ": ";
+  return text + issue.message;
 }
 
 }  // namespace vo

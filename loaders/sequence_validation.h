@@ -13,6 +13,7 @@
 #include <cstdint>
 
 #include "gta_capture_format/validator.h"
+#include "loaders/loader.h"
 #include "loaders/sequence.h"
 
 namespace vo {
@@ -71,5 +72,15 @@ void ValidateTags(const Sequence& sequence, const std::string& origin, Validatio
 // Every check above.
 ValidationReport ValidateSequence(const Sequence& sequence, const SequenceValidationOptions& options = {},
                                   const std::string& origin = "");
+
+// What `vo-bench validate` checks for one loaded sequence of `loader`'s
+// dataset: ValidateSequence, and for a GTA capture its clip's own files
+// (ValidateGtaClip: clip.json, frames.csv rows, camera jumps, images).
+// `vo-bench run` refuses a sequence with an error here (unless --no-validate).
+ValidationReport ValidateLoadedSequence(const DatasetLoader& loader, const Sequence& sequence,
+                                        const SequenceValidationOptions& options = {});
+
+// One issue as one line: "FILE:LINE: frame N: message" (the parts it has).
+std::string IssueText(const ValidationIssue& issue);
 
 }  // namespace vo

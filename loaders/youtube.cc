@@ -1,6 +1,7 @@
 #include "loaders/youtube.h"
 
-#include "loaders/dataset_paths.h"
+#include "loaders/image_file.h"
+#include "util/input_file.h"
 
 #include <algorithm>
 #include <cctype>
@@ -188,21 +189,6 @@ OpenDvVideo VideoFromRow(const json& row, RowOrigin origin) {
   return video;
 }
 
-std::string ReadWholeFile(const fs::path& path, std::uintmax_t limit, const std::string& what) {
-  std::error_code ec;
-  const std::uintmax_t size = fs::file_size(path, ec);
-  if (ec) throw InputError(path.string() + ": cannot read (" + ec.message() + "); expected " + what);
-  if (size > limit) {
-    throw InputError(path.string() + ": " + std::to_string(size) + " bytes; expected " + what + " of at most " +
-                     std::to_string(limit >> 20) + " MiB");
-  }
-  std::ifstream in(path, std::ios::binary);
-  std::string text(static_cast<std::size_t>(size), '\0');
-  in.read(text.data(), static_cast<std::streamsize>(size));
-  if (in.gcount() != static_cast<std::streamsize>(size)) throw InputError(path.string() + ": short read");
-  return text;
-}
-
 std::string Lower(std::string text) {
   std::transform(text.begin(), text.end(), text.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return text;
@@ -216,14 +202,15 @@ bool HasExtension(const fs::path& path, const std::vector<std::string>& extensio
 // Width and height from a baseline/progressive JPEG's SOF marker, skipping
 // segments by their lengths (bounded by the file size; no decoding).
 ImageSize ReadJpegSize(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
+  const ReadableFile file = ReadableFile::Open(path, "a JPEG image");
+  std::uint64_t offset = 0;
   auto fail = [&](const std::string& what) -> ImageSize {
     throw InputError(path.string() + ": " + what + "; expected a JPEG image with a SOF marker");
   };
-  if (!in) fail("cannot open");
   auto byte = [&]() -> int {
-    const int c = in.get();
-    if (c == std::char_traits<char>::eof()) fail("ends before the frame header");
+    unsigned char c = 0;
+    if (file.ReadSomeAt(offset, &c, 1) != 1) fail("ends before the frame header");
+    ++offset;
     return c;
   };
   if (byte() != 0xFF || byte() != 0xD8) fail("no JPEG start marker");
@@ -243,7 +230,7 @@ ImageSize ReadJpegSize(const fs::path& path) {
       if (width == 0 || height == 0) fail("frame size " + std::to_string(width) + "x" + std::to_string(height));
       return {width, height};
     }
-    in.seekg(length - 2, std::ios::cur);
+    offset += static_cast<std::uint64_t>(length - 2);
   }
   return fail("too many segments");
 }
@@ -296,7 +283,8 @@ ClipId ParseClipId(const std::string& id) {
 }  // namespace
 
 std::vector<OpenDvVideo> ReadOpenDvVideoList(const fs::path& path) {
-  const std::string text = ReadWholeFile(path, kMaxListBytes, "the OpenDV-YouTube video list");
+  const std::string whole = ReadWholeFile(path, kMaxListBytes, "the OpenDV-YouTube video list");
+  const std::string text(WithoutUtf8Bom(whole));
   std::vector<OpenDvVideo> videos;
   const std::string file = path.string();
   if (Lower(path.extension().string()) == ".csv") {
@@ -386,13 +374,13 @@ std::optional<VideoFrameRef> ParseVideoFrameImagePath(const std::string& image_p
 cv::Mat FrameImageReader::Read(const Frame& frame) {
   const std::optional<VideoFrameRef> ref = ParseVideoFrameImagePath(frame.image_path);
   if (!ref) {
-    cv::Mat image = cv::imread(frame.image_path, cv::IMREAD_COLOR);
-    if (image.empty()) throw InputError(frame.image_path + ": cannot decode; expected an image file OpenCV reads");
-    return image;
+    return DecodeImageFile(frame.image_path, cv::IMREAD_COLOR);
   }
   if (ref->video_path != video_path_ || !capture_.isOpened()) {
     capture_.release();
     video_path_.clear();
+    // OpenCV's backends block on a FIFO: the file rule first.
+    ReadableFile::Open(ref->video_path, "a video file");
     if (!capture_.open(ref->video_path)) {
       throw InputError(ref->video_path + ": OpenCV cannot open this video; expected a video its backends read");
     }
@@ -438,7 +426,7 @@ YouTubeLoader::YouTubeLoader(const fs::path& root, const LoaderOptions& options)
     for (const char* candidate : {"meta/OpenDV-YouTube.json", "OpenDV-YouTube.json", "meta/OpenDV-YouTube.csv",
                                   "OpenDV-YouTube.csv"}) {
       if (fs::is_regular_file(root_ / candidate, ec)) {
-        list_path_ = root_ / candidate;
+        list_path_ = RequireInsideRoot(root_, root_ / candidate);  // list=PATH may be anywhere; the root's own may not
         break;
       }
     }

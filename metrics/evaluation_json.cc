@@ -1,5 +1,8 @@
 #include "metrics/evaluation_json.h"
 
+#include <cmath>
+#include <stdexcept>
+
 namespace vo {
 namespace {
 
@@ -28,7 +31,33 @@ void AddScores(nlohmann::json& j, const Scores& scores) {
 
 nlohmann::json OptionalNumber(const std::optional<double>& value) {
   if (!value) return nullptr;
+  if (!std::isfinite(*value)) throw std::logic_error("a non-finite score reached the JSON writer");
   return *value;
+}
+
+namespace {
+
+void CheckFiniteNumbers(const nlohmann::json& j, const std::string& path) {
+  if (j.is_number_float()) {
+    if (!std::isfinite(j.get<double>())) {
+      throw std::logic_error("non-finite number at " + (path.empty() ? std::string("the top level") : path) +
+                             " of a JSON document; it would print as null");
+    }
+  } else if (j.is_object()) {
+    for (const auto& [key, value] : j.items()) CheckFiniteNumbers(value, path + "." + key);
+  } else if (j.is_array()) {
+    for (std::size_t i = 0; i < j.size(); ++i) CheckFiniteNumbers(j[i], path + "[" + std::to_string(i) + "]");
+  }
+}
+
+}  // namespace
+
+std::string DumpFiniteJson(const nlohmann::json& j, int indent) {
+  CheckFiniteNumbers(j, "");
+  // ASCII only: a C1 control or DEL in a dataset string reaches a terminal as
+  // \u0080..\u009f, not as bytes it would act on; bytes that are not UTF-8
+  // become U+FFFD instead of an exception.
+  return j.dump(indent, ' ', /*ensure_ascii=*/true, nlohmann::json::error_handler_t::replace);
 }
 
 nlohmann::json ToJson(const SequenceEvaluation& e, bool with_segments) {

@@ -15,7 +15,14 @@ nlohmann::json ToJson(const Protocol& protocol);
 // Every metric of `scores` as a key of `j` (MetricDefinition::name).
 void AddScores(nlohmann::json& j, const Scores& scores);
 
-// An optional number as JSON: null when undefined.
+// An optional number as JSON: null when undefined. A non-finite value is a
+// bug upstream (scores are checked by EvaluateSequence): std::logic_error.
 nlohmann::json OptionalNumber(const std::optional<double>& value);
+
+// j.dump(indent), after checking that no number in it is inf or nan: the
+// JSON writer would print those as null, which reads as "undefined". Every
+// JSON document vo-bench prints or writes goes through here. Throws
+// std::logic_error naming the key path of the first bad number.
+std::string DumpFiniteJson(const nlohmann::json& j, int indent);
 
 }  // namespace vo

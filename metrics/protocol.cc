@@ -2,6 +2,7 @@
 
 #include <numbers>
 
+#include "util/finite_number.h"
 #include "util/input_error.h"
 
 namespace vo {
@@ -52,6 +53,45 @@ const Protocol* FindProtocol(const std::string& name) {
   return nullptr;
 }
 
+namespace {
+
+// The finite-number rule on the inputs of every score: whatever the source
+// (a file reader that checked already, a loader, a method's answers chained
+// into a trajectory), a position beyond the physical bound is refused here,
+// before squares and alignment products overflow.
+void CheckPositionsWithinBound(const Trajectory& trajectory, const std::string& sequence, const char* which) {
+  for (std::size_t i = 0; i < trajectory.size(); ++i) {
+    const Rigid3d& pose = trajectory.poses[i];
+    for (int k = 0; k < 3; ++k) {
+      const std::string why = PositionViolation(pose.translation[k]);
+      if (!why.empty()) {
+        throw InputError(sequence + ": " + which + " pose " + std::to_string(i) + ", position " + "xyz"[k] + ": " +
+                         why);
+      }
+    }
+    if (!pose.rotation.allFinite()) {
+      throw InputError(sequence + ": " + which + " pose " + std::to_string(i) + ": rotation is not finite");
+    }
+  }
+}
+
+// Every score is finite and possible, or the sequence has no score: the
+// reason then says which metric and why, and nothing reaches a table or a
+// store as inf or as a silent null.
+void CheckScores(const Scores& scores, const std::string& sequence, Alignment alignment) {
+  for (const MetricDefinition& m : MetricDefinitions()) {
+    const std::optional<double>& value = scores.*(m.field);
+    if (!value) continue;
+    const std::string why = MetricRangeViolation(m, *value);
+    if (!why.empty()) {
+      throw InputError(sequence + ": " + why + " (alignment " + ToString(alignment) +
+                       "); the score is undefined for this input");
+    }
+  }
+}
+
+}  // namespace
+
 SequenceEvaluation EvaluateSequence(const Trajectory& gt_in, const Trajectory& est_in, const Protocol& protocol,
                                     Alignment alignment, const std::string& sequence) {
   if (gt_in.size() != est_in.size()) {
@@ -61,6 +101,8 @@ SequenceEvaluation EvaluateSequence(const Trajectory& gt_in, const Trajectory& e
   if (gt_in.size() < 2) {
     throw InputError(sequence + ": " + std::to_string(gt_in.size()) + " pose(s); a sequence needs at least 2");
   }
+  CheckPositionsWithinBound(gt_in, sequence, "GT");
+  CheckPositionsWithinBound(est_in, sequence, "the estimate");
   const Trajectory gt = RebasedOnFirstFrame(gt_in);
   Trajectory est = RebasedOnFirstFrame(est_in);
   const AlignmentResult aligned = AlignEstimate(gt, est, alignment);
@@ -98,6 +140,7 @@ SequenceEvaluation EvaluateSequence(const Trajectory& gt_in, const Trajectory& e
   }
   out.rpe_frames = RelativePoseErrorFrames(gt, est, protocol.rpe_delta_frames);
   out.rpe_distance = RelativePoseErrorDistance(gt, est, distances, protocol.rpe_delta_m);
+  CheckScores(out.scores, sequence, alignment);
   return out;
 }
 

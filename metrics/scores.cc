@@ -1,14 +1,18 @@
 #include "metrics/scores.h"
 
+#include <cmath>
+
+#include "util/finite_number.h"
+
 namespace vo {
 
 const std::vector<MetricDefinition>& MetricDefinitions() {
   static const std::vector<MetricDefinition> metrics = {
-      {"t_err", "t_err [%]", "%", &Scores::t_err, true},
-      {"r_err", "r_err [deg/100m]", "deg/100m", &Scores::r_err, true},
-      {"ate", "ATE [m]", "m", &Scores::ate, true},
-      {"s_err", "s_err", "", &Scores::s_err, true},
-      {"s_err_printed", "s_err (printed formula)", "", &Scores::s_err_printed, false},
+      {"t_err", "t_err [%]", "%", &Scores::t_err, true, 1e10},
+      {"r_err", "r_err [deg/100m]", "deg/100m", &Scores::r_err, true, 180.0},
+      {"ate", "ATE [m]", "m", &Scores::ate, true, 1e10},
+      {"s_err", "s_err", "", &Scores::s_err, true, 1.0},
+      {"s_err_printed", "s_err (printed formula)", "", &Scores::s_err_printed, false, 1.0},
   };
   return metrics;
 }
@@ -29,6 +33,13 @@ const MetricDefinition* FindMetric(std::string_view name) {
     if (m.name == name) return &m;
   }
   return nullptr;
+}
+
+std::string MetricRangeViolation(const MetricDefinition& metric, double value) {
+  if (std::isfinite(value) && value >= 0.0 && value <= metric.max_value) return "";
+  const std::string unit = metric.unit.empty() ? "" : " " + std::string(metric.unit);
+  return std::string(metric.name) + " " + NumberText(value) + ": expected a finite number, 0 <= " +
+         std::string(metric.name) + " <= " + NumberText(metric.max_value) + unit;
 }
 
 std::optional<double> ScoreOf(const Scores& scores, std::string_view name) {

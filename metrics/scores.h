@@ -35,7 +35,22 @@ struct MetricDefinition {
   std::string_view unit;   // "%", "deg/100m", "m", "" (unitless)
   std::optional<double> Scores::*field;
   bool headline;  // one of the four columns of the paper's Table 1
+  // The largest value the metric takes for poses within the physical bound
+  // (util/finite_number.h: |x| <= 1e9 m), so that a larger one (an imported
+  // 1e308, an overflow) is refused rather than ranked. All metrics are >= 0.
+  //   ATE: re-based positions lie within 2 sqrt(3) 1e9 = 3.5e9 m of the first
+  //        frame, so an error is at most 7e9 m (alignments only lower it;
+  //        per-frame scale can exceed it only for GT jumping ~1e9 m a frame) -> 1e10 m
+  //   t_err: a relative-motion error of at most 7e9 m over a segment of at
+  //        least 100 m                                                     -> 1e10 %
+  //   r_err: a rotation angle is at most 180 deg, segments >= 100 m       -> 180 deg/100m
+  //   s_err (either formula): a mean of 1 - min(a/b, b/a), in [0, 1]      -> 1
+  double max_value;
 };
+
+// "" when `value` is a possible value of `metric` (finite, 0..max_value),
+// else why not: "ate -1: expected a finite number, 0 <= ate <= 1e+10 m".
+std::string MetricRangeViolation(const MetricDefinition& metric, double value);
 
 // Every metric of Scores, in the order tables and files list them.
 const std::vector<MetricDefinition>& MetricDefinitions();

@@ -11,19 +11,15 @@
 #include <memory>
 #include <utility>
 
+#include "util/finite_number.h"
 #include "util/input_error.h"
+#include "util/input_file.h"
+#include "util/output_file.h"
 
 namespace vo {
 namespace {
 
 namespace fs = std::filesystem;
-
-struct FileCloser {
-  void operator()(std::FILE* file) const { std::fclose(file); }
-};
-using FilePtr = std::unique_ptr<std::FILE, FileCloser>;
-
-std::string OsReason(int error) { return std::strerror(error); }
 
 // Yields the lines of a file with their 1-based numbers, reading it in blocks so that a large file
 // is never held in memory at once. A line stays valid until the next call; a trailing '\r' is cut.
@@ -31,14 +27,9 @@ class FileLineReader {
  public:
   static constexpr std::size_t kMaxLineBytes = std::size_t{1} << 20;
 
-  explicit FileLineReader(const fs::path& path) : name_(path.string()) {
-    std::error_code ec;
-    if (fs::is_directory(path, ec)) throw InputError(name_, 0, "cannot read: is a directory; expected a file");
-    errno = 0;
-    file_.reset(std::fopen(name_.c_str(), "rb"));
-    if (!file_) throw InputError(name_, 0, "cannot open: " + OsReason(errno));
-    const auto size = fs::file_size(path, ec);
-    file_size_ = ec ? 0 : static_cast<std::size_t>(size);
+  FileLineReader(const fs::path& path, const std::string& expected)
+      : name_(path.string()), file_(ReadableFile::Open(path, expected)) {
+    file_size_ = static_cast<std::size_t>(file_.size());
     buffer_.resize(kBlockBytes);
   }
 
@@ -69,6 +60,7 @@ class FileLineReader {
   void Emit(std::string_view* line, const char* start, std::size_t length) {
     *line = std::string_view(start, length);
     if (!line->empty() && line->back() == '\r') line->remove_suffix(1);
+    if (number_ == 0) *line = WithoutUtf8Bom(*line);
     ++number_;
   }
 
@@ -83,17 +75,15 @@ class FileLineReader {
     begin_ = 0;
     end_ = pending;
     if (end_ == buffer_.size()) buffer_.resize(buffer_.size() * 2);
-    errno = 0;
-    const std::size_t n = std::fread(buffer_.data() + end_, 1, buffer_.size() - end_, file_.get());
-    if (n == 0) {
-      if (std::ferror(file_.get())) throw InputError(name_, 0, "cannot read: " + OsReason(errno));
-      eof_ = true;
-    }
+    const std::size_t n = file_.ReadSomeAt(offset_, buffer_.data() + end_, buffer_.size() - end_);
+    if (n == 0) eof_ = true;
+    offset_ += n;
     end_ += n;
   }
 
   std::string name_;
-  FilePtr file_;
+  ReadableFile file_;
+  std::uint64_t offset_ = 0;
   std::size_t file_size_ = 0;
   std::vector<char> buffer_;
   std::size_t begin_ = 0;
@@ -201,6 +191,10 @@ bool ParseInt64(std::string_view token, std::int64_t* value) {
   return !token.empty() && ptr == end && ec == std::errc();
 }
 
+// A translation column: finite and within the physical bound on positions.
+double PositionAt(const std::vector<std::string_view>& fields, std::size_t column, const std::string& file,
+                  std::size_t line);
+
 // Parses fields[column] as a finite double or throws with the column (1-based) and the token.
 double NumberAt(const std::vector<std::string_view>& fields, std::size_t column, const std::string& file,
                 std::size_t line) {
@@ -218,6 +212,14 @@ double NumberAt(const std::vector<std::string_view>& fields, std::size_t column,
   throw InputError(file, line,
                    "found " + Quote(fields[column]) + " in column " + std::to_string(column + 1) +
                        "; expected a number");
+}
+
+double PositionAt(const std::vector<std::string_view>& fields, std::size_t column, const std::string& file,
+                  std::size_t line) {
+  const double value = NumberAt(fields, column, file, line);
+  const std::string why = PositionViolation(value);
+  if (!why.empty()) throw InputError(file, line, "column " + std::to_string(column + 1) + " (a position): " + why);
+  return value;
 }
 
 std::int64_t SecondsAt(const std::vector<std::string_view>& fields, std::size_t column, const std::string& file,
@@ -346,7 +348,8 @@ ParsedLine ParseKittiLine(const std::vector<std::string_view>& fields, const std
   Eigen::Matrix<double, 3, 4> m;
   for (int row = 0; row < 3; ++row) {
     for (int col = 0; col < 4; ++col) {
-      m(row, col) = NumberAt(fields, first + static_cast<std::size_t>(row * 4 + col), file, line);
+      const std::size_t column = first + static_cast<std::size_t>(row * 4 + col);
+      m(row, col) = col == 3 ? PositionAt(fields, column, file, line) : NumberAt(fields, column, file, line);
     }
   }
   const Eigen::Matrix3d r = m.leftCols<3>();
@@ -364,7 +367,9 @@ ParsedLine ParseTumLine(const std::vector<std::string_view>& fields, const std::
     first = 1;
   }
   double v[7];
-  for (std::size_t i = 0; i < 7; ++i) v[i] = NumberAt(fields, first + i, file, line);
+  for (std::size_t i = 0; i < 7; ++i) {
+    v[i] = i < 3 ? PositionAt(fields, first + i, file, line) : NumberAt(fields, first + i, file, line);
+  }
   parsed.pose = PoseFromQuaternion(v[6], v[3], v[4], v[5], Eigen::Vector3d(v[0], v[1], v[2]), "xyzw", file, line);
   return parsed;
 }
@@ -379,7 +384,9 @@ ParsedLine ParseEurocLine(const std::vector<std::string_view>& fields, const std
   parsed.has_stamp = true;
   parsed.t_ns = t_ns;
   double v[7];
-  for (std::size_t i = 0; i < 7; ++i) v[i] = NumberAt(fields, 1 + i, file, line);
+  for (std::size_t i = 0; i < 7; ++i) {
+    v[i] = i < 3 ? PositionAt(fields, 1 + i, file, line) : NumberAt(fields, 1 + i, file, line);
+  }
   parsed.pose = PoseFromQuaternion(v[3], v[4], v[5], v[6], Eigen::Vector3d(v[0], v[1], v[2]), "wxyz", file, line);
   return parsed;
 }
@@ -424,17 +431,6 @@ void AppendInt(std::string* out, std::int64_t value) {
   char buffer[24];
   const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
   out->append(buffer, result.ptr);
-}
-
-void WriteWholeFile(const fs::path& path, const std::string& text) {
-  const std::string name = path.string();
-  errno = 0;
-  FilePtr file(std::fopen(name.c_str(), "wb"));
-  if (!file) throw InputError(name, 0, "cannot open for writing: " + OsReason(errno));
-  if (std::fwrite(text.data(), 1, text.size(), file.get()) != text.size()) {
-    throw InputError(name, 0, "cannot write: " + OsReason(errno));
-  }
-  if (std::fclose(file.release()) != 0) throw InputError(name, 0, "cannot write: " + OsReason(errno));
 }
 
 void CheckWritable(const std::string& name, const Trajectory& trajectory, TrajectoryFormat format) {
@@ -575,7 +571,7 @@ Trajectory ReadTrajectory(const fs::path& path, TrajectoryFormat format, Traject
 Trajectory ReadTrajectory(const fs::path& path, const TrajectoryReadOptions& options, TrajectoryReadInfo* info) {
   TrajectoryFormat format = options.format;
   const std::string file = path.string();
-  FileLineReader reader(path);
+  FileLineReader reader(path, "a trajectory file");
   std::vector<std::string_view> fields;
   std::string split_error;
   Trajectory trajectory;
@@ -661,7 +657,7 @@ Trajectory ReadTrajectory(const fs::path& path, const TrajectoryReadOptions& opt
 
 std::vector<std::int64_t> ReadKittiTimes(const fs::path& path) {
   const std::string file = path.string();
-  FileLineReader reader(path);
+  FileLineReader reader(path, "a times file (one seconds value per line)");
   std::vector<std::int64_t> times;
   std::vector<std::string_view> fields;
   std::string split_error;
@@ -750,7 +746,7 @@ void WriteTrajectory(const fs::path& path, const Trajectory& trajectory, Traject
     }
     text += '\n';
   }
-  WriteWholeFile(path, text);
+  WriteFileAtomically(path, text);
 }
 
 }  // namespace vo

@@ -4,9 +4,15 @@
 #include <cmath>
 #include <cstdio>
 
+#include "util/terminal_text.h"
+
 namespace vo::reports {
 
-std::string EscapeHtml(std::string_view text) {
+// Each escaper first makes control characters visible (util/terminal_text.h),
+// so that a scene name with ESC or BEL bytes reaches no terminal that shows
+// the report, and no file as raw bytes; line breaks are the format's business.
+std::string EscapeHtml(std::string_view raw) {
+  const std::string text = EscapeControlCharacters(raw, /*keep_newlines=*/true);
   std::string out;
   out.reserve(text.size());
   for (char c : text) {
@@ -22,7 +28,8 @@ std::string EscapeHtml(std::string_view text) {
   return out;
 }
 
-std::string EscapeLatex(std::string_view text) {
+std::string EscapeLatex(std::string_view raw) {
+  const std::string text = EscapeControlCharacters(raw, /*keep_newlines=*/true);
   std::string out;
   out.reserve(text.size());
   for (char c : text) {
@@ -48,7 +55,8 @@ std::string EscapeLatex(std::string_view text) {
   return out;
 }
 
-std::string EscapeMarkdown(std::string_view text) {
+std::string EscapeMarkdown(std::string_view raw) {
+  const std::string text = EscapeControlCharacters(raw, /*keep_newlines=*/true);
   std::string out;
   out.reserve(text.size());
   for (std::size_t i = 0; i < text.size(); ++i) {
@@ -73,8 +81,9 @@ std::string EscapeMarkdown(std::string_view text) {
   return out;
 }
 
-std::string EscapeCsv(std::string_view text) {
-  if (text.find_first_of(",\"\r\n") == std::string_view::npos) return std::string(text);
+std::string EscapeCsv(std::string_view raw) {
+  const std::string text = EscapeControlCharacters(raw, /*keep_newlines=*/true);
+  if (text.find_first_of(",\"\r\n") == std::string_view::npos) return text;
   std::string out = "\"";
   for (char c : text) {
     if (c == '"') out += '"';

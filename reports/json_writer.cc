@@ -95,7 +95,7 @@ std::string RenderJson(const ReportDocument& doc) {
                            {"selected", p.selected ? nlohmann::json(*p.selected) : nlohmann::json(nullptr)},
                            {"description", p.Describe()}});
   }
-  return out.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+  return DumpFiniteJson(out, 2) + "\n";
 }
 
 }  // namespace vo::reports

@@ -1,7 +1,13 @@
 # The ground module: what every other folder may use and nothing here uses
-# from them (input errors, number formatting, UTC timestamps, allocator tuning).
+# from them (input errors, the rules for opening input files and writing
+# output files, the finite-number rule, terminal escaping, number formatting,
+# UTC timestamps, allocator tuning).
 vo_bench_add_library(vo_util
   SRCS
+    finite_number.cc
+    input_file.cc
     memory_tuning.cc
     number_format.cc
+    output_file.cc
+    terminal_text.cc
     utc_time.cc)

@@ -17,6 +17,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 
+#include "loaders/image_file.h"
 #include "util/input_error.h"
 
 namespace vo {
@@ -227,9 +228,10 @@ std::optional<Rigid3d> ClassicalBackend::ProcessFrame(const FrameInput& frame) {
       gray = frame.image;
     }
   } else {
-    gray = cv::imread(frame.image_path, cv::IMREAD_GRAYSCALE);
-    if (gray.empty()) {
-      throw BackendError(BackendFailure::kError, "classical: cannot read image '" + frame.image_path + "'");
+    try {
+      gray = DecodeImageFile(frame.image_path, cv::IMREAD_GRAYSCALE);
+    } catch (const InputError& e) {
+      throw BackendError(BackendFailure::kError, std::string("classical: ") + e.what());
     }
   }
   if (gray.depth() != CV_8U) throw BackendError(BackendFailure::kError, "classical: the image is not 8-bit");

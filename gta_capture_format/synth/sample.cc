@@ -7,6 +7,7 @@
 #include <cmath>
 #include <exception>
 #include <mutex>
+#include <string_view>
 #include <thread>
 
 #include <Eigen/Geometry>
@@ -15,6 +16,7 @@
 #include "gta_capture_format/synth/camera_path.h"
 #include "gta_capture_format/synth/render.h"
 #include "util/input_error.h"
+#include "util/output_file.h"
 
 namespace vo::synth {
 namespace {
@@ -48,6 +50,16 @@ void CheckSynthOptions(const SynthOptions& o) {
   if (!(o.fov_v_deg > 1 && o.fov_v_deg < 170)) throw InputError("fov_v_deg: expected a vertical FOV in (1, 170) degrees");
   if (!(o.rate_hz > 0)) throw InputError("rate_hz: expected a positive frame rate");
   if (o.jobs < 0) throw InputError("--jobs " + std::to_string(o.jobs) + ": expected 0 (all cores) or more");
+  // Bounded before the frame list is allocated: 10 million frames is ~40
+  // times the GTA V dataset of the paper.
+  constexpr long long kMaxTotalFrames = 10'000'000;
+  const long long conditions = o.conditions.empty() ? static_cast<long long>(DefaultSampleConditions().size())
+                                                    : static_cast<long long>(o.conditions.size());
+  if (static_cast<long long>(o.clips_per_condition) * o.frames * conditions > kMaxTotalFrames) {
+    throw InputError("--clips " + std::to_string(o.clips_per_condition) + " x --frames " + std::to_string(o.frames) +
+                     " x " + std::to_string(conditions) + " conditions: expected at most " +
+                     std::to_string(kMaxTotalFrames) + " frames in all");
+  }
   for (const std::string& name : o.conditions) {
     if (FindSynthCondition(name) == nullptr) {
       std::string known;
@@ -144,7 +156,41 @@ cv::Mat RenderSynthFrame(const SynthClipPlan& plan, const Scene& scene, const Le
   return FinishFrame(*plan.condition, linear, r.sun_px, lens, HashCombine(plan.noise_seed, 1 + frame));
 }
 
-SynthSummary WriteSynthDataset(const std::filesystem::path& out, const SynthOptions& options) {
+namespace {
+
+// Moves the finished sample from `staging` into `out`, which holds other
+// files (a previous sample, or anything with --force): dataset.json goes
+// first, so that the folder reads as an interrupted render until the new
+// dataset.json lands last; clips/ is replaced whole in between.
+void PublishInto(const std::filesystem::path& staging, const std::filesystem::path& out) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  for (const char* name : {"dataset.json", "clips"}) {
+    fs::remove_all(out / name, ec);
+    if (ec) throw InputError((out / name).string() + ": cannot replace the previous sample (" + ec.message() + ")");
+  }
+  for (const char* name : {"clips", "dataset.json"}) {
+    fs::rename(staging / name, out / name, ec);
+    if (ec) throw InputError((out / name).string() + ": cannot move the rendered sample into place (" + ec.message() + ")");
+  }
+  SyncDirectory(out);
+}
+
+}  // namespace
+
+SynthSummary WriteSynthDataset(const std::filesystem::path& final_out, const SynthOptions& options) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(final_out, ec) && !fs::is_directory(final_out, ec)) {
+    throw InputError(final_out.string() + ": exists and is not a folder");
+  }
+  const bool replace_into = fs::is_directory(final_out, ec) && !fs::is_empty(final_out, ec);
+  // Rendered under a temporary name beside the output and published at the
+  // end (util/output_file.h): a failure leaves nothing half-written behind.
+  const fs::path parent = final_out.parent_path().empty() ? fs::path(".") : final_out.parent_path();
+  fs::create_directories(parent, ec);
+  AtomicDirectory staging(replace_into ? TemporarySibling(final_out) : final_out);
+  const fs::path& out = staging.path();
   const auto start = std::chrono::steady_clock::now();
   const std::vector<SynthClipPlan> plans = PlanSynthDataset(options);
   std::vector<Scene> scenes;
@@ -177,7 +223,9 @@ SynthSummary WriteSynthDataset(const std::filesystem::path& out, const SynthOpti
         const SynthClipPlan& plan = plans[jobs[j].plan];
         const cv::Mat image = RenderSynthFrame(plan, scenes[jobs[j].plan], lenses[jobs[j].plan], jobs[j].frame, options);
         const std::filesystem::path path = GtaClipDir(out, plan.clip.clip_id) / plan.clip.frames[jobs[j].frame].image;
-        if (!cv::imwrite(path.string(), image, jpeg)) throw InputError(path.string() + ": cannot write the image");
+        std::vector<unsigned char> bytes;
+        if (!cv::imencode(".jpg", image, bytes, jpeg)) throw InputError(path.string() + ": cannot encode the image");
+        WriteFileAtomically(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
       } catch (...) {
         const std::lock_guard<std::mutex> lock(error_mutex);
         if (!error) error = std::current_exception();
@@ -192,6 +240,11 @@ SynthSummary WriteSynthDataset(const std::filesystem::path& out, const SynthOpti
   for (std::thread& t : pool) t.join();
   if (error) std::rethrow_exception(error);
   WriteGtaDatasetManifest(out, manifest);
+  if (replace_into) {
+    PublishInto(out, final_out);
+  } else {
+    staging.Commit();
+  }
   summary.clip_ids = manifest.clip_ids;
   summary.frames = jobs.size();
   summary.threads = threads;

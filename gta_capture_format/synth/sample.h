@@ -78,9 +78,11 @@ struct SynthSummary {
   double seconds = 0;  // wall time
 };
 
-// Renders and writes the dataset into `out` (created; existing clip folders
-// of the same ids are overwritten): dataset.json, clips/<id>/{clip.json,
-// frames.csv, images/%06d.jpg} (JPEG quality 90).
+// Renders and writes the dataset into `out`: dataset.json, clips/<id>/{clip.json,
+// frames.csv, images/%06d.jpg} (JPEG quality 90). Everything is rendered
+// into a temporary folder beside `out` first; then that folder becomes `out`
+// (missing or empty), or its dataset.json and clips/ replace those of `out`
+// (a previous sample), dataset.json last. A failure leaves `out` as it was.
 SynthSummary WriteSynthDataset(const std::filesystem::path& out, const SynthOptions& options);
 
 }  // namespace vo::synth

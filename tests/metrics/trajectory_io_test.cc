@@ -519,7 +519,7 @@ TEST_F(BadInput, NoPoses) {
 TEST_F(BadInput, MissingOrUnreadablePath) {
   const fs::path missing = dir_ / "does_not_exist.txt";
   EXPECT_THAT(ReadError(missing), HasSubstr(missing.string() + ": cannot open: No such file or directory"));
-  EXPECT_THAT(ReadError(dir_), HasSubstr(dir_.string() + ": cannot read: is a directory"));
+  EXPECT_THAT(ReadError(dir_), HasSubstr(dir_.string() + ": is a directory; expected a trajectory file"));
   EXPECT_THAT(ErrorOf([&] { ReadKittiTimes(missing); }), HasSubstr(missing.string() + ": cannot open"));
 }
 
