@@ -13,6 +13,7 @@ option(VO_BENCH_TESTS "Build the GoogleTest suites" ON)
 option(VO_BENCH_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(VO_BENCH_WERROR "Treat compiler warnings as errors (CI sets this)" OFF)
 option(VO_BENCH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(VO_BENCH_FUZZ "Build the libFuzzer targets (clang only; every library instrumented, tests/fuzz)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(VoBenchHelpers)
@@ -37,6 +38,15 @@ configure_file(${CMAKE_CURRENT_SOURCE_DIR}/cmake/version.h.in
 # Folder order is dependency order (no arrows back, checked by
 # scripts/check-layering.sh): util <- metrics <- gta_capture_format <- loaders
 # <- benchmark <- reports <- cli. docs/architecture.md says what each owns.
+if(VO_BENCH_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "VO_BENCH_FUZZ needs clang (-fsanitize=fuzzer): CXX=clang++-14 CC=clang-14")
+  endif()
+  # Coverage for libFuzzer and ASan/UBSan in every library the targets link.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 add_subdirectory(util)
 add_subdirectory(metrics)
 add_subdirectory(gta_capture_format)
@@ -47,4 +57,7 @@ add_subdirectory(cli)
 
 if(VO_BENCH_TESTS)
   add_subdirectory(tests)
+endif()
+if(VO_BENCH_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

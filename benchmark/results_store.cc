@@ -200,7 +200,11 @@ void ResultsStore::CreateIfMissing(const std::filesystem::path& path) {
   // meanwhile.
   const std::filesystem::path temporary = TemporarySibling(path);
   try {
-    { ResultsStore staged(temporary, OpenMode::kExisting); }
+    try {
+      ResultsStore staged(temporary, OpenMode::kExisting);
+    } catch (const StoreError& e) {
+      throw StoreError(path.string() + ": cannot create the results store (" + e.what() + ")");
+    }
     std::filesystem::remove(temporary.string() + "-wal", ec);
     std::filesystem::remove(temporary.string() + "-shm", ec);
     if (::link(temporary.c_str(), path.c_str()) != 0 && errno != EEXIST) {

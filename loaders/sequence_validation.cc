@@ -150,11 +150,11 @@ void ValidatePoses(const Sequence& sequence, const std::string& origin, Validati
       has_previous_velocity = false;
       continue;
     }
-    if (!IsRotation(pose.rotation, kRotationTolerance)) {
+    if (!IsRotation(pose.rotation, kValidPoseRotationTolerance)) {
       broken.Add(file, frame.index,
                  "frame " + std::to_string(frame.index) + ": rotation is not a rotation (orthonormality error " +
                      Number(OrthonormalityError(pose.rotation), 6) + ", det " + Number(pose.rotation.determinant(), 6) +
-                     "); expected R^T R = I within " + Number(kRotationTolerance, 4) + " and det R = +1");
+                     "); expected R^T R = I within " + Number(kValidPoseRotationTolerance, 4) + " and det R = +1");
       previous = nullptr;
       has_previous_velocity = false;
       continue;
@@ -279,6 +279,12 @@ void ValidateImages(const Sequence& sequence, const SequenceValidationOptions& o
     std::optional<ImageSize> size;
     std::string why;
     if (!video) size = ReadImageHeaderSize(frame.image_path, &why);
+    // A cut file decodes (libjpeg fills the missing rows grey), so its end is
+    // what tells: an error whether or not the frame is in the decoded sample.
+    if (!video && !size && why.find("truncated") != std::string::npos) {
+      undecodable.Add(frame.image_path, frame.index, frame_text + ": image is truncated (" + why + ")");
+      continue;
+    }
     if (sampled || (!video && !size)) {
       try {
         const cv::Mat pixels = video ? ReadFrameImage(frame) : DecodeImageFile(frame.image_path, cv::IMREAD_UNCHANGED);

@@ -39,7 +39,7 @@ inline constexpr double kMaxPlausibleAccelerationMps2 = 20.0;
 inline constexpr double kMaxPlausibleYawRateDegPerS = 120.0;
 // A rotation is valid when max |(R^T R - I)_ij| <= this and det R > 0 (KITTI
 // poses files print 7 significant digits, so ~1e-6 is normal).
-inline constexpr double kRotationTolerance = 1e-4;
+inline constexpr double kValidPoseRotationTolerance = 1e-4;
 
 // Intrinsics (checked when fx or fy is non-zero, or provenance is not
 // unknown): fx, fy > 0, width, height > 0 and the principal point inside the

@@ -15,3 +15,5 @@ target_compile_definitions(${VO_BENCH_TEST} PRIVATE VO_BENCH_PYTHON_DIR="${PROJE
 add_dependencies(${VO_BENCH_TEST} example_oracle_plugin)
 vo_bench_add_cli_test(synth_command_test SRCS synth_command_test.cc LINK_LIBS vo_gta_capture_format)
 vo_bench_add_cli_test(report_command_test SRCS report_command_test.cc LINK_LIBS vo_reports)
+# The bad-input suite of issue 12 (docs/robustness.md); .ci/run runs it under ASan and UBSan too.
+vo_bench_add_cli_test(bad_input_test SRCS bad_input_test.cc LINK_LIBS vo_benchmark vo_gta_capture_format)

@@ -1,23 +1,40 @@
-# libFuzzer targets: only clang has -fsanitize=fuzzer. The reader's source is
-# compiled into the target itself so that only it is instrumented and the
-# target does not depend on the rest of vo_loaders. Build in its own directory:
-#   CXX=clang++-14 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo
-#   cmake --build build-fuzz --target feather_fuzzer
-#   build-fuzz/tests/fuzz/feather_fuzzer -max_total_time=300 CORPUS_DIR SEED_DIR
-if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-  add_executable(feather_fuzzer feather_fuzzer.cc ${PROJECT_SOURCE_DIR}/loaders/arrow_ipc.cc)
-  target_include_directories(feather_fuzzer PRIVATE ${PROJECT_SOURCE_DIR})
-  target_link_libraries(feather_fuzzer PRIVATE lz4 zstd)
-  target_compile_options(feather_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer)
-  target_link_options(feather_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
-  vo_bench_set_warnings(feather_fuzzer)
+# libFuzzer targets, one per parser of user files (docs/robustness.md lists
+# them). Built only with -DVO_BENCH_FUZZ=ON and clang, in their own build
+# directory: the top-level CMakeLists then compiles every library with
+# -fsanitize=fuzzer-no-link,address,undefined, so the coverage libFuzzer
+# follows includes the readers themselves.
+#   CXX=clang++-14 CC=clang-14 cmake -S . -B build-fuzz -DVO_BENCH_FUZZ=ON -DVO_BENCH_TESTS=OFF \
+#       -DVO_BENCH_BENCHMARKS=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo
+#   cmake --build build-fuzz --target vo_bench_fuzzers
+#   build-fuzz/tests/fuzz/trajectory_fuzzer -max_total_time=60 NEW_CORPUS tests/fuzz/corpus/trajectory_fuzzer
+# .ci/run runs each for a bounded time on a copy of its corpus (scripts/run-fuzzers.sh).
+find_package(SQLite3 REQUIRED)
 
-  # build-fuzz/tests/fuzz/calib_fuzzer -max_total_time=180 CORPUS_DIR ../shared/fixtures/kitti/calib
-  add_executable(calib_fuzzer calib_fuzzer.cc ${PROJECT_SOURCE_DIR}/loaders/calib_parsers.cc
-                              ${PROJECT_SOURCE_DIR}/metrics/pose.cc)
-  target_include_directories(calib_fuzzer PRIVATE ${PROJECT_SOURCE_DIR})
-  target_link_libraries(calib_fuzzer PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json)
-  target_compile_options(calib_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer)
-  target_link_options(calib_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
-  vo_bench_set_warnings(calib_fuzzer)
-endif()
+add_custom_target(vo_bench_fuzzers)
+
+function(vo_bench_add_fuzzer name)
+  cmake_parse_arguments(ARG "" "" "SRCS;LINK_LIBS" ${ARGN})
+  add_executable(${name} ${name}.cc ${ARG_SRCS})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)
+  target_link_libraries(${name} PRIVATE ${ARG_LINK_LIBS})
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  vo_bench_set_warnings(${name})
+  add_dependencies(vo_bench_fuzzers ${name})
+endfunction()
+
+vo_bench_add_fuzzer(trajectory_fuzzer LINK_LIBS vo_metrics)
+vo_bench_add_fuzzer(calib_fuzzer LINK_LIBS vo_loaders)
+vo_bench_add_fuzzer(feather_fuzzer LINK_LIBS vo_loaders)
+vo_bench_add_fuzzer(nuscenes_tables_fuzzer LINK_LIBS vo_loaders)
+vo_bench_add_fuzzer(nuscenes_index_fuzzer LINK_LIBS vo_loaders)
+vo_bench_add_fuzzer(gta_fuzzer LINK_LIBS vo_gta_capture_format)
+vo_bench_add_fuzzer(gtavision_fuzzer LINK_LIBS vo_gta_capture_format)
+# The manifest reader and the importers without the backends and the runner
+# (Ceres, the process backend): their sources, and the store they write into.
+vo_bench_add_fuzzer(manifest_fuzzer
+  SRCS ${PROJECT_SOURCE_DIR}/benchmark/method_manifest.cc ${PROJECT_SOURCE_DIR}/benchmark/backend.cc
+  LINK_LIBS vo_loaders)
+target_compile_definitions(manifest_fuzzer PRIVATE VO_BENCH_METHODS_DIR="${PROJECT_SOURCE_DIR}/methods")
+vo_bench_add_fuzzer(import_fuzzer
+  SRCS ${PROJECT_SOURCE_DIR}/benchmark/results_import.cc ${PROJECT_SOURCE_DIR}/benchmark/results_store.cc
+  LINK_LIBS vo_metrics SQLite::SQLite3)

@@ -1,26 +1,17 @@
-// libFuzzer target for the KITTI calibration parsers (odometry calib.txt and
-// raw calib_*.txt): any bytes must give a parse or an InputError, never a
-// crash, a hang or a sanitizer report.
-#include <unistd.h>
-
+// libFuzzer target for the KITTI calibration and raw-drive parsers (odometry
+// calib.txt, raw calib_*.txt, OXTS packets, raw timestamps): any bytes must
+// give a parse or an InputError, never a crash, a hang or a sanitizer report.
 #include <cstdint>
-#include <cstdio>
-#include <filesystem>
 #include <string>
 
 #include "loaders/calib_parsers.h"
+#include "loaders/kitti_raw.h"
+#include "tests/fuzz/scratch_file.h"
 #include "util/input_error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  // The parsers read files: one scratch file per fuzzing process.
-  static const std::filesystem::path file =
-      std::filesystem::temp_directory_path() / ("vo_bench_calib_fuzz_" + std::to_string(getpid()) + ".txt");
-  {
-    std::FILE* f = std::fopen(file.c_str(), "wb");
-    if (f == nullptr) return 0;
-    if (size > 0) std::fwrite(data, 1, size, f);
-    std::fclose(f);
-  }
+  static const std::filesystem::path file = vo::fuzz::ScratchDir() / "calib.txt";
+  if (!vo::fuzz::WriteScratch(file, vo::fuzz::AsText(data, size))) return 0;
   try {
     vo::ReadKittiOdometryCalib(file);
   } catch (const vo::InputError&) {
@@ -33,5 +24,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     vo::ReadKittiRawRigid(file);
   } catch (const vo::InputError&) {
   }
+  try {
+    vo::ReadOxtsPacket(file);
+  } catch (const vo::InputError&) {
+  }
+  vo::ParseKittiRawTimestamp(vo::fuzz::AsText(data, size));
   return 0;
 }

@@ -411,6 +411,27 @@ std::string ErrorOf(const Bytes& bytes) {
 TEST(ArrowIpc, ReadsEveryTypeUncompressed) {
   ExpectAllTypeValues(ReadBytes(BuildIpcFile(AllTypeColumns(), {Codec::kNone, {3, 2}})));
 }
+// The feather_fuzzer's seeds (tests/fuzz/corpus/feather_fuzzer) are the
+// files this builder writes: every column type, two record batches, raw, LZ4
+// and ZSTD. They must stay valid files of the reader, so that fuzzing starts
+// from inputs that reach the decoders. VO_BENCH_WRITE_FUZZ_SEEDS=1 rewrites
+// them from the builder.
+TEST(ArrowIpc, FuzzSeedsAreValidFiles) {
+  const fs::path corpus = fs::path(VO_BENCH_FUZZ_CORPUS) / "feather_fuzzer";
+  const std::vector<std::pair<std::string, Codec>> seeds = {
+      {"all_types_raw.feather", Codec::kNone}, {"all_types_lz4.feather", Codec::kLz4}, {"all_types_zstd.feather", Codec::kZstd}};
+  for (const auto& [name, codec] : seeds) {
+    const Bytes built = BuildIpcFile(AllTypeColumns(), {codec, {3, 2}});
+    if (const char* write = std::getenv("VO_BENCH_WRITE_FUZZ_SEEDS"); write != nullptr && std::string(write) == "1") {
+      fs::create_directories(corpus);
+      std::ofstream(corpus / name, std::ios::binary).write(reinterpret_cast<const char*>(built.data()),
+                                                           static_cast<std::streamsize>(built.size()));
+    }
+    ASSERT_TRUE(fs::is_regular_file(corpus / name)) << corpus / name << " is missing: VO_BENCH_WRITE_FUZZ_SEEDS=1";
+    ExpectAllTypeValues(ReadFeather(corpus / name));
+  }
+}
+
 TEST(ArrowIpc, ReadsEveryTypeLz4) { ExpectAllTypeValues(ReadBytes(BuildIpcFile(AllTypeColumns(), {Codec::kLz4, {3, 2}}))); }
 TEST(ArrowIpc, ReadsEveryTypeZstd) {
   ExpectAllTypeValues(ReadBytes(BuildIpcFile(AllTypeColumns(), {Codec::kZstd, {3, 2}})));

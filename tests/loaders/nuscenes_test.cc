@@ -532,6 +532,52 @@ TEST(NuScenesLoader, IndexCacheIsReusedAndInvalidated) {
   WriteAll(g.tables / "sample_data.json", sample_data + " ");
   NuScenesLoader fifth(g.root, CacheIn(cache));
   EXPECT_EQ(fifth.index_origin(), NuScenesLoader::IndexOrigin::kBuilt);
+
+  // Edited in place with the same size and the mtime put back (a sync tool,
+  // a restore): the content hash tells, and the new description is served.
+  NuScenesLoader before_edit(g.root, CacheIn(cache));
+  ASSERT_EQ(before_edit.index_origin(), NuScenesLoader::IndexOrigin::kCache);
+  const fs::path scene_table = g.tables / "scene.json";
+  const auto mtime = fs::last_write_time(scene_table);
+  const std::string scenes = ReadAll(scene_table);
+  const std::size_t at = scenes.find("Night, after rain");
+  ASSERT_NE(at, std::string::npos);
+  std::string edited = scenes;
+  edited.replace(at, 17, "Day,   sunny road");
+  ASSERT_EQ(edited.size(), scenes.size());
+  WriteAll(scene_table, edited);
+  fs::last_write_time(scene_table, mtime);
+  ASSERT_EQ(fs::file_size(scene_table), scenes.size());
+  NuScenesLoader after_edit(g.root, CacheIn(cache));
+  EXPECT_EQ(after_edit.index_origin(), NuScenesLoader::IndexOrigin::kBuilt);
+  EXPECT_THAT(after_edit.index_note(), HasSubstr("tables changed"));
+  EXPECT_EQ(after_edit.LoadSequence("scene-0001").Tag("time_of_day"), "day");
+}
+
+// The nuscenes_index_fuzzer's seed (tests/fuzz/corpus/nuscenes_index_fuzzer)
+// is an index this loader built from the generated tables; it must stay an
+// index of the current format, so that fuzzing starts from an input that
+// reaches the block decoder. VO_BENCH_WRITE_FUZZ_SEEDS=1 rewrites it.
+TEST(NuScenesLoader, FuzzSeedIsAValidIndex) {
+  namespace ni = nuscenes_index;
+  const fs::path seed = fs::path(VO_BENCH_FUZZ_CORPUS) / "nuscenes_index_fuzzer" / "generated.bin";
+  if (const char* write = std::getenv("VO_BENCH_WRITE_FUZZ_SEEDS"); write != nullptr && std::string(write) == "1") {
+    const Generated g = WriteDataset("nusc_seed");
+    const fs::path cache = testing::MakeTempDir("nusc_seed_cache");
+    const NuScenesLoader loader(g.root, CacheIn(cache));
+    fs::create_directories(seed.parent_path());
+    fs::copy_file(loader.index_path(), seed, fs::copy_options::overwrite_existing);
+  }
+  ASSERT_TRUE(fs::is_regular_file(seed)) << seed << " is missing: VO_BENCH_WRITE_FUZZ_SEEDS=1";
+  const ni::Directory directory = ni::ReadDirectory(seed);
+  EXPECT_EQ(directory.scenes.size(), 2u);
+  std::size_t frames = 0;
+  for (const ni::Block& block : directory.blocks) {
+    const ni::DecodedBlock decoded =
+        ni::DecodeFrames(ni::ReadBlock(seed, block), block.frames, directory.calibs.size(), seed.string());
+    frames += decoded.frames.size();
+  }
+  EXPECT_EQ(frames, 10u);  // 5 + 2 + 3 camera frames, 2 lidar rows are not indexed
 }
 
 TEST(NuScenesLoader, UnwritableDataFolderFallsBackToUserCache) {

@@ -1,0 +1,636 @@
+// The bad-input suite of issue 12: every bad input, argument, fault and
+// hostile dataset it lists, tried through the built vo-bench as a user would.
+// Each case asserts the exit code and the words of the message, and that no
+// wrong number, half-written file or raw control character comes out.
+// docs/robustness.md lists what each command promises and names these tests;
+// .ci/run runs this suite again under AddressSanitizer and UBSan.
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "benchmark/results_store.h"
+#include "gta_capture_format/capture_io.h"
+#include "tests/cli/cli_runner.h"
+#include "tests/support/fixtures.h"
+#include "tests/support/generated_kitti.h"
+
+namespace vo {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using ::testing::Not;
+using testing::CommandResult;
+using testing::Quoted;
+using testing::RunVoBench;
+
+// Runs vo-bench after `shell_setup` (e.g. a file size limit) in a subshell,
+// so that the limit applies to vo-bench only; `wrapper` goes before the
+// executable (timeout 60).
+CommandResult RunWithSetup(const std::string& shell_setup, const std::string& arguments,
+                           const std::string& wrapper = "") {
+  const std::string command = "(" + shell_setup + "; exec " + wrapper + " " + std::string(VO_BENCH_EXECUTABLE) + " " +
+                              arguments + ") 2>&1";
+  CommandResult result;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return result;
+  std::array<char, 4096> buffer{};
+  std::size_t n = 0;
+  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.output.append(buffer.data(), n);
+  const int status = pclose(pipe);
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
+}
+
+// A full disk, as far as vo-bench can tell: writes past 512 bytes fail with
+// EFBIG ("File too large"); SIGXFSZ is ignored so that the write returns.
+constexpr const char* kDiskFull = "trap '' XFSZ; ulimit -f 1";
+
+void WriteText(const fs::path& path, const std::string& text) {
+  fs::create_directories(path.parent_path());
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+std::string ReadText(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Files in `dir` (recursively), for "nothing half-written remains".
+std::vector<std::string> FilesIn(const fs::path& dir) {
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (const auto& entry : fs::recursive_directory_iterator(dir, ec)) names.push_back(entry.path().filename().string());
+  return names;
+}
+
+// KITTI 12-column lines of a straight drive along z, 1 m a frame, with one
+// line's tz replaced by `bad` when `bad_line` > 0 (1-based).
+std::string KittiDrive(std::size_t frames, std::size_t bad_line = 0, const std::string& bad = "") {
+  std::string text;
+  for (std::size_t i = 0; i < frames; ++i) {
+    const std::string tz = i + 1 == bad_line ? bad : std::to_string(i) + ".0";
+    // A slight sideways weave, so that Sim3/SE3 alignment is determined.
+    text += "1 0 0 " + std::to_string(0.1 * static_cast<double>(i % 3)) + " 0 1 0 0 0 0 1 " + tz + "\n";
+  }
+  return text;
+}
+
+bool HasRawControl(const std::string& text) {
+  for (const char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    if ((u < 0x20 && c != '\n' && c != '\t' && c != '\r') || u == 0x7F) return true;
+  }
+  return false;
+}
+
+// ---------------------------------------------------------------------------
+// eval: the finite-number rule, FIFOs, seconds options, BOM, atomic --out.
+
+class EvalBadInput : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = testing::MakeTempDir("bad_eval");
+    gt_ = dir_ / "gt.txt";
+    WriteText(gt_, KittiDrive(30));
+  }
+  fs::path dir_, gt_;
+};
+
+TEST_F(EvalBadInput, A1e308TranslationIsAnErrorNamingFileAndLineNotAnInfScore) {
+  const fs::path est = dir_ / "est.txt";
+  WriteText(est, KittiDrive(30, 3, "1e308"));
+  for (const char* format : {"table", "json"}) {
+    const CommandResult r = RunVoBench("eval " + Quoted(gt_) + " " + Quoted(est) + " --format " + format);
+    EXPECT_EQ(r.exit_code, 1) << r.output;
+    EXPECT_THAT(r.output, HasSubstr(est.string() + ":3: column 12 (a position): found 1e+308; expected a finite "
+                                                   "number with |value| <= 1e+09"));
+    EXPECT_THAT(r.output, Not(HasSubstr("inf")));
+    EXPECT_THAT(r.output, Not(HasSubstr("null")));
+  }
+}
+
+TEST_F(EvalBadInput, A1e200PositionUnderSim3IsNamedNotCalledCollinear) {
+  const fs::path est = dir_ / "est.txt";
+  WriteText(est, KittiDrive(30, 7, "1e200"));
+  const CommandResult r = RunVoBench("eval " + Quoted(gt_) + " " + Quoted(est) + " --align sim3");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr(est.string() + ":7: column 12 (a position): found 1e+200"));
+  EXPECT_THAT(r.output, Not(HasSubstr("collinear")));
+}
+
+TEST_F(EvalBadInput, AFifoAsEstimateIsRefusedAtOnceNotReadForever) {
+  const fs::path fifo = dir_ / "est.txt";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const auto start = std::chrono::steady_clock::now();
+  // timeout(1) turns a hang into exit 124 instead of a stuck test.
+  const CommandResult r = RunWithSetup("true", "eval " + Quoted(gt_) + " " + Quoted(fifo), "timeout 60");
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr(fifo.string() + ": is a FIFO (named pipe); expected a trajectory file"));
+  EXPECT_LT(seconds, 30.0);
+  const CommandResult gt_fifo = RunVoBench("eval " + Quoted(fifo) + " " + Quoted(gt_));
+  EXPECT_EQ(gt_fifo.exit_code, 1);
+  EXPECT_THAT(gt_fifo.output, HasSubstr("is a FIFO (named pipe)"));
+}
+
+TEST_F(EvalBadInput, SecondsOptionsMustBeFinite) {
+  const CommandResult nan_diff = RunVoBench("eval " + Quoted(gt_) + " " + Quoted(gt_) + " --max-time-diff nan");
+  EXPECT_EQ(nan_diff.exit_code, 1) << nan_diff.output;
+  EXPECT_THAT(nan_diff.output, HasSubstr("--max-time-diff nan: expected a finite number of seconds, 0 <= value"));
+  EXPECT_THAT(nan_diff.output, Not(HasSubstr("9223372036854775808")));
+  const CommandResult negative = RunVoBench("eval " + Quoted(gt_) + " " + Quoted(gt_) + " --max-time-diff -1");
+  EXPECT_EQ(negative.exit_code, 1);
+  EXPECT_THAT(negative.output, HasSubstr("--max-time-diff -1: expected a finite number of seconds"));
+  for (const char* value : {"inf", "nan", "1e300"}) {
+    const CommandResult offset =
+        RunVoBench("eval " + Quoted(gt_) + " " + Quoted(gt_) + " --time-offset " + std::string(value));
+    EXPECT_EQ(offset.exit_code, 1) << value << ": " << offset.output;
+    EXPECT_THAT(offset.output, HasSubstr("--time-offset"));
+    EXPECT_THAT(offset.output, HasSubstr("expected a finite number of seconds, |value| <= 9.2e+09"));
+  }
+}
+
+TEST_F(EvalBadInput, AUtf8ByteOrderMarkIsAcceptedAsInEveryReader) {
+  const fs::path bom = dir_ / "bom.txt";
+  WriteText(bom, "\xEF\xBB\xBF" + KittiDrive(30));
+  const CommandResult r = RunVoBench("eval " + Quoted(gt_) + " " + Quoted(bom));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("bom"));
+  EXPECT_THAT(r.output, Not(HasSubstr("???")));
+}
+
+TEST_F(EvalBadInput, AFailedOutWriteLeavesNoFileAndSaysWhy) {
+  const fs::path out = dir_ / "out" / "scores.json";
+  fs::create_directories(out.parent_path());
+  const CommandResult r =
+      RunWithSetup(kDiskFull, "eval " + Quoted(gt_) + " " + Quoted(gt_) + " --format json --segments --out " + Quoted(out));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr(out.string() + ": cannot write"));
+  EXPECT_THAT(r.output, HasSubstr("File too large"));
+  EXPECT_THAT(FilesIn(out.parent_path()), ::testing::IsEmpty());
+  const CommandResult to_dir = RunVoBench("eval " + Quoted(gt_) + " " + Quoted(gt_) + " --out " + Quoted(dir_));
+  EXPECT_EQ(to_dir.exit_code, 1);
+  EXPECT_THAT(to_dir.output, HasSubstr(dir_.string() + ": is a directory; expected a file name to write"));
+}
+
+// ---------------------------------------------------------------------------
+// import: ranges, nan, BOM, no empty store left behind.
+
+class ImportBadInput : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = testing::MakeTempDir("bad_import");
+    db_ = dir_ / "store" / "results.db";
+    fs::create_directories(db_.parent_path());
+  }
+  CommandResult ImportCsv(const std::string& rows) {
+    const fs::path csv = dir_ / "results.csv";
+    WriteText(csv, "sequence,t_err,r_err,ate,s_err\n" + rows);
+    return RunVoBench("import csv " + Quoted(csv) + " --method m --dataset kitti --db " + Quoted(db_));
+  }
+  fs::path dir_, db_;
+};
+
+TEST_F(ImportBadInput, ImpossibleValuesAreRefusedNamingMetricAndBound) {
+  struct Case {
+    std::string row;
+    std::string words;
+  };
+  const std::vector<Case> cases = {
+      {"00,1.0,0.5,-1,0.1\n", "results.csv:2: column ate: refused ate -1: expected a finite number, 0 <= ate <= 1e+10 m"},
+      {"00,1.0,0.5,1e308,0.1\n", "results.csv:2: column ate: refused ate 1e+308"},
+      {"00,1.0,0.5,nan,0.1\n", "results.csv:2: column ate: refused 'nan': expected a finite number, or an empty cell"},
+      {"00,1.0,0.5,2.0,1.5\n", "results.csv:2: column s_err: refused s_err 1.5: expected a finite number, 0 <= s_err <= 1"},
+      {"00,-3,0.5,2.0,0.1\n", "column t_err: refused t_err -3"},
+      {"00,1.0,200,2.0,0.1\n", "column r_err: refused r_err 200: expected a finite number, 0 <= r_err <= 180 deg/100m"},
+      {"00,1.0,0.5,inf,0.1\n", "column ate: refused 'inf': expected a finite number"},
+  };
+  for (const Case& c : cases) {
+    const CommandResult r = ImportCsv(c.row);
+    EXPECT_EQ(r.exit_code, 1) << c.row << r.output;
+    EXPECT_THAT(r.output, HasSubstr(c.words)) << c.row;
+    EXPECT_FALSE(fs::exists(db_)) << "a refused import created " << db_;
+  }
+  const fs::path json = dir_ / "results.json";
+  WriteText(json, R"([{"sequence": "00", "t_err": 1.0, "r_err": 0.5, "ate": -2.0, "s_err": 0.1}])");
+  const CommandResult j = RunVoBench("import json " + Quoted(json) + " --method m --dataset kitti --db " + Quoted(db_));
+  EXPECT_EQ(j.exit_code, 1);
+  EXPECT_THAT(j.output, HasSubstr("[0].ate: refused ate -2"));
+  const fs::path zerovo = dir_ / "KITTI.json";
+  WriteText(zerovo, R"({"000": {"00": [2.1, 0.9, 12.3, 7.0]}})");
+  const CommandResult z = RunVoBench("import zerovo " + Quoted(zerovo) + " --method m --db " + Quoted(db_));
+  EXPECT_EQ(z.exit_code, 1);
+  EXPECT_THAT(z.output, HasSubstr("[3]: refused s_err 7"));
+  EXPECT_FALSE(fs::exists(db_));
+}
+
+TEST_F(ImportBadInput, UndefinedIsAnEmptyCellNullOrNaAndABomIsAccepted) {
+  const fs::path csv = dir_ / "bom.csv";
+  WriteText(csv, "\xEF\xBB\xBFsequence,t_err,r_err,ate,s_err\n00,,n/a,1.5,null\n");
+  const CommandResult r = RunVoBench("import csv " + Quoted(csv) + " --method m --dataset kitti --db " + Quoted(db_));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ResultsStore store(db_);
+  const std::vector<SequenceRecord> rows = store.Sequences(store.Runs().at(0).id);
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_FALSE(rows[0].scores.t_err.has_value());
+  EXPECT_FALSE(rows[0].scores.s_err.has_value());
+  EXPECT_DOUBLE_EQ(*rows[0].scores.ate, 1.5);
+}
+
+TEST_F(ImportBadInput, AFullDiskLeavesNoStoreFile) {
+  const fs::path csv = dir_ / "ok.csv";
+  WriteText(csv, "sequence,t_err,r_err,ate,s_err\n00,1,0.5,2,0.1\n01,1,0.5,2,0.1\n");
+  const CommandResult r =
+      RunWithSetup(kDiskFull, "import csv " + Quoted(csv) + " --method m --dataset kitti --db " + Quoted(db_));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr(db_.parent_path().string()));
+  EXPECT_THAT(FilesIn(db_.parent_path()), ::testing::IsEmpty());
+  const CommandResult again = RunVoBench("import csv " + Quoted(csv) + " --method m --dataset kitti --db " + Quoted(db_));
+  EXPECT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_THAT(again.output, HasSubstr("2 sequences imported"));
+}
+
+// ---------------------------------------------------------------------------
+// The store and report: a directory as the store, atomic --out, counts.
+
+class StoreBadInput : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = testing::MakeTempDir("bad_store");
+    db_ = dir_ / "results.db";
+    // Enough sequences that an HTML report is larger than the 40 KB the
+    // full-disk case allows (SQLite's WAL index alone needs 32 KB).
+    std::string rows = "sequence,t_err,r_err,ate,s_err\n";
+    for (int i = 0; i < 400; ++i) rows += "seq" + std::to_string(i) + ",1," + "0.5,2," + "0.1\n";
+    const fs::path csv = dir_ / "results.csv";
+    WriteText(csv, rows);
+    ASSERT_EQ(RunVoBench("import csv " + Quoted(csv) + " --method m --dataset kitti --db " + Quoted(db_)).exit_code, 0);
+  }
+  fs::path dir_, db_;
+};
+
+TEST_F(StoreBadInput, ADirectoryAsTheStoreIsNamedAsADirectory) {
+  const fs::path folder = dir_ / "a_folder";
+  fs::create_directories(folder);
+  const CommandResult report = RunVoBench("report --db " + Quoted(folder));
+  EXPECT_EQ(report.exit_code, 1) << report.output;
+  EXPECT_THAT(report.output, HasSubstr(folder.string() + ": is a directory; expected a results store file (SQLite)"));
+  EXPECT_THAT(report.output, Not(HasSubstr("no such results store")));
+  const fs::path kitti = testing::MakeGeneratedKittiDataset("bad_store_kitti", {12});
+  const CommandResult run = RunVoBench("run --dataset " + Quoted(kitti) + " --method oracle --db " + Quoted(folder));
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_THAT(run.output, HasSubstr(folder.string() + ": is a directory; expected a results store file (SQLite)"));
+  const CommandResult missing = RunVoBench("report --db " + Quoted(dir_ / "nothing.db"));
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_THAT(missing.output, HasSubstr("no such results store"));
+}
+
+TEST_F(StoreBadInput, AFailedReportWriteLeavesNoFileAndTheOldOneIntact) {
+  const fs::path out_dir = dir_ / "out";
+  fs::create_directories(out_dir);
+  const fs::path out = out_dir / "report.html";
+  const std::string disk_full = "trap '' XFSZ; ulimit -f 80";
+  const CommandResult r = RunWithSetup(disk_full, "report --db " + Quoted(db_) + " --out " + Quoted(out));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr(out.string() + ": cannot write: File too large"));
+  EXPECT_THAT(FilesIn(out_dir), ::testing::IsEmpty());
+  WriteText(out, "previous report");
+  const CommandResult again = RunWithSetup(disk_full, "report --db " + Quoted(db_) + " --out " + Quoted(out));
+  EXPECT_EQ(again.exit_code, 1);
+  EXPECT_EQ(ReadText(out), "previous report");
+  EXPECT_EQ(FilesIn(out_dir).size(), 1u);
+  const CommandResult ok = RunVoBench("report --db " + Quoted(db_) + " --out " + Quoted(out));
+  EXPECT_EQ(ok.exit_code, 0) << ok.output;
+  EXPECT_THAT(ReadText(out), HasSubstr("<html"));
+}
+
+TEST_F(StoreBadInput, NegativeCountsAreRefused) {
+  const CommandResult r = RunVoBench("report --db " + Quoted(db_) + " --max-plots -1");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("--max-plots -1: expected 0..100000"));
+}
+
+// ---------------------------------------------------------------------------
+// run and validate on KITTI layouts: jobs, snippet, containment, validation.
+
+class KittiBadInput : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    root_ = testing::MakeGeneratedKittiDataset("bad_kitti", {20});
+    db_ = testing::MakeTempDir("bad_kitti_db") / "r.db";
+  }
+  CommandResult Run(const std::string& extra) {
+    return RunVoBench("run --dataset " + Quoted(root_) + " --method oracle --db " + Quoted(db_) + " " + extra);
+  }
+  fs::path root_, db_;
+};
+
+TEST_F(KittiBadInput, JobsAndSnippetAreBoundedBeforeAnyWork) {
+  for (const char* jobs : {"100000", "20000", "-1", "0"}) {
+    const CommandResult r = Run(std::string("--jobs ") + jobs);
+    EXPECT_EQ(r.exit_code, 1) << jobs << ": " << r.output;
+    EXPECT_THAT(r.output, HasSubstr(std::string("--jobs ") + jobs + ": expected 1.."));
+    EXPECT_THAT(r.output, HasSubstr("per core"));
+    EXPECT_FALSE(fs::exists(db_)) << "no store before the arguments are good";
+  }
+  const CommandResult snippet = Run("--snippet -1");
+  EXPECT_EQ(snippet.exit_code, 1) << snippet.output;
+  EXPECT_THAT(snippet.output, HasSubstr("--snippet -1: expected 0.."));
+  const CommandResult ok = Run("--jobs 4");
+  EXPECT_EQ(ok.exit_code, 0) << ok.output;
+  EXPECT_THAT(ok.output, HasSubstr("1 scored, 0 failed"));
+}
+
+TEST_F(KittiBadInput, AnImageSymlinkedOutOfTheRootIsNeitherValidatedNorRead) {
+  const fs::path outside = testing::MakeTempDir("bad_kitti_outside") / "elsewhere.png";
+  const fs::path image = root_ / "sequences" / "00" / "image_0" / "000003.png";
+  fs::copy_file(image, outside);
+  fs::remove(image);
+  fs::create_symlink(outside, image);
+  const CommandResult v = RunVoBench("validate " + Quoted(root_) + " --decode-all");
+  EXPECT_EQ(v.exit_code, 1) << v.output;
+  EXPECT_THAT(v.output, HasSubstr(image.string() + ": resolves to " + outside.string() + ", outside the dataset root"));
+  const CommandResult r = Run("");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("0 scored, 1 failed"));
+  EXPECT_THAT(r.output, HasSubstr("outside the dataset root"));
+}
+
+TEST_F(KittiBadInput, RunRefusesWhatValidateCallsAnErrorUnlessNoValidate) {
+  // Frame 5 repeats the stamp of frame 4.
+  std::string times;
+  for (int i = 0; i < 20; ++i) times += std::to_string((i == 5 ? 4 : i) * 0.1) + "\n";
+  WriteText(root_ / "sequences" / "00" / "times.txt", times);
+  const CommandResult v = RunVoBench("validate " + Quoted(root_));
+  EXPECT_EQ(v.exit_code, 1) << v.output;
+  EXPECT_THAT(v.output, HasSubstr("duplicate timestamp"));
+  const CommandResult r = Run("");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("0 scored, 1 failed"));
+  EXPECT_THAT(r.output, HasSubstr("validate: "));
+  EXPECT_THAT(r.output, HasSubstr("duplicate timestamp"));
+  EXPECT_THAT(r.output, HasSubstr("--no-validate scores the sequence anyway"));
+  ResultsStore store(db_);
+  EXPECT_EQ(store.Sequences(store.Runs().at(0).id).at(0).status, SequenceStatus::kFailed);
+  const CommandResult forced = Run("--no-validate");
+  EXPECT_EQ(forced.exit_code, 0) << forced.output;
+  EXPECT_THAT(forced.output, HasSubstr("1 scored, 0 failed"));
+}
+
+TEST_F(KittiBadInput, AFailedConvertLeavesNoPartialFolderAndTheRetryWorks) {
+  const fs::path out = testing::MakeTempDir("bad_kitti_convert") / "plain";
+  const CommandResult r = RunWithSetup(kDiskFull, "convert " + Quoted(root_) + " --out " + Quoted(out));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("File too large"));
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_THAT(FilesIn(out.parent_path()), ::testing::IsEmpty());
+  const CommandResult again = RunVoBench("convert " + Quoted(root_) + " --out " + Quoted(out));
+  EXPECT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_TRUE(fs::is_regular_file(out / "manifest.json"));
+}
+
+TEST_F(KittiBadInput, ACalibrationWithABomAndAnAbsurdNumber) {
+  const fs::path calib = root_ / "sequences" / "00" / "calib.txt";
+  const std::string good = ReadText(calib);
+  WriteText(calib, "\xEF\xBB\xBF" + good);
+  const CommandResult bom = RunVoBench("datasets info " + Quoted(root_));
+  EXPECT_EQ(bom.exit_code, 0) << bom.output;
+  WriteText(calib, "P0: 1e300 0 32 0 0 100 16 0 0 0 1 0\n");
+  const CommandResult absurd = RunVoBench("validate " + Quoted(root_));
+  EXPECT_EQ(absurd.exit_code, 1) << absurd.output;
+  EXPECT_THAT(absurd.output, HasSubstr(calib.string() + ":1: P0: found 1e+300; expected a finite number with |value| <= 1e+09"));
+}
+
+// ---------------------------------------------------------------------------
+// GTA captures: positions, jumps, truncated images, containment, control
+// characters in strings.
+
+class GtaBadInput : public ::testing::Test {
+ protected:
+  // One clip of 12 frames at 10 Hz, 32x16 JPEGs, driving 1 m a frame along y.
+  void SetUp() override {
+    root_ = testing::MakeTempDir("bad_gta");
+    GtaDataset dataset;
+    dataset.manifest.name = "bad";
+    GtaClip clip;
+    clip.clip_id = "c0";
+    clip.width = 32;
+    clip.height = 16;
+    clip.game_weather = "CLEAR";
+    clip.game_clock_start = "12:00:00";
+    clip.tags.location = "downtown";
+    for (int i = 0; i < 12; ++i) {
+      GtaFrame f;
+      f.index = i;
+      f.t_ns = i * 100'000'000LL;
+      f.image = GtaDefaultImagePath(i);
+      f.position_m = {0.0, static_cast<double>(i), 1.5};
+      f.vehicle_speed_mps = 10.0;
+      f.vehicle_state = "driving";
+      clip.frames.push_back(f);
+    }
+    dataset.clips.push_back(clip);
+    WriteGtaDataset(root_, dataset);
+    const cv::Mat image(16, 32, CV_8UC3, cv::Scalar(90, 120, 150));
+    for (int i = 0; i < 12; ++i) cv::imwrite((Clip() / GtaDefaultImagePath(i)).string(), image);
+    db_ = testing::MakeTempDir("bad_gta_db") / "r.db";
+  }
+  fs::path Clip() const { return root_ / "clips" / "c0"; }
+  // frames.csv with row `frame` (0-based) transformed by `edit`.
+  void EditFrameRow(int frame, const std::function<std::string(const std::string&)>& edit) {
+    std::istringstream in(ReadText(Clip() / "frames.csv"));
+    std::string out, line;
+    for (int row = -1; std::getline(in, line); ++row) out += (row == frame ? edit(line) : line) + "\n";
+    WriteText(Clip() / "frames.csv", out);
+  }
+  CommandResult Run(const std::string& extra = "") {
+    return RunVoBench("run --dataset " + Quoted(root_) + " --method oracle --db " + Quoted(db_) + " " + extra);
+  }
+  fs::path root_, db_;
+};
+
+// Column 4 of a frames.csv row (cam_x_m) replaced.
+std::string WithCamX(const std::string& row, const std::string& x) {
+  std::vector<std::string> fields;
+  std::stringstream s(row);
+  for (std::string f; std::getline(s, f, ',');) fields.push_back(f);
+  fields.at(4) = x;
+  std::string out;
+  for (std::size_t i = 0; i < fields.size(); ++i) out += (i ? "," : "") + fields[i];
+  return out;
+}
+
+TEST_F(GtaBadInput, A1e308CameraPositionIsAnErrorNotAnInfAte) {
+  EditFrameRow(4, [](const std::string& row) { return WithCamX(row, "1e308"); });
+  const CommandResult v = RunVoBench("validate " + Quoted(root_));
+  EXPECT_EQ(v.exit_code, 1) << v.output;
+  EXPECT_THAT(v.output, HasSubstr("frames.csv:6: cam_x_m: found 1e+308; expected a finite number with |value| <= 1e+09"));
+  const CommandResult r = Run();
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("0 scored, 1 failed"));
+  EXPECT_THAT(r.output, HasSubstr("cam_x_m: found 1e+308"));
+  EXPECT_THAT(r.output, Not(HasSubstr("inf")));
+  ResultsStore store(db_);
+  const SequenceRecord stored = store.Sequences(store.Runs().at(0).id).at(0);
+  EXPECT_EQ(stored.status, SequenceStatus::kFailed);
+  EXPECT_FALSE(stored.scores.ate.has_value());
+}
+
+TEST_F(GtaBadInput, ACameraJumpIsRefusedByRunAsByValidate) {
+  EditFrameRow(6, [](const std::string& row) { return WithCamX(row, "500"); });
+  const CommandResult v = RunVoBench("validate " + Quoted(root_));
+  EXPECT_EQ(v.exit_code, 1) << v.output;
+  EXPECT_THAT(v.output, HasSubstr("teleport or camera switch"));
+  const CommandResult r = Run();
+  EXPECT_THAT(r.output, HasSubstr("0 scored, 1 failed"));
+  EXPECT_THAT(r.output, HasSubstr("validate: "));
+  EXPECT_THAT(r.output, HasSubstr("teleport or camera switch"));
+  const CommandResult forced = Run("--no-validate");
+  EXPECT_THAT(forced.output, HasSubstr("1 scored, 0 failed"));
+}
+
+TEST_F(GtaBadInput, ATruncatedFirstJpegIsCaughtByValidate) {
+  const fs::path first = Clip() / GtaDefaultImagePath(0);
+  const std::string bytes = ReadText(first);
+  WriteText(first, bytes.substr(0, bytes.size() * 2 / 3));
+  const CommandResult v = RunVoBench("validate " + Quoted(root_));
+  EXPECT_EQ(v.exit_code, 1) << v.output;
+  EXPECT_THAT(v.output, HasSubstr("JPEG truncated: it does not end with the end-of-image marker FFD9"));
+  const CommandResult r = Run();
+  EXPECT_THAT(r.output, HasSubstr("0 scored, 1 failed"));
+  EXPECT_THAT(r.output, HasSubstr("JPEG truncated"));
+}
+
+TEST_F(GtaBadInput, AnImageSymlinkedToEtcPasswdIsNeverOpened) {
+  const fs::path image = Clip() / GtaDefaultImagePath(2);
+  fs::remove(image);
+  fs::create_symlink("/etc/passwd", image);
+  const CommandResult v = RunVoBench("validate " + Quoted(root_));
+  EXPECT_EQ(v.exit_code, 1) << v.output;
+  EXPECT_THAT(v.output, HasSubstr("resolves to /etc/passwd, outside the dataset root"));
+  EXPECT_THAT(v.output, Not(HasSubstr("image header unreadable")));
+}
+
+TEST_F(GtaBadInput, ControlCharactersFromTheDatasetAreEscapedEverywhere) {
+  // An escape sequence that would retitle the terminal, and a BEL.
+  const std::string hostile = "down\x1b]0;owned\x07town";
+  GtaClip clip = ReadGtaClip(Clip());
+  clip.tags.location = hostile;
+  WriteGtaClip(Clip(), clip);
+  const CommandResult info = RunVoBench("datasets info " + Quoted(root_));
+  EXPECT_EQ(info.exit_code, 0) << info.output;
+  EXPECT_FALSE(HasRawControl(info.output)) << info.output;
+  EXPECT_THAT(info.output, HasSubstr("down\\x1b]0;owned\\x07town"));
+  const CommandResult json = RunVoBench("datasets info " + Quoted(root_) + " --format json");
+  EXPECT_FALSE(HasRawControl(json.output));
+  // A value outside the vocabulary is an error that quotes it.
+  clip.tags.lighting = hostile;
+  WriteGtaClip(Clip(), clip);
+  const CommandResult v = RunVoBench("validate " + Quoted(root_));
+  EXPECT_EQ(v.exit_code, 1);
+  EXPECT_FALSE(HasRawControl(v.output)) << v.output;
+  EXPECT_THAT(v.output, HasSubstr("tags.lighting 'down\\x1b]0;owned\\x07town'"));
+  const CommandResult r = Run("--no-validate");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_FALSE(HasRawControl(r.output)) << r.output;
+  for (const char* format : {"md", "html", "tex", "csv", "json"}) {
+    const fs::path out = db_.parent_path() / (std::string("report.") + format);
+    const CommandResult report =
+        RunVoBench("report --db " + Quoted(db_) + " --by location --format " + format + " --out " + Quoted(out));
+    EXPECT_EQ(report.exit_code, 0) << format << ": " << report.output;
+    const std::string text = ReadText(out);
+    EXPECT_FALSE(HasRawControl(text)) << format;
+    EXPECT_THAT(text, HasSubstr("owned")) << format;
+  }
+  const CommandResult terminal = RunVoBench("report --db " + Quoted(db_) + " --by location");
+  EXPECT_FALSE(HasRawControl(terminal.output));
+}
+
+TEST_F(GtaBadInput, AByteOrderMarkInFramesCsvAndClipJson) {
+  for (const char* file : {"frames.csv", "clip.json"}) {
+    const fs::path path = Clip() / file;
+    const std::string text = ReadText(path);
+    WriteText(path, "\xEF\xBB\xBF" + text);
+    const CommandResult v = RunVoBench("validate " + Quoted(root_));
+    EXPECT_EQ(v.exit_code, 0) << file << ": " << v.output;
+    WriteText(path, text);
+  }
+}
+
+TEST_F(GtaBadInput, SynthCountsAreBounded) {
+  const fs::path out = testing::MakeTempDir("bad_synth") / "sample";
+  for (const std::string& option : {std::string("--clips -1"), std::string("--frames -5"), std::string("--jobs -1"),
+                                    std::string("--jobs 100000")}) {
+    const CommandResult r = RunVoBench("synth --out " + Quoted(out) + " " + option);
+    EXPECT_EQ(r.exit_code, 1) << option << ": " << r.output;
+    EXPECT_THAT(r.output, HasSubstr(option + ": expected "));
+    EXPECT_FALSE(fs::exists(out));
+  }
+  const CommandResult huge = RunVoBench("synth --out " + Quoted(out) + " --clips 10000 --frames 1000000");
+  EXPECT_EQ(huge.exit_code, 1);
+  EXPECT_THAT(huge.output, HasSubstr("expected at most 10000000 frames in all"));
+}
+
+TEST_F(GtaBadInput, AFailedSynthLeavesNoHalfRenderedSample) {
+  const fs::path out = testing::MakeTempDir("bad_synth_full") / "sample";
+  const CommandResult r = RunWithSetup(kDiskFull, "synth --out " + Quoted(out) +
+                                                      " --clips 1 --frames 3 --size 64x48 --conditions day");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("File too large"));
+  EXPECT_THAT(FilesIn(out.parent_path()), ::testing::IsEmpty());
+}
+
+// ---------------------------------------------------------------------------
+// Argoverse 2: an 8 GB Feather file (sparse: no disk used) is refused by its
+// footer, before anything is read for its body, under a memory limit.
+
+TEST(Argoverse2BadInput, AnEightGigabyteFeatherIsRefusedByItsFooterNamingTheFile) {
+  const fs::path root = testing::MakeTempDir("bad_av2");
+  const std::string log = "00000000-0000-0000-0000-000000000000";
+  const fs::path dir = root / "val" / log;
+  fs::create_directories(dir / "calibration");
+  fs::create_directories(dir / "map");
+  fs::create_directories(dir / "sensors" / "cameras" / "ring_front_center");
+  WriteText(dir / "map" / ("log_map_archive_" + log + "____PIT_city_31785.json"), "{}");
+  WriteText(dir / "sensors" / "cameras" / "ring_front_center" / "315969904249927217.jpg", "");
+  const fs::path big = dir / "calibration" / "intrinsics.feather";
+  {
+    std::ofstream out(big, std::ios::binary);
+    out << "ARROW1";
+  }
+  fs::resize_file(big, std::uintmax_t{8} << 30);
+  // ASan reserves terabytes of address space: the memory limit only where it
+  // does not stop the process from starting.
+#if defined(__SANITIZE_ADDRESS__)
+  const std::string limit = "true";
+#else
+  const std::string limit = "ulimit -v 2000000";
+#endif
+  const auto start = std::chrono::steady_clock::now();
+  const CommandResult r = RunWithSetup(limit, "datasets info " + Quoted(root) + " --kind argoverse2");
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr(big.string() + ": truncated Arrow IPC file (8589934592 bytes)"));
+  EXPECT_THAT(r.output, Not(HasSubstr("bad_alloc")));
+  EXPECT_LT(seconds, 30.0);
+}
+
+}  // namespace
+}  // namespace vo
