@@ -25,7 +25,9 @@ namespace fs = std::filesystem;
 constexpr std::uint64_t kMaxImportBytes = std::uint64_t{256} << 20;
 
 std::string ReadFile(const fs::path& file) {
-  return std::string(WithoutUtf8Bom(ReadWholeFile(file, kMaxImportBytes, "a results file")));
+  return ReadWithinMemory(file.string(), [&] {
+    return std::string(WithoutUtf8Bom(ReadWholeFile(file, kMaxImportBytes, "a results file")));
+  });
 }
 
 // The range rule of every imported metric (MetricDefinition::max_value): a

@@ -69,7 +69,9 @@ class Statement {
     return *this;
   }
   [[noreturn]] void Fail(const char* what) const {
-    throw StoreError(where_ + ": results store " + what + " failed: " + sqlite3_errmsg(db_));
+    std::string message = sqlite3_errmsg(db_);
+    if (const int system = sqlite3_system_errno(db_); system != 0) message += " (" + std::string(std::strerror(system)) + ")";
+    throw StoreError(where_ + ": results store " + what + " failed: " + message);
   }
   sqlite3* db_;
   std::string where_;
@@ -201,7 +203,7 @@ void ResultsStore::CreateIfMissing(const std::filesystem::path& path) {
   const std::filesystem::path temporary = TemporarySibling(path);
   try {
     try {
-      ResultsStore staged(temporary, OpenMode::kExisting);
+      ResultsStore staged(temporary, OpenMode::kInPlace);
     } catch (const StoreError& e) {
       throw StoreError(path.string() + ": cannot create the results store (" + e.what() + ")");
     }
@@ -249,8 +251,10 @@ ResultsStore::~ResultsStore() { sqlite3_close(db_); }
 void ResultsStore::Execute(const std::string& sql) {
   char* error = nullptr;
   if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &error) != SQLITE_OK) {
-    const std::string message = error != nullptr ? error : sqlite3_errmsg(db_);
+    std::string message = error != nullptr ? error : sqlite3_errmsg(db_);
     sqlite3_free(error);
+    // SQLite's "disk I/O error" says nothing of the cause; the system's does.
+    if (const int system = sqlite3_system_errno(db_); system != 0) message += " (" + std::string(std::strerror(system)) + ")";
     throw StoreError(path_.string() + ": results store: " + message);
   }
 }

@@ -86,9 +86,16 @@ class ResultsStore {
   // Opens or creates; throws StoreError naming the file on any failure
   // (not a SQLite file, a newer schema than this tool knows, locked...).
   // Every other member throws StoreError when SQLite fails.
+  // How a missing store file comes about: kCreate writes the schema under a
+  // temporary name and links it into place (CreateIfMissing); kInPlace lets
+  // SQLite create the file at `path` itself, for a store that its caller
+  // fills under a temporary name and publishes (import into a new store).
+  enum class OpenMode { kCreate, kInPlace };
+
   // A path that is a directory or a FIFO is refused with a StoreError saying
   // so. A new store is created complete or not at all (CreateIfMissing).
   explicit ResultsStore(const std::filesystem::path& path);
+  ResultsStore(const std::filesystem::path& path, OpenMode mode);
   ~ResultsStore();
   // Creates an empty store at `path` (schema included) when nothing is there:
   // written under a temporary name and linked into place.
@@ -125,10 +132,6 @@ class ResultsStore {
   std::size_t MergeFrom(const std::filesystem::path& other);
 
  private:
-  // kExisting lets SQLite create the file itself (only for the temporary of
-  // CreateIfMissing).
-  enum class OpenMode { kCreate, kExisting };
-  ResultsStore(const std::filesystem::path& path, OpenMode mode);
   void Execute(const std::string& sql);
   void Migrate();
 

@@ -16,6 +16,7 @@
 
 #include "loaders/image_file.h"
 #include "loaders/sequence_validation.h"
+#include "util/finite_number.h"
 #include "util/input_error.h"
 #include "metrics/axes.h"
 #include "metrics/trajectory_io.h"
@@ -119,6 +120,12 @@ class ImagePrefetcher {
 void CheckPose(const Rigid3d& pose, std::int64_t frame) {
   if (!pose.rotation.allFinite() || !pose.translation.allFinite()) {
     throw BackendError(BackendFailure::kInvalidPose, "frame " + std::to_string(frame) + ": pose is not finite");
+  }
+  for (int k = 0; k < 3; ++k) {
+    const std::string why = PositionViolation(pose.translation[k]);
+    if (!why.empty()) {
+      throw BackendError(BackendFailure::kInvalidPose, "frame " + std::to_string(frame) + ": translation: " + why);
+    }
   }
   if (!IsRotation(pose.rotation, kRotationTolerance)) {
     throw BackendError(BackendFailure::kInvalidPose,

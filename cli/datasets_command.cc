@@ -231,37 +231,12 @@ int RunDatasets(int argc, char** argv) {
   return kExitUsage;
 }
 
-int RunConvert(int argc, char** argv) {
-  DatasetArgs a;
-  std::string out_dir;
-  CLI::App app{"Write a dataset in the plain layout (manifest.json, KITTI poses, times, intrinsics, image links)\n"
-               "that evo, the KITTI devkit and the ZeroVO/XVO code read. See docs/datasets.md.",
-               argv[0]};
-  AddDatasetOptions(app, a);
-  app.add_option("--out", out_dir, "output folder (created; must be empty if it exists)")->required();
-  if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
-  const OpenedDataset opened = Open(a);
-  if (opened.selected.empty()) throw InputError(a.path + ": no sequence matches the selection; nothing to convert");
+namespace {
 
-  // File names first, so a collision is refused before anything is written.
-  std::map<std::string, std::string> name_owner;  // sanitized name -> id
-  std::vector<std::string> names;
-  for (const SequenceInfo& info : opened.selected) {
-    const std::string name = SanitizedSequenceName(info.id);
-    const auto [it, inserted] = name_owner.emplace(name, info.id);
-    if (!inserted) {
-      throw InputError("sequence ids '" + it->second + "' and '" + info.id + "' both become the file name '" + name +
-                       "'; expected ids that stay distinct after replacing characters outside [A-Za-z0-9_.-] with '_'");
-    }
-    names.push_back(name);
-  }
-
-  // Everything goes into a temporary folder beside --out, renamed onto it
-  // when the last file is written: a failure (a full disk, a bad sequence)
-  // leaves no partial folder to block the retry (util/output_file.h).
-  const fs::path final_out = fs::absolute(out_dir);
-  AtomicDirectory staging(final_out);
-  const fs::path& out = staging.path();
+// Writes the plain layout of the selected sequences into `out` (the
+// temporary folder of convert); returns the number of frames written.
+std::size_t WritePlainLayout(const fs::path& out, const OpenedDataset& opened, const std::vector<std::string>& names) {
+  std::size_t total_frames = 0;
   std::error_code ec;
   for (const char* sub : {"poses", "times", "intrinsics", "images"}) {
     fs::create_directories(out / sub, ec);
@@ -269,7 +244,6 @@ int RunConvert(int argc, char** argv) {
   }
 
   nlohmann::json manifest_sequences = nlohmann::json::array();
-  std::size_t total_frames = 0;
   for (std::size_t k = 0; k < opened.selected.size(); ++k) {
     const Sequence s = opened.loader->LoadSequence(opened.selected[k].id);
     const std::string& name = names[k];
@@ -359,6 +333,48 @@ int RunConvert(int argc, char** argv) {
                                      {"intrinsics", "fx fy cx cy width height"}}},
                                    {"sequences", manifest_sequences}};
   WriteTextFile(out / "manifest.json", DumpFiniteJson(manifest, 2) + "\n");
+  return total_frames;
+}
+
+}  // namespace
+
+int RunConvert(int argc, char** argv) {
+  DatasetArgs a;
+  std::string out_dir;
+  CLI::App app{"Write a dataset in the plain layout (manifest.json, KITTI poses, times, intrinsics, image links)\n"
+               "that evo, the KITTI devkit and the ZeroVO/XVO code read. See docs/datasets.md.",
+               argv[0]};
+  AddDatasetOptions(app, a);
+  app.add_option("--out", out_dir, "output folder (created; must be empty if it exists)")->required();
+  if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
+  const OpenedDataset opened = Open(a);
+  if (opened.selected.empty()) throw InputError(a.path + ": no sequence matches the selection; nothing to convert");
+
+  // File names first, so a collision is refused before anything is written.
+  std::map<std::string, std::string> name_owner;  // sanitized name -> id
+  std::vector<std::string> names;
+  for (const SequenceInfo& info : opened.selected) {
+    const std::string name = SanitizedSequenceName(info.id);
+    const auto [it, inserted] = name_owner.emplace(name, info.id);
+    if (!inserted) {
+      throw InputError("sequence ids '" + it->second + "' and '" + info.id + "' both become the file name '" + name +
+                       "'; expected ids that stay distinct after replacing characters outside [A-Za-z0-9_.-] with '_'");
+    }
+    names.push_back(name);
+  }
+
+  // Everything goes into a temporary folder beside --out, renamed onto it
+  // when the last file is written: a failure (a full disk, a bad sequence)
+  // leaves no partial folder to block the retry (util/output_file.h).
+  const fs::path final_out = fs::absolute(out_dir);
+  AtomicDirectory staging(final_out);
+  std::size_t total_frames = 0;
+  try {
+    total_frames = WritePlainLayout(staging.path(), opened, names);
+  } catch (const InputError& e) {
+    // The paths inside are temporary ones: say which output was not written.
+    throw InputError(final_out.string() + ": nothing written (" + e.what() + ")");
+  }
   staging.Commit();
   std::printf("wrote %zu sequences (%zu frames) of %s to %s\n", opened.selected.size(), total_frames,
               opened.loader->name().c_str(), EscapeControlCharacters(final_out.string()).c_str());

@@ -54,9 +54,12 @@ int RunImport(int argc, char** argv) {
   };
   ImportSummary summary;
   try {
-    {
-      ResultsStore store(target);
+    try {
+      ResultsStore store(target, new_store ? ResultsStore::OpenMode::kInPlace : ResultsStore::OpenMode::kCreate);
       summary = StoreImported(store, sequences, options, format_name, fs::absolute(path).string());
+    } catch (const StoreError& e) {
+      if (!new_store) throw;
+      throw StoreError(db + ": cannot create the results store; nothing was written (" + e.what() + ")");
     }
     if (new_store && ::link(target.c_str(), db.c_str()) != 0) {
       throw StoreError(db + ": cannot create the results store: " + std::strerror(errno) +

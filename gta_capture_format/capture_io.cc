@@ -377,7 +377,7 @@ GtaClip ReadGtaClipManifest(const fs::path& dir, std::size_t* num_frames) {
 GtaClip ReadGtaClip(const fs::path& dir) {
   std::size_t num_frames = 0;
   GtaClip clip = ReadGtaClipManifest(dir, &num_frames);
-  ReadFramesCsv(dir / "frames.csv", GtaDatasetRootOfClip(dir), clip);
+  ReadWithinMemory((dir / "frames.csv").string(), [&] { ReadFramesCsv(dir / "frames.csv", GtaDatasetRootOfClip(dir), clip); });
   return clip;
 }
 

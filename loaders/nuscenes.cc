@@ -755,7 +755,7 @@ NuScenesLoader::NuScenesLoader(const fs::path& root, const LoaderOptions& option
     }
   }
   if (!loaded) {
-    Built built = ParseTables(tables_dir_);
+    Built built = ReadWithinMemory(tables_dir_.string(), [&] { return ParseTables(tables_dir_); });
     built.directory.sources = stamps;
     index_origin_ = IndexOrigin::kBuilt;
     for (const fs::path& candidate : candidates) {

@@ -568,7 +568,19 @@ Trajectory ReadTrajectory(const fs::path& path, TrajectoryFormat format, Traject
   return ReadTrajectory(path, options, info);
 }
 
+namespace {
+
+Trajectory ReadTrajectoryFile(const fs::path& path, const TrajectoryReadOptions& options, TrajectoryReadInfo* info);
+
+}  // namespace
+
 Trajectory ReadTrajectory(const fs::path& path, const TrajectoryReadOptions& options, TrajectoryReadInfo* info) {
+  return ReadWithinMemory(path.string(), [&] { return ReadTrajectoryFile(path, options, info); });
+}
+
+namespace {
+
+Trajectory ReadTrajectoryFile(const fs::path& path, const TrajectoryReadOptions& options, TrajectoryReadInfo* info) {
   TrajectoryFormat format = options.format;
   const std::string file = path.string();
   FileLineReader reader(path, "a trajectory file");
@@ -655,7 +667,7 @@ Trajectory ReadTrajectory(const fs::path& path, const TrajectoryReadOptions& opt
   return trajectory;
 }
 
-std::vector<std::int64_t> ReadKittiTimes(const fs::path& path) {
+std::vector<std::int64_t> ReadKittiTimesFile(const fs::path& path) {
   const std::string file = path.string();
   FileLineReader reader(path, "a times file (one seconds value per line)");
   std::vector<std::int64_t> times;
@@ -681,6 +693,12 @@ std::vector<std::int64_t> ReadKittiTimes(const fs::path& path) {
   }
   if (times.empty()) throw InputError(file, 0, "no times; expected one seconds value per line (KITTI times.txt)");
   return times;
+}
+
+}  // namespace
+
+std::vector<std::int64_t> ReadKittiTimes(const fs::path& path) {
+  return ReadWithinMemory(path.string(), [&] { return ReadKittiTimesFile(path); });
 }
 
 void WriteTrajectory(const fs::path& path, const Trajectory& trajectory, TrajectoryFormat format) {

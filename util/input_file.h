@@ -15,8 +15,11 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <new>
 #include <string>
 #include <string_view>
+
+#include "util/input_error.h"
 
 namespace vo {
 
@@ -55,6 +58,19 @@ class ReadableFile {
 // expected at most M (what)" above). `what` names the kind of file for the
 // messages ("a KITTI calibration file").
 std::string ReadWholeFile(const std::filesystem::path& path, std::uint64_t max_bytes, const std::string& what);
+
+// Runs `read` and turns an allocation failure into an InputError naming
+// `file`: what a reader allocates is bounded by its input, so running out of
+// memory means the input is too large for this machine, and the message says
+// which input (never "internal error: std::bad_alloc").
+template <typename Read>
+auto ReadWithinMemory(const std::string& file, Read&& read) -> decltype(read()) {
+  try {
+    return read();
+  } catch (const std::bad_alloc&) {
+    throw InputError(file + ": not enough memory to read it; expected an input this machine can hold");
+  }
+}
 
 // `text` without a leading UTF-8 byte order mark. Editors on Windows write
 // one; every text reader accepts it the same way (and nothing else unusual).

@@ -77,8 +77,8 @@ void AtomicFile::Fail(const std::string& what, int error) {
   file_ = nullptr;
   ::unlink(temporary_.c_str());
   throw InputError(target_.string(), 0,
-                   what + ": " + Reason(error) + " (nothing was written; " + target_.filename().string() +
-                       " is as it was before)");
+                   what + ": " + Reason(error) + " (nothing was written; a previous " + target_.filename().string() +
+                       " is unchanged)");
 }
 
 void AtomicFile::Write(std::string_view bytes) {

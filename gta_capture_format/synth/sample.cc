@@ -176,6 +176,10 @@ void PublishInto(const std::filesystem::path& staging, const std::filesystem::pa
   SyncDirectory(out);
 }
 
+// Renders every clip into `staging` and publishes it onto `final_out`.
+SynthSummary RenderInto(AtomicDirectory& staging, const std::filesystem::path& final_out, bool replace_into,
+                        const SynthOptions& options);
+
 }  // namespace
 
 SynthSummary WriteSynthDataset(const std::filesystem::path& final_out, const SynthOptions& options) {
@@ -190,6 +194,19 @@ SynthSummary WriteSynthDataset(const std::filesystem::path& final_out, const Syn
   const fs::path parent = final_out.parent_path().empty() ? fs::path(".") : final_out.parent_path();
   fs::create_directories(parent, ec);
   AtomicDirectory staging(replace_into ? TemporarySibling(final_out) : final_out);
+  try {
+    return RenderInto(staging, final_out, replace_into, options);
+  } catch (const InputError& e) {
+    // The paths inside are temporary ones: say which output was not written.
+    throw InputError(final_out.string() + ": sample not written (" + e.what() + ")");
+  }
+}
+
+namespace {
+
+SynthSummary RenderInto(AtomicDirectory& staging, const std::filesystem::path& final_out, bool replace_into,
+                        const SynthOptions& options) {
+  namespace fs = std::filesystem;
   const fs::path& out = staging.path();
   const auto start = std::chrono::steady_clock::now();
   const std::vector<SynthClipPlan> plans = PlanSynthDataset(options);
@@ -251,5 +268,7 @@ SynthSummary WriteSynthDataset(const std::filesystem::path& final_out, const Syn
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return summary;
 }
+
+}  // namespace
 
 }  // namespace vo::synth
