@@ -104,10 +104,15 @@ int RunValidate(int argc, char** argv) {
       } catch (const InputError& e) {
         ++failed_to_load;
         findings.push_back({info.id, IssueFromError(e)});
-        // The clip's own checks say more than the loader's first error.
+        // The clip's own checks say more than the loader's first error (which
+        // they repeat: that one is not listed twice).
         if (gta) {
+          const std::string load_error = e.what();
           for (const ValidationIssue& issue : ValidateGtaClip(GtaClipDir(loader->root(), info.id)).issues) {
-            findings.push_back({info.id, issue});
+            const bool repeated = load_error.size() >= issue.message.size() &&
+                                  load_error.compare(load_error.size() - issue.message.size(), std::string::npos,
+                                                     issue.message) == 0;
+            if (!repeated) findings.push_back({info.id, issue});
           }
         }
         continue;

@@ -365,8 +365,21 @@ ValidationReport ValidateLoadedSequence(const DatasetLoader& loader, const Seque
                                         const SequenceValidationOptions& options) {
   ValidationReport report = ValidateSequence(sequence, options);
   if (loader.name() == "gta") {
-    const ValidationReport clip = ValidateGtaClip(GtaClipDir(loader.root(), sequence.id));
-    report.issues.insert(report.issues.end(), clip.issues.begin(), clip.issues.end());
+    // Both validators read every image header: an image already reported for
+    // its frame is not reported again in the clip's own terms.
+    const auto canonical = [](const std::string& file) {
+      std::error_code ec;
+      const fs::path resolved = fs::weakly_canonical(file, ec);
+      return ec ? file : resolved.string();
+    };
+    std::set<std::pair<std::int64_t, std::string>> images;
+    for (const ValidationIssue& issue : report.issues) {
+      if (issue.frame >= 0) images.emplace(issue.frame, canonical(issue.file));
+    }
+    for (const ValidationIssue& issue : ValidateGtaClip(GtaClipDir(loader.root(), sequence.id)).issues) {
+      if (issue.frame >= 0 && images.count({issue.frame, canonical(issue.file)}) > 0) continue;
+      report.issues.push_back(issue);
+    }
   }
   return report;
 }

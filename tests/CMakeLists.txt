@@ -6,6 +6,7 @@ target_compile_definitions(vo_bench_test_support PRIVATE
   VO_BENCH_DEFAULT_FIXTURES="${PROJECT_SOURCE_DIR}/../shared/fixtures")
 vo_bench_set_warnings(vo_bench_test_support)
 
+add_subdirectory(util)
 add_subdirectory(metrics)
 add_subdirectory(gta_capture_format)
 add_subdirectory(loaders)
