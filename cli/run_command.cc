@@ -248,7 +248,8 @@ int RunRun(int argc, char** argv) {
   std::signal(SIGINT, OnInterrupt);
   const bool logs = method.kind == MethodKind::kProcess;
   std::fprintf(stderr, "vo-bench run: %s on %s (%s), protocol %s, intrinsics %s, results in %s%s%s\n",
-               method.name.c_str(), options.dataset_root.c_str(), options.dataset_kind.c_str(),
+               EscapeControlCharacters(method.name).c_str(), EscapeControlCharacters(options.dataset_root.string()).c_str(),
+               options.dataset_kind.c_str(),
                options.protocol->Id().c_str(), intrinsics.c_str(), fs::absolute(db).c_str(), logs ? ", log " : "",
                logs ? fs::absolute(log).c_str() : "");
   const RunSummary summary = RunBenchmark(options, method, factory, store);

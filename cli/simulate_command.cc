@@ -23,19 +23,16 @@ int RunSimulateTrajectories(int argc, char** argv) {
   std::size_t frames = 2000;
   std::uint32_t seed = 1;
   app.add_option("--out", out, "output directory")->required();
-  app.add_option("--sequences", sequences, "number of sequences (the last one is shorter than 100 m)")
-      ->capture_default_str();
-  app.add_option("--frames", frames, "frames per sequence")->capture_default_str();
+  AddCount(app, "--sequences", sequences, "number of sequences (the last one is shorter than 100 m)", 1, 10000);
+  AddCount(app, "--frames", frames, "frames per sequence", 2, 10'000'000);
   app.add_option("--seed", seed, "random seed")->capture_default_str();
   if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
-  if (sequences == 0 || frames < 2) throw InputError("--sequences/--frames: expected at least 1 sequence of 2 frames");
   std::error_code ec;
   fs::create_directories(fs::path(out) / "gt", ec);
   fs::create_directories(fs::path(out) / "est", ec);
   if (ec) throw InputError(out + ": cannot create (" + ec.message() + ")");
   for (std::size_t s = 0; s < sequences; ++s) {
-    char name[16];
-    std::snprintf(name, sizeof name, "%02zu.txt", s);
+    const std::string name = (s < 10 ? "0" : "") + std::to_string(s) + ".txt";
     const bool short_clip = sequences > 1 && s + 1 == sequences;
     const Trajectory gt = RandomDrive(short_clip ? std::min<std::size_t>(frames, 60) : frames, seed + static_cast<std::uint32_t>(s));
     EstimateNoise noise;

@@ -552,6 +552,7 @@ Sequence YouTubeLoader::LoadSequence(const std::string& id) const {
     sequence.metadata["frames_dir"] = dir.string();
   } else {
     const fs::path path = inside_root(clip->second.video);
+    ReadableFile::Open(path, "a video file");  // OpenCV's backends block on a FIFO: the file rule first
     cv::VideoCapture capture(path.string());
     if (!capture.isOpened()) {
       throw InputError(path.string() + ": OpenCV cannot open this video; expected a video its backends read");
