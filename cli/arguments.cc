@@ -1,6 +1,7 @@
 #include "cli/arguments.h"
 
 #include <algorithm>
+#include <charconv>
 #include <limits>
 #include <thread>
 
@@ -23,16 +24,24 @@ namespace {
 template <typename T>
 CLI::Option* AddCheckedCount(CLI::App& app, const std::string& name, T& value, const std::string& help,
                              long long minimum, long long maximum, const std::string& why_maximum) {
-  CLI::Option* option = app.add_option_function<long long>(
+  // Read as text and parsed here, so that the message quotes what was typed
+  // (CLI11 would clamp 99999999999999999999 to 9223372036854775807 first).
+  CLI::Option* option = app.add_option_function<std::string>(
       name,
-      [&value, name, minimum, maximum, why_maximum](long long given) {
-        if (given < minimum || given > maximum) {
-          throw InputError(name + " " + std::to_string(given) + ": expected " + std::to_string(minimum) + ".." +
-                           std::to_string(maximum) + (why_maximum.empty() ? "" : " (" + why_maximum + ")"));
+      [&value, name, minimum, maximum, why_maximum](const std::string& given) {
+        long long parsed = 0;
+        const char* end = given.data() + given.size();
+        const auto [stop, error] = std::from_chars(given.data(), end, parsed);
+        const bool integer = stop == end && error != std::errc::invalid_argument;  // out of range is still one
+        if (!integer || error != std::errc() || parsed < minimum || parsed > maximum) {
+          throw InputError(name + " " + given + ": expected " + (integer ? "" : "an integer ") +
+                           std::to_string(minimum) + ".." + std::to_string(maximum) +
+                           (why_maximum.empty() ? "" : " (" + why_maximum + ")"));
         }
-        value = static_cast<T>(given);
+        value = static_cast<T>(parsed);
       },
       help);
+  option->type_name("INT");
   option->default_str(std::to_string(value));
   return option;
 }

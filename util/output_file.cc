@@ -44,37 +44,70 @@ void SyncDirectory(const fs::path& dir) {
 
 AtomicFile::AtomicFile(fs::path target) : target_(std::move(target)) {
   if (target_.empty()) throw InputError("empty output file name; expected a file to write");
-  std::error_code ec;
-  if (fs::is_directory(target_, ec)) {
-    throw InputError(target_.string(), 0, "is a directory; expected a file name to write");
+  destination_ = target_;
+  mode_t keep_mode = 0;
+  struct stat st {};
+  if (::stat(target_.c_str(), &st) == 0) {  // follows symlinks
+    if (S_ISDIR(st.st_mode)) throw InputError(target_.string(), 0, "is a directory; expected a file name to write");
+    if (!S_ISREG(st.st_mode)) {
+      const int fd = ::open(target_.c_str(), O_WRONLY | O_CLOEXEC);
+      if (fd < 0) throw InputError(target_.string(), 0, "cannot open for writing: " + Reason(errno));
+      file_ = ::fdopen(fd, "wb");
+      if (file_ == nullptr) {
+        const int error = errno;
+        ::close(fd);
+        throw InputError(target_.string(), 0, "cannot write: " + Reason(error));
+      }
+      return;
+    }
+    std::error_code ec;
+    const fs::path resolved = fs::canonical(target_, ec);
+    if (!ec) destination_ = resolved;
+    keep_mode = st.st_mode & 07777;
+  } else {
+    // A dangling link (or a chain of them): the file is created where the
+    // last one points, as ">" does.
+    std::error_code ec;
+    for (int hops = 0; hops < 40 && fs::is_symlink(fs::symlink_status(destination_, ec)); ++hops) {
+      const fs::path next = fs::read_symlink(destination_, ec);
+      if (ec) break;
+      destination_ = next.is_absolute() ? next : ParentOf(destination_) / next;
+    }
   }
   for (int attempt = 0; attempt < 100 && file_ == nullptr; ++attempt) {
-    temporary_ = TemporarySibling(target_);
+    temporary_ = TemporarySibling(destination_);
     const int fd = ::open(temporary_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
     if (fd < 0) {
       if (errno == EEXIST) continue;  // a leftover of a killed process with the same pid
+      temporary_.clear();
       throw InputError(target_.string(), 0,
-                       "cannot create a file in " + ParentOf(target_).string() + ": " + Reason(errno));
+                       "cannot create a file in " + ParentOf(destination_).string() + ": " + Reason(errno));
     }
+    if (keep_mode != 0) (void)::fchmod(fd, keep_mode);  // best effort: the owner may differ
     file_ = ::fdopen(fd, "wb");
     if (file_ == nullptr) {
       const int error = errno;
       ::close(fd);
       ::unlink(temporary_.c_str());
+      temporary_.clear();
       throw InputError(target_.string(), 0, "cannot write: " + Reason(error));
     }
   }
-  if (file_ == nullptr) throw InputError(target_.string(), 0, "cannot create a temporary file beside it");
+  if (file_ == nullptr) {
+    temporary_.clear();
+    throw InputError(target_.string(), 0, "cannot create a temporary file beside it");
+  }
 }
 
 AtomicFile::~AtomicFile() {
   if (file_ != nullptr) std::fclose(file_);
-  if (!committed_) ::unlink(temporary_.c_str());
+  if (!committed_ && !temporary_.empty()) ::unlink(temporary_.c_str());
 }
 
 void AtomicFile::Fail(const std::string& what, int error) {
   if (file_ != nullptr) std::fclose(file_);
   file_ = nullptr;
+  if (temporary_.empty()) throw InputError(target_.string(), 0, what + ": " + Reason(error));
   ::unlink(temporary_.c_str());
   throw InputError(target_.string(), 0,
                    what + ": " + Reason(error) + " (nothing was written; a previous " + target_.filename().string() +
@@ -92,21 +125,28 @@ void AtomicFile::Commit() {
   errno = 0;
   if (std::ferror(file_) != 0) Fail("cannot write", errno ? errno : EIO);
   if (std::fflush(file_) != 0) Fail("cannot write", errno);
-  if (::fsync(::fileno(file_)) != 0) Fail("cannot write to disk", errno);
+  const bool direct = temporary_.empty();
+  // A pipe or device has no disk to sync to (fsync says EINVAL).
+  if (!direct && ::fsync(::fileno(file_)) != 0) Fail("cannot write to disk", errno);
   std::FILE* file = file_;
   file_ = nullptr;
   if (std::fclose(file) != 0) {
     const int error = errno;
+    if (direct) throw InputError(target_.string(), 0, "cannot write: " + Reason(error));
     ::unlink(temporary_.c_str());
     throw InputError(target_.string(), 0, "cannot write: " + Reason(error) + " (nothing was written)");
   }
-  if (::rename(temporary_.c_str(), target_.c_str()) != 0) {
+  if (direct) {
+    committed_ = true;
+    return;
+  }
+  if (::rename(temporary_.c_str(), destination_.c_str()) != 0) {
     const int error = errno;
     ::unlink(temporary_.c_str());
     throw InputError(target_.string(), 0, "cannot replace: " + Reason(error) + " (nothing was written)");
   }
   committed_ = true;
-  SyncDirectory(ParentOf(target_));
+  SyncDirectory(ParentOf(destination_));
 }
 
 void WriteFileAtomically(const fs::path& target, std::string_view bytes) {
@@ -118,6 +158,12 @@ void WriteFileAtomically(const fs::path& target, std::string_view bytes) {
 AtomicDirectory::AtomicDirectory(fs::path target) : target_(std::move(target)) {
   if (target_.empty()) throw InputError("empty output folder name; expected a folder to write");
   std::error_code ec;
+  // A symlink to an empty folder: that folder is the one replaced (a rename
+  // onto the link would fail with "Not a directory" after all the work).
+  if (fs::is_symlink(fs::symlink_status(target_, ec)) && fs::is_directory(target_, ec)) {
+    const fs::path resolved = fs::canonical(target_, ec);
+    if (!ec) target_ = resolved;
+  }
   if (fs::exists(target_, ec)) {
     if (!fs::is_directory(target_, ec)) {
       throw InputError(target_.string(), 0, "exists and is not a folder; expected a new or empty folder");

@@ -17,9 +17,19 @@ namespace vo {
 // One file. Write() as often as needed, then Commit(); an AtomicFile
 // destroyed without Commit() (an exception on the way) removes its temporary
 // and leaves the target as it was.
+//
+// What the target already is decides how it is written:
+//  - nothing, or a regular file: staged as ".<name>.tmp-<pid>-<n>" beside it
+//    and renamed onto it; an existing file keeps its permission bits;
+//  - a symlink: followed, and the file it points to is the one staged and
+//    replaced (a rename onto the link would replace the link);
+//  - a device, FIFO or pipe (/dev/null, /dev/stdout, a shell's >(...)):
+//    written directly, as the shell's ">" would, since there is nothing to
+//    stage beside it and renaming onto it would put a regular file in place
+//    of the device;
+//  - a directory: refused.
 class AtomicFile {
  public:
-  // Creates the temporary ".<name>.tmp-<pid>-<n>" beside `target`.
   explicit AtomicFile(std::filesystem::path target);
   ~AtomicFile();
   AtomicFile(const AtomicFile&) = delete;
@@ -32,11 +42,13 @@ class AtomicFile {
   void Commit();
 
   const std::filesystem::path& target() const { return target_; }
+  // Empty when the target is written directly (a device or a pipe).
   const std::filesystem::path& temporary() const { return temporary_; }
 
  private:
   [[noreturn]] void Fail(const std::string& what, int error);
-  std::filesystem::path target_;
+  std::filesystem::path target_;       // as the user named it, for messages
+  std::filesystem::path destination_;  // the file the rename replaces (symlinks followed)
   std::filesystem::path temporary_;
   std::FILE* file_ = nullptr;
   bool committed_ = false;

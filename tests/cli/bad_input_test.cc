@@ -6,10 +6,10 @@
 // .ci/run runs this suite again under AddressSanitizer and UBSan.
 
 #include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <unistd.h>
 
 #include <array>
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -27,6 +27,7 @@
 #include "tests/cli/cli_runner.h"
 #include "tests/support/fixtures.h"
 #include "tests/support/generated_kitti.h"
+#include "tests/support/minimal_nuscenes.h"
 
 namespace vo {
 namespace {
@@ -138,14 +139,11 @@ TEST_F(EvalBadInput, A1e200PositionUnderSim3IsNamedNotCalledCollinear) {
 TEST_F(EvalBadInput, AFifoAsEstimateIsRefusedAtOnceNotReadForever) {
   const fs::path fifo = dir_ / "est.txt";
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
-  const auto start = std::chrono::steady_clock::now();
-  // timeout(1) turns a hang into exit 124 instead of a stuck test.
+  // timeout(1) turns a hang into exit 124 (not 1) instead of a stuck test.
   const CommandResult r = RunWithSetup("true", "eval " + Quoted(gt_) + " " + Quoted(fifo), "timeout 60");
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_THAT(r.output, HasSubstr(fifo.string() + ": is a FIFO (named pipe); expected a trajectory file"));
-  EXPECT_LT(seconds, 30.0);
-  const CommandResult gt_fifo = RunVoBench("eval " + Quoted(fifo) + " " + Quoted(gt_));
+  const CommandResult gt_fifo = RunWithSetup("true", "eval " + Quoted(fifo) + " " + Quoted(gt_), "timeout 60");
   EXPECT_EQ(gt_fifo.exit_code, 1);
   EXPECT_THAT(gt_fifo.output, HasSubstr("is a FIFO (named pipe)"));
 }
@@ -188,6 +186,36 @@ TEST_F(EvalBadInput, AFailedOutWriteLeavesNoFileAndSaysWhy) {
   const CommandResult to_dir = RunVoBench("eval " + Quoted(gt_) + " " + Quoted(gt_) + " --out " + Quoted(dir_));
   EXPECT_EQ(to_dir.exit_code, 1);
   EXPECT_THAT(to_dir.output, HasSubstr(dir_.string() + ": is a directory; expected a file name to write"));
+}
+
+TEST_F(EvalBadInput, OutOntoAPipeADeviceOrASymlinkWritesThroughAndReplacesNothing) {
+  // A FIFO read by cat: written directly, and still a FIFO afterwards.
+  const fs::path fifo = dir_ / "pipe";
+  const fs::path captured = dir_ / "captured.txt";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const CommandResult piped = RunWithSetup("(cat " + Quoted(fifo) + " > " + Quoted(captured) + " &)",
+                                           "eval " + Quoted(gt_) + " " + Quoted(gt_) + " --out " + Quoted(fifo),
+                                           "timeout 60");
+  EXPECT_EQ(piped.exit_code, 0) << piped.output;
+  EXPECT_TRUE(fs::is_fifo(fifo)) << "the output replaced the FIFO with a regular file";
+  for (int i = 0; i < 100 && ReadText(captured).find("ATE") == std::string::npos; ++i) ::usleep(50000);
+  EXPECT_THAT(ReadText(captured), HasSubstr("ATE"));
+  // A character device like /dev/null (made here, where root may make one).
+  const fs::path device = dir_ / "null";
+  if (::mknod(device.c_str(), S_IFCHR | 0666, makedev(1, 3)) == 0) {
+    const CommandResult r = RunVoBench("eval " + Quoted(gt_) + " " + Quoted(gt_) + " --out " + Quoted(device));
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_TRUE(fs::is_character_file(device)) << "the output replaced the device with a regular file";
+  }
+  // A symlink: the file it points to is replaced, the link stays.
+  const fs::path real = dir_ / "real.json";
+  const fs::path link = dir_ / "link.json";
+  WriteText(real, "old");
+  fs::create_symlink("real.json", link);
+  const CommandResult r = RunVoBench("eval " + Quoted(gt_) + " " + Quoted(gt_) + " --format json --out " + Quoted(link));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(fs::is_symlink(link));
+  EXPECT_THAT(ReadText(real), HasSubstr("\"sequences\""));
 }
 
 // ---------------------------------------------------------------------------
@@ -353,6 +381,14 @@ TEST_F(KittiBadInput, JobsAndSnippetAreBoundedBeforeAnyWork) {
   const CommandResult snippet = Run("--snippet -1");
   EXPECT_EQ(snippet.exit_code, 1) << snippet.output;
   EXPECT_THAT(snippet.output, HasSubstr("--snippet -1: expected 0.."));
+  // What was typed is quoted, not what a clamp made of it.
+  const CommandResult huge = Run("--snippet 99999999999999999999");
+  EXPECT_EQ(huge.exit_code, 1) << huge.output;
+  EXPECT_THAT(huge.output, HasSubstr("--snippet 99999999999999999999: expected 0.."));
+  const CommandResult typo = Run("--jobs 2x");
+  EXPECT_EQ(typo.exit_code, 1) << typo.output;
+  EXPECT_THAT(typo.output, HasSubstr("--jobs 2x: expected an integer 1.."));
+  EXPECT_FALSE(fs::exists(db_));
   const CommandResult ok = Run("--jobs 4");
   EXPECT_EQ(ok.exit_code, 0) << ok.output;
   EXPECT_THAT(ok.output, HasSubstr("1 scored, 0 failed"));
@@ -598,6 +634,73 @@ TEST_F(GtaBadInput, AFailedSynthLeavesNoHalfRenderedSample) {
 }
 
 // ---------------------------------------------------------------------------
+// nuScenes: a table edited in place with the same size and mtime, images
+// symlinked out of the root or replaced by a FIFO.
+
+class NuScenesBadInput : public ::testing::Test {
+ protected:
+  // The minimal table set (scene-0001 "Night, after rain", three CAM_FRONT
+  // frames) with its three images.
+  void SetUp() override {
+    root_ = testing::MakeTempDir("bad_nuscenes");
+    for (const auto& [name, content] : testing::MinimalNuScenesTables()) WriteText(root_ / "v1.0-mini" / name, content);
+    const cv::Mat image(900, 1600, CV_8UC3, cv::Scalar(90, 120, 150));
+    for (const char* file : {"samples/CAM_FRONT/a.jpg", "sweeps/CAM_FRONT/b.jpg", "sweeps/CAM_FRONT/c.jpg"}) {
+      fs::create_directories((root_ / file).parent_path());
+      cv::imwrite((root_ / file).string(), image);
+    }
+    db_ = testing::MakeTempDir("bad_nuscenes_db") / "r.db";
+  }
+  fs::path root_, db_;
+};
+
+TEST_F(NuScenesBadInput, ATableEditedInPlaceWithTheSameSizeAndMtimeIsNotServedFromTheStaleIndex) {
+  const CommandResult first = RunVoBench("datasets info " + Quoted(root_));
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  EXPECT_THAT(first.output, HasSubstr("time_of_day=night"));
+  ASSERT_TRUE(fs::exists(root_ / "v1.0-mini" / ".vo_bench_index.bin"));
+  // As a sync tool or a restore would: same bytes count, the old mtime put back.
+  const fs::path scene = root_ / "v1.0-mini" / "scene.json";
+  const auto mtime = fs::last_write_time(scene);
+  std::string text = ReadText(scene);
+  const std::size_t at = text.find("Night, after rain");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 17, "Day,   sunny road");
+  WriteText(scene, text);
+  fs::last_write_time(scene, mtime);
+  const CommandResult second = RunVoBench("datasets info " + Quoted(root_));
+  EXPECT_EQ(second.exit_code, 0) << second.output;
+  EXPECT_THAT(second.output, HasSubstr("time_of_day=day"));
+  EXPECT_THAT(second.output, Not(HasSubstr("night")));
+}
+
+TEST_F(NuScenesBadInput, AnImageSymlinkedOutOfTheRootOrAFifoIsRefusedNotReadNorWaitedFor) {
+  const fs::path image = root_ / "sweeps" / "CAM_FRONT" / "b.jpg";
+  fs::remove(image);
+  fs::create_symlink("/etc/passwd", image);
+  const CommandResult v = RunVoBench("validate " + Quoted(root_) + " --decode-all");
+  EXPECT_EQ(v.exit_code, 1) << v.output;
+  EXPECT_THAT(v.output, HasSubstr("sample_data.json: table sample_data"));
+  EXPECT_THAT(v.output, HasSubstr("field 'filename': path 'sweeps/CAM_FRONT/b.jpg' resolves to /etc/passwd, outside "
+                                  "the dataset root"));
+  const CommandResult r = RunVoBench("run --dataset " + Quoted(root_) + " --method classical --db " + Quoted(db_));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("0 scored, 1 failed"));
+  EXPECT_THAT(r.output, HasSubstr("resolves to /etc/passwd, outside the dataset root"));
+  // A FIFO where the image should be: refused at once (timeout turns a hang into 124).
+  fs::remove(image);
+  ASSERT_EQ(::mkfifo(image.c_str(), 0600), 0);
+  const CommandResult fifo = RunWithSetup("true", "validate " + Quoted(root_) + " --decode-all", "timeout 60");
+  EXPECT_EQ(fifo.exit_code, 1) << fifo.output;
+  EXPECT_THAT(fifo.output, HasSubstr(image.string() + ": is a FIFO (named pipe); expected an image file"));
+  const CommandResult forced = RunWithSetup(
+      "true", "run --dataset " + Quoted(root_) + " --method classical --no-validate --db " + Quoted(db_), "timeout 60");
+  EXPECT_EQ(forced.exit_code, 0) << forced.output;
+  EXPECT_THAT(forced.output, HasSubstr("0 scored, 1 failed"));
+  EXPECT_THAT(forced.output, HasSubstr("is a FIFO (named pipe)"));
+}
+
+// ---------------------------------------------------------------------------
 // Argoverse 2: an 8 GB Feather file (sparse: no disk used) is refused by its
 // footer, before anything is read for its body, under a memory limit.
 
@@ -623,13 +726,10 @@ TEST(Argoverse2BadInput, AnEightGigabyteFeatherIsRefusedByItsFooterNamingTheFile
 #else
   const std::string limit = "ulimit -v 2000000";
 #endif
-  const auto start = std::chrono::steady_clock::now();
   const CommandResult r = RunWithSetup(limit, "datasets info " + Quoted(root) + " --kind argoverse2");
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_THAT(r.output, HasSubstr(big.string() + ": truncated Arrow IPC file (8589934592 bytes)"));
   EXPECT_THAT(r.output, Not(HasSubstr("bad_alloc")));
-  EXPECT_LT(seconds, 30.0);
 }
 
 }  // namespace

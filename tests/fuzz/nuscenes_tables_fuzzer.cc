@@ -7,7 +7,7 @@
 #include <string>
 
 #include "loaders/nuscenes.h"
-#include "tests/fuzz/nuscenes_tables.h"
+#include "tests/support/minimal_nuscenes.h"
 #include "tests/fuzz/scratch_file.h"
 #include "util/input_error.h"
 
@@ -17,7 +17,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   static const fs::path root = vo::fuzz::ScratchDir() / "nuscenes";
   static const fs::path tables = root / "v1.0-mini";
   static const fs::path cache = vo::fuzz::ScratchDir() / "nuscenes_cache";
-  static const auto minimal = vo::fuzz::MinimalNuScenesTables();
+  static const auto minimal = vo::testing::MinimalNuScenesTables();
   fs::create_directories(tables);
   fs::create_directories(cache);
   const std::size_t chosen = data[0] % minimal.size();

@@ -13,6 +13,7 @@
 #include <functional>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gmock/gmock.h>
@@ -151,6 +152,39 @@ TEST_F(OutputFileTest, WholeOrNothing) {
               HasSubstr("No such file or directory"));
 }
 
+TEST_F(OutputFileTest, ASymlinkIsFollowedAndTheFileKeepsItsPermissions) {
+  const fs::path real = dir_ / "real.txt";
+  WriteFileAtomically(real, "old");
+  fs::permissions(real, fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read);
+  const fs::path link = dir_ / "link.txt";
+  fs::create_symlink("real.txt", link);
+  WriteFileAtomically(link, "new");
+  EXPECT_TRUE(fs::is_symlink(link)) << "the rename replaced the link instead of the file";
+  EXPECT_EQ(Read(real), "new");
+  EXPECT_EQ(fs::status(real).permissions(),
+            fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read);
+  // A dangling link, through a second link: the file appears where the last one points.
+  fs::create_symlink("link2.txt", dir_ / "dangling.txt");
+  fs::create_symlink("created.txt", dir_ / "link2.txt");
+  WriteFileAtomically(dir_ / "dangling.txt", "made");
+  EXPECT_TRUE(fs::is_symlink(dir_ / "dangling.txt"));
+  EXPECT_EQ(Read(dir_ / "created.txt"), "made");
+}
+
+TEST_F(OutputFileTest, AFifoIsWrittenDirectlyAndStaysAFifo) {
+  // A pipe (a shell's >(...), /dev/stdout) has nothing to stage beside it;
+  // renaming onto it would put a regular file in its place.
+  const fs::path fifo = dir_ / "pipe";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  std::string received;
+  std::thread reader([&] { received = Read(fifo); });
+  WriteFileAtomically(fifo, "through the pipe");
+  reader.join();
+  EXPECT_EQ(received, "through the pipe");
+  EXPECT_TRUE(fs::is_fifo(fifo));
+  EXPECT_EQ(Names(dir_), std::vector<std::string>{"pipe"});
+}
+
 TEST_F(OutputFileTest, AFailedWriteSaysWhyAndLeavesNothing) {
   // Past the file size limit writes fail with EFBIG, as on a full disk.
   struct rlimit old {};
@@ -182,6 +216,16 @@ TEST_F(OutputFileTest, AFolderAppearsWhenCommittedOnly) {
   }
   EXPECT_EQ(Names(target), std::vector<std::string>{"manifest.json"});
   EXPECT_THAT(ErrorOf([&] { AtomicDirectory again(target); }), HasSubstr("exists and is not an empty folder"));
+  // A symlink to an empty folder: the folder is replaced, the link stays.
+  fs::create_directories(dir_ / "empty");
+  fs::create_directory_symlink("empty", dir_ / "to_empty");
+  {
+    AtomicDirectory staging(dir_ / "to_empty");
+    std::ofstream(staging.path() / "manifest.json") << "{}";
+    staging.Commit();
+  }
+  EXPECT_TRUE(fs::is_symlink(dir_ / "to_empty"));
+  EXPECT_TRUE(fs::is_regular_file(dir_ / "empty" / "manifest.json"));
 }
 
 }  // namespace

@@ -1,14 +1,14 @@
 #pragma once
 
-// A minimal, valid nuScenes table set (one scene, one camera, three frames)
-// that the nuScenes fuzz targets start from: the tables fuzzer replaces one
-// table with the input, the index fuzzer takes the index built from it.
+// A minimal, valid nuScenes table set (one scene, one camera, three frames):
+// what the nuScenes fuzz targets start from (the tables fuzzer replaces one
+// table with the input) and what the bad-input suite edits.
 
 #include <string>
 #include <utility>
 #include <vector>
 
-namespace vo::fuzz {
+namespace vo::testing {
 
 // (file name, content) of the seven tables the loader reads.
 inline std::vector<std::pair<std::string, std::string>> MinimalNuScenesTables() {
@@ -44,4 +44,4 @@ inline std::vector<std::pair<std::string, std::string>> MinimalNuScenesTables() 
   };
 }
 
-}  // namespace vo::fuzz
+}  // namespace vo::testing
