@@ -372,8 +372,15 @@ int RunConvert(int argc, char** argv) {
   try {
     total_frames = WritePlainLayout(staging.path(), opened, names);
   } catch (const InputError& e) {
-    // The paths inside are temporary ones: say which output was not written.
-    throw InputError(final_out.string() + ": nothing written (" + e.what() + ")");
+    // The paths inside are temporary ones: name the file inside --out.
+    std::string why = e.what();
+    const std::string temporary = staging.path().string() + "/";
+    if (why.rfind(temporary, 0) == 0) why.erase(0, temporary.size());
+    const std::string repeated = " (nothing was written)";
+    if (why.size() > repeated.size() && why.compare(why.size() - repeated.size(), repeated.size(), repeated) == 0) {
+      why.resize(why.size() - repeated.size());
+    }
+    throw InputError(final_out.string() + ": nothing written: " + why);
   }
   staging.Commit();
   std::printf("wrote %zu sequences (%zu frames) of %s to %s\n", opened.selected.size(), total_frames,

@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 
 #include "util/input_error.h"
@@ -64,6 +65,7 @@ AtomicFile::AtomicFile(fs::path target) : target_(std::move(target)) {
     const fs::path resolved = fs::canonical(target_, ec);
     if (!ec) destination_ = resolved;
     keep_mode = st.st_mode & 07777;
+    replaces_ = true;
   } else {
     // A dangling link (or a chain of them): the file is created where the
     // last one points, as ">" does.
@@ -100,6 +102,8 @@ AtomicFile::AtomicFile(fs::path target) : target_(std::move(target)) {
 }
 
 AtomicFile::~AtomicFile() {
+  if (memory_ != nullptr) std::fclose(memory_);
+  std::free(memory_bytes_);
   if (file_ != nullptr) std::fclose(file_);
   if (!committed_ && !temporary_.empty()) ::unlink(temporary_.c_str());
 }
@@ -110,8 +114,17 @@ void AtomicFile::Fail(const std::string& what, int error) {
   if (temporary_.empty()) throw InputError(target_.string(), 0, what + ": " + Reason(error));
   ::unlink(temporary_.c_str());
   throw InputError(target_.string(), 0,
-                   what + ": " + Reason(error) + " (nothing was written; a previous " + target_.filename().string() +
-                       " is unchanged)");
+                   what + ": " + Reason(error) +
+                       (replaces_ ? " (nothing was written; the previous " + target_.filename().string() + " is unchanged)"
+                                  : std::string(" (nothing was written)")));
+}
+
+std::FILE* AtomicFile::stream() {
+  if (memory_ == nullptr) {
+    memory_ = ::open_memstream(&memory_bytes_, &memory_size_);
+    if (memory_ == nullptr) Fail("cannot write", errno);
+  }
+  return memory_;
 }
 
 void AtomicFile::Write(std::string_view bytes) {
@@ -122,6 +135,12 @@ void AtomicFile::Write(std::string_view bytes) {
 
 void AtomicFile::Commit() {
   if (file_ == nullptr) throw InputError(target_.string(), 0, "cannot write: the file is already closed");
+  if (memory_ != nullptr) {
+    std::FILE* memory = memory_;
+    memory_ = nullptr;
+    if (std::fclose(memory) != 0) Fail("cannot write", errno);  // only memory can fail here
+    Write(std::string_view(memory_bytes_, memory_size_));
+  }
   errno = 0;
   if (std::ferror(file_) != 0) Fail("cannot write", errno ? errno : EIO);
   if (std::fflush(file_) != 0) Fail("cannot write", errno);

@@ -36,8 +36,11 @@ class AtomicFile {
   AtomicFile& operator=(const AtomicFile&) = delete;
 
   void Write(std::string_view bytes);
-  // For writers that print with fprintf; check with Write's rules at Commit.
-  std::FILE* stream() { return file_; }
+  // For writers that print with fprintf: a stream into memory, written with
+  // Write's checks at Commit, so that a failure is reported with the
+  // system's own reason (a failed fprintf leaves no trustworthy errno).
+  // Use either stream() or Write() on one AtomicFile, not both.
+  std::FILE* stream();
   // Flushes, fsyncs, closes and renames onto the target (replacing it).
   void Commit();
 
@@ -51,6 +54,10 @@ class AtomicFile {
   std::filesystem::path destination_;  // the file the rename replaces (symlinks followed)
   std::filesystem::path temporary_;
   std::FILE* file_ = nullptr;
+  std::FILE* memory_ = nullptr;  // stream(): open_memstream over memory_bytes_
+  char* memory_bytes_ = nullptr;
+  std::size_t memory_size_ = 0;
+  bool replaces_ = false;  // a previous file exists (and stays when this fails)
   bool committed_ = false;
 };
 
