@@ -14,6 +14,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "loaders/conditions/tag_cache.h"
 #include "loaders/image_file.h"
 #include "loaders/sequence_validation.h"
 #include "util/finite_number.h"
@@ -307,10 +308,11 @@ RunRecord MakeRunRecord(const RunOptions& o, const MethodManifest& method, const
   run.intrinsics = IntrinsicsText(o);
   run.options = {{"snippet_frames", o.snippet_frames}, {"seed", o.seed}, {"loader_options", o.loader_options},
                  {"method_options", method.options}, {"jobs", o.jobs},
+                 {"inferred_tags", conditions::ToString(o.inferred_tags)},
                  {"selected", selected}};  // sequences this run (shard) sets out to score
   if (!o.predictions_dir.empty()) run.options["predictions"] = fs::absolute(o.predictions_dir).string();
   run.config_key = RunConfigKey(o, method);
-  run.shard = o.shard_count > 1 ? std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count) : "";
+  run.shard = ShardLabel(o.shard_index, o.shard_count);
   run.tool_version = kToolVersion;
   run.host = HostName();
   run.started_at = UtcTimestamp();
@@ -336,6 +338,39 @@ void RefuseInvalid(const DatasetLoader& loader, const Sequence& sequence) {
                    "; `vo-bench validate` lists them, --no-validate scores the sequence anyway");
 }
 
+std::filesystem::path TagCache(const RunOptions& o, const DatasetLoader& loader) {
+  return conditions::TagCacheDir(o.tag_cache_root, loader.name(), o.dataset_root, o.loader_options);
+}
+
+// The inferred tags of a sequence, after its own. An unreadable cache entry
+// costs the sequence its inferred tags, not its score.
+void AttachInferredTags(const RunOptions& o, const DatasetLoader& loader, Sequence& sequence) {
+  if (o.inferred_tags == conditions::InferredTagsMode::kOff) return;
+  try {
+    if (const auto c = conditions::ConditionsFor(sequence, o.inferred_tags, TagCache(o, loader))) {
+      conditions::AddInferredTags(sequence, *c);
+    }
+  } catch (const InputError& e) {
+    sequence.metadata["inferred_conditions_error"] = e.what();
+  }
+}
+
+// Listing: the cached tags, so that --tag selects on them too.
+void AttachCachedTags(const RunOptions& o, const DatasetLoader& loader, std::vector<SequenceInfo>& infos) {
+  if (o.inferred_tags == conditions::InferredTagsMode::kOff) return;
+  const std::filesystem::path dir = TagCache(o, loader);
+  std::error_code ec;
+  if (dir.empty() || !fs::is_directory(dir, ec)) return;
+  for (SequenceInfo& info : infos) {
+    try {
+      const std::optional<conditions::SequenceConditions> c = conditions::ReadTagCache(dir, info.id);
+      if (c && (info.frames == 0 || info.frames == c->frames.size())) conditions::AddInferredTags(info, *c);
+    } catch (const InputError&) {
+      // Reported where the sequence is loaded; listing goes on.
+    }
+  }
+}
+
 // One sequence's outcome: what the store keeps of it.
 struct ScoredSequence {
   SequenceRecord record;
@@ -358,9 +393,13 @@ ScoredSequence ScoreSequence(const RunOptions& o, const MethodManifest& method, 
   record.sequence_id = info.id;
   record.alignment = ToString(alignment);
   record.privileged = IsPrivileged(alignment);
-  const auto t0 = Clock::now();
+  auto t0 = Clock::now();
   try {
-    const Sequence sequence = loader.LoadSequence(info.id);
+    Sequence sequence = loader.LoadSequence(info.id);
+    // Tagging (--inferred-tags compute) is not the method's time.
+    const auto tagging = Clock::now();
+    AttachInferredTags(o, loader, sequence);
+    t0 += Clock::now() - tagging;
     record.frames = sequence.frames.size();
     record.tags = TagsJson(sequence);
     record.metadata = sequence.metadata;
@@ -467,6 +506,10 @@ std::atomic<bool>& StopRequested() {
   return stop;
 }
 
+std::string ShardLabel(std::size_t index, std::size_t count) {
+  return count > 1 ? std::to_string(index) + "/" + std::to_string(count) : "";
+}
+
 std::string RunConfigKey(const RunOptions& o, const MethodManifest& method) {
   nlohmann::json j = {{"method", method.name},
                       {"manifest", method.file.string()},
@@ -501,7 +544,9 @@ RunSummary RunBenchmark(const RunOptions& o, const MethodManifest& method, const
   }
   const std::unique_ptr<DatasetLoader> loader = OpenDataset(o.dataset_root, o.dataset_kind, o.loader_options);
   if (method.colour && method.kind != MethodKind::kPredictions) loader->PreferColour();
-  std::vector<SequenceInfo> selected = SelectSequences(loader->ListSequences(), o.selection);
+  std::vector<SequenceInfo> listed = loader->ListSequences();
+  AttachCachedTags(o, *loader, listed);
+  std::vector<SequenceInfo> selected = SelectSequences(listed, o.selection);
   std::vector<SequenceInfo> mine;
   for (std::size_t i = 0; i < selected.size(); ++i) {
     if (i % o.shard_count == o.shard_index) mine.push_back(selected[i]);
@@ -514,12 +559,19 @@ RunSummary RunBenchmark(const RunOptions& o, const MethodManifest& method, const
   RunSummary summary;
   summary.selected = mine.size();
   std::vector<std::string> done;
+  bool was_finished = false;
   if (o.resume) {
-    if (std::optional<RunRecord> previous = store.FindResumableRun(run.config_key, run.shard)) {
+    // The newest run of this configuration and shard: an unfinished one is
+    // continued; a finished one has nothing left to do (a re-submitted
+    // cluster array runs every shard again, and the finished ones must not
+    // score their sequences a second time).
+    if (std::optional<RunRecord> previous = store.LatestRun(run.config_key, run.shard)) {
       summary.run_id = previous->id;
+      was_finished = previous->status == "finished";
       done = store.StoredSequences(previous->id);
-      report("resuming run " + std::to_string(previous->id) + ": " + std::to_string(done.size()) +
-                 " sequence(s) already stored",
+      report((was_finished ? "run " + std::to_string(previous->id) + " is finished: "
+                           : "resuming run " + std::to_string(previous->id) + ": ") +
+                 std::to_string(done.size()) + " sequence(s) already stored",
              false);
     }
   }
@@ -605,7 +657,10 @@ RunSummary RunBenchmark(const RunOptions& o, const MethodManifest& method, const
   }
 
   summary.interrupted = StopRequested();
-  store.FinishRun(summary.run_id, summary.interrupted ? "interrupted" : "finished");
+  // A finished run with nothing left to run keeps its finish time.
+  if (!(was_finished && pending.empty() && !summary.interrupted)) {
+    store.FinishRun(summary.run_id, summary.interrupted ? "interrupted" : "finished");
+  }
   summary.elapsed_s = std::chrono::duration<double>(Clock::now() - started).count();
   return summary;
 }

@@ -1,8 +1,4 @@
-#include <unistd.h>
-
-#include <cerrno>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <string>
 
@@ -12,7 +8,6 @@
 #include "cli/commands.h"
 #include "benchmark/results_store.h"
 #include "util/input_error.h"
-#include "util/output_file.h"
 #include "util/terminal_text.h"
 #include "benchmark/results_import.h"
 
@@ -28,7 +23,7 @@ int RunImport(int argc, char** argv) {
   app.add_option("path", path, "the file (csv, json, zerovo) or folder of per-dataset files (zerovo)")->required();
   app.add_option("--method", options.method, "method name to store the results under")->required();
   app.add_option("--dataset", options.dataset, "dataset name (overrides the file's dataset column or name)");
-  app.add_option("--db", db, "results store (SQLite)")->capture_default_str();
+  app.add_option("--db", db, "results store: a SQLite file or a PostgreSQL URL")->capture_default_str();
   if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
   const std::optional<ImportFormat> format = ParseImportFormat(format_name);
   if (!format) throw InputError("import format " + format_name + ": expected csv, json or zerovo");
@@ -42,39 +37,30 @@ int RunImport(int argc, char** argv) {
   }
   if (sequences.empty()) throw InputError(path + ": no results found; expected at least one sequence");
   CheckImported(sequences, path);
-  // Opened only once the input is known to be good. A new store is filled
-  // under a temporary name and appears only when the import is complete: a
-  // failure (a full disk) leaves no store file behind.
+  // Opened only once the input is known to be good. A new store file is
+  // filled under a temporary name and appears only when the import is
+  // complete: a failure (a full disk) leaves no store file behind.
   namespace fs = std::filesystem;
   std::error_code ec;
-  const bool new_store = !fs::exists(db, ec) && !fs::is_symlink(db, ec);
-  const fs::path target = new_store ? TemporarySibling(db) : fs::path(db);
-  const auto remove_staged = [&] {
-    for (const char* suffix : {"", "-wal", "-shm", "-journal"}) fs::remove(target.string() + suffix, ec);
+  const bool new_file = !IsStoreUrl(db) && !fs::exists(db, ec) && !fs::is_symlink(db, ec);
+  const auto import = [&](ResultsStore& store) {
+    return StoreImported(store, sequences, options, format_name, fs::absolute(path).string());
   };
   ImportSummary summary;
-  try {
-    try {
-      ResultsStore store(target, new_store ? ResultsStore::OpenMode::kInPlace : ResultsStore::OpenMode::kCreate);
-      summary = StoreImported(store, sequences, options, format_name, fs::absolute(path).string());
-    } catch (const StoreError& e) {
-      if (!new_store) throw;
-      throw StoreError(db + ": cannot create the results store; nothing was written (" + e.what() + ")");
+  if (new_file) {
+    if (!ResultsStore::CreateStaged(db, [&](ResultsStore& store) { summary = import(store); })) {
+      throw StoreError(db + ": cannot create the results store: another process created it meanwhile; import again");
     }
-    if (new_store && ::link(target.c_str(), db.c_str()) != 0) {
-      throw StoreError(db + ": cannot create the results store: " + std::strerror(errno) +
-                       (errno == EEXIST ? " (another process created it meanwhile; import again)" : ""));
-    }
-  } catch (...) {
-    if (new_store) remove_staged();
-    throw;
+  } else {
+    ResultsStore store(db);
+    summary = import(store);
   }
-  if (new_store) remove_staged();
   for (std::size_t i = 0; i < summary.run_ids.size(); ++i) {
     std::printf("run %lld: %s on %s imported\n", static_cast<long long>(summary.run_ids[i]),
                 EscapeControlCharacters(options.method).c_str(), EscapeControlCharacters(summary.datasets[i]).c_str());
   }
-  std::printf("%zu sequences imported into %s\n", summary.sequences, EscapeControlCharacters(db).c_str());
+  std::printf("%zu sequences imported into %s\n", summary.sequences,
+              EscapeControlCharacters(DescribeStoreLocation(db)).c_str());
   return kExitOk;
 }
 

@@ -54,7 +54,7 @@ int RunReport(int argc, char** argv) {
   std::vector<std::string> datasets, methods, by;
   bool sequences = false;
   std::size_t max_plots = 12;
-  app.add_option("--db", db, "results store (SQLite) to read")->capture_default_str();
+  app.add_option("--db", db, "results store to read: a SQLite file or a PostgreSQL URL")->capture_default_str();
   app.add_option("--protocol", protocol_name, "aggregation: zerovo (per-sequence means) or kitti (pooled segments)")
       ->capture_default_str();
   app.add_option("--format", format_name, "md, tex, html, csv or json (default: from the --out extension, else md)");
@@ -93,7 +93,9 @@ int RunReport(int argc, char** argv) {
   // A report never creates a store: a missing one is named as missing, a
   // directory or a FIFO as what it is (ResultsStore).
   std::error_code ec;
-  if (!fs::exists(db, ec)) throw InputError("--db " + db + ": no such results store");
+  if (!IsStoreUrl(db) && !fs::exists(db, ec)) {
+    throw InputError("--db " + DescribeStoreLocation(db) + ": no such results store");
+  }
 
   ResultsStore store(db);
   std::vector<std::string> known_methods, known_datasets;

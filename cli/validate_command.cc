@@ -14,6 +14,8 @@
 #include "cli/commands.h"
 #include "gta_capture_format/capture_io.h"
 #include "gta_capture_format/validator.h"
+#include "loaders/conditions/inferred_tags.h"
+#include "loaders/conditions/tag_cache.h"
 #include "loaders/loader.h"
 #include "loaders/sequence_validation.h"
 #include "metrics/evaluation_json.h"
@@ -44,6 +46,29 @@ std::string IssueLine(const Finding& f) {
   return EscapeControlCharacters(line + " " + IssueText(i));
 }
 
+// Where the dataset's labels and the tags measured on its frames disagree
+// (warnings), and frames the tagger could not read (errors).
+std::vector<ValidationIssue> InferredTagIssues(const Sequence& sequence, conditions::InferredTagsMode mode,
+                                               const fs::path& cache_dir) {
+  std::vector<ValidationIssue> issues;
+  std::optional<conditions::SequenceConditions> c;
+  try {
+    c = conditions::ConditionsFor(sequence, mode, cache_dir);
+  } catch (const InputError& e) {
+    issues.push_back({IssueSeverity::kWarning, "", 0, -1,
+                      std::string("inferred tags not compared: ") + e.what() + " (vo-bench tag --recompute rewrites it)"});
+    return issues;
+  }
+  if (!c) return issues;
+  for (const conditions::LabelCheck& check : conditions::CompareWithLabels(sequence.tags, *c)) {
+    issues.push_back({IssueSeverity::kWarning, "", 0, -1, "tags: " + check.message});
+  }
+  for (const conditions::FrameConditions& f : c->frames) {
+    if (!f.error.empty()) issues.push_back({IssueSeverity::kError, "", 0, f.frame, f.error});
+  }
+  return issues;
+}
+
 }  // namespace
 
 int RunValidate(int argc, char** argv) {
@@ -63,7 +88,14 @@ int RunValidate(int argc, char** argv) {
            std::size_t{1} << 40);
   AddCount(app, "--max-print", max_print, "table output: print at most this many issues", 0, std::size_t{1} << 40);
   app.add_option("--format", format, "output: table or json")->capture_default_str();
+  std::string inferred_tags = "cached", tag_cache;
+  app.add_option("--inferred-tags", inferred_tags,
+                 "compare the dataset's labels with the image-derived tags: cached (those `vo-bench tag` cached), "
+                 "compute (tag what the cache lacks: a pass over the images), off")
+      ->capture_default_str();
+  app.add_option("--tag-cache", tag_cache, "root of the tag cache (default $XDG_CACHE_HOME/vo-bench or ~/.cache/vo-bench)");
   if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
+  const conditions::InferredTagsMode tags_mode = conditions::ParseInferredTagsMode(inferred_tags);
   if (format != "table" && format != "json") throw InputError("--format: '" + format + "'; expected table or json");
   LoaderOptions loader_opts;
   for (const std::string& o : loader_options) {
@@ -86,6 +118,7 @@ int RunValidate(int argc, char** argv) {
       }
     }
     const std::vector<SequenceInfo> selected = SelectSequences(all, selection);
+    const fs::path tag_cache_dir = conditions::TagCacheDir(tag_cache, loader->name(), path, loader_opts);
     if (all.empty()) findings.push_back({"", {IssueSeverity::kError, path, 0, -1, "no sequences found"}});
 
     // The GTA capture format has its own, deeper checks of the files: dataset.json
@@ -119,6 +152,9 @@ int RunValidate(int argc, char** argv) {
       }
       // The same checks `run` refuses a sequence on.
       for (const ValidationIssue& issue : ValidateLoadedSequence(*loader, sequence, options).issues) {
+        findings.push_back({info.id, issue});
+      }
+      for (const ValidationIssue& issue : InferredTagIssues(sequence, tags_mode, tag_cache_dir)) {
         findings.push_back({info.id, issue});
       }
     }
