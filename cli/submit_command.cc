@@ -18,6 +18,7 @@
 #include "cli/run_invocation.h"
 #include "cli/table.h"
 #include "util/input_error.h"
+#include "util/output_file.h"
 
 extern char** environ;
 
@@ -88,7 +89,13 @@ class Undo {
   // Scripts and folder; the store afterwards, once it is closed.
   void RestoreFiles() {
     std::error_code ec;
-    for (const auto& [file, text] : files_) std::ofstream(file, std::ios::binary | std::ios::trunc) << text;
+    for (const auto& [file, text] : files_) {
+      try {
+        WriteFileAtomically(file, text);
+      } catch (const InputError&) {
+        // Best effort on the way out of a failure that is being reported.
+      }
+    }
     for (const fs::path& f : created_files_) fs::remove(f, ec);
     if (!created_dir_.empty()) fs::remove_all(created_dir_, ec);
   }
@@ -115,7 +122,10 @@ int RunSubmit(int argc, char** argv) {
   std::size_t tasks = 0;
   std::vector<std::string> sbatch_args, merge_sbatch_args, run_arguments;
   app.add_option("--scheduler", scheduler, "the batch system: slurm")->required();
-  app.add_option("--tasks", tasks, "shard tasks in the job array (each runs --shard i/N)")->required();
+  // Slurm's MaxArraySize is at most 4000001.
+  AddCount(app, "--tasks", tasks, "shard tasks in the job array (each runs --shard i/N)", 1, 4000000,
+           "the largest job array Slurm allows")
+      ->required();
   app.add_option("--sbatch-arg", sbatch_args,
                  "an #SBATCH option for the shard tasks, e.g. --sbatch-arg=--partition=gpu --sbatch-arg=--gres=gpu:1 "
                  "(repeatable)");
@@ -137,7 +147,6 @@ int RunSubmit(int argc, char** argv) {
   for (int i = before_run + 1; i < argc; ++i) run_arguments.emplace_back(argv[i]);
   if (const std::optional<int> exit = ParseArguments(app, before_run, argv)) return *exit;
   if (scheduler != "slurm") throw InputError("--scheduler " + scheduler + ": expected slurm");
-  if (tasks == 0) throw InputError("--tasks 0: expected at least one shard task");
   if (run_arguments.empty()) {
     throw InputError("no run arguments: expected `vo-bench submit ... -- --dataset D --method M [--db STORE] ...`");
   }

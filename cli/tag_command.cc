@@ -10,7 +10,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -29,6 +28,7 @@
 #include "loaders/conditions/tag_cache.h"
 #include "loaders/loader.h"
 #include "util/input_error.h"
+#include "util/output_file.h"
 
 namespace vo::cli {
 namespace {
@@ -176,14 +176,13 @@ int RunTag(int argc, char** argv) {
   app.add_option("--format", format, "text or json")->capture_default_str();
   app.add_option("--out", out, "write the report to FILE instead of stdout");
   app.add_flag("--frames", frames, "text output: one row per frame too");
-  app.add_option("--jobs", jobs, "sequences tagged in parallel")->capture_default_str();
+  AddCount(app, "--jobs", jobs, "sequences tagged in parallel", 1, MaxParallelJobs(), MaxParallelJobsReason());
   app.add_option("--tag-cache", cache_dir,
                  "root of the tag cache (default $XDG_CACHE_HOME/vo-bench or ~/.cache/vo-bench)");
   app.add_flag("--no-cache", no_cache, "neither read nor write the tag cache");
   app.add_flag("--recompute", recompute, "tag again even when the cache holds the sequence (and replace the entry)");
   if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
   if (format != "text" && format != "json") throw InputError("--format " + format + ": expected text or json");
-  if (jobs < 1) throw InputError("--jobs " + std::to_string(jobs) + ": expected at least 1");
   LoaderOptions options;
   for (const std::string& o : loader_options) options.insert(SplitKeyValue(o, "--loader-option"));
 
@@ -283,9 +282,7 @@ int RunTag(int argc, char** argv) {
   if (out.empty()) {
     std::fputs(report.c_str(), stdout);
   } else {
-    std::ofstream file(out, std::ios::trunc);
-    file << report;
-    if (!file) throw InputError("--out " + out + ": cannot write");
+    WriteFileAtomically(out, report);  // whole or not at all, with the system's reason
   }
   return failures == 0 ? kExitOk : kExitInputError;
 }

@@ -4,6 +4,9 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <span>
+#include <string_view>
 #include <set>
 
 #include "gta_capture_format/capture_io.h"
@@ -252,7 +255,75 @@ std::uint32_t BigEndian(const unsigned char* p, int bytes) {
   return value;
 }
 
+std::string JpegProblem(std::span<const std::uint8_t> b) {
+  const std::size_t n = b.size();
+  std::size_t pos = 2;
+  while (pos < n) {
+    if (b[pos] != 0xFF) return "no JPEG marker at byte " + std::to_string(pos) + " (corrupt segment lengths)";
+    while (pos < n && b[pos] == 0xFF) ++pos;
+    if (pos >= n) break;
+    const std::uint8_t marker = b[pos++];
+    if (marker == 0xD9) return "";
+    if (marker == 0x01 || (marker >= 0xD0 && marker <= 0xD7)) continue;
+    if (pos + 2 > n) break;
+    const std::size_t length = BigEndian(&b[pos], 2);
+    if (length < 2) return "JPEG segment at byte " + std::to_string(pos - 2) + " has length " + std::to_string(length);
+    if (pos + length > n) break;
+    pos += length;
+    if (marker != 0xDA) continue;
+    // Entropy-coded data: 0xFF is followed by 0x00 (a stuffed byte) or a
+    // restart marker inside it; any other marker ends it.
+    while (true) {
+      const auto* found = pos < n ? static_cast<const std::uint8_t*>(std::memchr(b.data() + pos, 0xFF, n - pos))
+                                  : nullptr;
+      if (found == nullptr) return "truncated JPEG: the file ends inside the compressed data, before the end-of-image marker";
+      const std::size_t q = static_cast<std::size_t>(found - b.data());
+      if (q + 1 >= n) return "truncated JPEG: the file ends inside the compressed data, before the end-of-image marker";
+      const std::uint8_t next = b[q + 1];
+      if (next == 0x00 || (next >= 0xD0 && next <= 0xD7)) {
+        pos = q + 2;
+      } else if (next == 0xFF) {
+        pos = q + 1;
+      } else {
+        pos = q;
+        break;
+      }
+    }
+  }
+  return "truncated JPEG: the file ends before the end-of-image marker (" + std::to_string(n) + " bytes)";
+}
+
+std::string PngProblem(std::span<const std::uint8_t> b) {
+  const std::size_t n = b.size();
+  std::size_t pos = 8;
+  std::string last = "the signature";
+  while (pos + 8 <= n) {
+    const std::size_t length = BigEndian(&b[pos], 4);
+    const std::string type(reinterpret_cast<const char*>(&b[pos + 4]), 4);
+    if (length > 0x7fffffffu) return "PNG chunk " + type + " at byte " + std::to_string(pos) + " has an invalid length";
+    if (pos + 12 + length > n) {
+      return "truncated PNG: chunk " + type + " at byte " + std::to_string(pos) + " runs past the end of the file (" +
+             std::to_string(n) + " bytes)";
+    }
+    if (type == "IEND") return "";
+    last = "chunk " + type;
+    pos += 12 + length;
+  }
+  return "truncated PNG: no IEND chunk; the file ends after " + last + " (" + std::to_string(n) + " bytes)";
+}
+
 }  // namespace
+
+std::span<const std::uint8_t> AsBytes(std::string_view bytes) {
+  return {reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()};
+}
+
+std::string ImageCompletenessProblem(std::span<const std::uint8_t> bytes) {
+  static const std::uint8_t kPngSignature[8] = {0x89, 'P', 'N', 'G', 0x0D, 0x0A, 0x1A, 0x0A};
+  if (bytes.size() >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8 && bytes[2] == 0xFF) return JpegProblem(bytes);
+  if (bytes.size() >= 8 && std::equal(kPngSignature, kPngSignature + 8, bytes.begin())) return PngProblem(bytes);
+  return "";
+}
 
 std::size_t ValidationReport::errors() const {
   return static_cast<std::size_t>(std::count_if(
@@ -293,6 +364,16 @@ std::optional<ImageSize> ReadImageHeaderSize(const fs::path& path, std::string* 
   auto read = [&](std::uint64_t offset, unsigned char* out, std::size_t count) {
     return file.ReadSomeAt(offset, out, count) == count;
   };
+  // The cheap screen reads the last bytes only; a file that fails it (cut
+  // short, or with bytes after its end marker, which some cameras append)
+  // is read whole and judged by the one completeness rule.
+  auto whole_file_problem = [&]() -> std::string {
+    constexpr std::uint64_t kMaxImageBytes = std::uint64_t{1} << 30;
+    if (file_size > kMaxImageBytes) return "image file of " + std::to_string(file_size) + " bytes; expected at most 1 GiB";
+    std::string bytes(static_cast<std::size_t>(file_size), '\0');
+    if (!read(0, reinterpret_cast<unsigned char*>(bytes.data()), bytes.size())) return "image file unreadable";
+    return ImageCompletenessProblem(AsBytes(bytes));
+  };
   unsigned char head[24] = {};
   const std::size_t got = file.ReadSomeAt(0, head, sizeof(head));
   static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', 0x0D, 0x0A, 0x1A, 0x0A};
@@ -307,24 +388,26 @@ std::optional<ImageSize> ReadImageHeaderSize(const fs::path& path, std::string* 
     static const unsigned char kIend[12] = {0, 0, 0, 0, 'I', 'E', 'N', 'D', 0xAE, 0x42, 0x60, 0x82};
     unsigned char tail[12] = {};
     if (file_size < 24 + 12 || !read(file_size - 12, tail, 12) || !std::equal(kIend, kIend + 12, tail)) {
-      return fail("PNG truncated: it does not end with the IEND chunk");
+      if (const std::string problem = whole_file_problem(); !problem.empty()) return fail(problem);
     }
     return ImageSize{static_cast<int>(w), static_cast<int>(h)};
   }
   if (got < 4 || head[0] != 0xFF || head[1] != 0xD8) return fail("neither a JPEG (FFD8) nor a PNG signature");
   // A JPEG ends with the EOI marker FFD9 (a few encoders pad with zero bytes
-  // after it). libjpeg decodes a truncated file with a warning, filling the
-  // missing rows grey, so only this check tells a cut file from a whole one.
-  {
+  // after it); checked once its header has given the size, so that a broken
+  // header is named as such. libjpeg decodes a truncated file with a warning,
+  // filling the missing rows grey, so only the end tells a cut file.
+  auto complete_jpeg = [&](ImageSize size) -> std::optional<ImageSize> {
     unsigned char tail[64] = {};
     const std::size_t n = static_cast<std::size_t>(std::min<std::uint64_t>(sizeof(tail), file_size));
     if (!read(file_size - n, tail, n)) return fail("JPEG tail unreadable");
     std::size_t end = n;
     while (end > 0 && tail[end - 1] == 0x00) --end;
     if (end < 2 || tail[end - 2] != 0xFF || tail[end - 1] != 0xD9) {
-      return fail("JPEG truncated: it does not end with the end-of-image marker FFD9");
+      if (const std::string problem = whole_file_problem(); !problem.empty()) return fail(problem);
     }
-  }
+    return size;
+  };
   // Walk the JPEG marker segments up to the first SOFn.
   std::uint64_t offset = 2;
   for (int segment = 0; segment < 4096; ++segment) {
@@ -351,7 +434,7 @@ std::optional<ImageSize> ReadImageHeaderSize(const fs::path& path, std::string* 
       if (!read(offset + 4, sof, 5)) return fail("JPEG SOF truncated");
       const std::uint32_t h = BigEndian(sof + 1, 2), w = BigEndian(sof + 3, 2);
       if (w == 0 || h == 0) return fail("JPEG SOF with zero width or height (DNL not supported)");
-      return ImageSize{static_cast<int>(w), static_cast<int>(h)};
+      return complete_jpeg(ImageSize{static_cast<int>(w), static_cast<int>(h)});
     }
     offset += 2 + length;
   }

@@ -7,7 +7,9 @@
 #include <cstdint>
 #include <filesystem>
 #include <optional>
+#include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace vo {
@@ -47,14 +49,23 @@ ValidationReport ValidateGtaDatasetManifest(const std::filesystem::path& root);
 // dataset.json and every clip it lists.
 ValidationReport ValidateGtaDataset(const std::filesystem::path& root);
 
+// The one completeness rule for image files: empty when `bytes` hold a
+// complete JPEG (a marker walk that reaches the end-of-image marker; bytes
+// after it are allowed) or PNG (a chunk walk that reaches IEND), or are of a
+// format without such a walk here; otherwise what is missing. libjpeg decodes
+// a truncated JPEG into an image whose missing rows are grey, with only a
+// warning, so every reader of frame images asks this first.
+std::string ImageCompletenessProblem(std::span<const std::uint8_t> bytes);
+std::span<const std::uint8_t> AsBytes(std::string_view bytes);
+
 // Width and height from a JPEG (SOFn marker) or PNG (IHDR) header, without
 // decoding. Reads at most the markers before the first SOF (bounded by the
-// file size and 4096 segments), and the file's last bytes: a JPEG must end
-// with its EOI marker, a PNG with its IEND chunk, so that a truncated file
-// (whose header is intact and which libjpeg decodes with grey rows) is
-// caught. The file is opened by the rule of util/input_file.h (regular files
-// only). nullopt for other formats, a truncated or malformed file, or a file
-// that cannot be opened; `why` says which.
+// file size and 4096 segments), and the file's last bytes: a file that does
+// not end with the JPEG EOI marker or the PNG IEND chunk is read whole and
+// judged by ImageCompletenessProblem, so that a truncated file (whose header
+// is intact) is caught. The file is opened by the rule of util/input_file.h
+// (regular files only). nullopt for other formats, a truncated or malformed
+// file, or a file that cannot be opened; `why` says which.
 struct ImageSize {
   int width = 0;
   int height = 0;

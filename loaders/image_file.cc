@@ -4,6 +4,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "gta_capture_format/validator.h"
 #include "util/input_error.h"
 #include "util/input_file.h"
 
@@ -11,6 +12,10 @@ namespace vo {
 
 cv::Mat DecodeImageFile(const std::string& path, int flags) {
   const std::string bytes = ReadWholeFile(path, kMaxImageFileBytes, "an image file");
+  // A cut JPEG would decode with grey rows and only a warning.
+  if (const std::string problem = ImageCompletenessProblem(AsBytes(bytes)); !problem.empty()) {
+    throw InputError(path, 0, problem + "; expected a complete image");
+  }
   cv::Mat image;
   try {
     const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8UC1,

@@ -10,6 +10,7 @@
 #include "benchmark/runner.h"
 #include "benchmark/store/store_location.h"
 #include "util/input_error.h"
+#include "util/output_file.h"
 
 namespace vo::cluster {
 namespace {
@@ -80,28 +81,14 @@ bool IsRunningState(const std::string& s) {
   return running.count(s) > 0;
 }
 
-void WriteAtomically(const fs::path& file, const std::string& text, bool executable) {
-  const fs::path tmp = file.string() + ".tmp" + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.close();
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw InputError(file.string() + ": cannot write the batch script");
-    }
-  }
+// Batch scripts are written whole or not at all (util/output_file.h), then
+// made executable so that they can be run by hand too.
+void WriteScript(const fs::path& file, const std::string& text) {
+  WriteFileAtomically(file, text);
   std::error_code ec;
-  if (executable) {
-    fs::permissions(tmp, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec, fs::perm_options::add,
-                    ec);
-  }
-  fs::rename(tmp, file, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw InputError(file.string() + ": cannot write the batch script (" + ec.message() + ")");
-  }
+  fs::permissions(file, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec, fs::perm_options::add,
+                  ec);
+  if (ec) throw InputError(file.string() + ": cannot make the batch script executable (" + ec.message() + ")");
 }
 
 std::string Header(const SlurmSubmission& s, const std::string& name, const std::string& output,
@@ -213,9 +200,9 @@ SubmissionFiles WriteSlurmScripts(const SlurmSubmission& s, std::int64_t submiss
     if (ec) throw InputError(d.string() + ": cannot create the submission folder (" + ec.message() + ")");
   }
   SubmissionFiles files{s.directory / "shards.sbatch", s.directory / "merge.sbatch", s.directory / "submit.sh"};
-  WriteAtomically(files.shards, ShardsScript(s), true);
-  WriteAtomically(files.merge, MergeScript(s, submission_id), true);
-  WriteAtomically(files.resubmit, ResubmitScript(s), true);
+  WriteScript(files.shards, ShardsScript(s));
+  WriteScript(files.merge, MergeScript(s, submission_id));
+  WriteScript(files.resubmit, ResubmitScript(s));
   return files;
 }
 

@@ -18,11 +18,6 @@
 
 namespace vo::conditions {
 
-// Empty when `bytes` hold a complete JPEG (a marker walk that reaches the
-// end-of-image marker) or PNG (a chunk walk that reaches IEND), or are of a
-// format without such a walk here; otherwise what is missing.
-std::string ImageCompletenessProblem(const std::vector<std::uint8_t>& bytes);
-
 struct DecodedFrame {
   cv::Mat bgr;  // CV_8UC3
   int source_width = 0;
@@ -40,7 +35,7 @@ class FrameDecoder {
 
  private:
   FrameImageReader video_;
-  std::vector<std::uint8_t> bytes_;
+  std::string bytes_;
 };
 
 }  // namespace vo::conditions

@@ -1,19 +1,17 @@
 #include "loaders/conditions/tag_cache.h"
 
 #include <sys/stat.h>
-#include <unistd.h>
 
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
-#include <fstream>
 #include <limits>
 #include <sstream>
 
 #include "loaders/dataset_paths.h"
 #include "loaders/youtube.h"
 #include "util/input_error.h"
+#include "util/input_file.h"
+#include "util/output_file.h"
 
 namespace vo::conditions {
 namespace {
@@ -143,11 +141,11 @@ std::optional<SequenceConditions> ReadTagCache(const fs::path& dir, const std::s
     return std::nullopt;
   };
   const fs::path file = TagCacheFile(dir, sequence_id);
-  std::ifstream in(file);
-  if (!in) return stale("no cache entry " + file.string());
-  std::stringstream text;
-  text << in.rdbuf();
-  const nlohmann::json j = nlohmann::json::parse(text.str(), nullptr, false);
+  std::error_code ec;
+  if (!fs::exists(file, ec)) return stale("no cache entry " + file.string());
+  // A few hundred bytes a frame; 1 GiB is a million-frame sequence.
+  const std::string text = ReadWholeFile(file, std::uint64_t{1} << 30, "a vo-bench tag cache entry");
+  const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
   const std::string name = file.string();
   if (j.is_discarded() || !j.is_object()) throw InputError(name + ": not valid JSON; expected a vo-bench tag cache entry");
   if (j.value("format", "") != kFormat || j.value("version", 0) != kFormatVersion) {
@@ -204,18 +202,7 @@ void WriteTagCache(const fs::path& dir, const SequenceConditions& c) {
   const nlohmann::json j = {{"format", kFormat},    {"version", kFormatVersion}, {"tagger", c.tagger},
                             {"sequence", c.sequence}, {"warnings", c.warnings},  {"frames", frames}};
   const fs::path file = TagCacheFile(dir, c.sequence);
-  const fs::path temporary = file.string() + ".tmp" + std::to_string(::getpid());
-  {
-    std::ofstream out(temporary, std::ios::trunc);
-    out << j.dump() << '\n';
-    if (!out) throw InputError(temporary.string() + ": cannot write the tag cache entry (" + std::strerror(errno) + ")");
-  }
-  fs::rename(temporary, file, ec);
-  if (ec) {
-    const std::string message = ec.message();
-    fs::remove(temporary, ec);
-    throw InputError(file.string() + ": cannot replace the tag cache entry (" + message + ")");
-  }
+  WriteFileAtomically(file, j.dump() + "\n");  // whole or not at all, with the system's reason
 }
 
 bool SameFrames(const SequenceConditions& conditions, const Sequence& sequence) {

@@ -410,24 +410,34 @@ TEST_F(KittiBadInput, AnImageSymlinkedOutOfTheRootIsNeitherValidatedNorRead) {
 }
 
 TEST_F(KittiBadInput, RunRefusesWhatValidateCallsAnErrorUnlessNoValidate) {
-  // Frame 5 repeats the stamp of frame 4.
-  std::string times;
-  for (int i = 0; i < 20; ++i) times += std::to_string((i == 5 ? 4 : i) * 0.1) + "\n";
-  WriteText(root_ / "sequences" / "00" / "times.txt", times);
-  const CommandResult v = RunVoBench("validate " + Quoted(root_));
-  EXPECT_EQ(v.exit_code, 1) << v.output;
-  EXPECT_THAT(v.output, HasSubstr("duplicate timestamp"));
-  const CommandResult r = Run("");
-  EXPECT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_THAT(r.output, HasSubstr("0 scored, 1 failed"));
-  EXPECT_THAT(r.output, HasSubstr("validate: "));
-  EXPECT_THAT(r.output, HasSubstr("duplicate timestamp"));
-  EXPECT_THAT(r.output, HasSubstr("--no-validate scores the sequence anyway"));
-  ResultsStore store(db_);
-  EXPECT_EQ(store.Sequences(store.Runs().at(0).id).at(0).status, SequenceStatus::kFailed);
-  const CommandResult forced = Run("--no-validate");
-  EXPECT_EQ(forced.exit_code, 0) << forced.output;
-  EXPECT_THAT(forced.output, HasSubstr("1 scored, 0 failed"));
+  struct Case {
+    double frame5_s;  // the stamp of frame 5 (frame 4 is at 0.4 s)
+    std::string words;
+  };
+  for (const Case& c : {Case{0.4, "duplicate timestamp"}, Case{0.35, "timestamp goes backwards"}}) {
+    std::string times;
+    for (int i = 0; i < 20; ++i) times += std::to_string(i == 5 ? c.frame5_s : i * 0.1) + "\n";
+    WriteText(root_ / "sequences" / "00" / "times.txt", times);
+    db_ = testing::MakeTempDir("bad_kitti_validate_db") / "r.db";
+    const CommandResult v = RunVoBench("validate " + Quoted(root_));
+    EXPECT_EQ(v.exit_code, 1) << v.output;
+    EXPECT_THAT(v.output, HasSubstr(c.words));
+    const CommandResult r = Run("");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("0 scored, 1 failed"));
+    EXPECT_THAT(r.output, HasSubstr("validate: "));
+    EXPECT_THAT(r.output, HasSubstr(c.words));
+    EXPECT_THAT(r.output, HasSubstr("--no-validate scores the sequence anyway"));
+    {
+      ResultsStore store(db_);
+      const SequenceRecord stored = store.Sequences(store.Runs().at(0).id).at(0);
+      EXPECT_EQ(stored.status, SequenceStatus::kFailed);
+      EXPECT_FALSE(stored.scores.ate.has_value());
+    }
+    const CommandResult forced = Run("--no-validate");
+    EXPECT_EQ(forced.exit_code, 0) << forced.output;
+    EXPECT_THAT(forced.output, HasSubstr("1 scored, 0 failed"));
+  }
 }
 
 TEST_F(KittiBadInput, AFailedConvertLeavesNoPartialFolderAndTheRetryWorks) {
@@ -548,10 +558,11 @@ TEST_F(GtaBadInput, ATruncatedFirstJpegIsCaughtByValidate) {
   WriteText(first, bytes.substr(0, bytes.size() * 2 / 3));
   const CommandResult v = RunVoBench("validate " + Quoted(root_));
   EXPECT_EQ(v.exit_code, 1) << v.output;
-  EXPECT_THAT(v.output, HasSubstr("JPEG truncated: it does not end with the end-of-image marker FFD9"));
+  EXPECT_THAT(v.output, HasSubstr("truncated JPEG: the file ends inside the compressed data, before the end-of-image "
+                                  "marker"));
   const CommandResult r = Run();
   EXPECT_THAT(r.output, HasSubstr("0 scored, 1 failed"));
-  EXPECT_THAT(r.output, HasSubstr("JPEG truncated"));
+  EXPECT_THAT(r.output, HasSubstr("truncated JPEG"));
 }
 
 TEST_F(GtaBadInput, AnImageSymlinkedToEtcPasswdIsNeverOpened) {
@@ -608,6 +619,29 @@ TEST_F(GtaBadInput, AByteOrderMarkInFramesCsvAndClipJson) {
     EXPECT_EQ(v.exit_code, 0) << file << ": " << v.output;
     WriteText(path, text);
   }
+}
+
+TEST_F(GtaBadInput, TagRefusesAFifoFrameBoundsJobsAndWritesItsReportWhole) {
+  const std::string cache = " --tag-cache " + Quoted(testing::MakeTempDir("bad_gta_tags"));
+  const CommandResult jobs = RunVoBench("tag " + Quoted(root_) + " --jobs 100000" + cache);
+  EXPECT_EQ(jobs.exit_code, 1) << jobs.output;
+  EXPECT_THAT(jobs.output, HasSubstr("--jobs 100000: expected 1.."));
+  // A FIFO where frame 3 should be: that frame is named, nothing waits for it.
+  const fs::path frame = Clip() / GtaDefaultImagePath(3);
+  fs::remove(frame);
+  ASSERT_EQ(::mkfifo(frame.c_str(), 0600), 0);
+  const CommandResult r = RunWithSetup("true", "tag " + Quoted(root_) + cache, "timeout 60");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr(frame.string() + ": is a FIFO (named pipe)"));
+  // --out on a full disk: the system's reason, and no partial report.
+  fs::remove(frame);
+  cv::imwrite(frame.string(), cv::Mat(16, 32, CV_8UC3, cv::Scalar(90, 120, 150)));
+  const fs::path out_dir = testing::MakeTempDir("bad_gta_tag_out");
+  const CommandResult full =
+      RunWithSetup(kDiskFull, "tag " + Quoted(root_) + " --no-cache --format json --out " + Quoted(out_dir / "t.json"));
+  EXPECT_EQ(full.exit_code, 1) << full.output;
+  EXPECT_THAT(full.output, HasSubstr("File too large"));
+  EXPECT_THAT(FilesIn(out_dir), ::testing::IsEmpty());
 }
 
 TEST_F(GtaBadInput, SynthCountsAreBounded) {
