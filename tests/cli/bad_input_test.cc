@@ -734,6 +734,27 @@ TEST_F(NuScenesBadInput, AnImageSymlinkedOutOfTheRootOrAFifoIsRefusedNotReadNorW
   EXPECT_THAT(forced.output, HasSubstr("is a FIFO (named pipe)"));
 }
 
+TEST_F(NuScenesBadInput, ControlCharactersInASceneNameAreEscapedOnTheTerminalAndInReports) {
+  // JSON's \u001b and \u0007 decode to raw ESC and BEL: a title-setting sequence.
+  const fs::path scene = root_ / "v1.0-mini" / "scene.json";
+  std::string text = ReadText(scene);
+  const std::size_t at = text.find("scene-0001");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 10, "scene-\\u001b]0;owned\\u0007");
+  WriteText(scene, text);
+  for (const std::string& command : {"datasets info " + Quoted(root_), "validate " + Quoted(root_),
+                                     "run --dataset " + Quoted(root_) + " --method oracle --db " + Quoted(db_)}) {
+    const CommandResult r = RunVoBench(command);
+    EXPECT_FALSE(HasRawControl(r.output)) << command << ": " << r.output;
+    EXPECT_THAT(r.output, HasSubstr("scene-\\x1b]0;owned\\x07")) << command;
+  }
+  for (const char* format : {"md", "html", "tex", "csv", "json"}) {
+    const CommandResult report = RunVoBench("report --db " + Quoted(db_) + " --sequences --format " + format);
+    EXPECT_EQ(report.exit_code, 0) << format << ": " << report.output;
+    EXPECT_FALSE(HasRawControl(report.output)) << format;
+  }
+}
+
 // ---------------------------------------------------------------------------
 // Argoverse 2: an 8 GB Feather file (sparse: no disk used) is refused by its
 // footer, before anything is read for its body, under a memory limit.

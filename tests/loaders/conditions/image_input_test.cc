@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "gta_capture_format/validator.h"
 #include "loaders/conditions/image_input.h"
 #include "loaders/conditions/sequence_tagger.h"
 #include "tests/support/fixtures.h"
