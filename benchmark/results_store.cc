@@ -193,6 +193,19 @@ void ResultsStore::CreateIfMissing(const std::filesystem::path& path) {
   CreateStaged(path, [](ResultsStore&) {});
 }
 
+void ResultsStore::Write(const std::string& location, const std::function<void(ResultsStore&)>& write) {
+  std::error_code ec;
+  if (!IsStoreUrl(location) && !std::filesystem::exists(location, ec) && !std::filesystem::is_symlink(location, ec)) {
+    if (!CreateStaged(location, write)) {
+      throw StoreError(location + ": cannot create the results store: another process created it meanwhile; "
+                       "nothing was written, run the command again");
+    }
+    return;
+  }
+  ResultsStore store(location);
+  write(store);
+}
+
 ResultsStore::ResultsStore(const std::string& location, OpenMode mode) : connection_(Open(location, mode)) {
   RetryWhileBusy(kRetryWindowS, [&] { store::Migrate(*connection_); });
 }

@@ -160,6 +160,12 @@ class ResultsStore {
   static bool CreateStaged(const std::filesystem::path& path, const std::function<void(ResultsStore&)>& fill);
   // An empty store at `path` when nothing is there (CreateStaged).
   static void CreateIfMissing(const std::filesystem::path& path);
+  // Runs `write` on the store at `location`: an existing store (or a
+  // PostgreSQL URL) is opened and written in place; a new SQLite file is
+  // created by CreateStaged, so a failure half-way leaves no store file
+  // (import and eval --db). StoreError when another process created the
+  // file meanwhile: nothing was written then, the command can be rerun.
+  static void Write(const std::string& location, const std::function<void(ResultsStore&)>& write);
   ResultsStore(const ResultsStore&) = delete;
   ResultsStore& operator=(const ResultsStore&) = delete;
 

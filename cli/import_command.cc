@@ -40,21 +40,10 @@ int RunImport(int argc, char** argv) {
   // Opened only once the input is known to be good. A new store file is
   // filled under a temporary name and appears only when the import is
   // complete: a failure (a full disk) leaves no store file behind.
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  const bool new_file = !IsStoreUrl(db) && !fs::exists(db, ec) && !fs::is_symlink(db, ec);
-  const auto import = [&](ResultsStore& store) {
-    return StoreImported(store, sequences, options, format_name, fs::absolute(path).string());
-  };
   ImportSummary summary;
-  if (new_file) {
-    if (!ResultsStore::CreateStaged(db, [&](ResultsStore& store) { summary = import(store); })) {
-      throw StoreError(db + ": cannot create the results store: another process created it meanwhile; import again");
-    }
-  } else {
-    ResultsStore store(db);
-    summary = import(store);
-  }
+  ResultsStore::Write(db, [&](ResultsStore& store) {
+    summary = StoreImported(store, sequences, options, format_name, std::filesystem::absolute(path).string());
+  });
   for (std::size_t i = 0; i < summary.run_ids.size(); ++i) {
     std::printf("run %lld: %s on %s imported\n", static_cast<long long>(summary.run_ids[i]),
                 EscapeControlCharacters(options.method).c_str(), EscapeControlCharacters(summary.datasets[i]).c_str());

@@ -110,16 +110,8 @@ Sequence GtaLoader::LoadSequence(const std::string& id) const {
 }
 
 bool DetectGta(const fs::path& root) {
-  std::error_code ec;
-  const fs::path path = root / "dataset.json";
-  if (!fs::is_regular_file(path, ec)) return false;
-  std::string head(4096, '\0');
-  try {
-    head.resize(ReadableFile::Open(path).ReadSomeAt(0, head.data(), head.size()));
-  } catch (const InputError&) {
-    return false;
-  }
-  return head.find(std::string("\"") + kGtaFormatName + "\"") != std::string::npos;
+  return FileHeadOrEmpty(root / "dataset.json", 4096).find(std::string("\"") + kGtaFormatName + "\"") !=
+         std::string::npos;
 }
 
 std::unique_ptr<DatasetLoader> OpenGta(const fs::path& root, const LoaderOptions& options) {

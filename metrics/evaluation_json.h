@@ -18,6 +18,12 @@ void AddScores(nlohmann::json& j, const Scores& scores);
 // An optional number as JSON: null when undefined. A non-finite value is a
 // bug upstream (scores are checked by EvaluateSequence): std::logic_error.
 nlohmann::json OptionalNumber(const std::optional<double>& value);
+// {"rmse","mean","median","std","min","max","sse","count"}; every statistic
+// null when the series is empty (count 0).
+nlohmann::json ToJson(const Statistics& statistics);
+nlohmann::json ToJson(const ApeResult& ape);  // {"trans": S, "rot": S}
+// {"delta","unit","pairs","pairs_from","tolerance","trans": S,"rot": S}
+nlohmann::json ToJson(const RpeResult& rpe);
 
 // j.dump(indent), after checking that no number in it is inf or nan: the
 // JSON writer would print those as null, which reads as "undefined". Every

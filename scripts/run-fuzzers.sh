@@ -12,7 +12,7 @@ seconds="$2"
 shift 2
 targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
-  targets=(trajectory_fuzzer calib_fuzzer feather_fuzzer nuscenes_tables_fuzzer nuscenes_index_fuzzer gta_fuzzer
+  targets=(trajectory_fuzzer calib_fuzzer feather_fuzzer nuscenes_tables_fuzzer nuscenes_index_fuzzer plain_fuzzer gta_fuzzer
            gtavision_fuzzer manifest_fuzzer import_fuzzer)
 fi
 scratch="$(mktemp -d "${TMPDIR:-/tmp}/vo-bench-fuzz.XXXXXX")"

@@ -145,6 +145,18 @@ std::string ReadWholeFile(const fs::path& path, std::uint64_t max_bytes, const s
   return text;
 }
 
+std::string FileHeadOrEmpty(const fs::path& path, std::size_t count) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) return "";
+  std::string head(count, '\0');
+  try {
+    head.resize(ReadableFile::Open(path).ReadSomeAt(0, head.data(), head.size()));
+  } catch (const InputError&) {
+    return "";
+  }
+  return head;
+}
+
 std::string_view WithoutUtf8Bom(std::string_view text) {
   if (text.size() >= 3 && text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);
   return text;
@@ -184,6 +196,15 @@ fs::path RequireInsideRoot(const fs::path& root, const fs::path& path) {
     throw InputError(path.string() + ": resolves to " + resolved.string() + ", outside the dataset root " +
                      canonical_root.string() + "; expected every file of a dataset inside its root");
   }
+  return resolved;
+}
+
+std::optional<fs::path> ResolvedInside(const fs::path& root, const fs::path& path) {
+  std::error_code ec;
+  const fs::path canonical_root = Resolve(root, ec);
+  if (ec) return std::nullopt;
+  const fs::path resolved = Resolve(path, ec);
+  if (ec || !IsInside(canonical_root, resolved)) return std::nullopt;
   return resolved;
 }
 

@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <new>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -59,6 +60,11 @@ class ReadableFile {
 // messages ("a KITTI calibration file").
 std::string ReadWholeFile(const std::filesystem::path& path, std::uint64_t max_bytes, const std::string& what);
 
+// Up to the first `count` bytes of `path` when it is a readable regular file,
+// "" otherwise (missing, a FIFO, a device, unreadable): for format detection,
+// which looks at a file's start, must never block and never throws.
+std::string FileHeadOrEmpty(const std::filesystem::path& path, std::size_t count);
+
 // Runs `read` and turns an allocation failure into an InputError naming
 // `file`: what a reader allocates is bounded by its input, so running out of
 // memory means the input is too large for this machine, and the message says
@@ -93,5 +99,12 @@ std::filesystem::path ResolveInsideRoot(const std::filesystem::path& root, const
 // InputError naming `path` when it resolves outside `root`. The target need
 // not exist.
 std::filesystem::path RequireInsideRoot(const std::filesystem::path& root, const std::filesystem::path& path);
+
+// The resolved `path` when it lands inside `root`, nullopt when it does not
+// or cannot be resolved: for a dataset with a second root (the plain layout's
+// image links into the dataset it was converted from), tried before
+// RequireInsideRoot on the first.
+std::optional<std::filesystem::path> ResolvedInside(const std::filesystem::path& root,
+                                                    const std::filesystem::path& path);
 
 }  // namespace vo

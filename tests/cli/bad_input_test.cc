@@ -19,6 +19,7 @@
 #include <vector>
 
 #include <gmock/gmock.h>
+#include <nlohmann/json.hpp>
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
@@ -462,6 +463,99 @@ TEST_F(KittiBadInput, ACalibrationWithABomAndAnAbsurdNumber) {
   const CommandResult absurd = RunVoBench("validate " + Quoted(root_));
   EXPECT_EQ(absurd.exit_code, 1) << absurd.output;
   EXPECT_THAT(absurd.output, HasSubstr(calib.string() + ":1: P0: found 1e+300; expected a finite number with |value| <= 1e+09"));
+}
+
+// The plain layout convert writes, read back: its image links may lead into
+// the dataset it was converted from and nowhere else; its manifest keeps the
+// finite-number rule and never blocks as a FIFO.
+class PlainBadInput : public KittiBadInput {
+ protected:
+  void SetUp() override {
+    KittiBadInput::SetUp();
+    plain_ = testing::MakeTempDir("bad_plain") / "plain";
+    const CommandResult c = RunVoBench("convert " + Quoted(root_) + " --out " + Quoted(plain_));
+    ASSERT_EQ(c.exit_code, 0) << c.output;
+  }
+  nlohmann::json Manifest() const { return nlohmann::json::parse(ReadText(plain_ / "manifest.json")); }
+  void WriteManifest(const nlohmann::json& j) const { WriteText(plain_ / "manifest.json", j.dump()); }
+  fs::path plain_;
+};
+
+TEST_F(PlainBadInput, ImageLinksLeadIntoTheSourceDatasetOnly) {
+  const CommandResult ok = RunVoBench("validate " + Quoted(plain_) + " --decode-all");
+  EXPECT_EQ(ok.exit_code, 0) << ok.output;
+  const fs::path link = plain_ / "images" / "00" / "000003.png";
+  ASSERT_TRUE(fs::is_symlink(link));
+  fs::remove(link);
+  fs::create_symlink("/etc/passwd", link);
+  const CommandResult v = RunVoBench("validate " + Quoted(plain_) + " --decode-all");
+  EXPECT_EQ(v.exit_code, 1) << v.output;
+  EXPECT_THAT(v.output, HasSubstr("image_files[3]: " + link.string() + ": resolves to /etc/passwd, outside the dataset root"));
+  EXPECT_THAT(v.output, HasSubstr("or the converted dataset " + fs::canonical(root_).string()));
+  const CommandResult r = RunVoBench("run --dataset " + Quoted(plain_) + " --method oracle --db " + Quoted(db_));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("0 scored, 1 failed"));
+  EXPECT_THAT(r.output, HasSubstr("outside the dataset root"));
+  // A manifest naming /etc as the source does not make /etc a root.
+  nlohmann::json j = Manifest();
+  j["source_root"] = "/etc";
+  WriteManifest(j);
+  const CommandResult etc = RunVoBench("validate " + Quoted(plain_));
+  EXPECT_EQ(etc.exit_code, 1) << etc.output;
+  EXPECT_THAT(etc.output, HasSubstr("the manifest's source_root '/etc' is not a kitti dataset"));
+  // A file name with a path in it is refused before anything is resolved.
+  j = Manifest();
+  j["sequences"][0]["image_files"][0] = "../../../../../../etc/passwd";
+  WriteManifest(j);
+  const CommandResult dotdot = RunVoBench("validate " + Quoted(plain_));
+  EXPECT_EQ(dotdot.exit_code, 1) << dotdot.output;
+  EXPECT_THAT(dotdot.output, HasSubstr("image file '../../../../../../etc/passwd'; expected a file name inside images/00"));
+}
+
+TEST_F(PlainBadInput, AbsurdNumbersInTheManifestAreNamedAndAFifoManifestDoesNotBlock) {
+  const nlohmann::json good = Manifest();
+  nlohmann::json j = good;
+  j["sequences"][0]["camera"]["fx"] = 1e300;
+  WriteManifest(j);
+  const CommandResult fx = RunVoBench("datasets info " + Quoted(plain_));
+  EXPECT_EQ(fx.exit_code, 1) << fx.output;
+  EXPECT_THAT(fx.output, HasSubstr("sequence 00.camera.fx: found 1e+300; expected a finite number with |value| <= 1e+09"));
+  for (const nlohmann::json& frames : {nlohmann::json(1e300), nlohmann::json(-3), nlohmann::json("20")}) {
+    j = good;
+    j["sequences"][0]["frames"] = frames;
+    WriteManifest(j);
+    const CommandResult r = RunVoBench("datasets info " + Quoted(plain_));
+    EXPECT_EQ(r.exit_code, 1) << frames.dump() << ": " << r.output;
+    EXPECT_THAT(r.output, HasSubstr("no frames of the expected type")) << frames.dump();
+  }
+  j = good;
+  j["sequences"][0]["t_ns"][2] = 18446744073709551615u;
+  WriteManifest(j);
+  const CommandResult stamp = RunVoBench("validate " + Quoted(plain_));
+  EXPECT_EQ(stamp.exit_code, 1) << stamp.output;
+  EXPECT_THAT(stamp.output, HasSubstr("t_ns[2] is not an integer of int64 nanoseconds"));
+  j = good;
+  j["sequences"][0]["tags"] = {{{"key", 5}, {"value", "x"}}};
+  WriteManifest(j);
+  const CommandResult tag = RunVoBench("datasets info " + Quoted(plain_));
+  EXPECT_EQ(tag.exit_code, 1) << tag.output;
+  EXPECT_THAT(tag.output, HasSubstr("manifest.json: sequences[0].tags: no key of the expected type"));
+  j = good;
+  j["sequences"][0]["tags"] = {{{"key", "weather"}, {"value", "x"}, {"source", 7}}};
+  WriteManifest(j);
+  const CommandResult source = RunVoBench("datasets info " + Quoted(plain_));
+  EXPECT_EQ(source.exit_code, 1) << source.output;
+  EXPECT_THAT(source.output, HasSubstr("manifest.json: "));
+  EXPECT_THAT(source.output, Not(HasSubstr("internal error")));
+  fs::remove(plain_ / "manifest.json");
+  ASSERT_EQ(::mkfifo((plain_ / "manifest.json").c_str(), 0600), 0);
+  for (const std::string& command : {"datasets info " + Quoted(plain_), "validate " + Quoted(plain_)}) {
+    const CommandResult r = RunWithSetup("true", command, "timeout 60");
+    EXPECT_EQ(r.exit_code, 1) << command << ": " << r.output;  // 124: blocked on the FIFO
+  }
+  const CommandResult named = RunWithSetup("true", "datasets info " + Quoted(plain_) + " --kind plain", "timeout 60");
+  EXPECT_EQ(named.exit_code, 1) << named.output;
+  EXPECT_THAT(named.output, HasSubstr("manifest.json: is a FIFO (named pipe)"));
 }
 
 // ---------------------------------------------------------------------------

@@ -106,10 +106,10 @@ TEST(ReportCommand, WritesEveryFormatAndRejectsUnknownNames) {
   }
   EXPECT_NO_THROW(nlohmann::json::parse(Slurp(dir / "report.json")));
   testing::CommandResult r = RunVoBench("report --db " + Quoted(db) + " --methods ZeroVO+,Nope");
-  EXPECT_EQ(r.exit_code, 1);
-  EXPECT_THAT(r.output, HasSubstr("--methods Nope: no run of that name in the store; expected one of: ZeroVO+, Classical, TartanVO"));
+  EXPECT_EQ(r.exit_code, 2);  // a usage error
+  EXPECT_THAT(r.output, HasSubstr("--methods Nope: no run of that name in the store; expected ZeroVO+, Classical or TartanVO"));
   r = RunVoBench("report --db " + Quoted(db) + " --metric speed");
-  EXPECT_THAT(r.output, HasSubstr("--metric speed: expected ate, t_err, r_err or s_err"));
+  EXPECT_THAT(r.output, HasSubstr("--metric speed: expected t_err, r_err, ate or s_err"));
   r = RunVoBench("report --db " + Quoted(dir / "absent.db"));
   EXPECT_THAT(r.output, HasSubstr("no such results store"));
   r = RunVoBench("report --db " + Quoted(db) + " --datasets nuscenes --methods TartanVO,ZeroVO+ --sequences");
@@ -147,7 +147,7 @@ TEST(ReportCommand, MeasuredRunsReportUnderBothProtocolsFromStoredSegments) {
   r = RunVoBench("report --db " + Quoted(db) + " --format html --out " + Quoted(dir / "r.html"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string html = Slurp(dir / "r.html");
-  EXPECT_THAT(html, HasSubstr("KITTI 00 (top-down)"));
+  EXPECT_THAT(html, HasSubstr("KITTI 00 (top-down, day)"));  // with the condition it stands for
   EXPECT_THAT(html, HasSubstr("KITTI: t_err per segment length"));
 }
 

@@ -27,6 +27,7 @@ vo_bench_add_fuzzer(calib_fuzzer LINK_LIBS vo_loaders)
 vo_bench_add_fuzzer(feather_fuzzer LINK_LIBS vo_loaders)
 vo_bench_add_fuzzer(nuscenes_tables_fuzzer LINK_LIBS vo_loaders)
 vo_bench_add_fuzzer(nuscenes_index_fuzzer LINK_LIBS vo_loaders)
+vo_bench_add_fuzzer(plain_fuzzer LINK_LIBS vo_loaders)
 vo_bench_add_fuzzer(gta_fuzzer LINK_LIBS vo_gta_capture_format)
 vo_bench_add_fuzzer(gtavision_fuzzer LINK_LIBS vo_gta_capture_format)
 # The manifest reader and the importers without the backends and the runner

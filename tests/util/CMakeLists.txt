@@ -1,1 +1,3 @@
-vo_bench_add_test(util_test SRCS util_test.cc LINK_LIBS vo_util)
+foreach(suite did_you_mean util)
+  vo_bench_add_test(${suite}_test SRCS ${suite}_test.cc LINK_LIBS vo_util)
+endforeach()
