@@ -373,7 +373,7 @@ PlainLayoutCounts WritePlainLayout(const fs::path& out, const OpenedDataset& ope
                                    {"dataset", opened.loader->dataset()},
                                    // Absolute and resolved: the plain loader reads the image links
                                    // only when they resolve inside it.
-                                   {"source_root", CanonicalRoot(opened.loader->root()).string()},
+                                   {"source_root", CanonicalRoot(opened.loader->image_root()).string()},
                                    {"poses_only", poses_only},
                                    {"conventions",
                                     {{"poses", "KITTI 3x4 row-major T_world_cam, OpenCV camera axes, re-based on frame 0"},

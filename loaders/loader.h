@@ -34,6 +34,10 @@ class DatasetLoader {
   // the source dataset for a converted copy (the plain layout).
   virtual std::string dataset() const { return name(); }
   virtual const std::filesystem::path& root() const = 0;
+  // The folder the frames' image files resolve into: root(), but the source
+  // dataset for a converted copy, whose images are links into it (`convert`
+  // names it in a new layout, so that a copy of a copy links into the source).
+  virtual const std::filesystem::path& image_root() const { return root(); }
   virtual std::vector<SequenceInfo> ListSequences() const = 0;
   // Throws InputError naming the file and field when the data is unusable.
   // A sequence loaded without frames says why in metadata[kNoFramesKey].

@@ -258,8 +258,7 @@ std::string WriteIndex(const std::filesystem::path& path, Directory& directory,
     Put<std::uint64_t>(header, offset);
     Put<std::uint64_t>(header, dir.size());
     Put<std::uint64_t>(header, Checksum(dir.data(), dir.size()));
-    if (std::fseek(out.stream(), 0, SEEK_SET) != 0) return path.string() + ": cannot write: " + std::strerror(errno);
-    out.Write(header);
+    out.WriteAt(0, header);
     out.Commit();
   } catch (const InputError& e) {
     return e.what();

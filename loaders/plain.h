@@ -47,6 +47,7 @@ class PlainLoader : public DatasetLoader {
   const std::filesystem::path& root() const override { return root_; }
   // The dataset the image links lead into (empty when there is none).
   const std::filesystem::path& source_root() const { return source_root_; }
+  const std::filesystem::path& image_root() const override { return source_root_.empty() ? root_ : source_root_; }
   std::vector<SequenceInfo> ListSequences() const override;
   Sequence LoadSequence(const std::string& id) const override;
 

@@ -202,7 +202,11 @@ IndexPairs RpePairIndices(const Trajectory& poses, const RpeOptions& o, PoseInve
   ValidateRpeOptions(o);
   switch (o.unit) {
     case RpeUnit::kFrames:
-      return ByFrames(poses.size(), static_cast<std::size_t>(o.delta), o.pairs);
+      // A delta of more frames than the trajectory has gives no pair; the
+      // cast of a double beyond size_t would be undefined.
+      return ByFrames(poses.size(),
+                      o.delta >= static_cast<double>(poses.size()) ? poses.size() : static_cast<std::size_t>(o.delta),
+                      o.pairs);
     case RpeUnit::kMeters:
       if (o.pairs == RpePairs::kConsecutive) return ByPathConsecutive(poses, o.delta);
       return ByPathAll(PathDistances(poses), o.delta, o.delta * o.tolerance);

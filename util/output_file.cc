@@ -133,6 +133,19 @@ void AtomicFile::Write(std::string_view bytes) {
   if (std::fwrite(bytes.data(), 1, bytes.size(), file_) != bytes.size()) Fail("cannot write", errno ? errno : EIO);
 }
 
+void AtomicFile::WriteAt(std::uint64_t offset, std::string_view bytes) {
+  if (file_ == nullptr) throw InputError(target_.string(), 0, "cannot write: the file is already closed");
+  if (temporary_.empty()) {
+    throw InputError(target_.string(), 0, "cannot write: a device or pipe cannot seek; expected a regular file");
+  }
+  errno = 0;
+  if (std::fflush(file_) != 0 || ::fseeko(file_, static_cast<off_t>(offset), SEEK_SET) != 0) {
+    Fail("cannot write", errno ? errno : EIO);
+  }
+  Write(bytes);
+  if (::fseeko(file_, 0, SEEK_END) != 0) Fail("cannot write", errno ? errno : EIO);
+}
+
 void AtomicFile::Commit() {
   if (file_ == nullptr) throw InputError(target_.string(), 0, "cannot write: the file is already closed");
   if (memory_ != nullptr) {

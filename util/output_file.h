@@ -7,6 +7,7 @@
 // temporary is removed and the InputError says why, with the system's text
 // ("No space left on device", "File too large", "Permission denied").
 
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -36,6 +37,10 @@ class AtomicFile {
   AtomicFile& operator=(const AtomicFile&) = delete;
 
   void Write(std::string_view bytes);
+  // Overwrites bytes written before, at `offset` (a header whose sizes are
+  // known only at the end: the nuScenes index); later Write()s append again.
+  // Staged files only: a device or pipe written directly cannot seek.
+  void WriteAt(std::uint64_t offset, std::string_view bytes);
   // For writers that print with fprintf: a stream into memory, written with
   // Write's checks at Commit, so that a failure is reported with the
   // system's own reason (a failed fprintf leaves no trustworthy errno).

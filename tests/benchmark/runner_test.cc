@@ -238,7 +238,8 @@ TEST(Runner, ClassicalOnRealKitti06FramesScoresWithinTheMeasuredBound) {
   for (int i = 0; i < 51; ++i) {
     char name[32];
     std::snprintf(name, sizeof name, "%06d.png", i);
-    fs::create_symlink(fixture / "image_l" / name, seq / "image_0" / name);
+    // Copies: a link would resolve outside the dataset root, which loaders refuse.
+    fs::copy_file(fixture / "image_l" / name, seq / "image_0" / name);
     times << i * 0.1 << "\n";
   }
   times.close();
@@ -272,8 +273,8 @@ TEST(Runner, ClassicalOnRealKitti06FramesScoresWithinTheMeasuredBound) {
 }
 
 // A KITTI odometry layout for a sequence whose images are never decoded (the
-// methods below score trajectory files): every frame links to one real KITTI
-// 06 frame, times at 10 Hz, GT from `poses`.
+// methods below score trajectory files): every frame is one real KITTI 06
+// frame, times at 10 Hz, GT from `poses`.
 fs::path PoseOnlyKittiLayout(const std::string& name, const std::string& id, const fs::path& poses) {
   const fs::path fixture = testing::FixturesDir() / "kitti" / "seq06_first51";
   const Trajectory gt = ReadTrajectory(poses, TrajectoryFormat::kKitti);
@@ -282,10 +283,14 @@ fs::path PoseOnlyKittiLayout(const std::string& name, const std::string& id, con
   fs::create_directories(seq / "image_0");
   fs::create_directories(root / "poses");
   std::ofstream times(seq / "times.txt");
+  // One copy inside the root (a link out of it is refused), hard-linked as
+  // every frame: files of the dataset, one frame of disk however many.
+  const fs::path first = seq / "image_0" / "000000.png";
+  fs::copy_file(fixture / "image_l" / "000000.png", first);
   for (std::size_t i = 0; i < gt.size(); ++i) {
     char file[32];
     std::snprintf(file, sizeof file, "%06zu.png", i);
-    fs::create_symlink(fixture / "image_l" / "000000.png", seq / "image_0" / file);
+    if (i > 0) fs::create_hard_link(first, seq / "image_0" / file);
     times << static_cast<double>(i) * 0.1 << "\n";
   }
   times.close();

@@ -151,19 +151,40 @@ TEST_F(EvalBadInput, AFifoAsEstimateIsRefusedAtOnceNotReadForever) {
 
 TEST_F(EvalBadInput, SecondsOptionsMustBeFinite) {
   const CommandResult nan_diff = RunVoBench("eval " + Quoted(gt_) + " " + Quoted(gt_) + " --max-time-diff nan");
-  EXPECT_EQ(nan_diff.exit_code, 1) << nan_diff.output;
+  EXPECT_EQ(nan_diff.exit_code, 2) << nan_diff.output;
   EXPECT_THAT(nan_diff.output, HasSubstr("--max-time-diff nan: expected a finite number of seconds, 0 <= value"));
   EXPECT_THAT(nan_diff.output, Not(HasSubstr("9223372036854775808")));
   const CommandResult negative = RunVoBench("eval " + Quoted(gt_) + " " + Quoted(gt_) + " --max-time-diff -1");
-  EXPECT_EQ(negative.exit_code, 1);
+  EXPECT_EQ(negative.exit_code, 2);
   EXPECT_THAT(negative.output, HasSubstr("--max-time-diff -1: expected a finite number of seconds"));
   for (const char* value : {"inf", "nan", "1e300"}) {
     const CommandResult offset =
         RunVoBench("eval " + Quoted(gt_) + " " + Quoted(gt_) + " --time-offset " + std::string(value));
-    EXPECT_EQ(offset.exit_code, 1) << value << ": " << offset.output;
+    EXPECT_EQ(offset.exit_code, 2) << value << ": " << offset.output;
     EXPECT_THAT(offset.output, HasSubstr("--time-offset"));
     EXPECT_THAT(offset.output, HasSubstr("expected a finite number of seconds, |value| <= 9.2e+09"));
   }
+  // The crop and interpolation options become nanoseconds by the same rule.
+  for (const char* option : {"--t-start 1e300", "--t-end nan", "--interpolate-gt --max-interpolation-gap 1e300"}) {
+    const CommandResult r = RunVoBench("eval " + Quoted(gt_) + " " + Quoted(gt_) + " " + option);
+    EXPECT_EQ(r.exit_code, 2) << option << ": " << r.output;
+    EXPECT_THAT(r.output, HasSubstr("expected a finite number of seconds")) << option;
+  }
+  const CommandResult frames = RunVoBench("eval " + Quoted(gt_) + " " + Quoted(gt_) + " --rpe-delta 1e300");
+  EXPECT_EQ(frames.exit_code, 2) << frames.output;
+  EXPECT_THAT(frames.output, HasSubstr("no RPE pair on any trajectory"));
+}
+
+TEST_F(EvalBadInput, AFailedStoreWriteLeavesNoStoreFile) {
+  const fs::path db = testing::MakeTempDir("bad_eval_db") / "r.db";
+  const std::string args = "eval " + Quoted(gt_) + " " + Quoted(gt_) + " --db " + Quoted(db) + " --method m";
+  const CommandResult r = RunWithSetup(kDiskFull, args);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr(db.string() + ": cannot create the results store"));
+  EXPECT_THAT(FilesIn(db.parent_path()), ::testing::IsEmpty());
+  const CommandResult again = RunVoBench(args);
+  EXPECT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_THAT(again.output, HasSubstr("stored as run 1"));
 }
 
 TEST_F(EvalBadInput, AUtf8ByteOrderMarkIsAcceptedAsInEveryReader) {
@@ -652,8 +673,10 @@ TEST_F(GtaBadInput, ATruncatedFirstJpegIsCaughtByValidate) {
   WriteText(first, bytes.substr(0, bytes.size() * 2 / 3));
   const CommandResult v = RunVoBench("validate " + Quoted(root_));
   EXPECT_EQ(v.exit_code, 1) << v.output;
-  EXPECT_THAT(v.output, HasSubstr("truncated JPEG: the file ends inside the compressed data, before the end-of-image "
-                                  "marker"));
+  // Where the cut falls (headers or compressed data) decides the words
+  // after "ends"; either way the end-of-image marker is missing.
+  EXPECT_THAT(v.output, HasSubstr("image is truncated (truncated JPEG: the file ends"));
+  EXPECT_THAT(v.output, HasSubstr("before the end-of-image marker"));
   const CommandResult r = Run();
   EXPECT_THAT(r.output, HasSubstr("0 scored, 1 failed"));
   EXPECT_THAT(r.output, HasSubstr("truncated JPEG"));
@@ -783,10 +806,13 @@ class NuScenesBadInput : public ::testing::Test {
 };
 
 TEST_F(NuScenesBadInput, ATableEditedInPlaceWithTheSameSizeAndMtimeIsNotServedFromTheStaleIndex) {
-  const CommandResult first = RunVoBench("datasets info " + Quoted(root_));
+  // The index in a folder of this test (by default it goes to the user's cache).
+  const fs::path cache = testing::MakeTempDir("bad_nuscenes_cache");
+  const std::string info = "datasets info " + Quoted(root_) + " --loader-option cache_dir=" + Quoted(cache);
+  const CommandResult first = RunVoBench(info);
   ASSERT_EQ(first.exit_code, 0) << first.output;
   EXPECT_THAT(first.output, HasSubstr("time_of_day=night"));
-  ASSERT_TRUE(fs::exists(root_ / "v1.0-mini" / ".vo_bench_index.bin"));
+  ASSERT_THAT(FilesIn(cache), ::testing::SizeIs(1)) << "the index was written";
   // As a sync tool or a restore would: same bytes count, the old mtime put back.
   const fs::path scene = root_ / "v1.0-mini" / "scene.json";
   const auto mtime = fs::last_write_time(scene);
@@ -796,7 +822,7 @@ TEST_F(NuScenesBadInput, ATableEditedInPlaceWithTheSameSizeAndMtimeIsNotServedFr
   text.replace(at, 17, "Day,   sunny road");
   WriteText(scene, text);
   fs::last_write_time(scene, mtime);
-  const CommandResult second = RunVoBench("datasets info " + Quoted(root_));
+  const CommandResult second = RunVoBench(info);
   EXPECT_EQ(second.exit_code, 0) << second.output;
   EXPECT_THAT(second.output, HasSubstr("time_of_day=day"));
   EXPECT_THAT(second.output, Not(HasSubstr("night")));
@@ -836,11 +862,16 @@ TEST_F(NuScenesBadInput, ControlCharactersInASceneNameAreEscapedOnTheTerminalAnd
   ASSERT_NE(at, std::string::npos);
   text.replace(at, 10, "scene-\\u001b]0;owned\\u0007");
   WriteText(scene, text);
-  for (const std::string& command : {"datasets info " + Quoted(root_), "validate " + Quoted(root_),
-                                     "run --dataset " + Quoted(root_) + " --method oracle --db " + Quoted(db_)}) {
+  // validate names a sequence only in its issues and its JSON.
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"datasets info " + Quoted(root_), "scene-\\x1b]0;owned\\x07"},
+      {"validate " + Quoted(root_) + " --format json", "scene-\\u001b]0;owned\\u0007"},
+      {"validate " + Quoted(root_), ""},
+      {"run --dataset " + Quoted(root_) + " --method oracle --db " + Quoted(db_), "scene-\\x1b]0;owned\\x07"}};
+  for (const auto& [command, escaped] : cases) {
     const CommandResult r = RunVoBench(command);
     EXPECT_FALSE(HasRawControl(r.output)) << command << ": " << r.output;
-    EXPECT_THAT(r.output, HasSubstr("scene-\\x1b]0;owned\\x07")) << command;
+    if (!escaped.empty()) EXPECT_THAT(r.output, HasSubstr(escaped)) << command;
   }
   for (const char* format : {"md", "html", "tex", "csv", "json"}) {
     const CommandResult report = RunVoBench("report --db " + Quoted(db_) + " --sequences --format " + format);

@@ -329,7 +329,7 @@ TEST(ValidateCommand, UndecodableImageIsAnError) {
   WriteText(image, png.substr(0, 200));  // header intact, pixels cut off
   const testing::CommandResult r = RunVoBench("validate " + Quoted(root));
   EXPECT_EQ(r.exit_code, 1) << r.output;
-  EXPECT_THAT(r.output, HasSubstr("error [06] " + image.string() + ": frame 50: image cannot be decoded"));
+  EXPECT_THAT(r.output, HasSubstr("error [06] " + image.string() + ": frame 50: image is truncated (truncated PNG: chunk IDAT"));
 }
 
 TEST(ValidateCommand, NegativeFocalLengthIsAnError) {

@@ -31,7 +31,7 @@ TEST(SynthCommand, BadSizeFramesAndConditionsNameTheOptionAndWhatWasExpected) {
   EXPECT_THAT(tiny.output, HasSubstr("--size 8x8: expected WxH with 16 <= W, H <= 8192"));
   const auto frames = RunVoBench("synth --out " + Quoted(out) + " --frames 1");
   EXPECT_EQ(frames.exit_code, 1);
-  EXPECT_THAT(frames.output, HasSubstr("--frames 1: expected at least 2"));
+  EXPECT_THAT(frames.output, HasSubstr("--frames 1: expected 2.."));
   const auto conditions = RunVoBench("synth --out " + Quoted(out) + " --conditions day,,fog");
   EXPECT_EQ(conditions.exit_code, 1);
   EXPECT_THAT(conditions.output, HasSubstr("--conditions day,,fog: expected a comma-separated list"));

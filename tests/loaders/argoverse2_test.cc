@@ -276,7 +276,7 @@ TEST_F(Argoverse2Test, MissingIntrinsicsAndBadImageNamesAreInputErrors) {
     Argoverse2Loader(root, {}).LoadSequence(kLog);
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("calibration/intrinsics.feather: cannot read"));
+    EXPECT_THAT(e.what(), HasSubstr("calibration/intrinsics.feather: cannot open: No such file or directory"));
   }
 }
 

@@ -763,7 +763,7 @@ TEST(ArrowIpcFixtures, MissingFileIsAnInputError) {
     ReadFeather("/nonexistent/city_SE3_egovehicle.feather");
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("/nonexistent/city_SE3_egovehicle.feather: cannot read"));
+    EXPECT_THAT(e.what(), HasSubstr("/nonexistent/city_SE3_egovehicle.feather: cannot open: No such file or directory; expected an Arrow IPC (Feather V2) file"));
   }
 }
 

@@ -597,7 +597,7 @@ TEST(NuScenesLoader, IndexBesideDataFallsBackToUserCache) {
     EXPECT_EQ(plain.index_path(), writable.tables / ".vo_bench_index.bin");
   }
   const Generated g = WriteDataset("nusc_xdg");
-  // The index cannot be renamed into place (a directory holds its name), as
+  // The index cannot be written in place (a directory holds its name), as
   // when the data folder is read-only (chmod does not stop root, so this test
   // blocks the name instead).
   fs::create_directories(g.tables / ".vo_bench_index.bin");
@@ -610,7 +610,7 @@ TEST(NuScenesLoader, IndexBesideDataFallsBackToUserCache) {
     EXPECT_EQ(first.index_origin(), NuScenesLoader::IndexOrigin::kBuilt);
     EXPECT_EQ(first.index_path().parent_path(), xdg / "vo-bench");
     EXPECT_THAT(first.index_path().filename().string(), ::testing::StartsWith("nuscenes-v1.0-mini-"));
-    EXPECT_THAT(first.index_note(), HasSubstr("cannot rename"));
+    EXPECT_THAT(first.index_note(), HasSubstr(".vo_bench_index.bin: is a directory; expected a file name to write"));
     NuScenesLoader second(g.root, beside);
     EXPECT_EQ(second.index_origin(), NuScenesLoader::IndexOrigin::kCache);
     EXPECT_EQ(second.index_path(), first.index_path());

@@ -278,7 +278,7 @@ TEST(SequenceValidation, ImagesMissingUndecodableAndOfTheWrongSize) {
   EXPECT_EQ(errors[1].file, (dir / "missing.png").string());
   EXPECT_EQ(errors[1].message, "frame 2: image file missing");
   EXPECT_EQ(errors[2].frame, 3);
-  EXPECT_THAT(errors[2].message, HasSubstr("frame 3: image cannot be decoded"));
+  EXPECT_THAT(errors[2].message, HasSubstr("frame 3: " + (dir / "garbage.png").string() + ": cannot decode; expected an image file OpenCV reads"));
   const std::vector<ValidationIssue> warnings = Of(r, IssueSeverity::kWarning);
   ASSERT_EQ(warnings.size(), 1u) << r.ToText();
   EXPECT_EQ(warnings[0].frame, 4);

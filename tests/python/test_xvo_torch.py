@@ -211,7 +211,9 @@ class XvoThroughTorch(unittest.TestCase):
             if with_colour:
                 os.makedirs(os.path.join(folder, "image_2"))
             for i in range(frames):
-                os.symlink(os.path.join(SEQ06, "image_l", "%06d.png" % i), os.path.join(folder, "image_0", "%06d.png" % i))
+                # A copy: a link would resolve outside the dataset root, which vo-bench refuses.
+                shutil.copyfile(os.path.join(SEQ06, "image_l", "%06d.png" % i),
+                                os.path.join(folder, "image_0", "%06d.png" % i))
                 if with_colour:
                     Image.fromarray(cls.colour[i], "RGB").save(os.path.join(folder, "image_2", "%06d.png" % i),
                                                               compress_level=1)

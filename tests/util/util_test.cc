@@ -152,6 +152,27 @@ TEST_F(OutputFileTest, WholeOrNothing) {
               HasSubstr("No such file or directory"));
 }
 
+TEST_F(OutputFileTest, WriteAtFillsAHeaderInAndLaterWritesAppend) {
+  // The nuScenes index writes a placeholder header, the blocks, then the
+  // header with the sizes it learnt.
+  const fs::path target = dir_ / "index.bin";
+  AtomicFile out(target);
+  out.Write("0000");
+  out.Write("body");
+  out.WriteAt(0, "HEAD");
+  out.Write("tail");
+  out.Commit();
+  EXPECT_EQ(Read(target), "HEADbodytail");
+  const fs::path fifo = dir_ / "pipe";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  std::thread reader([&] { Read(fifo); });
+  {
+    AtomicFile direct(fifo);
+    EXPECT_THAT(ErrorOf([&] { direct.WriteAt(0, "x"); }), HasSubstr("a device or pipe cannot seek"));
+  }
+  reader.join();
+}
+
 TEST_F(OutputFileTest, ASymlinkIsFollowedAndTheFileKeepsItsPermissions) {
   const fs::path real = dir_ / "real.txt";
   WriteFileAtomically(real, "old");
