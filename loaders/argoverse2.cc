@@ -24,6 +24,15 @@ constexpr const char* kPoseFile = "city_SE3_egovehicle.feather";
 constexpr const char* kExtrinsicsFile = "calibration/egovehicle_SE3_sensor.feather";
 constexpr const char* kIntrinsicsFile = "calibration/intrinsics.feather";
 
+// Height of the egovehicle frame's origin (the centre of the rear axle) above
+// the ground. The Argoverse maintainers give ~0.33 m for the Argoverse 1 fleet
+// (argoverse-api issue #286: ring cameras ~1.68 m above the ground); AV2's
+// documentation states no figure. The AV2 calibrations agree with the same
+// offset: ring_front_center sits at tz_m ~1.40 m, which would put a
+// roof-mounted camera below a Ford Fusion's roof if the origin were on the
+// ground.
+constexpr double kEgoOriginAboveGroundM = 0.33;
+
 struct StampedPose {
   std::int64_t t_ns = 0;
   Eigen::Quaterniond rotation;
@@ -241,6 +250,16 @@ Rigid3d CameraExtrinsics(const fs::path& file, const std::string& camera) {
   return Rigid3d::FromQuaternion(row.rotation, row.translation);
 }
 
+// The camera's height above the road from its extrinsics: tz_m in the
+// egovehicle frame plus the egovehicle origin's height above the ground.
+CameraHeight CameraHeightAboveGround(const Rigid3d& T_ego_cam, const std::string& camera) {
+  return CameraHeight{
+      T_ego_cam.translation.z() + kEgoOriginAboveGroundM,
+      "Argoverse 2 egovehicle_SE3_sensor tz_m of " + camera + " + 0.33 m: the egovehicle origin is the rear "
+      "axle centre, which the Argoverse maintainers put ~0.33 m above the ground (argoverse-api issue #286, "
+      "Argoverse 1 fleet; the AV2 documentation gives no figure)"};
+}
+
 }  // namespace
 
 const std::vector<std::string>& Argoverse2CameraNames() {
@@ -418,6 +437,7 @@ Sequence Argoverse2Loader::LoadSequence(const std::string& id) const {
   std::size_t duplicates = 0;
   const std::vector<StampedPose> ego = ReadEgoPoses(pose_file, &duplicates);
   const Rigid3d T_ego_cam = CameraExtrinsics(resolve(kExtrinsicsFile, "extrinsics"), log.camera);
+  seq.camera_height = CameraHeightAboveGround(T_ego_cam, log.camera);
 
   std::size_t exact = 0, interpolated = 0, dropped = 0;
   std::int64_t max_gap = 0;
@@ -473,6 +493,7 @@ Sequence Argoverse2Loader::LoadPoses(const std::string& id) const {
   std::size_t duplicates = 0;
   const std::vector<StampedPose> ego = ReadEgoPoses(pose_file, &duplicates);
   const Rigid3d T_ego_cam = CameraExtrinsics(resolve(kExtrinsicsFile, "extrinsics"), log.camera);
+  seq.camera_height = CameraHeightAboveGround(T_ego_cam, log.camera);
   const fs::path intrinsics = resolve(kIntrinsicsFile, "intrinsics");
   if (Exists(intrinsics)) seq.camera = ReadIntrinsics(intrinsics, log.camera);
   for (const StampedPose& p : ego) {
