@@ -871,7 +871,9 @@ TEST_F(NuScenesBadInput, ControlCharactersInASceneNameAreEscapedOnTheTerminalAnd
   for (const auto& [command, escaped] : cases) {
     const CommandResult r = RunVoBench(command);
     EXPECT_FALSE(HasRawControl(r.output)) << command << ": " << r.output;
-    if (!escaped.empty()) EXPECT_THAT(r.output, HasSubstr(escaped)) << command;
+    if (!escaped.empty()) {
+      EXPECT_THAT(r.output, HasSubstr(escaped)) << command;
+    }
   }
   for (const char* format : {"md", "html", "tex", "csv", "json"}) {
     const CommandResult report = RunVoBench("report --db " + Quoted(db_) + " --sequences --format " + format);
