@@ -862,10 +862,10 @@ TEST_F(NuScenesBadInput, ControlCharactersInASceneNameAreEscapedOnTheTerminalAnd
   ASSERT_NE(at, std::string::npos);
   text.replace(at, 10, "scene-\\u001b]0;owned\\u0007");
   WriteText(scene, text);
-  // validate names a sequence only in its issues and its JSON.
+  // validate names a sequence only in its issues (this one has none).
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"datasets info " + Quoted(root_), "scene-\\x1b]0;owned\\x07"},
-      {"validate " + Quoted(root_) + " --format json", "scene-\\u001b]0;owned\\u0007"},
+      {"datasets info " + Quoted(root_) + " --format json", "scene-\\u001b]0;owned\\u0007"},
       {"validate " + Quoted(root_), ""},
       {"run --dataset " + Quoted(root_) + " --method oracle --db " + Quoted(db_), "scene-\\x1b]0;owned\\x07"}};
   for (const auto& [command, escaped] : cases) {
