@@ -9,7 +9,6 @@
 #include <sys/sysmacros.h>
 #include <unistd.h>
 
-#include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -45,34 +44,16 @@ using testing::RunVoBench;
 // executable (timeout 60).
 CommandResult RunWithSetup(const std::string& shell_setup, const std::string& arguments,
                            const std::string& wrapper = "") {
-  const std::string command = "(" + shell_setup + "; exec " + wrapper + " " + std::string(VO_BENCH_EXECUTABLE) + " " +
-                              arguments + ") 2>&1";
-  CommandResult result;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return result;
-  std::array<char, 4096> buffer{};
-  std::size_t n = 0;
-  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.output.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return result;
+  return testing::RunShell("(" + shell_setup + "; exec " + wrapper + " " + std::string(VO_BENCH_EXECUTABLE) + " " +
+                           arguments + ")");
 }
 
 // A full disk, as far as vo-bench can tell: writes past 512 bytes fail with
 // EFBIG ("File too large"); SIGXFSZ is ignored so that the write returns.
 constexpr const char* kDiskFull = "trap '' XFSZ; ulimit -f 1";
 
-void WriteText(const fs::path& path, const std::string& text) {
-  fs::create_directories(path.parent_path());
-  std::ofstream(path, std::ios::binary) << text;
-}
-
-std::string ReadText(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using testing::ReadFileText;
+using testing::WriteFileText;
 
 // Files in `dir` (recursively), for "nothing half-written remains".
 std::vector<std::string> FilesIn(const fs::path& dir) {
@@ -110,14 +91,14 @@ class EvalBadInput : public ::testing::Test {
   void SetUp() override {
     dir_ = testing::MakeTempDir("bad_eval");
     gt_ = dir_ / "gt.txt";
-    WriteText(gt_, KittiDrive(30));
+    WriteFileText(gt_, KittiDrive(30));
   }
   fs::path dir_, gt_;
 };
 
 TEST_F(EvalBadInput, A1e308TranslationIsAnErrorNamingFileAndLineNotAnInfScore) {
   const fs::path est = dir_ / "est.txt";
-  WriteText(est, KittiDrive(30, 3, "1e308"));
+  WriteFileText(est, KittiDrive(30, 3, "1e308"));
   for (const char* format : {"table", "json"}) {
     const CommandResult r = RunVoBench("eval " + Quoted(gt_) + " " + Quoted(est) + " --format " + format);
     EXPECT_EQ(r.exit_code, 1) << r.output;
@@ -130,7 +111,7 @@ TEST_F(EvalBadInput, A1e308TranslationIsAnErrorNamingFileAndLineNotAnInfScore) {
 
 TEST_F(EvalBadInput, A1e200PositionUnderSim3IsNamedNotCalledCollinear) {
   const fs::path est = dir_ / "est.txt";
-  WriteText(est, KittiDrive(30, 7, "1e200"));
+  WriteFileText(est, KittiDrive(30, 7, "1e200"));
   const CommandResult r = RunVoBench("eval " + Quoted(gt_) + " " + Quoted(est) + " --align sim3");
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_THAT(r.output, HasSubstr(est.string() + ":7: column 12 (a position): found 1e+200"));
@@ -189,7 +170,7 @@ TEST_F(EvalBadInput, AFailedStoreWriteLeavesNoStoreFile) {
 
 TEST_F(EvalBadInput, AUtf8ByteOrderMarkIsAcceptedAsInEveryReader) {
   const fs::path bom = dir_ / "bom.txt";
-  WriteText(bom, "\xEF\xBB\xBF" + KittiDrive(30));
+  WriteFileText(bom, "\xEF\xBB\xBF" + KittiDrive(30));
   const CommandResult r = RunVoBench("eval " + Quoted(gt_) + " " + Quoted(bom));
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("bom"));
@@ -220,8 +201,8 @@ TEST_F(EvalBadInput, OutOntoAPipeADeviceOrASymlinkWritesThroughAndReplacesNothin
                                            "timeout 60");
   EXPECT_EQ(piped.exit_code, 0) << piped.output;
   EXPECT_TRUE(fs::is_fifo(fifo)) << "the output replaced the FIFO with a regular file";
-  for (int i = 0; i < 100 && ReadText(captured).find("ATE") == std::string::npos; ++i) ::usleep(50000);
-  EXPECT_THAT(ReadText(captured), HasSubstr("ATE"));
+  for (int i = 0; i < 100 && ReadFileText(captured).find("ATE") == std::string::npos; ++i) ::usleep(50000);
+  EXPECT_THAT(ReadFileText(captured), HasSubstr("ATE"));
   // A character device like /dev/null (made here, where root may make one).
   const fs::path device = dir_ / "null";
   if (::mknod(device.c_str(), S_IFCHR | 0666, makedev(1, 3)) == 0) {
@@ -232,12 +213,12 @@ TEST_F(EvalBadInput, OutOntoAPipeADeviceOrASymlinkWritesThroughAndReplacesNothin
   // A symlink: the file it points to is replaced, the link stays.
   const fs::path real = dir_ / "real.json";
   const fs::path link = dir_ / "link.json";
-  WriteText(real, "old");
+  WriteFileText(real, "old");
   fs::create_symlink("real.json", link);
   const CommandResult r = RunVoBench("eval " + Quoted(gt_) + " " + Quoted(gt_) + " --format json --out " + Quoted(link));
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_TRUE(fs::is_symlink(link));
-  EXPECT_THAT(ReadText(real), HasSubstr("\"sequences\""));
+  EXPECT_THAT(ReadFileText(real), HasSubstr("\"sequences\""));
 }
 
 // ---------------------------------------------------------------------------
@@ -252,7 +233,7 @@ class ImportBadInput : public ::testing::Test {
   }
   CommandResult ImportCsv(const std::string& rows) {
     const fs::path csv = dir_ / "results.csv";
-    WriteText(csv, "sequence,t_err,r_err,ate,s_err\n" + rows);
+    WriteFileText(csv, "sequence,t_err,r_err,ate,s_err\n" + rows);
     return RunVoBench("import csv " + Quoted(csv) + " --method m --dataset kitti --db " + Quoted(db_));
   }
   fs::path dir_, db_;
@@ -279,12 +260,12 @@ TEST_F(ImportBadInput, ImpossibleValuesAreRefusedNamingMetricAndBound) {
     EXPECT_FALSE(fs::exists(db_)) << "a refused import created " << db_;
   }
   const fs::path json = dir_ / "results.json";
-  WriteText(json, R"([{"sequence": "00", "t_err": 1.0, "r_err": 0.5, "ate": -2.0, "s_err": 0.1}])");
+  WriteFileText(json, R"([{"sequence": "00", "t_err": 1.0, "r_err": 0.5, "ate": -2.0, "s_err": 0.1}])");
   const CommandResult j = RunVoBench("import json " + Quoted(json) + " --method m --dataset kitti --db " + Quoted(db_));
   EXPECT_EQ(j.exit_code, 1);
   EXPECT_THAT(j.output, HasSubstr("[0].ate: refused ate -2"));
   const fs::path zerovo = dir_ / "KITTI.json";
-  WriteText(zerovo, R"({"000": {"00": [2.1, 0.9, 12.3, 7.0]}})");
+  WriteFileText(zerovo, R"({"000": {"00": [2.1, 0.9, 12.3, 7.0]}})");
   const CommandResult z = RunVoBench("import zerovo " + Quoted(zerovo) + " --method m --db " + Quoted(db_));
   EXPECT_EQ(z.exit_code, 1);
   EXPECT_THAT(z.output, HasSubstr("[3]: refused s_err 7"));
@@ -293,7 +274,7 @@ TEST_F(ImportBadInput, ImpossibleValuesAreRefusedNamingMetricAndBound) {
 
 TEST_F(ImportBadInput, UndefinedIsAnEmptyCellNullOrNaAndABomIsAccepted) {
   const fs::path csv = dir_ / "bom.csv";
-  WriteText(csv, "\xEF\xBB\xBFsequence,t_err,r_err,ate,s_err\n00,,n/a,1.5,null\n");
+  WriteFileText(csv, "\xEF\xBB\xBFsequence,t_err,r_err,ate,s_err\n00,,n/a,1.5,null\n");
   const CommandResult r = RunVoBench("import csv " + Quoted(csv) + " --method m --dataset kitti --db " + Quoted(db_));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   ResultsStore store(db_);
@@ -306,7 +287,7 @@ TEST_F(ImportBadInput, UndefinedIsAnEmptyCellNullOrNaAndABomIsAccepted) {
 
 TEST_F(ImportBadInput, AFullDiskLeavesNoStoreFile) {
   const fs::path csv = dir_ / "ok.csv";
-  WriteText(csv, "sequence,t_err,r_err,ate,s_err\n00,1,0.5,2,0.1\n01,1,0.5,2,0.1\n");
+  WriteFileText(csv, "sequence,t_err,r_err,ate,s_err\n00,1,0.5,2,0.1\n01,1,0.5,2,0.1\n");
   const CommandResult r =
       RunWithSetup(kDiskFull, "import csv " + Quoted(csv) + " --method m --dataset kitti --db " + Quoted(db_));
   EXPECT_EQ(r.exit_code, 1) << r.output;
@@ -330,7 +311,7 @@ class StoreBadInput : public ::testing::Test {
     std::string rows = "sequence,t_err,r_err,ate,s_err\n";
     for (int i = 0; i < 400; ++i) rows += "seq" + std::to_string(i) + ",1," + "0.5,2," + "0.1\n";
     const fs::path csv = dir_ / "results.csv";
-    WriteText(csv, rows);
+    WriteFileText(csv, rows);
     ASSERT_EQ(RunVoBench("import csv " + Quoted(csv) + " --method m --dataset kitti --db " + Quoted(db_)).exit_code, 0);
   }
   fs::path dir_, db_;
@@ -361,14 +342,14 @@ TEST_F(StoreBadInput, AFailedReportWriteLeavesNoFileAndTheOldOneIntact) {
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_THAT(r.output, HasSubstr(out.string() + ": cannot write: File too large"));
   EXPECT_THAT(FilesIn(out_dir), ::testing::IsEmpty());
-  WriteText(out, "previous report");
+  WriteFileText(out, "previous report");
   const CommandResult again = RunWithSetup(disk_full, "report --db " + Quoted(db_) + " --out " + Quoted(out));
   EXPECT_EQ(again.exit_code, 1);
-  EXPECT_EQ(ReadText(out), "previous report");
+  EXPECT_EQ(ReadFileText(out), "previous report");
   EXPECT_EQ(FilesIn(out_dir).size(), 1u);
   const CommandResult ok = RunVoBench("report --db " + Quoted(db_) + " --out " + Quoted(out));
   EXPECT_EQ(ok.exit_code, 0) << ok.output;
-  EXPECT_THAT(ReadText(out), HasSubstr("<html"));
+  EXPECT_THAT(ReadFileText(out), HasSubstr("<html"));
 }
 
 TEST_F(StoreBadInput, NegativeCountsAreRefused) {
@@ -439,7 +420,7 @@ TEST_F(KittiBadInput, RunRefusesWhatValidateCallsAnErrorUnlessNoValidate) {
   for (const Case& c : {Case{0.4, "duplicate timestamp"}, Case{0.35, "timestamp goes backwards"}}) {
     std::string times;
     for (int i = 0; i < 20; ++i) times += std::to_string(i == 5 ? c.frame5_s : i * 0.1) + "\n";
-    WriteText(root_ / "sequences" / "00" / "times.txt", times);
+    WriteFileText(root_ / "sequences" / "00" / "times.txt", times);
     db_ = testing::MakeTempDir("bad_kitti_validate_db") / "r.db";
     const CommandResult v = RunVoBench("validate " + Quoted(root_));
     EXPECT_EQ(v.exit_code, 1) << v.output;
@@ -476,11 +457,11 @@ TEST_F(KittiBadInput, AFailedConvertLeavesNoPartialFolderAndTheRetryWorks) {
 
 TEST_F(KittiBadInput, ACalibrationWithABomAndAnAbsurdNumber) {
   const fs::path calib = root_ / "sequences" / "00" / "calib.txt";
-  const std::string good = ReadText(calib);
-  WriteText(calib, "\xEF\xBB\xBF" + good);
+  const std::string good = ReadFileText(calib);
+  WriteFileText(calib, "\xEF\xBB\xBF" + good);
   const CommandResult bom = RunVoBench("datasets info " + Quoted(root_));
   EXPECT_EQ(bom.exit_code, 0) << bom.output;
-  WriteText(calib, "P0: 1e300 0 32 0 0 100 16 0 0 0 1 0\n");
+  WriteFileText(calib, "P0: 1e300 0 32 0 0 100 16 0 0 0 1 0\n");
   const CommandResult absurd = RunVoBench("validate " + Quoted(root_));
   EXPECT_EQ(absurd.exit_code, 1) << absurd.output;
   EXPECT_THAT(absurd.output, HasSubstr(calib.string() + ":1: P0: found 1e+300; expected a finite number with |value| <= 1e+09"));
@@ -497,8 +478,8 @@ class PlainBadInput : public KittiBadInput {
     const CommandResult c = RunVoBench("convert " + Quoted(root_) + " --out " + Quoted(plain_));
     ASSERT_EQ(c.exit_code, 0) << c.output;
   }
-  nlohmann::json Manifest() const { return nlohmann::json::parse(ReadText(plain_ / "manifest.json")); }
-  void WriteManifest(const nlohmann::json& j) const { WriteText(plain_ / "manifest.json", j.dump()); }
+  nlohmann::json Manifest() const { return nlohmann::json::parse(ReadFileText(plain_ / "manifest.json")); }
+  void WriteManifest(const nlohmann::json& j) const { WriteFileText(plain_ / "manifest.json", j.dump()); }
   fs::path plain_;
 };
 
@@ -616,10 +597,10 @@ class GtaBadInput : public ::testing::Test {
   fs::path Clip() const { return root_ / "clips" / "c0"; }
   // frames.csv with row `frame` (0-based) transformed by `edit`.
   void EditFrameRow(int frame, const std::function<std::string(const std::string&)>& edit) {
-    std::istringstream in(ReadText(Clip() / "frames.csv"));
+    std::istringstream in(ReadFileText(Clip() / "frames.csv"));
     std::string out, line;
     for (int row = -1; std::getline(in, line); ++row) out += (row == frame ? edit(line) : line) + "\n";
-    WriteText(Clip() / "frames.csv", out);
+    WriteFileText(Clip() / "frames.csv", out);
   }
   CommandResult Run(const std::string& extra = "") {
     return RunVoBench("run --dataset " + Quoted(root_) + " --method oracle --db " + Quoted(db_) + " " + extra);
@@ -669,8 +650,8 @@ TEST_F(GtaBadInput, ACameraJumpIsRefusedByRunAsByValidate) {
 
 TEST_F(GtaBadInput, ATruncatedFirstJpegIsCaughtByValidate) {
   const fs::path first = Clip() / GtaDefaultImagePath(0);
-  const std::string bytes = ReadText(first);
-  WriteText(first, bytes.substr(0, bytes.size() * 2 / 3));
+  const std::string bytes = ReadFileText(first);
+  WriteFileText(first, bytes.substr(0, bytes.size() * 2 / 3));
   const CommandResult v = RunVoBench("validate " + Quoted(root_));
   EXPECT_EQ(v.exit_code, 1) << v.output;
   // Where the cut falls (headers or compressed data) decides the words
@@ -719,7 +700,7 @@ TEST_F(GtaBadInput, ControlCharactersFromTheDatasetAreEscapedEverywhere) {
     const CommandResult report =
         RunVoBench("report --db " + Quoted(db_) + " --by location --format " + format + " --out " + Quoted(out));
     EXPECT_EQ(report.exit_code, 0) << format << ": " << report.output;
-    const std::string text = ReadText(out);
+    const std::string text = ReadFileText(out);
     EXPECT_FALSE(HasRawControl(text)) << format;
     EXPECT_THAT(text, HasSubstr("owned")) << format;
   }
@@ -730,11 +711,11 @@ TEST_F(GtaBadInput, ControlCharactersFromTheDatasetAreEscapedEverywhere) {
 TEST_F(GtaBadInput, AByteOrderMarkInFramesCsvAndClipJson) {
   for (const char* file : {"frames.csv", "clip.json"}) {
     const fs::path path = Clip() / file;
-    const std::string text = ReadText(path);
-    WriteText(path, "\xEF\xBB\xBF" + text);
+    const std::string text = ReadFileText(path);
+    WriteFileText(path, "\xEF\xBB\xBF" + text);
     const CommandResult v = RunVoBench("validate " + Quoted(root_));
     EXPECT_EQ(v.exit_code, 0) << file << ": " << v.output;
-    WriteText(path, text);
+    WriteFileText(path, text);
   }
 }
 
@@ -794,7 +775,7 @@ class NuScenesBadInput : public ::testing::Test {
   // frames) with its three images.
   void SetUp() override {
     root_ = testing::MakeTempDir("bad_nuscenes");
-    for (const auto& [name, content] : testing::MinimalNuScenesTables()) WriteText(root_ / "v1.0-mini" / name, content);
+    for (const auto& [name, content] : testing::MinimalNuScenesTables()) WriteFileText(root_ / "v1.0-mini" / name, content);
     const cv::Mat image(900, 1600, CV_8UC3, cv::Scalar(90, 120, 150));
     for (const char* file : {"samples/CAM_FRONT/a.jpg", "sweeps/CAM_FRONT/b.jpg", "sweeps/CAM_FRONT/c.jpg"}) {
       fs::create_directories((root_ / file).parent_path());
@@ -816,11 +797,11 @@ TEST_F(NuScenesBadInput, ATableEditedInPlaceWithTheSameSizeAndMtimeIsNotServedFr
   // As a sync tool or a restore would: same bytes count, the old mtime put back.
   const fs::path scene = root_ / "v1.0-mini" / "scene.json";
   const auto mtime = fs::last_write_time(scene);
-  std::string text = ReadText(scene);
+  std::string text = ReadFileText(scene);
   const std::size_t at = text.find("Night, after rain");
   ASSERT_NE(at, std::string::npos);
   text.replace(at, 17, "Day,   sunny road");
-  WriteText(scene, text);
+  WriteFileText(scene, text);
   fs::last_write_time(scene, mtime);
   const CommandResult second = RunVoBench(info);
   EXPECT_EQ(second.exit_code, 0) << second.output;
@@ -857,11 +838,11 @@ TEST_F(NuScenesBadInput, AnImageSymlinkedOutOfTheRootOrAFifoIsRefusedNotReadNorW
 TEST_F(NuScenesBadInput, ControlCharactersInASceneNameAreEscapedOnTheTerminalAndInReports) {
   // JSON's \u001b and \u0007 decode to raw ESC and BEL: a title-setting sequence.
   const fs::path scene = root_ / "v1.0-mini" / "scene.json";
-  std::string text = ReadText(scene);
+  std::string text = ReadFileText(scene);
   const std::size_t at = text.find("scene-0001");
   ASSERT_NE(at, std::string::npos);
   text.replace(at, 10, "scene-\\u001b]0;owned\\u0007");
-  WriteText(scene, text);
+  WriteFileText(scene, text);
   // validate names a sequence only in its issues (this one has none).
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"datasets info " + Quoted(root_), "scene-\\x1b]0;owned\\x07"},
@@ -893,8 +874,8 @@ TEST(Argoverse2BadInput, AnEightGigabyteFeatherIsRefusedByItsFooterNamingTheFile
   fs::create_directories(dir / "calibration");
   fs::create_directories(dir / "map");
   fs::create_directories(dir / "sensors" / "cameras" / "ring_front_center");
-  WriteText(dir / "map" / ("log_map_archive_" + log + "____PIT_city_31785.json"), "{}");
-  WriteText(dir / "sensors" / "cameras" / "ring_front_center" / "315969904249927217.jpg", "");
+  WriteFileText(dir / "map" / ("log_map_archive_" + log + "____PIT_city_31785.json"), "{}");
+  WriteFileText(dir / "sensors" / "cameras" / "ring_front_center" / "315969904249927217.jpg", "");
   const fs::path big = dir / "calibration" / "intrinsics.feather";
   {
     std::ofstream out(big, std::ios::binary);

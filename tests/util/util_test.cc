@@ -42,12 +42,7 @@ std::string ErrorOf(const std::function<void()>& f) {
   return "";
 }
 
-std::string Read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string Read(const fs::path& p) { return testing::ReadFileText(p); }
 
 std::vector<std::string> Names(const fs::path& dir) {
   std::vector<std::string> names;
