@@ -13,6 +13,7 @@ option(VO_BENCH_TESTS "Build the GoogleTest suites" ON)
 option(VO_BENCH_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(VO_BENCH_WERROR "Treat compiler warnings as errors (CI sets this)" OFF)
 option(VO_BENCH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(VO_BENCH_PYTHON "Build the vobench Python module (needs pybind11-dev and python3-numpy; skipped with a message when they are missing)" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(VoBenchHelpers)
@@ -30,6 +31,15 @@ if(VO_BENCH_BENCHMARKS)
   find_package(benchmark REQUIRED)
 endif()
 
+# Found before any library is defined: the module is a shared object that
+# links every folder's static library, so all of them are compiled as PIC.
+if(VO_BENCH_PYTHON)
+  include(VoBenchPython)
+endif()
+if(VO_BENCH_PYTHON_FOUND)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
+
 # Version string compiled into the tool; every stored result records it.
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/cmake/version.h.in
                ${CMAKE_CURRENT_BINARY_DIR}/generated/vo_bench/version.h @ONLY)
@@ -44,6 +54,9 @@ add_subdirectory(loaders)
 add_subdirectory(benchmark)
 add_subdirectory(reports)
 add_subdirectory(cli)
+if(VO_BENCH_PYTHON_FOUND)
+  add_subdirectory(python)
+endif()
 
 if(VO_BENCH_TESTS)
   add_subdirectory(tests)

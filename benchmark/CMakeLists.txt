@@ -21,6 +21,7 @@ target_include_directories(vo_benchmark_backends PUBLIC ${OpenCV_INCLUDE_DIRS})
 vo_bench_add_library(vo_benchmark
   SRCS
     results_store.cc
+    results_json.cc
     results_import.cc
     method_manifest.cc
     runner.cc

@@ -18,6 +18,7 @@
 #include "cli/commands.h"
 #include "cli/table.h"
 #include "loaders/loader.h"
+#include "loaders/sequence_json.h"
 #include "loaders/youtube.h"
 #include "util/input_error.h"
 #include "metrics/trajectory_io.h"
@@ -89,19 +90,6 @@ double PathLength(const Sequence& s) {
   return d.empty() ? 0.0 : d.back();
 }
 
-nlohmann::json CameraJson(const Camera& c) {
-  return {{"width", c.width}, {"height", c.height}, {"fx", c.fx},   {"fy", c.fy},
-          {"cx", c.cx},       {"cy", c.cy},         {"provenance", ToString(c.provenance)}};
-}
-
-nlohmann::json TagsJson(const std::vector<ConditionTag>& tags) {
-  nlohmann::json j = nlohmann::json::array();
-  for (const ConditionTag& t : tags) {
-    j.push_back({{"key", t.key}, {"value", t.value}, {"source", ToString(t.source)}, {"evidence", t.evidence}});
-  }
-  return j;
-}
-
 std::string TagsText(const std::vector<ConditionTag>& tags) {
   std::string text;
   for (const ConditionTag& t : tags) text += (text.empty() ? "" : " ") + t.key + "=" + t.value;
@@ -152,8 +140,8 @@ int RunInfo(int argc, char** argv) {
                          {"duration_s", duration},
                          {"has_gt", s.has_gt},
                          {"gt_path_length_m", s.has_gt ? nlohmann::json(length) : nlohmann::json(nullptr)},
-                         {"camera", CameraJson(s.camera)},
-                         {"tags", TagsJson(s.tags)}});
+                         {"camera", ToJson(s.camera)},
+                         {"tags", ToJson(s.tags)}});
     const std::string size = std::to_string(s.camera.width) + "x" + std::to_string(s.camera.height);
     table.AddRow({s.id, s.split, std::to_string(s.frames.size()), Fixed(duration, 3), s.has_gt ? Fixed(length, 3) : "n/a",
                   size, s.camera.has_intrinsics() ? Fixed(s.camera.fx, 2) : "n/a", ToString(s.camera.provenance),
@@ -339,8 +327,8 @@ int RunConvert(int argc, char** argv) {
                             {"frames", s.frames.size()},
                             {"has_gt", s.has_gt},
                             {"poses_form", poses_form},
-                            {"camera", CameraJson(s.camera)},
-                            {"tags", TagsJson(s.tags)},
+                            {"camera", ToJson(s.camera)},
+                            {"tags", ToJson(s.tags)},
                             {"metadata", s.metadata},
                             {"files", files},
                             {"image_links", links},

@@ -1,7 +1,4 @@
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
-#include <map>
 #include <string>
 #include <vector>
 
@@ -12,17 +9,14 @@
 #include "cli/commands.h"
 #include "cli/table.h"
 #include "metrics/evaluation_json.h"
-#include "util/input_error.h"
-#include "util/number_format.h"
+#include "metrics/evaluation_run.h"
 #include "metrics/protocol.h"
 #include "metrics/trajectory_io.h"
-#include "metrics/trajectory_pairing.h"
-#include "vo_bench/version.h"
+#include "util/input_error.h"
+#include "util/number_format.h"
 
 namespace vo::cli {
 namespace {
-
-namespace fs = std::filesystem;
 
 struct EvalOptions {
   std::vector<std::string> paths;
@@ -31,25 +25,9 @@ struct EvalOptions {
   std::string format = "table";
   std::string gt_format = "auto";
   std::string est_format = "auto";
-  std::string gt_times;
-  double max_time_diff_s = 0.01;
-  double time_offset_s = 0.0;
   bool with_segments = false;
-  bool allow_missing = false;
-  bool strict_stamps = false;
+  EvalInputOptions input;
   std::string out;
-};
-
-struct ScoredPair {
-  std::string name;
-  std::string gt_path;
-  std::string est_path;
-  TrajectoryPair pairing;
-  SequenceEvaluation evaluation;
-  // Lines dropped because they repeat the previous stamp (published TUM and
-  // EuRoC files have a few); reported, never silent.
-  std::vector<std::size_t> gt_dropped_lines;
-  std::vector<std::size_t> est_dropped_lines;
 };
 
 TrajectoryFormat FormatOption(const std::string& name, const char* option) {
@@ -58,69 +36,10 @@ TrajectoryFormat FormatOption(const std::string& name, const char* option) {
   return *format;
 }
 
-std::vector<fs::path> TrajectoryFilesIn(const fs::path& dir) {
-  std::vector<fs::path> files;
-  for (const fs::directory_entry& entry : fs::directory_iterator(dir)) {
-    if (!entry.is_regular_file()) continue;
-    const std::string ext = entry.path().extension().string();
-    if (ext == ".txt" || ext == ".csv" || ext == ".tum" || ext == ".kitti") files.push_back(entry.path());
-  }
-  std::sort(files.begin(), files.end());
-  return files;
-}
-
-ScoredPair Score(const std::string& name, const fs::path& gt_path, const fs::path& est_path, const EvalOptions& o,
-                 const Protocol& protocol, Alignment alignment) {
-  TrajectoryReadOptions read;
-  read.duplicate_stamps = o.strict_stamps ? DuplicateStamps::kError : DuplicateStamps::kKeepFirst;
-  read.format = FormatOption(o.gt_format, "--gt-format");
-  TrajectoryReadInfo gt_info, est_info;
-  Trajectory gt = ReadTrajectory(gt_path, read, &gt_info);
-  if (!o.gt_times.empty()) {
-    gt.t_ns = ReadKittiTimes(o.gt_times);
-    if (gt.t_ns.size() != gt.size()) {
-      throw InputError(o.gt_times + ": " + std::to_string(gt.t_ns.size()) + " stamps; expected one per pose of " +
-                       gt_path.string() + " (" + std::to_string(gt.size()) + ")");
-    }
-  }
-  read.format = FormatOption(o.est_format, "--est-format");
-  const Trajectory est = ReadTrajectory(est_path, read, &est_info);
-  PairingOptions pairing;
-  pairing.max_time_difference_ns = static_cast<std::int64_t>(std::llround(o.max_time_diff_s * 1e9));
-  pairing.estimate_time_offset_ns = static_cast<std::int64_t>(std::llround(o.time_offset_s * 1e9));
-  ScoredPair scored;
-  scored.name = name;
-  scored.gt_path = gt_path.string();
-  scored.est_path = est_path.string();
-  scored.gt_dropped_lines = gt_info.dropped_duplicate_lines;
-  scored.est_dropped_lines = est_info.dropped_duplicate_lines;
-  scored.pairing = PairTrajectories(gt, est, pairing, gt_path.string(), est_path.string());
-  try {
-    scored.evaluation = EvaluateSequence(scored.pairing.gt, scored.pairing.est, protocol, alignment, name);
-  } catch (const InputError& e) {
-    throw InputError(est_path.string() + ": " + e.what());
-  }
-  return scored;
-}
-
-nlohmann::json PairingJson(const ScoredPair& s) {
-  return {{"gt", s.gt_path},
-          {"estimate", s.est_path},
-          {"method", ToString(s.pairing.method)},
-          {"gt_poses", s.pairing.gt_poses},
-          {"estimate_poses", s.pairing.est_poses},
-          {"matched", s.pairing.matched()},
-          {"largest_gap_s", s.pairing.method == PairingMethod::kTimestamps
-                                ? nlohmann::json(static_cast<double>(s.pairing.largest_gap_ns) * 1e-9)
-                                : nlohmann::json(nullptr)},
-          {"gt_dropped_duplicate_stamp_lines", s.gt_dropped_lines},
-          {"estimate_dropped_duplicate_stamp_lines", s.est_dropped_lines}};
-}
-
-void PrintTable(std::FILE* out, const std::vector<ScoredPair>& scored, const DatasetEvaluation* aggregate,
+void PrintTable(std::FILE* out, const std::vector<ScoredTrajectory>& scored, const DatasetEvaluation* aggregate,
                 const Protocol& protocol, Alignment alignment, const std::vector<std::string>& missing) {
   TextTable table({"sequence", "frames", "matched", "segments", "t_err[%]", "r_err[deg/100m]", "ATE[m]", "s_err"});
-  for (const ScoredPair& s : scored) {
+  for (const ScoredTrajectory& s : scored) {
     const SequenceEvaluation& e = s.evaluation;
     table.AddRow({s.name, std::to_string(s.pairing.gt_poses), std::to_string(s.pairing.matched()),
                   std::to_string(e.segments), FormatOptional(e.scores.t_err, 4), FormatOptional(e.scores.r_err, 4), FormatOptional(e.scores.ate, 4), FormatOptional(e.scores.s_err, 4)});
@@ -141,13 +60,13 @@ void PrintTable(std::FILE* out, const std::vector<ScoredPair>& scored, const Dat
     std::fprintf(out, "t_err/r_err average the %zu of %zu sequences that have a segment of %g m or more\n",
                  aggregate->sequences_with_segments, aggregate->sequences, protocol.segments.lengths_m.front());
   }
-  for (const ScoredPair& s : scored) {
+  for (const ScoredTrajectory& s : scored) {
     if (s.pairing.method == PairingMethod::kTimestamps) {
       std::fprintf(out, "%s: %zu of %zu estimate poses matched by timestamp, largest gap %.6f s\n", s.name.c_str(),
                    s.pairing.matched(), s.pairing.est_poses, static_cast<double>(s.pairing.largest_gap_ns) * 1e-9);
     }
   }
-  for (const ScoredPair& s : scored) {
+  for (const ScoredTrajectory& s : scored) {
     for (const auto& [path, lines] : {std::pair{s.gt_path, s.gt_dropped_lines}, std::pair{s.est_path, s.est_dropped_lines}}) {
       if (lines.empty()) continue;
       std::fprintf(out, "%s: %zu line(s) repeat the previous timestamp and were skipped (first: line %zu)\n",
@@ -173,15 +92,15 @@ int RunEval(int argc, char** argv) {
   app.add_option("--format", o.format, "output: table or json")->capture_default_str();
   app.add_option("--gt-format", o.gt_format, "GT file format: auto, kitti, tum, euroc")->capture_default_str();
   app.add_option("--est-format", o.est_format, "estimate file format: auto, kitti, tum, euroc")->capture_default_str();
-  app.add_option("--gt-times", o.gt_times, "KITTI times.txt giving the GT file's stamps (to pair with TUM estimates)");
-  app.add_option("--max-time-diff", o.max_time_diff_s, "timestamp association tolerance in seconds")
+  app.add_option("--gt-times", o.input.gt_times, "KITTI times.txt giving the GT file's stamps (to pair with TUM estimates)");
+  app.add_option("--max-time-diff", o.input.max_time_diff_s, "timestamp association tolerance in seconds")
       ->capture_default_str();
-  app.add_option("--time-offset", o.time_offset_s, "seconds added to estimate stamps before association")
+  app.add_option("--time-offset", o.input.time_offset_s, "seconds added to estimate stamps before association")
       ->capture_default_str();
   app.add_flag("--segments", o.with_segments, "include every segment error in the JSON output");
-  app.add_flag("--allow-missing", o.allow_missing,
+  app.add_flag("--allow-missing", o.input.allow_missing,
                "directory form: score the sequences that have an estimate even if some have none");
-  app.add_flag("--strict-stamps", o.strict_stamps,
+  app.add_flag("--strict-stamps", o.input.strict_stamps,
                "reject files with a repeated timestamp instead of keeping its first pose");
   app.add_option("--out", o.out, "write the output to this file instead of standard output");
   if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
@@ -191,57 +110,9 @@ int RunEval(int argc, char** argv) {
   const std::optional<Alignment> alignment = ParseAlignment(o.alignment);
   if (!alignment) throw InputError("--align: '" + o.alignment + "'; expected none, scale, per-frame-scale, se3 or sim3");
   if (o.format != "table" && o.format != "json") throw InputError("--format: '" + o.format + "'; expected table or json");
-  if (o.paths.size() < 2) throw InputError("expected GT and at least one estimate (files), or GT_DIR EST_DIR");
-  for (const std::string& p : o.paths) {
-    std::error_code ec;
-    if (!fs::exists(p, ec)) throw InputError(p + ": no such file or directory");
-  }
-
-  std::vector<ScoredPair> scored;
-  std::vector<std::string> missing;
-  const bool directory_form = fs::is_directory(o.paths[0]);
-  if (directory_form) {
-    if (o.paths.size() != 2 || !fs::is_directory(o.paths[1])) {
-      throw InputError(o.paths[0] + ": is a directory; expected exactly GT_DIR EST_DIR");
-    }
-    std::map<std::string, fs::path> estimates;
-    for (const fs::path& p : TrajectoryFilesIn(o.paths[1])) estimates[p.stem().string()] = p;
-    std::map<std::string, fs::path> gts;
-    for (const fs::path& p : TrajectoryFilesIn(o.paths[0])) gts[p.stem().string()] = p;
-    if (gts.empty()) throw InputError(o.paths[0] + ": no trajectory files (.txt, .csv); expected one per sequence");
-    for (const auto& [name, path] : estimates) {
-      if (gts.find(name) == gts.end()) {
-        throw InputError(path.string() + ": no GT file named '" + name + "' in " + o.paths[0] +
-                         "; expected estimate files named like the GT sequences");
-      }
-    }
-    for (const auto& [name, gt_path] : gts) {
-      const auto est = estimates.find(name);
-      if (est == estimates.end()) {
-        missing.push_back(name);
-        continue;
-      }
-      scored.push_back(Score(name, gt_path, est->second, o, *protocol, *alignment));
-    }
-    if (!missing.empty() && !o.allow_missing) {
-      std::string list;
-      for (const std::string& m : missing) list += (list.empty() ? "" : ", ") + m;
-      throw InputError(o.paths[1] + ": no estimate for sequence(s) " + list +
-                       "; a dataset score needs every sequence (or pass --allow-missing)");
-    }
-    if (scored.empty()) throw InputError(o.paths[1] + ": no estimate matches a GT sequence");
-  } else {
-    for (std::size_t i = 1; i < o.paths.size(); ++i) {
-      scored.push_back(Score(fs::path(o.paths[i]).stem().string(), o.paths[0], o.paths[i], o, *protocol, *alignment));
-    }
-  }
-
-  std::optional<DatasetEvaluation> aggregate;
-  if (directory_form) {
-    std::vector<SequenceEvaluation> evaluations;
-    for (const ScoredPair& s : scored) evaluations.push_back(s.evaluation);
-    aggregate = AggregateDataset(evaluations, *protocol);
-  }
+  o.input.gt_format = FormatOption(o.gt_format, "--gt-format");
+  o.input.est_format = FormatOption(o.est_format, "--est-format");
+  const EvaluationRun run = EvaluatePaths(o.paths, o.input, *protocol, *alignment);
 
   std::FILE* out = stdout;
   if (!o.out.empty()) {
@@ -249,20 +120,9 @@ int RunEval(int argc, char** argv) {
     if (out == nullptr) throw InputError(o.out + ": cannot open for writing");
   }
   if (o.format == "json") {
-    nlohmann::json j = {{"tool", "vo-bench"}, {"version", kToolVersion}, {"protocol", ToJson(*protocol)},
-                        {"alignment", ToString(*alignment)}, {"privileged", IsPrivileged(*alignment)}};
-    nlohmann::json sequences = nlohmann::json::array();
-    for (const ScoredPair& s : scored) {
-      nlohmann::json row = ToJson(s.evaluation, o.with_segments);
-      row["pairing"] = PairingJson(s);
-      sequences.push_back(row);
-    }
-    j["sequences"] = sequences;
-    j["aggregate"] = aggregate ? ToJson(*aggregate) : nlohmann::json(nullptr);
-    j["missing"] = missing;
-    std::fprintf(out, "%s\n", j.dump(2).c_str());
+    std::fprintf(out, "%s\n", ToJson(run, o.with_segments).dump(2).c_str());
   } else {
-    PrintTable(out, scored, aggregate ? &*aggregate : nullptr, *protocol, *alignment, missing);
+    PrintTable(out, run.sequences, run.aggregate ? &*run.aggregate : nullptr, *protocol, *alignment, run.missing);
   }
   if (out != stdout && std::fclose(out) != 0) throw InputError(o.out + ": write failed");
   return kExitOk;

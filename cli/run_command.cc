@@ -70,22 +70,16 @@ fs::path BuiltInGtaSample() {
 // VO_BENCH_<NAME>_ROOT (e.g. VO_BENCH_KITTI_ROOT); for gta the built-in
 // sample stands in when the variable is not set.
 fs::path ResolveDataset(const std::string& dataset, std::string& kind) {
-  std::error_code ec;
-  if (fs::is_directory(dataset, ec)) return dataset;
-  const LoaderRegistration* registration = FindLoader(dataset);
-  if (registration == nullptr) {
-    throw InputError("--dataset " + dataset + ": not a directory and not a dataset name (`vo-bench datasets list`)");
+  DatasetLocation location;
+  try {
+    location = LocateDataset(dataset);
+  } catch (const InputError& e) {
+    throw InputError(std::string("--dataset ") + e.what());
   }
-  kind = dataset;
-  std::string var = "VO_BENCH_" + dataset + "_ROOT";
-  for (char& c : var) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-  const char* root = std::getenv(var.c_str());
-  if ((root == nullptr || *root == '\0') && dataset == "gta") return BuiltInGtaSample();
-  if (root == nullptr || *root == '\0') {
-    throw InputError("--dataset " + dataset + ": set " + var + " to the dataset's folder, or pass the folder itself");
-  }
-  if (!fs::is_directory(root, ec)) throw InputError(var + "=" + root + ": not a directory");
-  return root;
+  kind = location.kind;
+  if (!location.root.empty()) return location.root;
+  if (dataset == "gta") return BuiltInGtaSample();
+  throw InputError("--dataset " + dataset + ": set " + location.variable + " to the dataset's folder, or pass the folder itself");
 }
 
 // --intrinsics: gt, none or noisy:LEVEL (a relative sigma).

@@ -53,6 +53,20 @@ const LoaderRegistration* FindLoader(const std::string& name);
 std::unique_ptr<DatasetLoader> OpenDataset(const std::filesystem::path& root, const std::string& name,
                                            const LoaderOptions& options);
 
+// Where `vo-bench run --dataset X` and `vobench.open(X)` find a dataset: X
+// itself when it is a folder (kind "auto"); for a registry name, the folder
+// in the environment variable VO_BENCH_<NAME>_ROOT (kind = the name). `root`
+// is empty when that variable is unset or empty, so that a caller with a
+// default (the CLI's built-in GTA sample) can use it. Throws InputError
+// "X: not a directory and not a dataset name ..." and "VAR=VALUE: not a
+// directory".
+struct DatasetLocation {
+  std::filesystem::path root;
+  std::string kind = "auto";
+  std::string variable;  // VO_BENCH_<NAME>_ROOT for a name, else empty
+};
+DatasetLocation LocateDataset(const std::string& path_or_name);
+
 // Sequence selection by split, id and condition tags (key=value). Empty
 // fields select everything.
 struct SequenceSelection {

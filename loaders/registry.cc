@@ -1,6 +1,8 @@
 #include "loaders/loader.h"
 
 #include <algorithm>
+#include <cctype>
+#include <cstdlib>
 
 #include "loaders/argoverse2.h"
 #include "loaders/gta.h"
@@ -51,6 +53,26 @@ std::unique_ptr<DatasetLoader> OpenDataset(const std::filesystem::path& root, co
     if (registration.detect(root)) return registration.open(root, options);
   }
   throw InputError(root.string() + ": no known dataset layout found (tried every loader in `vo-bench datasets`)");
+}
+
+DatasetLocation LocateDataset(const std::string& path_or_name) {
+  DatasetLocation location;
+  std::error_code ec;
+  if (std::filesystem::is_directory(path_or_name, ec)) {
+    location.root = path_or_name;
+    return location;
+  }
+  if (FindLoader(path_or_name) == nullptr) {
+    throw InputError(path_or_name + ": not a directory and not a dataset name (`vo-bench datasets list`)");
+  }
+  location.kind = path_or_name;
+  location.variable = "VO_BENCH_" + path_or_name + "_ROOT";
+  for (char& c : location.variable) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  const char* root = std::getenv(location.variable.c_str());
+  if (root == nullptr || *root == '\0') return location;
+  if (!std::filesystem::is_directory(root, ec)) throw InputError(location.variable + "=" + root + ": not a directory");
+  location.root = root;
+  return location;
 }
 
 bool SequenceSelection::Matches(const SequenceInfo& info) const {

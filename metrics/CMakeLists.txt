@@ -11,6 +11,7 @@ vo_bench_add_library(vo_metrics
     protocol.cc
     trajectory_pairing.cc
     evaluation_json.cc
+    evaluation_run.cc
     synthetic_drive.cc
   PUBLIC_LINK_LIBS vo_util Eigen3::Eigen nlohmann_json::nlohmann_json)
 

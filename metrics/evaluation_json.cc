@@ -26,6 +26,17 @@ void AddScores(nlohmann::json& j, const Scores& scores) {
   for (const MetricDefinition& m : MetricDefinitions()) j[std::string(m.name)] = OptionalNumber(scores.*(m.field));
 }
 
+const std::vector<std::string>& SegmentErrorColumns() {
+  static const std::vector<std::string> columns = {"first",         "last",            "length_m",
+                                                   "t_err_m_per_m", "r_err_rad_per_m", "speed_mps"};
+  return columns;
+}
+
+nlohmann::json SegmentRow(const SegmentError& s) {
+  // Raw devkit units here (m/m, rad/m), as the devkit's errors/NN.txt.
+  return {s.first, s.last, s.length_m, s.t_err, s.r_err, s.speed_mps};
+}
+
 nlohmann::json OptionalNumber(const std::optional<double>& value) {
   if (!value) return nullptr;
   return *value;
@@ -63,12 +74,8 @@ nlohmann::json ToJson(const SequenceEvaluation& e, bool with_segments) {
   j["per_length"] = per_length;
   if (with_segments) {
     nlohmann::json segments = nlohmann::json::array();
-    for (const SegmentError& s : e.segment_errors) {
-      // Raw devkit units here (m/m, rad/m), as the devkit's errors/NN.txt.
-      segments.push_back({s.first, s.last, s.length_m, s.t_err, s.r_err, s.speed_mps});
-    }
-    j["segment_errors"] = {{"columns", {"first", "last", "length_m", "t_err_m_per_m", "r_err_rad_per_m", "speed_mps"}},
-                           {"rows", segments}};
+    for (const SegmentError& s : e.segment_errors) segments.push_back(SegmentRow(s));
+    j["segment_errors"] = {{"columns", SegmentErrorColumns()}, {"rows", segments}};
   }
   return j;
 }

@@ -1,5 +1,8 @@
 #pragma once
 
+#include <string>
+#include <vector>
+
 #include <nlohmann/json.hpp>
 
 #include "metrics/protocol.h"
@@ -11,6 +14,11 @@ namespace vo {
 nlohmann::json ToJson(const SequenceEvaluation& evaluation, bool with_segments);
 nlohmann::json ToJson(const DatasetEvaluation& evaluation);
 nlohmann::json ToJson(const Protocol& protocol);
+
+// One segment error as a row of SegmentErrorColumns(): first, last, length_m,
+// t_err_m_per_m, r_err_rad_per_m, speed_mps (the devkit's raw units).
+const std::vector<std::string>& SegmentErrorColumns();
+nlohmann::json SegmentRow(const SegmentError& segment);
 
 // Every metric of `scores` as a key of `j` (MetricDefinition::name).
 void AddScores(nlohmann::json& j, const Scores& scores);

@@ -53,7 +53,7 @@ const Protocol* FindProtocol(const std::string& name) {
 }
 
 SequenceEvaluation EvaluateSequence(const Trajectory& gt_in, const Trajectory& est_in, const Protocol& protocol,
-                                    Alignment alignment, const std::string& sequence) {
+                                    Alignment alignment, const std::string& sequence, ErrorSeries* series) {
   if (gt_in.size() != est_in.size()) {
     throw InputError(sequence + ": GT has " + std::to_string(gt_in.size()) + " poses, the estimate " +
                      std::to_string(est_in.size()) + "; expected one estimated pose per GT pose");
@@ -61,7 +61,7 @@ SequenceEvaluation EvaluateSequence(const Trajectory& gt_in, const Trajectory& e
   if (gt_in.size() < 2) {
     throw InputError(sequence + ": " + std::to_string(gt_in.size()) + " pose(s); a sequence needs at least 2");
   }
-  const Trajectory gt = RebasedOnFirstFrame(gt_in);
+  Trajectory gt = RebasedOnFirstFrame(gt_in);
   Trajectory est = RebasedOnFirstFrame(est_in);
   const AlignmentResult aligned = AlignEstimate(gt, est, alignment);
 
@@ -96,8 +96,16 @@ SequenceEvaluation EvaluateSequence(const Trajectory& gt_in, const Trajectory& e
     out.scores.s_err = protocol.s_err_form == ScaleErrorForm::kReference ? std::optional<double>(scale_errors.reference)
                                                                    : scale_errors.printed;
   }
-  out.rpe_frames = RelativePoseErrorFrames(gt, est, protocol.rpe_delta_frames);
-  out.rpe_distance = RelativePoseErrorDistance(gt, est, distances, protocol.rpe_delta_m);
+  out.rpe_frames = RelativePoseErrorFrames(gt, est, protocol.rpe_delta_frames,
+                                           series != nullptr ? &series->rpe_frames : nullptr);
+  out.rpe_distance = RelativePoseErrorDistance(gt, est, distances, protocol.rpe_delta_m, kRpeDistanceTolerance,
+                                               series != nullptr ? &series->rpe_distance : nullptr);
+  if (series != nullptr) {
+    series->ape_m = PositionErrors(gt, est);
+    // Last use of both: moved, not copied (a million poses are 96 MB each).
+    series->gt = std::move(gt);
+    series->estimate = std::move(est);
+  }
   return out;
 }
 

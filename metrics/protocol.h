@@ -64,11 +64,24 @@ struct SequenceEvaluation {
   double gt_path_length_m = 0;
 };
 
+// The per-frame and per-pair errors a SequenceEvaluation summarises, and the
+// trajectories they were measured on (for plots and the Python module's
+// arrays). Costs nothing extra but the copies of the RPE errors.
+struct ErrorSeries {
+  Trajectory gt;                // re-based on frame 0
+  Trajectory estimate;          // re-based and aligned
+  std::vector<double> ape_m;    // |p(G_i) - p(E_i)| per frame; ATE is its RMSE
+  RpeSeries rpe_frames;         // the pairs and errors of SequenceEvaluation::rpe_frames
+  RpeSeries rpe_distance;
+};
+
 // Scores an associated pair (equal lengths, row i of one is frame i of the
 // other). Both are re-based on their first frame here, then aligned.
-// Throws InputError for unusable input (fewer than 2 poses, ...).
+// Throws InputError for unusable input (fewer than 2 poses, ...). When
+// `series` is given it receives the errors behind the statistics.
 SequenceEvaluation EvaluateSequence(const Trajectory& gt, const Trajectory& est, const Protocol& protocol,
-                                    Alignment alignment, const std::string& sequence = "");
+                                    Alignment alignment, const std::string& sequence = "",
+                                    ErrorSeries* series = nullptr);
 
 struct DatasetEvaluation {
   std::string protocol;

@@ -21,15 +21,20 @@ double StepLength(const Trajectory& t, std::size_t i) {
   return (t.poses[i].translation - t.poses[i - 1].translation).norm();
 }
 
-void AddPairError(const Trajectory& gt, const Trajectory& est, std::size_t i, std::size_t j,
-                  std::vector<double>& translation, std::vector<double>& rotation) {
-  const Rigid3d gt_motion = RelativePose(gt.poses[i], gt.poses[j]);
-  const Rigid3d est_motion = RelativePose(est.poses[i], est.poses[j]);
-  // E = gt_motion^-1 est_motion; trace(R_g^T R_e) is the elementwise product sum.
-  const Eigen::Vector3d t = gt_motion.rotation.transpose() * (est_motion.translation - gt_motion.translation);
-  const double trace = gt_motion.rotation.cwiseProduct(est_motion.rotation).sum();
-  translation.push_back(t.norm());
-  rotation.push_back(std::acos(std::clamp((trace - 1.0) * 0.5, -1.0, 1.0)) * 180.0 / std::numbers::pi);
+// Keeps the errors for a series when one is wanted (the statistics consume theirs).
+RpeResult Summarise(RpeDeltaUnit unit, double delta, IndexPairs&& pairs, std::vector<double>&& translation,
+                    std::vector<double>&& rotation, RpeSeries* series) {
+  RpeResult result;
+  result.delta_unit = unit;
+  result.delta = delta;
+  if (series != nullptr) {
+    series->pairs = std::move(pairs);
+    series->translation_m = translation;
+    series->rotation_deg = rotation;
+  }
+  result.translation_m = ComputeStatistics(std::move(translation));
+  result.rotation_deg = ComputeStatistics(std::move(rotation));
+  return result;
 }
 
 }  // namespace
@@ -115,38 +120,17 @@ std::optional<double> ScaleErrorPrinted(const Trajectory& gt, const Trajectory& 
   return ComputeScaleErrors(gt, est, options).printed;
 }
 
-RpeResult RelativePoseErrorFrames(const Trajectory& gt, const Trajectory& est, std::size_t delta_frames) {
-  CheckSameSize(gt, est, "RPE");
-  RpeResult result;
-  result.delta_unit = RpeDeltaUnit::kFrames;
-  result.delta = static_cast<double>(delta_frames);
-  std::vector<double> translation, rotation;
-  if (delta_frames > 0 && gt.size() > delta_frames) {
-    translation.reserve(gt.size() - delta_frames);
-    rotation.reserve(gt.size() - delta_frames);
-    for (std::size_t i = 0; i + delta_frames < gt.size(); ++i) {
-      AddPairError(gt, est, i, i + delta_frames, translation, rotation);
-    }
-  }
-  result.translation_m = ComputeStatistics(std::move(translation));
-  result.rotation_deg = ComputeStatistics(std::move(rotation));
-  return result;
+IndexPairs RpePairsByFrames(std::size_t poses, std::size_t delta_frames) {
+  IndexPairs pairs;
+  if (delta_frames == 0 || poses <= delta_frames) return pairs;
+  pairs.reserve(poses - delta_frames);
+  for (std::size_t i = 0; i + delta_frames < poses; ++i) pairs.emplace_back(i, i + delta_frames);
+  return pairs;
 }
 
-RpeResult RelativePoseErrorDistance(const Trajectory& gt, const Trajectory& est, double delta_m, double tolerance) {
-  return RelativePoseErrorDistance(gt, est, PathDistances(gt), delta_m, tolerance);
-}
-
-RpeResult RelativePoseErrorDistance(const Trajectory& gt, const Trajectory& est, const std::vector<double>& d,
-                                    double delta_m, double tolerance) {
-  CheckSameSize(gt, est, "RPE");
-  if (d.size() != gt.size()) throw InputError("RPE: one GT distance per pose expected");
-  RpeResult result;
-  result.delta_unit = RpeDeltaUnit::kMeters;
-  result.delta = delta_m;
-  std::vector<double> translation, rotation;
-  translation.reserve(d.size());
-  rotation.reserve(d.size());
+IndexPairs RpePairsByDistance(const std::vector<double>& d, double delta_m, double tolerance) {
+  IndexPairs pairs;
+  pairs.reserve(d.size());
   const std::size_t n = d.size();
   std::size_t j = 0;
   for (std::size_t i = 0; i < n; ++i) {
@@ -156,11 +140,50 @@ RpeResult RelativePoseErrorDistance(const Trajectory& gt, const Trajectory& est,
     // non-decreasing, so the closest j for later i never lies behind.
     while (j + 1 < n && std::abs(d[j + 1] - target) <= std::abs(d[j] - target)) ++j;
     if (j >= n) break;
-    if (std::abs(d[j] - target) <= delta_m * tolerance) AddPairError(gt, est, i, j, translation, rotation);
+    if (std::abs(d[j] - target) <= delta_m * tolerance) pairs.emplace_back(i, j);
   }
-  result.translation_m = ComputeStatistics(std::move(translation));
-  result.rotation_deg = ComputeStatistics(std::move(rotation));
-  return result;
+  return pairs;
+}
+
+void RelativePoseErrors(const Trajectory& gt, const Trajectory& est, const IndexPairs& pairs,
+                        std::vector<double>& translation_m, std::vector<double>& rotation_deg) {
+  translation_m.resize(pairs.size());
+  rotation_deg.resize(pairs.size());
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const auto [i, j] = pairs[k];
+    const Rigid3d gt_motion = RelativePose(gt.poses[i], gt.poses[j]);
+    const Rigid3d est_motion = RelativePose(est.poses[i], est.poses[j]);
+    // E = gt_motion^-1 est_motion; trace(R_g^T R_e) is the elementwise product sum.
+    const Eigen::Vector3d t = gt_motion.rotation.transpose() * (est_motion.translation - gt_motion.translation);
+    const double trace = gt_motion.rotation.cwiseProduct(est_motion.rotation).sum();
+    translation_m[k] = t.norm();
+    rotation_deg[k] = std::acos(std::clamp((trace - 1.0) * 0.5, -1.0, 1.0)) * 180.0 / std::numbers::pi;
+  }
+}
+
+RpeResult RelativePoseErrorFrames(const Trajectory& gt, const Trajectory& est, std::size_t delta_frames,
+                                  RpeSeries* series) {
+  CheckSameSize(gt, est, "RPE");
+  IndexPairs pairs = RpePairsByFrames(gt.size(), delta_frames);
+  std::vector<double> translation, rotation;
+  RelativePoseErrors(gt, est, pairs, translation, rotation);
+  return Summarise(RpeDeltaUnit::kFrames, static_cast<double>(delta_frames), std::move(pairs), std::move(translation),
+                   std::move(rotation), series);
+}
+
+RpeResult RelativePoseErrorDistance(const Trajectory& gt, const Trajectory& est, double delta_m, double tolerance) {
+  return RelativePoseErrorDistance(gt, est, PathDistances(gt), delta_m, tolerance);
+}
+
+RpeResult RelativePoseErrorDistance(const Trajectory& gt, const Trajectory& est, const std::vector<double>& d,
+                                    double delta_m, double tolerance, RpeSeries* series) {
+  CheckSameSize(gt, est, "RPE");
+  if (d.size() != gt.size()) throw InputError("RPE: one GT distance per pose expected");
+  IndexPairs pairs = RpePairsByDistance(d, delta_m, tolerance);
+  std::vector<double> translation, rotation;
+  RelativePoseErrors(gt, est, pairs, translation, rotation);
+  return Summarise(RpeDeltaUnit::kMeters, delta_m, std::move(pairs), std::move(translation), std::move(rotation),
+                   series);
 }
 
 }  // namespace vo

@@ -3,6 +3,7 @@
 #include <cstddef>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "metrics/trajectory.h"
@@ -59,15 +60,39 @@ struct RpeResult {
   ErrorStatistics rotation_deg;
 };
 
-// Pairs (i, i + delta) for every i (evo --delta_unit f --all_pairs).
-RpeResult RelativePoseErrorFrames(const Trajectory& gt, const Trajectory& est, std::size_t delta_frames);
+// evo's --delta_tol default: a distance pair is kept within 10 % of delta.
+inline constexpr double kRpeDistanceTolerance = 0.1;
+
+// The (i, j) index pairs an RPE is computed on, in increasing i.
+using IndexPairs = std::vector<std::pair<std::size_t, std::size_t>>;
+// (i, i + delta) for every i; none when delta is 0 or not shorter than the trajectory.
+IndexPairs RpePairsByFrames(std::size_t poses, std::size_t delta_frames);
+// For every i, the j > i whose GT path distance is closest to d_i + delta, kept
+// when within delta * tolerance; one monotone sweep (later j on a tie).
+IndexPairs RpePairsByDistance(const std::vector<double>& gt_distances, double delta_m, double tolerance = kRpeDistanceTolerance);
+// The translation (m) and rotation (deg) error of each pair, in pair order.
+void RelativePoseErrors(const Trajectory& gt, const Trajectory& est, const IndexPairs& pairs,
+                        std::vector<double>& translation_m, std::vector<double>& rotation_deg);
+
+// The per-pair errors an RpeResult summarises, for plots and arrays.
+struct RpeSeries {
+  IndexPairs pairs;
+  std::vector<double> translation_m;
+  std::vector<double> rotation_deg;
+};
+
+// Pairs (i, i + delta) for every i (evo --delta_unit f --all_pairs). When
+// `series` is given it receives the pairs and their errors.
+RpeResult RelativePoseErrorFrames(const Trajectory& gt, const Trajectory& est, std::size_t delta_frames,
+                                  RpeSeries* series = nullptr);
 
 // For every i, the j > i whose GT path distance is closest to d_i + delta,
 // kept when within delta * tolerance (evo --delta_unit m --all_pairs,
 // --delta_tol 0.1). Found with one monotone sweep.
 RpeResult RelativePoseErrorDistance(const Trajectory& gt, const Trajectory& est, double delta_m,
-                                    double tolerance = 0.1);
+                                    double tolerance = kRpeDistanceTolerance);
 RpeResult RelativePoseErrorDistance(const Trajectory& gt, const Trajectory& est, const std::vector<double>& gt_distances,
-                                    double delta_m, double tolerance = 0.1);
+                                    double delta_m, double tolerance = kRpeDistanceTolerance,
+                                    RpeSeries* series = nullptr);
 
 }  // namespace vo

@@ -687,6 +687,39 @@ std::vector<std::int64_t> ReadKittiTimes(const fs::path& path) {
   return times;
 }
 
+void ValidateTrajectory(const Trajectory& trajectory, const std::string& name) {
+  const std::size_t n = trajectory.size();
+  auto count_error = [&](std::size_t count, const char* what) {
+    throw InputError(name, 0,
+                     "found " + std::to_string(count) + " " + what + " for " + std::to_string(n) +
+                         " poses; expected one per pose");
+  };
+  if (trajectory.has_stamps() && trajectory.t_ns.size() != n) count_error(trajectory.t_ns.size(), "timestamps");
+  if (trajectory.has_frame_ids() && trajectory.frame_ids.size() != n) count_error(trajectory.frame_ids.size(), "frame ids");
+  // The name of a pose is only built for the message (a million poses).
+  auto where = [&](std::size_t i) { return name + " pose " + std::to_string(i); };
+  for (std::size_t i = 0; i < n; ++i) {
+    const Rigid3d& pose = trajectory.poses[i];
+    if (!pose.rotation.allFinite() || !pose.translation.allFinite()) {
+      throw InputError(where(i), 0, "found a value that is not finite (nan or inf); expected finite numbers");
+    }
+    if (!IsRotation(pose.rotation, kRotationTolerance)) CheckRotation(pose.rotation, where(i), 0);
+    if (trajectory.has_stamps() && i > 0 && trajectory.t_ns[i] <= trajectory.t_ns[i - 1]) {
+      throw InputError(where(i), 0,
+                       std::string(trajectory.t_ns[i] == trajectory.t_ns[i - 1] ? "found a duplicate timestamp "
+                                                                                : "found timestamp ") +
+                           std::to_string(trajectory.t_ns[i]) + " ns after " + std::to_string(trajectory.t_ns[i - 1]) +
+                           " ns; expected strictly increasing timestamps");
+    }
+    if (trajectory.has_frame_ids() &&
+        (trajectory.frame_ids[i] < 0 || (i > 0 && trajectory.frame_ids[i] <= trajectory.frame_ids[i - 1]))) {
+      throw InputError(where(i), 0,
+                       "found frame id " + std::to_string(trajectory.frame_ids[i]) +
+                           "; expected non-negative, strictly increasing frame ids");
+    }
+  }
+}
+
 void WriteTrajectory(const fs::path& path, const Trajectory& trajectory, TrajectoryFormat format) {
   const std::string name = path.string();
   if (format == TrajectoryFormat::kAuto) {

@@ -63,6 +63,13 @@ Trajectory ReadTrajectory(const std::filesystem::path& path, const TrajectoryRea
 // Throws InputError when the file cannot be written or the trajectory lacks what the format needs.
 void WriteTrajectory(const std::filesystem::path& path, const Trajectory& trajectory, TrajectoryFormat format);
 
+// The checks ReadTrajectory makes on every pose, stamp and frame id, for a trajectory built in
+// memory (the Python module's arrays): finite numbers, a rotation within kRotationTolerance with a
+// positive determinant (the same message as for a file line), strictly increasing stamps and
+// non-negative, strictly increasing frame ids, one of each per pose when present. `name` names the
+// source in the message, "NAME pose I: found ...; expected ..." (I 0-based, as the array index).
+void ValidateTrajectory(const Trajectory& trajectory, const std::string& name);
+
 // KITTI odometry times.txt: one seconds value a line, converted to int64 nanoseconds with
 // exact decimal rounding. Stamps must increase strictly. Throws InputError.
 std::vector<std::int64_t> ReadKittiTimes(const std::filesystem::path& path);

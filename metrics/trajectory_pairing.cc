@@ -1,5 +1,7 @@
 #include "metrics/trajectory_pairing.h"
 
+#include <utility>
+
 #include "metrics/association.h"
 #include "util/input_error.h"
 
@@ -14,8 +16,13 @@ std::string ToString(PairingMethod method) {
   return "rows";
 }
 
-TrajectoryPair PairTrajectories(const Trajectory& gt, const Trajectory& est, const PairingOptions& options,
-                                const std::string& gt_name, const std::string& est_name) {
+namespace {
+
+// One body for both overloads: `Input` is const Trajectory& or Trajectory, so
+// that the row-paired case copies an lvalue and moves an rvalue.
+template <typename Input>
+TrajectoryPair Pair(Input&& gt, Input&& est, const PairingOptions& options, const std::string& gt_name,
+                    const std::string& est_name) {
   TrajectoryPair pair;
   pair.gt_poses = gt.size();
   pair.est_poses = est.size();
@@ -56,10 +63,22 @@ TrajectoryPair PairTrajectories(const Trajectory& gt, const Trajectory& est, con
                        std::to_string(gt.size()) +
                        "; expected one pose per GT pose (files without stamps or frame ids pair by row)");
     }
-    pair.gt = gt;
-    pair.est = est;
+    pair.gt = std::forward<Input>(gt);
+    pair.est = std::forward<Input>(est);
   }
   return pair;
+}
+
+}  // namespace
+
+TrajectoryPair PairTrajectories(const Trajectory& gt, const Trajectory& est, const PairingOptions& options,
+                                const std::string& gt_name, const std::string& est_name) {
+  return Pair<const Trajectory&>(gt, est, options, gt_name, est_name);
+}
+
+TrajectoryPair PairTrajectories(Trajectory&& gt, Trajectory&& est, const PairingOptions& options,
+                                const std::string& gt_name, const std::string& est_name) {
+  return Pair<Trajectory>(std::move(gt), std::move(est), options, gt_name, est_name);
 }
 
 }  // namespace vo

@@ -36,5 +36,9 @@ struct TrajectoryPair {
 // Throws InputError naming both files when nothing or too little matches.
 TrajectoryPair PairTrajectories(const Trajectory& gt, const Trajectory& est, const PairingOptions& options,
                                 const std::string& gt_name, const std::string& est_name);
+// The same; row-paired trajectories are moved into the pair instead of copied
+// (a million poses are 96 MB each).
+TrajectoryPair PairTrajectories(Trajectory&& gt, Trajectory&& est, const PairingOptions& options,
+                                const std::string& gt_name, const std::string& est_name);
 
 }  // namespace vo

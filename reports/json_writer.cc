@@ -6,9 +6,7 @@
 
 namespace vo::reports {
 
-// Numbers are written by nlohmann::json, which prints the shortest text that
-// reads back to the same double; undefined values are null.
-std::string RenderJson(const ReportDocument& doc) {
+nlohmann::json ReportJson(const ReportDocument& doc) {
   const Leaderboard& lb = doc.leaderboard;
   nlohmann::json out;
   out["tool"] = "vo-bench";
@@ -95,7 +93,13 @@ std::string RenderJson(const ReportDocument& doc) {
                            {"selected", p.selected ? nlohmann::json(*p.selected) : nlohmann::json(nullptr)},
                            {"description", p.Describe()}});
   }
-  return out.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+  return out;
+}
+
+// Numbers are written by nlohmann::json, which prints the shortest text that
+// reads back to the same double; undefined values are null.
+std::string RenderJson(const ReportDocument& doc) {
+  return ReportJson(doc).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 }  // namespace vo::reports

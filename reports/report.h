@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "benchmark/results_store.h"
 #include "reports/condition_breakdown.h"
 #include "reports/leaderboard.h"
@@ -57,6 +59,9 @@ std::string RenderLatex(const ReportDocument& document);
 std::string RenderHtml(const ReportDocument& document);
 std::string RenderCsv(const ReportDocument& document);
 std::string RenderJson(const ReportDocument& document);
+// The document RenderJson prints (tool, protocol, leaderboard rows, conditions,
+// sequences when asked for, footnotes, provenance, runs), for the Python module.
+nlohmann::json ReportJson(const ReportDocument& document);
 
 // Shared by the writers (plain text; each writer escapes).
 // Decimals of every metric cell in md, tex and html tables (FormatOptional).

@@ -13,6 +13,9 @@ add_subdirectory(fuzz)
 add_subdirectory(cli)
 add_subdirectory(benchmark)
 add_subdirectory(reports)
+if(VO_BENCH_PYTHON_FOUND)
+  add_subdirectory(python/vobench)
+endif()
 
 # Folder order is dependency order, file by file, and no include cycles.
 find_program(VO_BENCH_LAYERING_PYTHON NAMES python3)

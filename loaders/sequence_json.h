@@ -1,0 +1,19 @@
+#pragma once
+
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "loaders/sequence.h"
+
+namespace vo {
+
+// The JSON form of a sequence's camera and tags, as `vo-bench datasets info`
+// and the manifest of `vo-bench convert` write them and the Python module
+// returns them: one definition of the keys.
+// {"width", "height", "fx", "fy", "cx", "cy", "provenance"}
+nlohmann::json ToJson(const Camera& camera);
+// [{"key", "value", "source", "evidence"}, ...] in the sequence's order.
+nlohmann::json ToJson(const std::vector<ConditionTag>& tags);
+
+}  // namespace vo

@@ -1,0 +1,452 @@
+// vobench metrics: Trajectory, trajectory files, protocols, alignments, the
+// generated drives, and evaluate() over the functions `vo-bench eval` uses
+// (metrics/evaluation_run.h), so that the numbers and JSON keys are the
+// command line's by construction.
+
+#include <cctype>
+#include <cstddef>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <pybind11/stl.h>
+
+#include "metrics/alignment.h"
+#include "metrics/evaluation_json.h"
+#include "metrics/evaluation_run.h"
+#include "metrics/protocol.h"
+#include "metrics/synthetic_drive.h"
+#include "metrics/trajectory_io.h"
+#include "python/src/bindings.h"
+#include "python/src/convert.h"
+
+namespace vo::python {
+namespace {
+
+// Every alignment mode, in the order `vo-bench eval --help` lists them.
+const std::vector<Alignment>& AllAlignments() {
+  static const std::vector<Alignment> all = {Alignment::kNone, Alignment::kScale, Alignment::kPerFrameScale,
+                                             Alignment::kSe3, Alignment::kSim3};
+  return all;
+}
+
+std::string OrList(const std::vector<std::string>& names) {
+  std::string text;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    text += i == 0 ? "" : (i + 1 == names.size() ? " or " : ", ");
+    text += names[i];
+  }
+  return text;
+}
+
+const Protocol& ProtocolArg(const py::handle& value) {
+  if (py::isinstance<Protocol>(value)) return value.cast<const Protocol&>();
+  const std::string name = py::str(value).cast<std::string>();
+  const Protocol* protocol = FindProtocol(name);
+  if (protocol == nullptr) {
+    std::vector<std::string> names;
+    for (const Protocol* p : Protocols()) names.push_back(p->name);
+    ThrowInputError("protocol: '" + name + "'; expected " + OrList(names));
+  }
+  return *protocol;
+}
+
+Alignment AlignmentArg(const py::handle& value) {
+  if (py::isinstance<Alignment>(value)) return value.cast<Alignment>();
+  const std::string name = py::str(value).cast<std::string>();
+  const std::optional<Alignment> alignment = ParseAlignment(name);
+  if (!alignment) {
+    std::vector<std::string> names;
+    for (Alignment a : AllAlignments()) names.push_back(ToString(a));
+    ThrowInputError("align: '" + name + "'; expected " + OrList(names));
+  }
+  return *alignment;
+}
+
+TrajectoryFormat FormatArg(const std::string& name, const char* option) {
+  const std::optional<TrajectoryFormat> format = ParseTrajectoryFormat(name);
+  if (!format) ThrowInputError(std::string(option) + ": '" + name + "'; expected auto, kitti, tum or euroc");
+  return *format;
+}
+
+py::array ReadOnlyIntegers(const std::vector<std::int64_t>& values, py::handle owner) {
+  py::array view(py::dtype::of<std::int64_t>(), {static_cast<py::ssize_t>(values.size())},
+                 {static_cast<py::ssize_t>(sizeof(std::int64_t))}, values.data(), owner);
+  py::detail::array_proxy(view.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+  return view;
+}
+
+py::dict SimilarityDict(const Sim3d& s) {
+  py::array_t<double> rotation({3, 3});
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) rotation.mutable_at(r, c) = s.rotation(r, c);
+  }
+  py::array_t<double> translation(3);
+  for (int r = 0; r < 3; ++r) translation.mutable_at(r) = s.translation(r);
+  py::dict d;
+  d["scale"] = s.scale;
+  d["rotation"] = rotation;
+  d["translation"] = translation;
+  return d;
+}
+
+Eigen::Matrix3Xd PointsArg(const py::handle& object, const std::string& name) {
+  const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(object);
+  if (!a || a.ndim() != 2 || a.shape(1) != 3) ThrowInputError(name + ": expected an N x 3 array of points");
+  Eigen::Matrix3Xd points(3, a.shape(0));
+  for (py::ssize_t i = 0; i < a.shape(0); ++i) {
+    for (int r = 0; r < 3; ++r) points(r, i) = a.at(i, r);
+  }
+  return points;
+}
+
+// The record layouts of the arrays evaluate() returns.
+struct LengthRow {
+  double length_m;
+  std::int64_t segments;
+  double t_err;  // %, NaN without segments (null in JSON)
+  double r_err;  // deg/100 m
+};
+struct RpeRow {
+  std::int64_t first;
+  std::int64_t last;
+  double translation_m;
+  double rotation_deg;
+};
+
+// Made once and never freed: a static py::dtype would be released after the
+// interpreter is gone.
+const py::dtype& RecordDtype(const std::vector<std::string>& names, const std::vector<std::string>& formats,
+                             const std::vector<py::ssize_t>& offsets, py::ssize_t itemsize) {
+  py::list n, f, o;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    n.append(py::str(names[i]));
+    f.append(py::dtype(formats[i]));
+    o.append(py::int_(offsets[i]));
+  }
+  return *new py::dtype(n, f, o, itemsize);
+}
+
+py::array SegmentArray(std::vector<SegmentError>&& segments) {
+  // Viewed in place: first/last are size_t indices (< 2^63), shown as int64.
+  static_assert(sizeof(SegmentError) == 6 * 8 && offsetof(SegmentError, last) == 8 &&
+                    offsetof(SegmentError, length_m) == 16 && offsetof(SegmentError, speed_mps) == 40,
+                "SegmentError is six 8-byte fields in SegmentErrorColumns() order");
+  static const py::dtype& dtype = RecordDtype(SegmentErrorColumns(), {"<i8", "<i8", "<f8", "<f8", "<f8", "<f8"},
+                                             {0, 8, 16, 24, 32, 40}, sizeof(SegmentError));
+  return TakeVector(std::move(segments), dtype);
+}
+
+py::array PerLengthArray(const std::vector<LengthErrors>& per_length) {
+  static const py::dtype& dtype =
+      RecordDtype({"length_m", "segments", "t_err", "r_err"}, {"<f8", "<i8", "<f8", "<f8"},
+                  {offsetof(LengthRow, length_m), offsetof(LengthRow, segments), offsetof(LengthRow, t_err),
+                   offsetof(LengthRow, r_err)},
+                  sizeof(LengthRow));
+  std::vector<LengthRow> rows;
+  rows.reserve(per_length.size());
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (const LengthErrors& l : per_length) {
+    rows.push_back({l.length_m, static_cast<std::int64_t>(l.segments), l.segments ? ToPercent(l.t_err) : nan,
+                    l.segments ? ToDegPer100m(l.r_err) : nan});
+  }
+  return TakeVector(std::move(rows), dtype);
+}
+
+py::array RpeArray(const RpeSeries& series) {
+  static const py::dtype& dtype =
+      RecordDtype({"first", "last", "translation_m", "rotation_deg"}, {"<i8", "<i8", "<f8", "<f8"},
+                  {offsetof(RpeRow, first), offsetof(RpeRow, last), offsetof(RpeRow, translation_m),
+                   offsetof(RpeRow, rotation_deg)},
+                  sizeof(RpeRow));
+  std::vector<RpeRow> rows(series.pairs.size());
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    rows[k] = {static_cast<std::int64_t>(series.pairs[k].first), static_cast<std::int64_t>(series.pairs[k].second),
+               series.translation_m[k], series.rotation_deg[k]};
+  }
+  return TakeVector(std::move(rows), dtype);
+}
+
+// The evaluate() result: the `vo-bench eval --format json` document and, per
+// sequence, its arrays. Segment errors and series are moved out of `run`.
+py::tuple EvaluationResult(EvaluationRun&& run, bool with_segments) {
+  py::object document = ToPython(ToJson(run, with_segments));
+  py::list arrays;
+  for (ScoredTrajectory& s : run.sequences) {
+    py::dict a;
+    a["name"] = s.name;
+    a["per_length"] = PerLengthArray(s.evaluation.per_length);
+    a["segment_errors"] = SegmentArray(std::move(s.evaluation.segment_errors));
+    if (s.series) {
+      ErrorSeries& series = *s.series;
+      a["ape_m"] = TakeVector(std::move(series.ape_m));
+      a["rpe_frames"] = RpeArray(series.rpe_frames);
+      a["rpe_distance"] = RpeArray(series.rpe_distance);
+      a["gt"] = py::cast(std::move(series.gt));
+      a["estimate"] = py::cast(std::move(series.estimate));
+    }
+    arrays.append(a);
+  }
+  return py::make_tuple(document, arrays);
+}
+
+EvalInputOptions InputOptions(const std::string& gt_format, const std::string& est_format, const py::object& gt_times,
+                              double max_time_diff, double time_offset, bool strict_stamps, bool allow_missing) {
+  EvalInputOptions o;
+  o.gt_format = FormatArg(gt_format, "gt_format");
+  o.est_format = FormatArg(est_format, "est_format");
+  if (!gt_times.is_none()) o.gt_times = py::str(gt_times).cast<std::string>();
+  o.max_time_diff_s = max_time_diff;
+  o.time_offset_s = time_offset;
+  o.strict_stamps = strict_stamps;
+  o.allow_missing = allow_missing;
+  return o;
+}
+
+}  // namespace
+
+void RegisterMetrics(py::module_& m) {
+  py::class_<Trajectory>(m, "Trajectory",
+                         "Camera-to-world poses T_world_cam with optional int64 ns stamps and frame ids.\n\n"
+                         "Trajectory(poses, *, stamps=None, stamps_ns=None, frame_ids=None): poses N x 3 x 4, "
+                         "N x 4 x 4 or N x 12 (row-major [R | t]), checked as a trajectory file's lines are.")
+      .def(py::init([](py::handle poses, py::handle stamps, py::handle stamps_ns, py::handle frame_ids) {
+             return ToTrajectory(poses, stamps, stamps_ns, frame_ids, "trajectory");
+           }),
+           py::arg("poses"), py::kw_only(), py::arg("stamps") = py::none(), py::arg("stamps_ns") = py::none(),
+           py::arg("frame_ids") = py::none())
+      .def("__len__", &Trajectory::size)
+      .def_property_readonly(
+          "poses", [](py::object self) { return PosesView(self.cast<const Trajectory&>(), self); },
+          "N x 3 x 4 [R | t], a read-only view of the poses (no copy)")
+      .def_property_readonly(
+          "positions", [](py::object self) { return PositionsView(self.cast<const Trajectory&>(), self); },
+          "N x 3 camera centres, a read-only view (no copy)")
+      .def(
+          "matrices", [](const Trajectory& t) { return PoseMatrices(t.poses); }, "N x 4 x 4 matrices (one copy)")
+      .def_property_readonly(
+          "stamps_ns",
+          [](py::object self) -> py::object {
+            const Trajectory& t = self.cast<const Trajectory&>();
+            if (!t.has_stamps()) return py::none();
+            return ReadOnlyIntegers(t.t_ns, self);
+          },
+          "int64 nanoseconds per pose (a read-only view), or None")
+      .def_property_readonly(
+          "stamps",
+          [](const Trajectory& t) -> py::object {
+            if (!t.has_stamps()) return py::none();
+            std::vector<double> seconds(t.t_ns.size());
+            for (std::size_t i = 0; i < seconds.size(); ++i) seconds[i] = static_cast<double>(t.t_ns[i]) * 1e-9;
+            return TakeVector(std::move(seconds));
+          },
+          "seconds per pose (float64, a copy), or None")
+      .def_property_readonly(
+          "frame_ids",
+          [](py::object self) -> py::object {
+            const Trajectory& t = self.cast<const Trajectory&>();
+            if (!t.has_frame_ids()) return py::none();
+            return ReadOnlyIntegers(t.frame_ids, self);
+          },
+          "frame index per pose (13-column KITTI files), or None")
+      .def("rebased", &RebasedOnFirstFrame, "P_i := P_0^-1 P_i (what every metric does first)")
+      .def(
+          "relative_poses", [](const Trajectory& t) { return PoseMatrices(RelativePoses(t)); },
+          "(N-1) x 4 x 4 T_(i-1,i) = P_(i-1)^-1 P_i")
+      .def(
+          "path_distances", [](const Trajectory& t) { return TakeVector(PathDistances(t)); },
+          "cumulative path length from pose 0 in metres")
+      .def_static(
+          "from_relative_poses",
+          [](py::handle relative) { return ChainRelativePoses(PosesFromArray(relative, "relative_poses")); },
+          py::arg("relative_poses"), "P_0 = I, P_i = P_(i-1) T_i: the trajectory a backend's relative poses make")
+      .def("__repr__", [](const Trajectory& t) {
+        return "<vobench.Trajectory " + std::to_string(t.size()) + " poses" + (t.has_stamps() ? ", stamped" : "") +
+               (t.has_frame_ids() ? ", frame ids" : "") + ">";
+      });
+
+  m.def(
+      "read_trajectory",
+      [](const std::string& path, const std::string& format, bool keep_first_duplicate, bool with_info) -> py::object {
+        TrajectoryReadOptions options;
+        options.format = FormatArg(format, "format");
+        options.duplicate_stamps = keep_first_duplicate ? DuplicateStamps::kKeepFirst : DuplicateStamps::kError;
+        TrajectoryReadInfo info;
+        Trajectory t;
+        {
+          py::gil_scoped_release release;
+          t = ReadTrajectory(path, options, &info);
+        }
+        if (!with_info) return py::cast(std::move(t));
+        py::dict d;
+        d["format"] = ToString(info.format);
+        d["columns"] = info.columns;
+        d["lines"] = info.lines;
+        d["dropped_duplicate_lines"] = info.dropped_duplicate_lines;
+        return py::make_tuple(std::move(t), d);
+      },
+      py::arg("path"), py::arg("format") = "auto", py::kw_only(), py::arg("keep_first_duplicate") = false,
+      py::arg("with_info") = false,
+      "Reads a KITTI (12/13 columns), TUM (8/7 columns) or EuRoC file; format auto-detected per file. With "
+      "with_info, returns (trajectory, {format, columns, lines, dropped_duplicate_lines}).");
+  m.def(
+      "write_trajectory",
+      [](const std::string& path, py::handle trajectory, const std::string& format, py::handle stamps,
+         py::handle stamps_ns, py::handle frame_ids) {
+        const Trajectory t = ToTrajectory(trajectory, stamps, stamps_ns, frame_ids, "trajectory");
+        const TrajectoryFormat f = FormatArg(format, "format");
+        py::gil_scoped_release release;
+        WriteTrajectory(path, t, f);
+      },
+      py::arg("path"), py::arg("trajectory"), py::arg("format") = "auto", py::kw_only(), py::arg("stamps") = py::none(),
+      py::arg("stamps_ns") = py::none(), py::arg("frame_ids") = py::none(),
+      "Writes a Trajectory or pose array so that read_trajectory gives it back (17 significant digits).");
+  m.def(
+      "read_kitti_times", [](const std::string& path) { return TakeVector(ReadKittiTimes(path)); }, py::arg("path"),
+      "KITTI times.txt as int64 nanoseconds (exact decimal rounding)");
+
+  py::class_<Protocol>(m, "Protocol", "A named, versioned evaluation protocol (vobench.protocols()).")
+      .def_property_readonly("id", &Protocol::Id)
+      .def_readonly("name", &Protocol::name)
+      .def_readonly("version", &Protocol::version)
+      .def_readonly("description", &Protocol::description)
+      .def_property_readonly("segment_lengths_m", [](const Protocol& p) { return p.segments.lengths_m; })
+      .def_property_readonly("segment_step", [](const Protocol& p) { return p.segments.step; })
+      .def_property_readonly("aggregation",
+                             [](const Protocol& p) { return ToPython(ToJson(p)["aggregation"]); })
+      .def_readonly("rpe_delta_frames", &Protocol::rpe_delta_frames)
+      .def_readonly("rpe_delta_m", &Protocol::rpe_delta_m)
+      .def(
+          "to_dict", [](const Protocol& p) { return ToPython(ToJson(p)); }, "as `vo-bench protocols --format json`")
+      .def("__eq__", [](const Protocol& a, const Protocol& b) { return a.Id() == b.Id(); })
+      .def("__hash__", [](const Protocol& p) { return py::hash(py::str(p.Id())); })
+      .def("__repr__", [](const Protocol& p) { return "<vobench.Protocol " + p.Id() + ">"; });
+  m.def(
+      "protocols",
+      [] {
+        py::list list;
+        for (const Protocol* p : Protocols()) list.append(py::cast(p, py::return_value_policy::reference));
+        return list;
+      },
+      "Every protocol, as `vo-bench protocols` lists them.");
+  m.def(
+      "protocol", [](py::handle name) { return &ProtocolArg(name); }, py::arg("name"),
+      py::return_value_policy::reference, "The protocol called name (\"zerovo\", \"kitti/v1\", ...).");
+
+  py::enum_<Alignment> alignment(m, "Alignment", "How the estimate is brought onto GT before scoring.");
+  for (Alignment a : AllAlignments()) {
+    std::string upper = ToString(a);
+    for (char& c : upper) c = c == '-' ? '_' : static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+    alignment.value(upper.c_str(), a);
+  }
+  alignment.def_property_readonly("id", [](Alignment a) { return ToString(a); }, "the --align name")
+      .def_property_readonly("privileged", &IsPrivileged, "whether the mode uses GT (reports mark such results)")
+      .def("__str__", [](Alignment a) { return ToString(a); });
+  m.def(
+      "alignments",
+      [] {
+        py::list list;
+        for (Alignment a : AllAlignments()) list.append(py::cast(a));
+        return list;
+      },
+      "Every alignment mode.");
+  m.def(
+      "alignment", [](py::handle name) { return AlignmentArg(name); }, py::arg("name"),
+      "The alignment called name (\"none\", \"scale\", \"per-frame-scale\", \"se3\", \"sim3\").");
+  m.def(
+      "align",
+      [](py::handle gt_poses, py::handle est_poses, py::handle mode) {
+        const Alignment a = AlignmentArg(mode);
+        const Trajectory gt_in = ToTrajectory(gt_poses, py::none(), py::none(), py::none(), "gt");
+        const Trajectory est_in = ToTrajectory(est_poses, py::none(), py::none(), py::none(), "est");
+        if (gt_in.size() != est_in.size()) {
+          ThrowInputError("est: " + std::to_string(est_in.size()) + " poses, gt has " + std::to_string(gt_in.size()) +
+                          "; expected associated trajectories of equal length");
+        }
+        Trajectory gt = RebasedOnFirstFrame(gt_in);
+        Trajectory est = RebasedOnFirstFrame(est_in);
+        AlignmentResult result;
+        {
+          py::gil_scoped_release release;
+          result = AlignEstimate(gt, est, a);
+        }
+        py::dict d;
+        d["gt"] = py::cast(std::move(gt));
+        d["estimate"] = py::cast(std::move(est));
+        d["alignment"] = py::cast(result.mode);
+        d["privileged"] = result.privileged;
+        d["transform"] = SimilarityDict(result.transform);
+        return d;
+      },
+      py::arg("gt"), py::arg("est"), py::arg("align") = "sim3",
+      "Both re-based on frame 0, the estimate aligned as evaluate() aligns it: {gt, estimate, alignment, "
+      "privileged, transform: {scale, rotation, translation}}.");
+  m.def(
+      "umeyama",
+      [](py::handle src, py::handle dst, bool with_scale) {
+        return SimilarityDict(UmeyamaAlignment(PointsArg(src, "src"), PointsArg(dst, "dst"), with_scale));
+      },
+      py::arg("src"), py::arg("dst"), py::arg("with_scale") = true,
+      "Umeyama (1991): the similarity (rigid when not with_scale) minimising sum |dst_i - T src_i|^2; N x 3 points.");
+
+  py::module_ synthetic = m.def_submodule("synthetic", "Generated drives (metrics/synthetic_drive.h).");
+  synthetic.def("straight_drive", &StraightDrive, py::arg("frames"), py::arg("step_m") = 1.0,
+                "The camera moving along its optical axis by step_m a frame.");
+  synthetic.def("random_drive", &RandomDrive, py::arg("frames"), py::arg("seed") = 1,
+                "Smooth turns, speed changes, stops and reversals at ~0.9 m/frame; deterministic for a seed.");
+  synthetic.def(
+      "noisy_estimate",
+      [](py::handle truth, std::uint32_t seed, double translation_sigma_m, double rotation_sigma_rad, double scale,
+         double yaw_drift_rad) {
+        EstimateNoise noise;
+        noise.translation_sigma_m = translation_sigma_m;
+        noise.rotation_sigma_rad = rotation_sigma_rad;
+        noise.scale = scale;
+        noise.yaw_drift_rad = yaw_drift_rad;
+        return NoisyEstimate(ToTrajectory(truth, py::none(), py::none(), py::none(), "truth"), seed, noise);
+      },
+      py::arg("truth"), py::arg("seed") = 1, py::kw_only(), py::arg("translation_sigma_m") = 0.02,
+      py::arg("rotation_sigma_rad") = 0.002, py::arg("scale") = 1.0, py::arg("yaw_drift_rad") = 0.0,
+      "truth with every relative pose perturbed, re-chained from its first pose.");
+
+  m.def(
+      "_evaluate_arrays",
+      [](py::handle gt, py::handle est, py::handle protocol_arg, py::handle align_arg, const std::string& name,
+         const std::string& gt_name, const std::string& est_name, py::handle gt_stamps, py::handle gt_stamps_ns,
+         py::handle gt_frame_ids, py::handle est_stamps, py::handle est_stamps_ns, py::handle est_frame_ids,
+         double max_time_diff, double time_offset, bool with_segments, bool with_series) {
+        const Protocol& protocol = ProtocolArg(protocol_arg);
+        const Alignment alignment = AlignmentArg(align_arg);
+        Trajectory g = ToTrajectory(gt, gt_stamps, gt_stamps_ns, gt_frame_ids, gt_name);
+        Trajectory e = ToTrajectory(est, est_stamps, est_stamps_ns, est_frame_ids, est_name);
+        EvalInputOptions input;
+        input.max_time_diff_s = max_time_diff;
+        input.time_offset_s = time_offset;
+        EvaluationRun run;
+        run.protocol = &protocol;
+        run.alignment = alignment;
+        {
+          py::gil_scoped_release release;
+          run.sequences.push_back(ScoreTrajectories(name, std::move(g), std::move(e), ToPairingOptions(input),
+                                                    protocol, alignment, gt_name, est_name, with_series));
+        }
+        return EvaluationResult(std::move(run), with_segments);
+      });
+  m.def("_evaluate_paths", [](const std::vector<std::string>& paths, py::handle protocol_arg, py::handle align_arg,
+                              const std::string& gt_format, const std::string& est_format, py::object gt_times,
+                              double max_time_diff, double time_offset, bool strict_stamps, bool allow_missing,
+                              bool with_segments, bool with_series) {
+    const Protocol& protocol = ProtocolArg(protocol_arg);
+    const Alignment alignment = AlignmentArg(align_arg);
+    const EvalInputOptions input =
+        InputOptions(gt_format, est_format, gt_times, max_time_diff, time_offset, strict_stamps, allow_missing);
+    EvaluationRun run;
+    {
+      py::gil_scoped_release release;
+      run = EvaluatePaths(paths, input, protocol, alignment, with_series);
+    }
+    return EvaluationResult(std::move(run), with_segments);
+  });
+}
+
+}  // namespace vo::python

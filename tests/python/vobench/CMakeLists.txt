@@ -1,0 +1,17 @@
+# The vobench module's tests (pytest, under the interpreter the module is built
+# for): one CTest case per file so that ctest -j runs them side by side.
+# Fixture-based checks skip with a message when ../shared/fixtures is absent.
+execute_process(COMMAND ${Python3_EXECUTABLE} -c "import pytest" RESULT_VARIABLE VO_BENCH_NO_PYTEST
+                OUTPUT_QUIET ERROR_QUIET)
+if(VO_BENCH_NO_PYTEST)
+  message(STATUS "pytest not found for ${Python3_EXECUTABLE}: the vobench tests are not registered (Debian: python3-pytest)")
+  return()
+endif()
+foreach(suite metrics_parity datasets_parity stores bad_input frame_pairs method_helper docs_examples)
+  add_test(NAME python_vobench_${suite}
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -rs -p no:cacheprovider
+                   ${CMAKE_CURRENT_SOURCE_DIR}/test_${suite}.py)
+  set_tests_properties(python_vobench_${suite} PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;VO_BENCH_EXECUTABLE=$<TARGET_FILE:vo-bench>;VO_BENCH_FIXTURES=${PROJECT_SOURCE_DIR}/../shared/fixtures"
+    TIMEOUT 600)
+endforeach()
