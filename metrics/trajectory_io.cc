@@ -687,7 +687,18 @@ std::vector<std::int64_t> ReadKittiTimes(const fs::path& path) {
   return times;
 }
 
-void ValidateTrajectory(const Trajectory& trajectory, const std::string& name) {
+void ValidatePose(const Rigid3d& pose, const std::string& name, std::size_t index) {
+  // The name of a pose is only built for the message (a million poses).
+  if (!pose.rotation.allFinite() || !pose.translation.allFinite()) {
+    throw InputError(name + " pose " + std::to_string(index), 0,
+                     "found a value that is not finite (nan or inf); expected finite numbers");
+  }
+  if (!IsRotation(pose.rotation, kRotationTolerance)) {
+    CheckRotation(pose.rotation, name + " pose " + std::to_string(index), 0);
+  }
+}
+
+void ValidateTrajectory(const Trajectory& trajectory, const std::string& name, bool check_poses) {
   const std::size_t n = trajectory.size();
   auto count_error = [&](std::size_t count, const char* what) {
     throw InputError(name, 0,
@@ -696,14 +707,9 @@ void ValidateTrajectory(const Trajectory& trajectory, const std::string& name) {
   };
   if (trajectory.has_stamps() && trajectory.t_ns.size() != n) count_error(trajectory.t_ns.size(), "timestamps");
   if (trajectory.has_frame_ids() && trajectory.frame_ids.size() != n) count_error(trajectory.frame_ids.size(), "frame ids");
-  // The name of a pose is only built for the message (a million poses).
   auto where = [&](std::size_t i) { return name + " pose " + std::to_string(i); };
   for (std::size_t i = 0; i < n; ++i) {
-    const Rigid3d& pose = trajectory.poses[i];
-    if (!pose.rotation.allFinite() || !pose.translation.allFinite()) {
-      throw InputError(where(i), 0, "found a value that is not finite (nan or inf); expected finite numbers");
-    }
-    if (!IsRotation(pose.rotation, kRotationTolerance)) CheckRotation(pose.rotation, where(i), 0);
+    if (check_poses) ValidatePose(trajectory.poses[i], name, i);
     if (trajectory.has_stamps() && i > 0 && trajectory.t_ns[i] <= trajectory.t_ns[i - 1]) {
       throw InputError(where(i), 0,
                        std::string(trajectory.t_ns[i] == trajectory.t_ns[i - 1] ? "found a duplicate timestamp "

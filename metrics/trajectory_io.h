@@ -68,7 +68,11 @@ void WriteTrajectory(const std::filesystem::path& path, const Trajectory& trajec
 // positive determinant (the same message as for a file line), strictly increasing stamps and
 // non-negative, strictly increasing frame ids, one of each per pose when present. `name` names the
 // source in the message, "NAME pose I: found ...; expected ..." (I 0-based, as the array index).
-void ValidateTrajectory(const Trajectory& trajectory, const std::string& name);
+// check_poses = false skips the pose checks, for poses already checked one by one with
+// ValidatePose as they were made (while in cache).
+void ValidateTrajectory(const Trajectory& trajectory, const std::string& name, bool check_poses = true);
+// The pose checks of ValidateTrajectory for pose `index` of the source `name`.
+void ValidatePose(const Rigid3d& pose, const std::string& name, std::size_t index);
 
 // KITTI odometry times.txt: one seconds value a line, converted to int64 nanoseconds with
 // exact decimal rounding. Stamps must increase strictly. Throws InputError.

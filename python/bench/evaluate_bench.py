@@ -15,7 +15,9 @@ evaluation the same (zerovo protocol, Sim3 alignment: segments, ATE, s_err, RPE)
 and, with --cpp-bench, BM_FullZerovoEvaluationSim3/N of vo_bench_metrics_bench (EvaluateSequence
 alone on C++ trajectories). Both sides keep freed memory in the process, as vo-bench does, so
 repetitions reuse pages instead of faulting them in. Medians of CPU time (the process's, single
-threaded work) and of wall time; the machine's load is printed with them.
+threaded work) and of wall time, and the fastest CPU time (the least disturbed by other
+processes on a loaded machine); the machine's load is printed with them, and the ratios to the
+faster of the two C++ runs.
 """
 
 import argparse
@@ -39,23 +41,24 @@ def timed(function, repetitions):
         function()
         cpu.append(time.process_time() - c0)
         wall.append(time.perf_counter() - w0)
-    return statistics.median(cpu), statistics.median(wall)
+    return statistics.median(cpu), min(cpu), statistics.median(wall)
 
 
 def cpp_times(binary, poses, repetitions):
-    out = subprocess.run([binary, "--benchmark_filter=BM_FullZerovoEvaluationSim3/%d$" % poses,
+    out = subprocess.run([binary, "--benchmark_filter=BM_FullZerovoEvaluationSim3/%d/" % poses,
                           "--benchmark_repetitions=%d" % repetitions, "--benchmark_format=json"],
                          capture_output=True, text=True, check=True)
     runs = json.loads(out.stdout)["benchmarks"]
     median = next(b for b in runs if b.get("aggregate_name") == "median")
     scale = {"ms": 1e-3, "us": 1e-6, "ns": 1e-9, "s": 1.0}[median["time_unit"]]
-    return median["cpu_time"] * scale, median["real_time"] * scale
+    fastest = min(b["cpu_time"] for b in runs if b.get("run_type") == "iteration")
+    return median["cpu_time"] * scale, fastest * scale, median["real_time"] * scale
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--poses", type=int, default=1_000_000)
-    parser.add_argument("--repetitions", type=int, default=5)
+    parser.add_argument("--repetitions", type=int, default=7)
     parser.add_argument("--cpp-bench", help="path of vo_bench_metrics_bench (build/metrics/)")
     args = parser.parse_args()
 
@@ -79,11 +82,13 @@ def main():
                                              args.repetitions)))
     if args.cpp_bench:
         rows.append(("C++ EvaluateSequence (again)", cpp_times(args.cpp_bench, args.poses, args.repetitions)))
-    reference = min(cpu for name, (cpu, _) in rows if name.startswith("C++")) if args.cpp_bench else None
-    print("%-30s %10s %10s %8s" % ("", "cpu [ms]", "wall [ms]", "vs C++"))
-    for name, (cpu, wall) in rows:
-        ratio = "" if reference is None else "%.2fx" % (cpu / reference)
-        print("%-30s %10.1f %10.1f %8s" % (name, cpu * 1e3, wall * 1e3, ratio))
+    # The faster of the two C++ measurements is the reference: the ratios err against Python.
+    cpp = [times for name, times in rows if name.startswith("C++")]
+    print("%-30s %12s %12s %12s %9s %9s" % ("", "cpu median", "cpu min", "wall median", "median", "min"))
+    for name, (cpu, fastest, wall) in rows:
+        ratios = ("", "") if not cpp else ("%.2fx" % (cpu / min(c[0] for c in cpp)),
+                                           "%.2fx" % (fastest / min(c[1] for c in cpp)))
+        print("%-30s %9.1f ms %9.1f ms %9.1f ms %9s %9s" % ((name, cpu * 1e3, fastest * 1e3, wall * 1e3) + ratios))
     print("load average (1, 5, 15 min): %.2f %.2f %.2f on %d cores" % (os.getloadavg() + (os.cpu_count(),)))
     return 0
 

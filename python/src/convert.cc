@@ -184,14 +184,15 @@ std::vector<Rigid3d> PosesFromArray(const py::handle& object, const std::string&
   const std::size_t n = static_cast<std::size_t>(array.shape(0));
   const std::size_t stride = nx4x4 ? 16 : 12;
   const double* data = values.data();
-  std::vector<Rigid3d> poses(n);
+  // Each pose is written once (no default construction first) and checked while in cache: a
+  // million poses are 96 MB, and a second pass over them costs as much as the first.
+  std::vector<Rigid3d> poses;
+  poses.reserve(n);
   for (std::size_t i = 0; i < n; ++i) {
     const double* m = data + i * stride;
-    Rigid3d& pose = poses[i];
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) pose.rotation(r, c) = m[r * 4 + c];
-      pose.translation(r) = m[r * 4 + 3];
-    }
+    const Eigen::Map<const Eigen::Matrix<double, 3, 4, Eigen::RowMajor>> rt(m);
+    const Rigid3d& pose = poses.emplace_back(rt.leftCols<3>(), rt.col(3));
+    ValidatePose(pose, name, i);
     if (nx4x4 && !(m[12] == 0.0 && m[13] == 0.0 && m[14] == 0.0 && m[15] == 1.0)) {
       char row[128];
       std::snprintf(row, sizeof row, "%g %g %g %g", m[12], m[13], m[14], m[15]);
@@ -269,7 +270,8 @@ Trajectory ToTrajectory(const py::handle& poses, const py::handle& stamps, const
   if (!stamps.is_none()) trajectory.t_ns = SecondsToNanoseconds(stamps, trajectory.size(), name + " stamps");
   if (!stamps_ns.is_none()) trajectory.t_ns = IntegersFromArray(stamps_ns, trajectory.size(), name + " stamps_ns");
   if (!frame_ids.is_none()) trajectory.frame_ids = IntegersFromArray(frame_ids, trajectory.size(), name + " frame_ids");
-  ValidateTrajectory(trajectory, name);
+  // Poses from an array were checked as they were converted; a Trajectory's when it was made.
+  ValidateTrajectory(trajectory, name, /*check_poses=*/false);
   return trajectory;
 }
 

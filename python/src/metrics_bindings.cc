@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
 
 #include "metrics/alignment.h"
 #include "metrics/evaluation_json.h"
@@ -267,7 +268,8 @@ void RegisterMetrics(py::module_& m) {
 
   m.def(
       "read_trajectory",
-      [](const std::string& path, const std::string& format, bool keep_first_duplicate, bool with_info) -> py::object {
+      [](const std::filesystem::path& path, const std::string& format, bool keep_first_duplicate,
+         bool with_info) -> py::object {
         TrajectoryReadOptions options;
         options.format = FormatArg(format, "format");
         options.duplicate_stamps = keep_first_duplicate ? DuplicateStamps::kKeepFirst : DuplicateStamps::kError;
@@ -291,7 +293,7 @@ void RegisterMetrics(py::module_& m) {
       "with_info, returns (trajectory, {format, columns, lines, dropped_duplicate_lines}).");
   m.def(
       "write_trajectory",
-      [](const std::string& path, py::handle trajectory, const std::string& format, py::handle stamps,
+      [](const std::filesystem::path& path, py::handle trajectory, const std::string& format, py::handle stamps,
          py::handle stamps_ns, py::handle frame_ids) {
         const Trajectory t = ToTrajectory(trajectory, stamps, stamps_ns, frame_ids, "trajectory");
         const TrajectoryFormat f = FormatArg(format, "format");
@@ -302,7 +304,8 @@ void RegisterMetrics(py::module_& m) {
       py::arg("stamps_ns") = py::none(), py::arg("frame_ids") = py::none(),
       "Writes a Trajectory or pose array so that read_trajectory gives it back (17 significant digits).");
   m.def(
-      "read_kitti_times", [](const std::string& path) { return TakeVector(ReadKittiTimes(path)); }, py::arg("path"),
+      "read_kitti_times", [](const std::filesystem::path& path) { return TakeVector(ReadKittiTimes(path)); },
+      py::arg("path"),
       "KITTI times.txt as int64 nanoseconds (exact decimal rounding)");
 
   py::class_<Protocol>(m, "Protocol", "A named, versioned evaluation protocol (vobench.protocols()).")
@@ -333,13 +336,13 @@ void RegisterMetrics(py::module_& m) {
       "protocol", [](py::handle name) { return &ProtocolArg(name); }, py::arg("name"),
       py::return_value_policy::reference, "The protocol called name (\"zerovo\", \"kitti/v1\", ...).");
 
-  py::enum_<Alignment> alignment(m, "Alignment", "How the estimate is brought onto GT before scoring.");
+  py::enum_<Alignment> alignment_enum(m, "Alignment", "How the estimate is brought onto GT before scoring.");
   for (Alignment a : AllAlignments()) {
     std::string upper = ToString(a);
     for (char& c : upper) c = c == '-' ? '_' : static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-    alignment.value(upper.c_str(), a);
+    alignment_enum.value(upper.c_str(), a);
   }
-  alignment.def_property_readonly("id", [](Alignment a) { return ToString(a); }, "the --align name")
+  alignment_enum.def_property_readonly("id", [](Alignment a) { return ToString(a); }, "the --align name")
       .def_property_readonly("privileged", &IsPrivileged, "whether the mode uses GT (reports mark such results)")
       .def("__str__", [](Alignment a) { return ToString(a); });
   m.def(

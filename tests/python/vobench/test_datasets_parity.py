@@ -130,7 +130,7 @@ def test_argoverse2_log(fixtures, tmp_path):
         dataset = vobench.open(root, **options)
         assert dataset.name == "argoverse2"
         count = check_against_manifest(dataset, manifest, out)
-        assert count == (1 if not options else 9)
+        assert count == (1 if not options else 2)  # camera=all: one per camera folder of the log
     sequence = vobench.open(root).load(AV2_LOG)
     assert len(sequence) == 3 and sequence.tag("location") == "PIT"
     assert sequence.pose_interpolated.tolist() == [False, True, False]

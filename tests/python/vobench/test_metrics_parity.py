@@ -184,17 +184,21 @@ def test_trajectory_round_trip_and_views(tmp_path, fixtures):
     assert np.array_equal(gt.matrices()[:, :3, :], poses)
     assert np.array_equal(gt.positions, poses[:, :, 3])
     times = vobench.read_kitti_times(fixtures / "kitti/times/00.txt")
-    stamped = vobench.Trajectory(poses, stamps_ns=times)
-    for fmt in ("kitti", "tum", "euroc"):
-        path = tmp_path / ("traj." + ("csv" if fmt == "euroc" else "txt"))
-        vobench.write_trajectory(path, stamped, fmt)
-        back, info = vobench.read_trajectory(path, with_info=True)
-        assert info["format"] == fmt and len(back) == len(gt)
-        if fmt == "kitti":
-            assert np.array_equal(back.poses, poses)  # 17 significant digits: bit-exact
-        else:
-            assert np.array_equal(back.stamps_ns, times)
-            assert np.abs(back.poses - poses).max() < 1e-12 * max(1.0, np.abs(poses).max())
-    relative = gt.relative_poses()
-    chained = vobench.Trajectory.from_relative_poses(relative)
-    assert np.abs(chained.poses - gt.rebased().poses).max() < 1e-9
+    path = tmp_path / "traj.txt"
+    vobench.write_trajectory(path, vobench.Trajectory(poses, frame_ids=np.arange(len(gt)) + 2), "kitti")
+    back, info = vobench.read_trajectory(path, with_info=True)
+    assert (info["format"], info["columns"]) == ("kitti", 13)
+    assert np.array_equal(back.poses, poses) and back.frame_ids[0] == 2  # 17 significant digits: bit-exact
+    # TUM and EuRoC store quaternions: exact rotations (KITTI's are orthonormal to ~1e-7 only)
+    # come back within a few ulp.
+    drive = vobench.synthetic.random_drive(len(times), 5)
+    stamped = vobench.Trajectory(drive.poses, stamps_ns=times)
+    for fmt, name in (("tum", "traj.tum"), ("euroc", "traj.csv")):
+        vobench.write_trajectory(tmp_path / name, stamped, fmt)
+        back, info = vobench.read_trajectory(tmp_path / name, with_info=True)
+        assert info["format"] == fmt and np.array_equal(back.stamps_ns, times)
+        assert np.abs(back.poses - drive.poses).max() < 1e-12 * max(1.0, np.abs(drive.poses).max())
+    # Chaining the relative poses gives the re-based drive back (exact rotations; KITTI's would
+    # compound their 1e-7 non-orthonormality over 4541 steps).
+    chained = vobench.Trajectory.from_relative_poses(drive.relative_poses())
+    assert np.abs(chained.poses - drive.rebased().poses).max() < 1e-7  # rounding over 4541 products

@@ -41,8 +41,10 @@ def store(tmp_path_factory):
 
 
 def without_time(document):
+    """The report without the moment it was generated (a field and the end of a provenance line)."""
     document = dict(document)
-    document.pop("generated_at")
+    generated = document.pop("generated_at")
+    document["provenance"] = [line.replace(generated, "GENERATED") for line in document["provenance"]]
     return document
 
 
@@ -67,7 +69,7 @@ def test_runs_sequences_segments(store):
     assert sorted(r["id"] for r in runs) == sorted(r["id"] for r in report["runs"])
     oracle = next(r for r in runs if r["method"] == "oracle")
     assert oracle["status"] == "finished" and oracle["protocol"] == "zerovo/v1"
-    assert oracle["options"]["translation_sigma"] == 0.05
+    assert oracle["options"]["method_options"]["translation_sigma"] == 0.05
     (sequence,) = s.sequences(oracle["id"])
     assert sequence["sequence"] == "00" and sequence["status"] == "ok" and sequence["frames"] == FRAMES
     stored = next(r for r in report["sequences"] if r["run"] == oracle["id"])
