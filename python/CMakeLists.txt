@@ -40,7 +40,7 @@ endforeach()
 set(VO_BENCH_PYTHON_INSTALL_DIR
     "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages"
     CACHE STRING "Where `cmake --install` puts the vobench package, relative to the prefix")
-install(TARGETS vobench_core LIBRARY DESTINATION ${VO_BENCH_PYTHON_INSTALL_DIR}/vobench)
+install(TARGETS vobench_core LIBRARY DESTINATION ${VO_BENCH_PYTHON_INSTALL_DIR}/vobench COMPONENT python)
 foreach(file ${VO_BENCH_PYTHON_SOURCES})
-  install(FILES vobench/${file} DESTINATION ${VO_BENCH_PYTHON_INSTALL_DIR}/vobench)
+  install(FILES vobench/${file} DESTINATION ${VO_BENCH_PYTHON_INSTALL_DIR}/vobench COMPONENT python)
 endforeach()

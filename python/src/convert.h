@@ -14,6 +14,8 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include "metrics/alignment.h"
+#include "metrics/protocol.h"
 #include "metrics/trajectory.h"
 
 namespace vo::python {
@@ -32,6 +34,14 @@ py::object ToPython(const nlohmann::json& j);
 void RegisterErrors(py::module_& m);
 // Raises vobench.InputError with `message` (for checks made in the bindings).
 [[noreturn]] void ThrowInputError(const std::string& message);
+
+// Every alignment mode, in the order `vo-bench eval --help` lists them.
+const std::vector<Alignment>& AllAlignments();
+// A vobench.Protocol or a protocol name; vobench.InputError "protocol: 'X'; expected zerovo or
+// kitti" (the command line's words, naming the keyword) for an unknown name.
+const Protocol& ProtocolArg(const py::handle& value);
+// A vobench.Alignment or an alignment name, likewise ("align: ...").
+Alignment AlignmentArg(const py::handle& value);
 
 // A NumPy array over the contents of `values`, which it takes over: no copy.
 // `shape`/`strides` describe the elements (strides in bytes); the default is

@@ -24,46 +24,6 @@
 namespace vo::python {
 namespace {
 
-// Every alignment mode, in the order `vo-bench eval --help` lists them.
-const std::vector<Alignment>& AllAlignments() {
-  static const std::vector<Alignment> all = {Alignment::kNone, Alignment::kScale, Alignment::kPerFrameScale,
-                                             Alignment::kSe3, Alignment::kSim3};
-  return all;
-}
-
-std::string OrList(const std::vector<std::string>& names) {
-  std::string text;
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    text += i == 0 ? "" : (i + 1 == names.size() ? " or " : ", ");
-    text += names[i];
-  }
-  return text;
-}
-
-const Protocol& ProtocolArg(const py::handle& value) {
-  if (py::isinstance<Protocol>(value)) return value.cast<const Protocol&>();
-  const std::string name = py::str(value).cast<std::string>();
-  const Protocol* protocol = FindProtocol(name);
-  if (protocol == nullptr) {
-    std::vector<std::string> names;
-    for (const Protocol* p : Protocols()) names.push_back(p->name);
-    ThrowInputError("protocol: '" + name + "'; expected " + OrList(names));
-  }
-  return *protocol;
-}
-
-Alignment AlignmentArg(const py::handle& value) {
-  if (py::isinstance<Alignment>(value)) return value.cast<Alignment>();
-  const std::string name = py::str(value).cast<std::string>();
-  const std::optional<Alignment> alignment = ParseAlignment(name);
-  if (!alignment) {
-    std::vector<std::string> names;
-    for (Alignment a : AllAlignments()) names.push_back(ToString(a));
-    ThrowInputError("align: '" + name + "'; expected " + OrList(names));
-  }
-  return *alignment;
-}
-
 TrajectoryFormat FormatArg(const std::string& name, const char* option) {
   const std::optional<TrajectoryFormat> format = ParseTrajectoryFormat(name);
   if (!format) ThrowInputError(std::string(option) + ": '" + name + "'; expected auto, kitti, tum or euroc");

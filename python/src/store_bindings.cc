@@ -105,11 +105,7 @@ void RegisterStores(py::module_& m) {
           [](ResultsStore& s, py::handle protocol, py::handle datasets, py::handle methods, py::handle by,
              const std::string& metric, bool sequences) {
             reports::ReportOptions options;
-            const std::string protocol_name = py::str(protocol).cast<std::string>();
-            options.leaderboard.protocol = FindProtocol(protocol_name);
-            if (options.leaderboard.protocol == nullptr) {
-              ThrowInputError("protocol " + protocol_name + ": expected zerovo or kitti");
-            }
+            options.leaderboard.protocol = &ProtocolArg(protocol);
             if (!reports::IsMetricName(metric)) ThrowInputError("metric " + metric + ": expected ate, t_err, r_err or s_err");
             options.metric = metric;
             options.leaderboard.datasets = Names(datasets);

@@ -1,4 +1,5 @@
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 
 #include <gmock/gmock.h>
@@ -142,6 +143,37 @@ TEST(GtaLoader, RefusesUnknownIdsOptionsAndReversedTime) {
   } catch (const InputError& e) {
     EXPECT_THAT(std::string(e.what()), HasSubstr("frames.csv:4: t_ns 1100000000 not after the previous frame's "
                                                  "1100000000; expected strictly increasing clip time"));
+  }
+}
+
+// Where `vo-bench run --dataset` and vobench.open find a dataset: a folder, or a
+// loader name whose root is in VO_BENCH_<NAME>_ROOT.
+TEST(LocateDataset, FolderOrNameWithItsVariable) {
+  const fs::path root = testing::MakeTempDir("locate");
+  const DatasetLocation folder = LocateDataset(root.string());
+  EXPECT_EQ(folder.root, root);
+  EXPECT_EQ(folder.kind, "auto");
+  EXPECT_TRUE(folder.variable.empty());
+  ::unsetenv("VO_BENCH_KITTI_RAW_ROOT");
+  const DatasetLocation unset = LocateDataset("kitti_raw");
+  EXPECT_TRUE(unset.root.empty());
+  EXPECT_EQ(unset.kind, "kitti_raw");
+  EXPECT_EQ(unset.variable, "VO_BENCH_KITTI_RAW_ROOT");
+  ::setenv("VO_BENCH_KITTI_RAW_ROOT", root.c_str(), 1);
+  EXPECT_EQ(LocateDataset("kitti_raw").root, root);
+  ::setenv("VO_BENCH_KITTI_RAW_ROOT", (root / "missing").c_str(), 1);
+  try {
+    LocateDataset("kitti_raw");
+    ADD_FAILURE() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "VO_BENCH_KITTI_RAW_ROOT=" + (root / "missing").string() + ": not a directory");
+  }
+  ::unsetenv("VO_BENCH_KITTI_RAW_ROOT");
+  try {
+    LocateDataset("kitty");
+    ADD_FAILURE() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("kitty: not a directory and not a dataset name"));
   }
 }
 

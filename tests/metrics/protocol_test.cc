@@ -2,7 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
 #include "metrics/synthetic_drive.h"
+#include "metrics/trajectory_pairing.h"
+#include "util/input_error.h"
 
 namespace vo {
 namespace {
@@ -81,6 +87,52 @@ TEST(EvaluateSequence, PerfectEstimateScoresZero) {
   EXPECT_NEAR(*e.scores.r_err, 0.0, 1e-4);  // acos near 1 resolves ~1e-8 rad
   EXPECT_NEAR(*e.scores.ate, 0.0, 1e-9);
   EXPECT_NEAR(*e.scores.s_err, 0.0, 1e-12);
+}
+
+TEST(EvaluateSequence, SeriesHoldWhatTheStatisticsSummarise) {
+  const Trajectory gt = RandomDrive(1500, 3);
+  EstimateNoise noise;
+  noise.scale = 0.98;
+  const Trajectory est = NoisyEstimate(gt, 4, noise);
+  ErrorSeries series;
+  const SequenceEvaluation e = EvaluateSequence(gt, est, ZeroVoProtocol(), Alignment::kSim3, "s", &series);
+  // The same numbers with and without the series.
+  const SequenceEvaluation plain = EvaluateSequence(gt, est, ZeroVoProtocol(), Alignment::kSim3, "s");
+  EXPECT_EQ(e.scores, plain.scores);
+  ASSERT_EQ(series.ape_m.size(), gt.size());
+  ASSERT_EQ(series.gt.size(), gt.size());
+  ASSERT_EQ(series.estimate.size(), gt.size());
+  double sum_sq = 0;
+  for (double v : series.ape_m) sum_sq += v * v;
+  EXPECT_NEAR(std::sqrt(sum_sq / static_cast<double>(gt.size())), *e.scores.ate, 1e-12);
+  EXPECT_EQ(series.gt.poses.front().translation.norm(), 0.0);  // re-based
+  // The aligned estimate is the one the ATE was measured on.
+  EXPECT_NEAR((series.gt.poses[700].translation - series.estimate.poses[700].translation).norm(), series.ape_m[700],
+              1e-12);
+  ASSERT_EQ(series.rpe_frames.pairs.size(), e.rpe_frames.translation_m.count);
+  EXPECT_EQ(series.rpe_frames.pairs.front(), std::make_pair(std::size_t{0}, std::size_t{1}));
+  EXPECT_EQ(*std::max_element(series.rpe_frames.translation_m.begin(), series.rpe_frames.translation_m.end()),
+            e.rpe_frames.translation_m.max);
+  ASSERT_EQ(series.rpe_distance.pairs.size(), e.rpe_distance.translation_m.count);
+  ASSERT_EQ(series.rpe_distance.rotation_deg.size(), series.rpe_distance.pairs.size());
+  EXPECT_EQ(ComputeStatistics(series.rpe_distance.rotation_deg).median, e.rpe_distance.rotation_deg.median);
+}
+
+TEST(PairTrajectories, MovedTrajectoriesPairAsCopiedOnes) {
+  const Trajectory gt = RandomDrive(200, 5);
+  const Trajectory est = NoisyEstimate(gt, 6);
+  const TrajectoryPair copied = PairTrajectories(gt, est, PairingOptions{}, "gt", "est");
+  Trajectory g = gt, e = est;
+  const TrajectoryPair moved = PairTrajectories(std::move(g), std::move(e), PairingOptions{}, "gt", "est");
+  EXPECT_EQ(moved.method, PairingMethod::kRows);
+  ASSERT_EQ(moved.matched(), copied.matched());
+  for (std::size_t i = 0; i < moved.matched(); ++i) {
+    EXPECT_EQ(moved.est.poses[i].translation, copied.est.poses[i].translation);
+    EXPECT_EQ(moved.gt.poses[i].rotation, copied.gt.poses[i].rotation);
+  }
+  Trajectory short_est = est;
+  short_est.poses.pop_back();
+  EXPECT_THROW(PairTrajectories(Trajectory(gt), std::move(short_est), PairingOptions{}, "gt", "est"), InputError);
 }
 
 }  // namespace

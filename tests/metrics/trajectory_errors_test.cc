@@ -71,6 +71,31 @@ TEST(Rpe, DistanceDeltaPicksClosestGtFrameWithinTolerance) {
   EXPECT_EQ(RelativePoseErrorDistance(coarse, coarse, 10.0, 0.05).translation_m.count, 0u);
 }
 
+TEST(Rpe, PairsAndSeriesAreWhatTheStatisticsUse) {
+  EXPECT_EQ(RpePairsByFrames(5, 2), (IndexPairs{{0, 2}, {1, 3}, {2, 4}}));
+  EXPECT_TRUE(RpePairsByFrames(5, 5).empty());
+  EXPECT_TRUE(RpePairsByFrames(5, 0).empty());
+  const Trajectory gt = StraightDrive(30, 1.0);
+  // Start 20 pairs with the last frame (9 m, inside 10 % of 10 m); later starts have no partner.
+  const IndexPairs by_distance = RpePairsByDistance(PathDistances(gt), 10.0);
+  ASSERT_EQ(by_distance.size(), 21u);
+  EXPECT_EQ(by_distance.front(), std::make_pair(std::size_t{0}, std::size_t{10}));
+  EXPECT_EQ(by_distance.back(), std::make_pair(std::size_t{20}, std::size_t{29}));
+  Trajectory est = gt;
+  for (Rigid3d& pose : est.poses) pose.translation *= 1.1;
+  RpeSeries series;
+  const RpeResult rpe = RelativePoseErrorDistance(gt, est, PathDistances(gt), 10.0, kRpeDistanceTolerance, &series);
+  EXPECT_EQ(series.pairs, by_distance);
+  ASSERT_EQ(series.translation_m.size(), 21u);
+  EXPECT_NEAR(series.translation_m.front(), 1.0, 1e-12);
+  EXPECT_NEAR(series.translation_m.back(), 0.9, 1e-12);
+  EXPECT_EQ(ComputeStatistics(series.translation_m).mean, rpe.translation_m.mean);
+  std::vector<double> t, r;
+  RelativePoseErrors(gt, est, by_distance, t, r);
+  EXPECT_EQ(t, series.translation_m);
+  EXPECT_EQ(r, series.rotation_deg);
+}
+
 TEST(Statistics, MatchNumpyDefinitions) {
   const ErrorStatistics s = ComputeStatistics({1.0, 2.0, 3.0, 4.0});
   EXPECT_EQ(s.count, 4u);

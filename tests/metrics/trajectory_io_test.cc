@@ -9,6 +9,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "metrics/synthetic_drive.h"
 #include "util/input_error.h"
 #include "tests/support/fixtures.h"
 
@@ -431,6 +432,42 @@ TEST_F(BadInput, RotationThatIsNotOrthonormal) {
   const std::string m = ReadError(p);
   EXPECT_THAT(m, HasSubstr(p.string() + ":2: found a rotation that is not orthonormal: max |R^T R - I| = 0.01"));
   EXPECT_THAT(m, HasSubstr("expected a rotation (max |R^T R - I| <= 0.001"));
+}
+
+TEST(ValidateTrajectory, TheFileReadersChecksForTrajectoriesInMemory) {
+  auto error = [](const Trajectory& t) {
+    try {
+      ValidateTrajectory(t, "est");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  Trajectory t = StraightDrive(5, 1.0);
+  EXPECT_EQ(error(t), "no error");
+  Trajectory nan = t;
+  nan.poses[2].translation.y() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(error(nan), "est pose 2: found a value that is not finite (nan or inf); expected finite numbers");
+  Trajectory shear = t;
+  shear.poses[3].rotation(0, 1) = 0.01;
+  // The words of the file reader's message, with "est pose 3" in place of FILE:LINE.
+  EXPECT_THAT(error(shear), HasSubstr("est pose 3: found a rotation that is not orthonormal: max |R^T R - I| = 0.01; "
+                                      "expected a rotation (max |R^T R - I| <= 0.001"));
+  Trajectory reflected = t;
+  reflected.poses[1].rotation(2, 2) = -1;
+  EXPECT_THAT(error(reflected), HasSubstr("est pose 1: found a rotation with determinant -1"));
+  Trajectory stamps = t;
+  stamps.t_ns = {0, 10, 10, 20, 30};
+  EXPECT_EQ(error(stamps), "est pose 2: found a duplicate timestamp 10 ns after 10 ns; expected strictly increasing "
+                           "timestamps");
+  stamps.t_ns = {0, 10};
+  EXPECT_EQ(error(stamps), "est: found 2 timestamps for 5 poses; expected one per pose");
+  Trajectory ids = t;
+  ids.frame_ids = {4, 5, 7, 6, 8};
+  EXPECT_EQ(error(ids), "est pose 3: found frame id 6; expected non-negative, strictly increasing frame ids");
+  // Poses checked one by one already: only stamps and ids are left.
+  EXPECT_NO_THROW(ValidateTrajectory(nan, "est", /*check_poses=*/false));
+  EXPECT_THROW(ValidatePose(nan.poses[2], "est", 2), InputError);
 }
 
 TEST_F(BadInput, RotationWithNegativeDeterminant) {

@@ -7,11 +7,11 @@ if(VO_BENCH_NO_PYTEST)
   message(STATUS "pytest not found for ${Python3_EXECUTABLE}: the vobench tests are not registered (Debian: python3-pytest)")
   return()
 endif()
-foreach(suite metrics_parity datasets_parity stores bad_input frame_pairs method_helper docs_examples)
+foreach(suite metrics_parity datasets_parity stores bad_input frame_pairs method_helper docs_examples install)
   add_test(NAME python_vobench_${suite}
            COMMAND ${Python3_EXECUTABLE} -m pytest -q -rs -p no:cacheprovider
                    ${CMAKE_CURRENT_SOURCE_DIR}/test_${suite}.py)
   set_tests_properties(python_vobench_${suite} PROPERTIES
-    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;VO_BENCH_EXECUTABLE=$<TARGET_FILE:vo-bench>;VO_BENCH_FIXTURES=${PROJECT_SOURCE_DIR}/../shared/fixtures"
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;VO_BENCH_EXECUTABLE=$<TARGET_FILE:vo-bench>;VO_BENCH_FIXTURES=${PROJECT_SOURCE_DIR}/../shared/fixtures;VO_BENCH_CMAKE=${CMAKE_COMMAND};VO_BENCH_BUILD_DIR=${PROJECT_BINARY_DIR}"
     TIMEOUT 600)
 endforeach()
