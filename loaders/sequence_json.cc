@@ -7,11 +7,13 @@ nlohmann::json ToJson(const Camera& c) {
           {"cx", c.cx},       {"cy", c.cy},         {"provenance", ToString(c.provenance)}};
 }
 
+nlohmann::json ToJson(const ConditionTag& tag) {
+  return {{"key", tag.key}, {"value", tag.value}, {"source", ToString(tag.source)}, {"evidence", tag.evidence}};
+}
+
 nlohmann::json ToJson(const std::vector<ConditionTag>& tags) {
   nlohmann::json j = nlohmann::json::array();
-  for (const ConditionTag& t : tags) {
-    j.push_back({{"key", t.key}, {"value", t.value}, {"source", ToString(t.source)}, {"evidence", t.evidence}});
-  }
+  for (const ConditionTag& t : tags) j.push_back(ToJson(t));
   return j;
 }
 

@@ -13,7 +13,9 @@ namespace vo {
 // returns them: one definition of the keys.
 // {"width", "height", "fx", "fy", "cx", "cy", "provenance"}
 nlohmann::json ToJson(const Camera& camera);
-// [{"key", "value", "source", "evidence"}, ...] in the sequence's order.
+// {"key", "value", "source", "evidence"}; `vo-bench tag --format json` writes its tags so too.
+nlohmann::json ToJson(const ConditionTag& tag);
+// [ToJson(tag), ...] in the sequence's order.
 nlohmann::json ToJson(const std::vector<ConditionTag>& tags);
 
 }  // namespace vo

@@ -46,16 +46,18 @@ py::list SegmentRows(const std::string& sequence, const std::vector<SegmentError
 
 void RegisterStores(py::module_& m) {
   py::class_<ResultsStore>(m, "_Store")
-      .def(py::init([](const std::string& path, bool create) {
+      .def(py::init([](const std::string& location, bool create) {
+             // As `vo-bench report --db` refuses a missing file (a URL names a database the server has).
              std::error_code ec;
-             if (!create && !std::filesystem::is_regular_file(path, ec)) {
-               ThrowInputError(path + ": no such results store");
+             if (!create && !IsStoreUrl(location) && !std::filesystem::is_regular_file(location, ec)) {
+               ThrowInputError(DescribeStoreLocation(location) + ": no such results store");
              }
              py::gil_scoped_release release;
-             return std::make_unique<ResultsStore>(path);
+             return std::make_unique<ResultsStore>(location);
            }),
-           py::arg("path"), py::arg("create") = false)
-      .def_property_readonly("path", [](const ResultsStore& s) { return s.path().string(); })
+           py::arg("location"), py::arg("create") = false)
+      .def_property_readonly("location", &ResultsStore::description,
+                             "the file's absolute path, or the URL with its password masked")
       .def("runs",
            [](ResultsStore& s) {
              py::list rows;

@@ -21,19 +21,21 @@ def _rows(rows, as_frame):
 
 
 class Store:
-    """A vo-bench results store (`vo-bench run --db FILE`), read through the C++ ResultsStore.
+    """A vo-bench results store (`vo-bench run --db FILE|URL`), read through the C++ ResultsStore.
 
-    Store(path) opens an existing store (vobench.InputError when there is none); create=True
-    creates an empty one. Records carry the store's fields; metrics are t_err (%), r_err
-    (deg/100 m), ate (m), s_err and s_err_printed, None when undefined.
+    Store(location) opens an existing store: a SQLite file (vobench.InputError when there is
+    none) or a postgresql:// URL; create=True creates an empty store instead. Records carry the
+    store's fields; metrics are t_err (%), r_err (deg/100 m), ate (m), s_err and s_err_printed,
+    None when undefined.
     """
 
-    def __init__(self, path, create=False):
-        self._store = _core._Store(os.fspath(path), bool(create))
+    def __init__(self, location, create=False):
+        self._store = _core._Store(os.fspath(location), bool(create))
 
     @property
-    def path(self):
-        return self._store.path
+    def location(self):
+        """The file's absolute path, or the URL with its password masked."""
+        return self._store.location
 
     def runs(self, as_frame=False):
         """Every run (one `vo-bench run` or shard): id, method, dataset, protocol, alignment, ..."""
@@ -64,4 +66,4 @@ class Store:
         return _rows(self.report(protocol, datasets, methods)["leaderboard"], as_frame)
 
     def __repr__(self):
-        return "<vobench.Store %s>" % self.path
+        return "<vobench.Store %s>" % self.location

@@ -116,3 +116,24 @@ def test_missing_store_is_an_input_error(tmp_path):
         vobench.Store(tmp_path / "garbage.db")
     assert isinstance(error.value, vobench.InputError) and isinstance(error.value, ValueError)
     assert "garbage.db" in str(error.value)
+
+
+def test_postgres_store(tmp_path):
+    """The same reading over a PostgreSQL store (`vo-bench import --db URL`); runs under
+    tests/cluster/with_postgres.sh (CTest python_vobench_stores_postgres), which starts a
+    throwaway server on 127.0.0.1 and sets VO_BENCH_TEST_POSTGRES_URL."""
+    url = os.environ.get("VO_BENCH_TEST_POSTGRES_URL")
+    if not url:
+        pytest.skip("VO_BENCH_TEST_POSTGRES_URL is unset: run under tests/cluster/with_postgres.sh")
+    if not FIXTURES.is_dir():
+        pytest.skip("%s is absent: skipping the real-data check" % FIXTURES)
+    run_cli("import", "zerovo", FIXTURES / "zerovo_results" / "ZeroVO", "--method", "ZeroVO", "--db", url)
+    s = vobench.Store(url)
+    assert s.location == url and "postgres" in repr(s)
+    expected = cli_json("report", "--db", url, "--format", "json", "--sequences", "--by", "condition")
+    assert without_time(s.report(by="condition", sequences=True)) == without_time(expected)
+    assert {r["method"] for r in s.runs()} == {"ZeroVO"} and len(s.runs()) == len(expected["runs"])
+    assert len(s.sequences()) == len(expected["sequences"])
+    with pytest.raises(vobench.StoreError) as error:
+        vobench.Store(url.rsplit("/", 1)[0] + "/no_such_database")
+    assert "no_such_database" in str(error.value)
