@@ -38,12 +38,19 @@ double RotationAngle(const Eigen::Matrix3d& rotation) {
 }
 
 double OrthonormalityError(const Eigen::Matrix3d& rotation) {
-  return (rotation.transpose() * rotation - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  // max |R^T R - I|: R^T R is symmetric, so its six distinct entries (the
+  // columns' dot products) hold the maximum. Every pose read from a file or an
+  // array goes through here (a million poses), so not the full 3x3 product.
+  const auto c0 = rotation.col(0), c1 = rotation.col(1), c2 = rotation.col(2);
+  return std::max({std::abs(c0.squaredNorm() - 1.0), std::abs(c1.squaredNorm() - 1.0), std::abs(c2.squaredNorm() - 1.0),
+                   std::abs(c0.dot(c1)), std::abs(c0.dot(c2)), std::abs(c1.dot(c2))});
 }
 
 bool IsRotation(const Eigen::Matrix3d& rotation, double tolerance) {
   if (!rotation.allFinite()) return false;
-  return OrthonormalityError(rotation) <= tolerance && rotation.determinant() > 0.0;
+  // det R as the triple product c0 . (c1 x c2).
+  return OrthonormalityError(rotation) <= tolerance &&
+         rotation.col(0).dot(rotation.col(1).cross(rotation.col(2))) > 0.0;
 }
 
 }  // namespace vo

@@ -1,7 +1,9 @@
 #include "metrics/pose.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <random>
 
 #include <gtest/gtest.h>
 
@@ -38,6 +40,24 @@ TEST(Rigid3d, IsRotationRejectsReflectionAndShear) {
   Eigen::Matrix3d shear = Eigen::Matrix3d::Identity();
   shear(0, 1) = 0.1;
   EXPECT_FALSE(IsRotation(shear, 1e-3));
+}
+
+// The six dot products give max |R^T R - I| and the triple product det R: the
+// same as the full 3x3 product and Eigen's determinant.
+TEST(Rigid3d, OrthonormalityErrorIsTheFullProducts) {
+  std::mt19937 rng(17);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  for (int k = 0; k < 2000; ++k) {
+    const Eigen::Vector3d axis(noise(rng), noise(rng), noise(rng));
+    Eigen::Matrix3d r = Eigen::AngleAxisd(axis.norm(), axis.normalized()).toRotationMatrix();
+    const double size = std::pow(10.0, -1.0 - k % 8);  // perturbations from 1e-1 down to 1e-8
+    for (int i = 0; i < 9; ++i) r(i / 3, i % 3) += size * noise(rng);
+    if (k % 5 == 0) r.col(k % 3) *= -1.0;  // reflections
+    const double full = (r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+    EXPECT_NEAR(OrthonormalityError(r), full, 1e-15 * std::max(1.0, full)) << r;
+    const double tolerance = 3e-8;
+    EXPECT_EQ(IsRotation(r, tolerance), full <= tolerance && r.determinant() > 0.0) << r;
+  }
 }
 
 TEST(Sim3d, InverseUndoesApplication) {
