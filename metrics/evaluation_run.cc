@@ -2,18 +2,24 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <map>
 #include <system_error>
 #include <utility>
 
 #include "metrics/evaluation_json.h"
+#include "util/did_you_mean.h"
 #include "util/input_error.h"
+#include "util/number_format.h"
 #include "vo_bench/version.h"
 
 namespace vo {
 namespace {
 
 namespace fs = std::filesystem;
+
+std::int64_t SecondsToNs(double seconds) { return static_cast<std::int64_t>(std::llround(seconds * 1e9)); }
 
 std::vector<fs::path> TrajectoryFilesIn(const fs::path& dir) {
   std::vector<fs::path> files;
@@ -26,27 +32,172 @@ std::vector<fs::path> TrajectoryFilesIn(const fs::path& dir) {
   return files;
 }
 
-}  // namespace
-
-PairingOptions ToPairingOptions(const EvalInputOptions& o) {
-  PairingOptions pairing;
-  pairing.max_time_difference_ns = static_cast<std::int64_t>(std::llround(o.max_time_diff_s * 1e9));
-  pairing.estimate_time_offset_ns = static_cast<std::int64_t>(std::llround(o.time_offset_s * 1e9));
-  return pairing;
+// The message of an OptionError without its "--option value: " prefix.
+std::string StripOption(const OptionError& e) {
+  const std::string what = e.what();
+  const std::string prefix = e.option() + (e.value().empty() ? "" : " " + e.value()) + ": ";
+  return what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what;
 }
 
-ScoredTrajectory ScoreTrajectories(const std::string& name, Trajectory gt, Trajectory est,
-                                   const PairingOptions& pairing, const Protocol& protocol, Alignment alignment,
-                                   const std::string& gt_name, const std::string& est_name, bool with_series) {
+EvaluationResult EmptyResult(const EvalSettings& settings) {
+  EvaluationResult result;
+  result.protocol = settings.protocol;
+  result.alignment = settings.evaluation.alignment;
+  result.gt_axes = settings.gt_axes;
+  result.est_axes = settings.est_axes;
+  return result;
+}
+
+// A delta no trajectory reaches is a usage error; one that only some
+// sequences reach leaves the others' RPE undefined (null, said in the table).
+void CheckSomeRpe(const EvaluationResult& result) {
+  const std::vector<ScoredTrajectory>& scored = result.sequences;
+  const bool any_rpe = std::any_of(scored.begin(), scored.end(), [](const ScoredTrajectory& s) {
+    return s.evaluation.rpe.translation_m.defined();
+  });
+  if (any_rpe || scored.empty()) return;
+  const RpeOptions& rpe = scored.front().evaluation.rpe.options;
+  double longest_m = 0;
+  std::size_t most_poses = 0;
+  for (const ScoredTrajectory& s : scored) {
+    longest_m = std::max(longest_m, s.evaluation.gt_path_length_m);
+    most_poses = std::max(most_poses, s.evaluation.frames);
+  }
+  char extent[128];
+  std::snprintf(extent, sizeof extent, "the longest GT path is %.1f m over %zu paired poses", longest_m, most_poses);
+  throw OptionError("--rpe-delta", FormatShort(rpe.delta) + " " + ToString(rpe.unit),
+                    "no RPE pair on any trajectory (" + RpeLabel(rpe) + "; " + extent +
+                        "); expected a smaller delta or a looser --rpe-delta-tol");
+}
+
+}  // namespace
+
+std::string RpeLabel(const RpeOptions& o) {
+  return "delta " + FormatShort(o.delta) + " (" + ToString(o.unit) + "), " + ToString(o.pairs) + " pairs from " +
+         (o.pairs_from == RpePairsFrom::kGroundTruth ? "GT" : "the estimate") +
+         (o.pairs == RpePairs::kAll && o.unit != RpeUnit::kFrames ? ", tolerance " + FormatShort(o.tolerance) : "");
+}
+
+EvalSettings MakeEvalSettings(const EvalRequest& o) {
+  EvalSettings s;
+  s.protocol = FindProtocol(o.protocol);
+  if (s.protocol == nullptr) throw OptionError("--protocol", o.protocol, "unknown protocol; " + ExpectedNames(o.protocol, ProtocolNames()));
+  const std::optional<Alignment> alignment = ParseAlignment(o.align);
+  if (!alignment) {
+    throw OptionError("--align", o.align,
+                      "unknown alignment; " + ExpectedNames(o.align, AlignmentNames()) +
+                          " (kitti-odom-eval's 6dof and 7dof are se3 and sim3)");
+  }
+  AlignmentOptions& a = s.evaluation.alignment;
+  a.mode = *alignment;
+  a.frames = o.align_frames.value_or(0);
+  a.origin = o.align_origin;
+  if (o.yaw_axis == "x" || o.yaw_axis == "y" || o.yaw_axis == "z") {
+    a.yaw_axis = o.yaw_axis[0] - 'x';
+  } else {
+    throw OptionError("--yaw-axis", o.yaw_axis, "expected x, y or z (the vertical axis of posyaw)");
+  }
+  if (o.align_frames && *o.align_frames == 0) {
+    throw OptionError("--align-frames", "0", "expected at least 1 pose (leave the option out to align on all)");
+  }
+
+  RpeOptions rpe = s.protocol->rpe;
+  bool rpe_set = false;
+  if (o.rpe_unit) {
+    const std::optional<RpeUnit> unit = ParseRpeUnit(*o.rpe_unit);
+    if (!unit) throw OptionError("--rpe-unit", *o.rpe_unit, "unknown unit; " + ExpectedNames(*o.rpe_unit, {"frames", "m", "deg", "rad"}));
+    rpe.unit = *unit;
+    rpe_set = true;
+  }
+  if (o.rpe_pairs) {
+    const std::optional<RpePairs> pairs = ParseRpePairs(*o.rpe_pairs);
+    if (!pairs) throw OptionError("--rpe-pairs", *o.rpe_pairs, ExpectedNames(*o.rpe_pairs, {"consecutive", "all"}));
+    rpe.pairs = *pairs;
+    rpe_set = true;
+  }
+  if (o.rpe_pairs_from) {
+    const std::optional<RpePairsFrom> from = ParseRpePairsFrom(*o.rpe_pairs_from);
+    if (!from) throw OptionError("--rpe-pairs-from", *o.rpe_pairs_from, ExpectedNames(*o.rpe_pairs_from, {"est", "gt"}));
+    rpe.pairs_from = *from;
+    rpe_set = true;
+  }
+  if (o.rpe_delta) {
+    rpe.delta = *o.rpe_delta;
+    rpe_set = true;
+  }
+  if (o.rpe_delta_tol) {
+    rpe.tolerance = *o.rpe_delta_tol;
+    rpe_set = true;
+  }
+  ValidateRpeOptions(rpe);
+  if (rpe_set) s.evaluation.rpe = rpe;
+
+  PairingOptions& p = s.pairing;
+  if (!std::isfinite(o.max_time_diff) || o.max_time_diff < 0) {
+    throw OptionError("--max-time-diff", FormatShort(o.max_time_diff), "expected a non-negative number of seconds");
+  }
+  if (!std::isfinite(o.time_offset)) {
+    throw OptionError("--time-offset", FormatShort(o.time_offset), "expected a finite number of seconds");
+  }
+  p.max_time_difference_ns = SecondsToNs(o.max_time_diff);
+  p.estimate_time_offset_ns = SecondsToNs(o.time_offset);
+  for (const auto& [option, value] : {std::pair{"--t-start", o.t_start}, std::pair{"--t-end", o.t_end}}) {
+    if (value && !std::isfinite(*value)) throw OptionError(option, FormatShort(*value), "expected a finite number of seconds");
+  }
+  if (o.t_start) p.t_start_ns = SecondsToNs(*o.t_start);
+  if (o.t_end) p.t_end_ns = SecondsToNs(*o.t_end);
+  if (p.t_start_ns && p.t_end_ns && *p.t_start_ns > *p.t_end_ns) {
+    throw OptionError("--t-start/--t-end",
+                      FormatNanosecondsAsSeconds(*p.t_start_ns) + "/" + FormatNanosecondsAsSeconds(*p.t_end_ns),
+                      "the range is empty; expected --t-start <= --t-end");
+  }
+  p.interpolate_gt = o.interpolate_gt;
+  if (o.max_interpolation_gap) {
+    const double gap = *o.max_interpolation_gap;
+    if (!o.interpolate_gt) throw OptionError("--max-interpolation-gap", FormatShort(gap), "applies only with --interpolate-gt");
+    if (!(gap > 0) || !std::isfinite(gap)) {
+      throw OptionError("--max-interpolation-gap", FormatShort(gap), "expected a positive number of seconds");
+    }
+    p.max_interpolation_gap_ns = SecondsToNs(gap);
+  }
+
+  const DuplicateStamps duplicates = o.strict_stamps ? DuplicateStamps::kError : DuplicateStamps::kKeepFirst;
+  s.gt_read = {TrajectoryFormatOption(o.gt_format, "--gt-format"), duplicates};
+  s.est_read = {TrajectoryFormatOption(o.est_format, "--est-format"), duplicates};
+  const std::vector<std::string> axes_names = {"rdf", "ned", "flu", "enu"};
+  const std::optional<Axes> gt_axes = ParseAxes(o.gt_axes), est_axes = ParseAxes(o.est_axes);
+  if (!gt_axes) throw OptionError("--gt-axes", o.gt_axes, "unknown axes; " + ExpectedNames(o.gt_axes, axes_names));
+  if (!est_axes) throw OptionError("--est-axes", o.est_axes, "unknown axes; " + ExpectedNames(o.est_axes, axes_names));
+  s.gt_axes = *gt_axes;
+  s.est_axes = *est_axes;
+  s.gt_times = o.gt_times;
+  s.allow_missing = o.allow_missing;
+  return s;
+}
+
+ScoredTrajectory ScoreTrajectories(const std::string& name, Trajectory gt, Trajectory est, const EvalSettings& settings,
+                                   const std::string& gt_name, const std::string& est_name,
+                                   const ScoreOutputs& outputs) {
+  if (settings.gt_axes != Axes::kRdf) gt = ChangeAxes(gt, settings.gt_axes, Axes::kRdf);
+  if (settings.est_axes != Axes::kRdf) est = ChangeAxes(est, settings.est_axes, Axes::kRdf);
   ScoredTrajectory scored;
   scored.name = name;
   scored.gt_path = gt_name;
   scored.est_path = est_name;
-  scored.pairing = PairTrajectories(std::move(gt), std::move(est), pairing, gt_name, est_name);
-  if (with_series) scored.series.emplace();
+  scored.pairing = PairTrajectories(std::move(gt), std::move(est), settings.pairing, gt_name, est_name);
+  scored.matched = scored.pairing.matched();
+  scored.axes_warning = AxesMismatchWarning(scored.pairing.gt, scored.pairing.est, settings.est_axes);
+  if (outputs.paired_trajectories) {
+    scored.paired_gt = scored.pairing.gt;
+    scored.paired_est = scored.pairing.est;
+  }
+  if (outputs.series) scored.series.emplace();
   try {
-    scored.evaluation = EvaluateSequence(scored.pairing.gt, scored.pairing.est, protocol, alignment, name,
+    scored.evaluation = EvaluateSequence(std::move(scored.pairing.gt), std::move(scored.pairing.est),
+                                         *settings.protocol, settings.evaluation, name,
                                          scored.series ? &*scored.series : nullptr);
+  } catch (const OptionError& e) {
+    throw OptionError(e.option(), e.value(), est_name + ": " + StripOption(e));
   } catch (const InputError& e) {
     throw InputError(est_name + ": " + e.what());
   }
@@ -54,46 +205,40 @@ ScoredTrajectory ScoreTrajectories(const std::string& name, Trajectory gt, Traje
 }
 
 ScoredTrajectory ScoreTrajectoryFiles(const std::string& name, const fs::path& gt_path, const fs::path& est_path,
-                                      const EvalInputOptions& o, const Protocol& protocol, Alignment alignment,
-                                      bool with_series) {
-  TrajectoryReadOptions read;
-  read.duplicate_stamps = o.strict_stamps ? DuplicateStamps::kError : DuplicateStamps::kKeepFirst;
-  read.format = o.gt_format;
+                                      const EvalSettings& settings, const ScoreOutputs& outputs) {
   TrajectoryReadInfo gt_info, est_info;
-  Trajectory gt = ReadTrajectory(gt_path, read, &gt_info);
-  if (!o.gt_times.empty()) {
-    gt.t_ns = ReadKittiTimes(o.gt_times);
+  Trajectory gt = ReadTrajectory(gt_path, settings.gt_read, &gt_info);
+  if (!settings.gt_times.empty()) {
+    gt.t_ns = ReadKittiTimes(settings.gt_times);
     if (gt.t_ns.size() != gt.size()) {
-      throw InputError(o.gt_times + ": " + std::to_string(gt.t_ns.size()) + " stamps; expected one per pose of " +
+      throw InputError(settings.gt_times + ": " + std::to_string(gt.t_ns.size()) + " stamps; expected one per pose of " +
                        gt_path.string() + " (" + std::to_string(gt.size()) + ")");
     }
   }
-  read.format = o.est_format;
-  Trajectory est = ReadTrajectory(est_path, read, &est_info);
-  ScoredTrajectory scored = ScoreTrajectories(name, std::move(gt), std::move(est), ToPairingOptions(o), protocol, alignment,
-                                              gt_path.string(), est_path.string(), with_series);
-  scored.gt_dropped_lines = gt_info.dropped_duplicate_lines;
-  scored.est_dropped_lines = est_info.dropped_duplicate_lines;
+  Trajectory est = ReadTrajectory(est_path, settings.est_read, &est_info);
+  ScoredTrajectory scored =
+      ScoreTrajectories(name, std::move(gt), std::move(est), settings, gt_path.string(), est_path.string(), outputs);
+  scored.gt_dropped_lines = std::move(gt_info.dropped_duplicate_lines);
+  scored.est_dropped_lines = std::move(est_info.dropped_duplicate_lines);
   return scored;
 }
 
-EvaluationRun EvaluatePaths(const std::vector<std::string>& paths, const EvalInputOptions& o, const Protocol& protocol,
-                            Alignment alignment, bool with_series) {
+EvaluationResult EvaluatePaths(const std::vector<std::string>& paths, const EvalSettings& settings,
+                               const ScoreOutputs& outputs) {
   if (paths.size() < 2) throw InputError("expected GT and at least one estimate (files), or GT_DIR EST_DIR");
   for (const std::string& p : paths) {
     std::error_code ec;
     if (!fs::exists(p, ec)) throw InputError(p + ": no such file or directory");
   }
-  EvaluationRun run;
-  run.protocol = &protocol;
-  run.alignment = alignment;
-  const bool directory_form = fs::is_directory(paths[0]);
-  if (!directory_form) {
+  EvaluationResult result = EmptyResult(settings);
+  result.directory_form = fs::is_directory(paths[0]);
+  if (!result.directory_form) {
     for (std::size_t i = 1; i < paths.size(); ++i) {
-      run.sequences.push_back(ScoreTrajectoryFiles(fs::path(paths[i]).stem().string(), paths[0], paths[i], o,
-                                                   protocol, alignment, with_series));
+      result.sequences.push_back(
+          ScoreTrajectoryFiles(fs::path(paths[i]).stem().string(), paths[0], paths[i], settings, outputs));
     }
-    return run;
+    CheckSomeRpe(result);
+    return result;
   }
   if (paths.size() != 2 || !fs::is_directory(paths[1])) {
     throw InputError(paths[0] + ": is a directory; expected exactly GT_DIR EST_DIR");
@@ -112,23 +257,34 @@ EvaluationRun EvaluatePaths(const std::vector<std::string>& paths, const EvalInp
   for (const auto& [name, gt_path] : gts) {
     const auto est = estimates.find(name);
     if (est == estimates.end()) {
-      run.missing.push_back(name);
+      result.missing.push_back(name);
       continue;
     }
-    run.sequences.push_back(ScoreTrajectoryFiles(name, gt_path, est->second, o, protocol, alignment, with_series));
+    result.sequences.push_back(ScoreTrajectoryFiles(name, gt_path, est->second, settings, outputs));
   }
-  if (!run.missing.empty() && !o.allow_missing) {
+  if (!result.missing.empty() && !settings.allow_missing) {
     std::string list;
-    for (const std::string& m : run.missing) list += (list.empty() ? "" : ", ") + m;
+    for (const std::string& m : result.missing) list += (list.empty() ? "" : ", ") + m;
     throw InputError(paths[1] + ": no estimate for sequence(s) " + list +
                      "; a dataset score needs every sequence (or pass --allow-missing)");
   }
-  if (run.sequences.empty()) throw InputError(paths[1] + ": no estimate matches a GT sequence");
+  if (result.sequences.empty()) throw InputError(paths[1] + ": no estimate matches a GT sequence");
+  CheckSomeRpe(result);
   std::vector<SequenceEvaluation> evaluations;
-  evaluations.reserve(run.sequences.size());
-  for (const ScoredTrajectory& s : run.sequences) evaluations.push_back(s.evaluation);
-  run.aggregate = AggregateDataset(evaluations, protocol);
-  return run;
+  evaluations.reserve(result.sequences.size());
+  for (const ScoredTrajectory& s : result.sequences) evaluations.push_back(s.evaluation);
+  result.aggregate = AggregateDataset(evaluations, *settings.protocol);
+  return result;
+}
+
+EvaluationResult EvaluateTrajectories(const std::string& name, Trajectory gt, Trajectory est,
+                                      const EvalSettings& settings, const std::string& gt_name,
+                                      const std::string& est_name, const ScoreOutputs& outputs) {
+  EvaluationResult result = EmptyResult(settings);
+  result.sequences.push_back(
+      ScoreTrajectories(name, std::move(gt), std::move(est), settings, gt_name, est_name, outputs));
+  CheckSomeRpe(result);
+  return result;
 }
 
 nlohmann::json PairingJson(const ScoredTrajectory& s) {
@@ -137,29 +293,40 @@ nlohmann::json PairingJson(const ScoredTrajectory& s) {
           {"method", ToString(s.pairing.method)},
           {"gt_poses", s.pairing.gt_poses},
           {"estimate_poses", s.pairing.est_poses},
-          {"matched", s.pairing.matched()},
+          {"matched", s.matched},
           {"largest_gap_s", s.pairing.method == PairingMethod::kTimestamps
                                 ? nlohmann::json(static_cast<double>(s.pairing.largest_gap_ns) * 1e-9)
                                 : nlohmann::json(nullptr)},
+          {"largest_interpolation_gap_s",
+           s.pairing.method == PairingMethod::kInterpolated
+               ? nlohmann::json(static_cast<double>(s.pairing.largest_interpolation_gap_ns) * 1e-9)
+               : nlohmann::json(nullptr)},
+          {"max_interpolation_gap_s", s.pairing.method == PairingMethod::kInterpolated
+                                          ? nlohmann::json(static_cast<double>(s.pairing.max_interpolation_gap_ns) * 1e-9)
+                                          : nlohmann::json(nullptr)},
+          {"not_interpolated", s.pairing.not_interpolated},
+          {"cropped", s.pairing.cropped},
           {"gt_dropped_duplicate_stamp_lines", s.gt_dropped_lines},
           {"estimate_dropped_duplicate_stamp_lines", s.est_dropped_lines}};
 }
 
-nlohmann::json ToJson(const EvaluationRun& run, bool with_segments) {
+nlohmann::json ToJson(const EvaluationResult& result, bool with_segments) {
   nlohmann::json j = {{"tool", "vo-bench"},
                       {"version", kToolVersion},
-                      {"protocol", ToJson(*run.protocol)},
-                      {"alignment", ToString(run.alignment)},
-                      {"privileged", IsPrivileged(run.alignment)}};
+                      {"protocol", ToJson(*result.protocol)},
+                      {"alignment", ToString(result.alignment.mode)},
+                      {"privileged", IsPrivileged(result.alignment)}};
   nlohmann::json sequences = nlohmann::json::array();
-  for (const ScoredTrajectory& s : run.sequences) {
+  for (const ScoredTrajectory& s : result.sequences) {
     nlohmann::json row = ToJson(s.evaluation, with_segments);
     row["pairing"] = PairingJson(s);
+    row["axes"] = {{"gt", ToString(result.gt_axes)}, {"estimate", ToString(result.est_axes)}};
+    row["warnings"] = s.axes_warning.empty() ? nlohmann::json::array() : nlohmann::json::array({s.axes_warning});
     sequences.push_back(std::move(row));
   }
   j["sequences"] = std::move(sequences);
-  j["aggregate"] = run.aggregate ? ToJson(*run.aggregate) : nlohmann::json(nullptr);
-  j["missing"] = run.missing;
+  j["aggregate"] = result.aggregate ? ToJson(*result.aggregate) : nlohmann::json(nullptr);
+  j["missing"] = result.missing;
   return j;
 }
 

@@ -11,6 +11,7 @@
 #include <memory>
 #include <utility>
 
+#include "util/did_you_mean.h"
 #include "util/input_error.h"
 
 namespace vo {
@@ -497,6 +498,12 @@ std::optional<TrajectoryFormat> ParseTrajectoryFormat(std::string_view name) {
     if (lower == ToString(f)) return f;
   }
   return std::nullopt;
+}
+
+TrajectoryFormat TrajectoryFormatOption(const std::string& name, const std::string& option) {
+  const std::optional<TrajectoryFormat> format = ParseTrajectoryFormat(name);
+  if (!format) throw OptionError(option, name, "unknown format; " + ExpectedNames(name, {"auto", "kitti", "tum", "euroc"}));
+  return *format;
 }
 
 std::optional<std::int64_t> ParseSecondsToNanoseconds(std::string_view text) {

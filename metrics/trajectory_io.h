@@ -23,6 +23,9 @@ enum class TrajectoryFormat { kAuto, kKitti, kTum, kEuroc };
 std::string ToString(TrajectoryFormat format);  // "auto", "kitti", "tum", "euroc"
 // Case-insensitive inverse of ToString; std::nullopt for any other name.
 std::optional<TrajectoryFormat> ParseTrajectoryFormat(std::string_view name);
+// ParseTrajectoryFormat of a value the user gave for `option`: OptionError
+// "OPTION NAME: unknown format; expected auto, kitti, tum or euroc; did you mean ...".
+TrajectoryFormat TrajectoryFormatOption(const std::string& name, const std::string& option);
 
 // What to do with a TUM/EuRoC line whose stamp equals the previous pose's. Published files have a
 // few: TUM fr2_desk ground truth repeats 1311868229.5760 (line 10863), evo's EuRoC V102 estimate

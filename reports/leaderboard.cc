@@ -1,8 +1,10 @@
 #include "reports/leaderboard.h"
 
 #include <algorithm>
+#include <cmath>
 #include <set>
 
+#include "util/did_you_mean.h"
 #include "util/input_error.h"
 
 namespace vo::reports {
@@ -48,11 +50,16 @@ const LeaderboardRow* Leaderboard::Find(const std::string& method, const std::st
   return nullptr;
 }
 
+double PrintedValue(double value) {
+  const double scale = std::pow(10.0, kTableDecimals);
+  return std::round(value * scale) / scale;
+}
+
 bool Leaderboard::IsBest(const LeaderboardRow& row, const std::string& metric) const {
   if (row.privileged) return false;
   const std::optional<double> v = MetricOf(row, metric);
   const std::optional<double> best = Best(row.dataset, metric);
-  return v && best && *v == *best;
+  return v && best && PrintedValue(*v) == *best;
 }
 
 std::optional<double> Leaderboard::Best(const std::string& dataset, const std::string& metric) const {
@@ -60,7 +67,7 @@ std::optional<double> Leaderboard::Best(const std::string& dataset, const std::s
   for (const LeaderboardRow& r : rows) {
     if (r.dataset != dataset || r.privileged) continue;
     const std::optional<double> v = MetricOf(r, metric);
-    if (v && (!best || *v < *best)) best = v;
+    if (v && (!best || PrintedValue(*v) < *best)) best = PrintedValue(*v);
   }
   return best;
 }
@@ -72,6 +79,14 @@ const std::vector<std::string>& MetricNames() {
     return out;
   }();
   return names;
+}
+
+std::string MetricOption(const std::string& typed) {
+  const std::vector<std::string>& metrics = MetricNames();
+  const auto named = std::find_if(metrics.begin(), metrics.end(),
+                                  [&](const std::string& m) { return CanonicalName(m) == CanonicalName(typed); });
+  if (named == metrics.end()) throw OptionError("--metric", typed, ExpectedNames(typed, metrics));
+  return *named;
 }
 
 bool IsMetricName(const std::string& metric) {
@@ -210,6 +225,8 @@ Leaderboard BuildLeaderboard(ResultsStore& store, const LeaderboardOptions& opti
           }
           SequenceRow seq;
           seq.run_id = run->id;
+          seq.segment_count_known = run->method_kind != "imported" ||
+                                    (s.metadata.is_object() && s.metadata.value("segments_known", false));
           if (const auto it = segments.find(s.sequence_id); it != segments.end()) {
             seq.segments = std::move(it->second);
             seq.segments_stored = true;

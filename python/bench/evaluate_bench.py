@@ -71,7 +71,7 @@ def main():
     sequence = result["sequences"][0]
     print("%d poses: %d segments, t_err %.4f %%, ATE %.4f m, %d RPE pairs" % (
         args.poses, sequence["segments"], sequence["t_err"], sequence["ate"],
-        len(result.arrays[0].rpe_frames)))
+        len(result.arrays[0].rpe)))
 
     rows = []
     if args.cpp_bench:

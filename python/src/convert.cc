@@ -8,6 +8,7 @@
 #include "benchmark/results_store.h"
 #include "metrics/protocol.h"
 #include "metrics/trajectory_io.h"
+#include "util/did_you_mean.h"
 #include "util/input_error.h"
 
 namespace vo::python {
@@ -16,19 +17,33 @@ namespace {
 // Created by RegisterErrors and never freed: the module lives as long as the
 // interpreter, and the translator may run until then.
 PyObject* g_input_error = nullptr;
+PyObject* g_option_error = nullptr;
 PyObject* g_store_error = nullptr;
-
-void SetError(PyObject* type, const InputError& error) {
-  py::object instance = py::reinterpret_borrow<py::object>(type)(error.what());
-  instance.attr("file") = error.file().empty() ? py::none() : py::object(py::str(error.file()));
-  instance.attr("line") = error.line() == 0 ? py::none() : py::object(py::int_(error.line()));
-  PyErr_SetObject(type, instance.ptr());
-}
 
 py::str Utf8(const std::string& text) {
   PyObject* s = PyUnicode_DecodeUTF8(text.data(), static_cast<Py_ssize_t>(text.size()), "replace");
   if (s == nullptr) throw py::error_already_set();
   return py::reinterpret_steal<py::str>(s);
+}
+
+py::object MakeError(PyObject* type, const InputError& error) {
+  py::object instance = py::reinterpret_borrow<py::object>(type)(Utf8(error.what()));
+  instance.attr("file") = error.file().empty() ? py::none() : py::object(Utf8(error.file()));
+  instance.attr("line") = error.line() == 0 ? py::none() : py::object(py::int_(error.line()));
+  return instance;
+}
+
+// "--rpe-unit" is rpe_unit, "--t-start/--t-end" t_start/t_end: vobench's
+// keywords are the options' names, but for the selection of Dataset.sequences.
+std::string Keyword(const std::string& option) {
+  if (option == "--sequence") return "ids";
+  if (option == "--tag") return "tags";
+  std::string keyword;
+  for (std::size_t i = 0; i < option.size(); ++i) {
+    if (option[i] == '-' && (i == 0 || option[i - 1] == '-' || option[i - 1] == '/')) continue;
+    keyword += option[i] == '-' ? '_' : option[i];
+  }
+  return keyword;
 }
 
 // The dtype kinds that hold real numbers: float, signed and unsigned int.
@@ -65,46 +80,25 @@ std::string ShapeText(const py::array& array) {
   return text + (array.ndim() == 1 ? ",)" : ")");
 }
 
-std::string OrList(const std::vector<std::string>& names) {
-  std::string text;
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    text += i == 0 ? "" : (i + 1 == names.size() ? " or " : ", ");
-    text += names[i];
-  }
-  return text;
-}
-
 }  // namespace
 
-// Every alignment mode, in the order `vo-bench eval --help` lists them.
-const std::vector<Alignment>& AllAlignments() {
-  static const std::vector<Alignment> all = {Alignment::kNone, Alignment::kScale, Alignment::kPerFrameScale,
-                                             Alignment::kSe3, Alignment::kSim3};
-  return all;
+std::string NameArg(const py::handle& value, const char* keyword) {
+  if (py::isinstance<py::str>(value)) return value.cast<std::string>();
+  if (py::isinstance<Protocol>(value)) return value.cast<const Protocol&>().Id();
+  // The vobench enums print as their command-line names.
+  if (py::hasattr(value, "__members__") || py::hasattr(py::type::of(value), "__members__")) {
+    return py::str(value).cast<std::string>();
+  }
+  throw py::type_error(std::string(keyword) + ": expected a name (str) or a vobench enum, found " +
+                       py::str(py::type::of(value)).cast<std::string>());
 }
 
 const Protocol& ProtocolArg(const py::handle& value) {
   if (py::isinstance<Protocol>(value)) return value.cast<const Protocol&>();
-  const std::string name = py::str(value).cast<std::string>();
+  const std::string name = NameArg(value, "protocol");
   const Protocol* protocol = FindProtocol(name);
-  if (protocol == nullptr) {
-    std::vector<std::string> names;
-    for (const Protocol* p : Protocols()) names.push_back(p->name);
-    ThrowInputError("protocol: '" + name + "'; expected " + OrList(names));
-  }
+  if (protocol == nullptr) throw OptionError("--protocol", name, "unknown protocol; " + ExpectedNames(name, ProtocolNames()));
   return *protocol;
-}
-
-Alignment AlignmentArg(const py::handle& value) {
-  if (py::isinstance<Alignment>(value)) return value.cast<Alignment>();
-  const std::string name = py::str(value).cast<std::string>();
-  const std::optional<Alignment> alignment = ParseAlignment(name);
-  if (!alignment) {
-    std::vector<std::string> names;
-    for (Alignment a : AllAlignments()) names.push_back(ToString(a));
-    ThrowInputError("align: '" + name + "'; expected " + OrList(names));
-  }
-  return *alignment;
 }
 
 py::object ToPython(const nlohmann::json& j) {
@@ -150,19 +144,34 @@ void RegisterErrors(py::module_& m) {
       "Input vo-bench cannot use: the message is the command line's, \"FILE:LINE: found ...; expected ...\". "
       "Attributes file and line (None when not tied to one).",
       PyExc_ValueError, nullptr);
+  g_option_error = PyErr_NewExceptionWithDoc(
+      "vobench.OptionError",
+      "An argument value vo-bench cannot use (an unknown name, an impossible number): the message is the command "
+      "line's, \"--OPTION VALUE: ...\". Attributes option and value as the command line names them, and keyword, "
+      "the vobench argument (\"--rpe-unit\" is rpe_unit).",
+      g_input_error, nullptr);
   g_store_error = PyErr_NewExceptionWithDoc(
       "vobench.StoreError", "The results store cannot do what was asked (open, migrate, read).", g_input_error,
       nullptr);
-  if (g_input_error == nullptr || g_store_error == nullptr) throw py::error_already_set();
+  if (g_input_error == nullptr || g_option_error == nullptr || g_store_error == nullptr) {
+    throw py::error_already_set();
+  }
   m.add_object("InputError", py::handle(g_input_error));
+  m.add_object("OptionError", py::handle(g_option_error));
   m.add_object("StoreError", py::handle(g_store_error));
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
     } catch (const StoreError& e) {
-      SetError(g_store_error, e);
+      PyErr_SetObject(g_store_error, MakeError(g_store_error, e).ptr());
+    } catch (const OptionError& e) {
+      py::object instance = MakeError(g_option_error, e);
+      instance.attr("option") = e.option();
+      instance.attr("value") = e.value();
+      instance.attr("keyword") = Keyword(e.option());
+      PyErr_SetObject(g_option_error, instance.ptr());
     } catch (const InputError& e) {
-      SetError(g_input_error, e);
+      PyErr_SetObject(g_input_error, MakeError(g_input_error, e).ptr());
     }
   });
 }

@@ -27,21 +27,24 @@ namespace py = pybind11;
 // dump() prints it; invalid UTF-8 is replaced, as the report writer does.
 py::object ToPython(const nlohmann::json& j);
 
-// vobench.InputError (a ValueError) and vobench.StoreError (an InputError),
-// created once by RegisterErrors; the translator turns vo::InputError and
-// vo::StoreError into them with the same message and the attributes `file`
-// and `line` (None when the error names no file or line).
+// vobench.InputError (a ValueError), vobench.OptionError and
+// vobench.StoreError (both InputErrors), created once by RegisterErrors; the
+// translator turns vo::InputError, vo::OptionError and vo::StoreError into
+// them with the same message and the attributes `file` and `line` (None when
+// the error names no file or line); an OptionError also carries `option`
+// and `value` as the command line names them ("--rpe-unit", "km") and
+// `keyword`, the vobench argument for that option ("rpe_unit").
 void RegisterErrors(py::module_& m);
 // Raises vobench.InputError with `message` (for checks made in the bindings).
 [[noreturn]] void ThrowInputError(const std::string& message);
 
-// Every alignment mode, in the order `vo-bench eval --help` lists them.
-const std::vector<Alignment>& AllAlignments();
-// A vobench.Protocol or a protocol name; vobench.InputError "protocol: 'X'; expected zerovo or
-// kitti" (the command line's words, naming the keyword) for an unknown name.
+// The name a keyword argument gives: a str as it is, a vobench.Protocol as
+// its id, a vobench enum (Alignment, RpeUnit, ...) as its command-line name.
+// TypeError naming `keyword` for anything else.
+std::string NameArg(const py::handle& value, const char* keyword);
+// A vobench.Protocol or a protocol name; OptionError "--protocol X: unknown
+// protocol; expected zerovo, kitti or evo; did you mean ..." otherwise.
 const Protocol& ProtocolArg(const py::handle& value);
-// A vobench.Alignment or an alignment name, likewise ("align: ...").
-Alignment AlignmentArg(const py::handle& value);
 
 // A NumPy array over the contents of `values`, which it takes over: no copy.
 // `shape`/`strides` describe the elements (strides in bytes); the default is

@@ -358,15 +358,10 @@ void RegisterDatasets(py::module_& m) {
             selection.splits = StringList(split, "split");
             selection.ids = StringList(ids, "ids");
             selection.tags = TagList(tags);
-            for (const std::string& id : selection.ids) {
-              const bool known = std::any_of(d.sequences.begin(), d.sequences.end(),
-                                             [&](const SequenceInfo& s) { return s.id == id; });
-              if (!known) {
-                ThrowInputError("ids: '" + id + "': no such sequence in " + d.loader->root().string() + " (" +
-                                d.loader->name() + ")");
-              }
-            }
-            return SelectSequences(d.sequences, selection);
+            if (selection.splits.empty() && selection.ids.empty() && selection.tags.empty()) return d.sequences;
+            // A selection that names what the dataset lacks, or selects nothing, fails as on the command line.
+            return SelectRequiredSequences(d.sequences, selection,
+                                           d.loader->root().string() + " (" + d.loader->name() + ")");
           },
           py::arg("split") = py::none(), py::arg("ids") = py::none(), py::arg("tags") = py::none(),
           "The listed sequences, selected as `--split`, `--sequence` and `--tag` select them: split and ids a "
@@ -388,7 +383,7 @@ void RegisterDatasets(py::module_& m) {
   m.def(
       "_open_dataset",
       [](const std::string& path_or_name, const std::string& kind, const LoaderOptions& options) {
-        const DatasetLocation location = LocateDataset(path_or_name);
+        const DatasetLocation location = LocateDataset(path_or_name, "path_or_name");
         if (location.root.empty()) {
           ThrowInputError(path_or_name + ": set " + location.variable +
                           " to the dataset's folder, or pass the folder itself");

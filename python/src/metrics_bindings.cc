@@ -3,6 +3,7 @@
 // (metrics/evaluation_run.h), so that the numbers and JSON keys are the
 // command line's by construction.
 
+#include <algorithm>
 #include <cctype>
 #include <cstddef>
 #include <limits>
@@ -13,6 +14,7 @@
 #include <pybind11/stl/filesystem.h>
 
 #include "metrics/alignment.h"
+#include "metrics/axes.h"
 #include "metrics/evaluation_json.h"
 #include "metrics/evaluation_run.h"
 #include "metrics/protocol.h"
@@ -20,15 +22,11 @@
 #include "metrics/trajectory_io.h"
 #include "python/src/bindings.h"
 #include "python/src/convert.h"
+#include "util/did_you_mean.h"
+#include "util/input_error.h"
 
 namespace vo::python {
 namespace {
-
-TrajectoryFormat FormatArg(const std::string& name, const char* option) {
-  const std::optional<TrajectoryFormat> format = ParseTrajectoryFormat(name);
-  if (!format) ThrowInputError(std::string(option) + ": '" + name + "'; expected auto, kitti, tum or euroc");
-  return *format;
-}
 
 py::array ReadOnlyIntegers(const std::vector<std::int64_t>& values, py::handle owner) {
   py::array view(py::dtype::of<std::int64_t>(), {static_cast<py::ssize_t>(values.size())},
@@ -71,6 +69,10 @@ struct LengthRow {
 struct RpeRow {
   std::int64_t first;
   std::int64_t last;
+  double translation_m;
+  double rotation_deg;
+};
+struct ApeRow {
   double translation_m;
   double rotation_deg;
 };
@@ -128,21 +130,29 @@ py::array RpeArray(const RpeSeries& series) {
   return TakeVector(std::move(rows), dtype);
 }
 
+py::array ApeArray(const ApeSeries& series) {
+  static const py::dtype& dtype = RecordDtype({"translation_m", "rotation_deg"}, {"<f8", "<f8"},
+                                             {offsetof(ApeRow, translation_m), offsetof(ApeRow, rotation_deg)},
+                                             sizeof(ApeRow));
+  std::vector<ApeRow> rows(series.translation_m.size());
+  for (std::size_t i = 0; i < rows.size(); ++i) rows[i] = {series.translation_m[i], series.rotation_deg[i]};
+  return TakeVector(std::move(rows), dtype);
+}
+
 // The evaluate() result: the `vo-bench eval --format json` document and, per
-// sequence, its arrays. Segment errors and series are moved out of `run`.
-py::tuple EvaluationResult(EvaluationRun&& run, bool with_segments) {
-  py::object document = ToPython(ToJson(run, with_segments));
+// sequence, its arrays. Segment errors and series are moved out of `result`.
+py::tuple ToPythonResult(EvaluationResult&& result, bool with_segments) {
+  py::object document = ToPython(ToJson(result, with_segments));
   py::list arrays;
-  for (ScoredTrajectory& s : run.sequences) {
+  for (ScoredTrajectory& s : result.sequences) {
     py::dict a;
     a["name"] = s.name;
     a["per_length"] = PerLengthArray(s.evaluation.per_length);
     a["segment_errors"] = SegmentArray(std::move(s.evaluation.segment_errors));
     if (s.series) {
       ErrorSeries& series = *s.series;
-      a["ape_m"] = TakeVector(std::move(series.ape_m));
-      a["rpe_frames"] = RpeArray(series.rpe_frames);
-      a["rpe_distance"] = RpeArray(series.rpe_distance);
+      a["ape"] = ApeArray(series.ape);
+      a["rpe"] = RpeArray(series.rpe);
       a["gt"] = py::cast(std::move(series.gt));
       a["estimate"] = py::cast(std::move(series.estimate));
     }
@@ -151,17 +161,114 @@ py::tuple EvaluationResult(EvaluationRun&& run, bool with_segments) {
   return py::make_tuple(document, arrays);
 }
 
-EvalInputOptions InputOptions(const std::string& gt_format, const std::string& est_format, const py::object& gt_times,
-                              double max_time_diff, double time_offset, bool strict_stamps, bool allow_missing) {
-  EvalInputOptions o;
-  o.gt_format = FormatArg(gt_format, "gt_format");
-  o.est_format = FormatArg(est_format, "est_format");
-  if (!gt_times.is_none()) o.gt_times = py::str(gt_times).cast<std::string>();
-  o.max_time_diff_s = max_time_diff;
-  o.time_offset_s = time_offset;
-  o.strict_stamps = strict_stamps;
-  o.allow_missing = allow_missing;
-  return o;
+// The keywords of vobench.evaluate that are `vo-bench eval` options, in
+// EvalRequest's order; _results.py passes them as one dict.
+const std::vector<std::string>& EvalOptionNames() {
+  static const std::vector<std::string> names = {
+      "protocol",      "align",          "align_frames",   "align_origin", "yaw_axis",   "rpe_delta",
+      "rpe_unit",      "rpe_pairs",      "rpe_pairs_from", "rpe_delta_tol", "t_start",   "t_end",
+      "interpolate_gt", "max_interpolation_gap", "max_time_diff", "time_offset", "gt_format", "est_format",
+      "gt_axes",       "est_axes",       "gt_times",       "strict_stamps", "allow_missing"};
+  return names;
+}
+
+double NumberArg(const py::handle& value, const char* keyword) {
+  // bool is an int in Python; True is not a number of seconds.
+  if (py::isinstance<py::bool_>(value) || !(py::isinstance<py::int_>(value) || py::isinstance<py::float_>(value) ||
+                                            py::hasattr(value, "__float__"))) {
+    throw py::type_error(std::string(keyword) + ": expected a number, found " +
+                         py::str(py::type::of(value)).cast<std::string>());
+  }
+  return py::float_(value).cast<double>();
+}
+
+bool BoolArg(const py::handle& value, const char* keyword) {
+  if (!py::isinstance<py::bool_>(value) && !py::hasattr(py::type::of(value), "__bool__")) {
+    throw py::type_error(std::string(keyword) + ": expected True or False, found " +
+                         py::str(py::type::of(value)).cast<std::string>());
+  }
+  return py::bool_(value).cast<bool>();
+}
+
+// The dict of EvalOptionNames() to an EvalRequest; None leaves a field unset.
+EvalRequest RequestArg(const py::dict& options) {
+  for (const auto& [key, value] : options) {
+    const std::string name = py::str(key).cast<std::string>();
+    const std::vector<std::string>& known = EvalOptionNames();
+    if (std::find(known.begin(), known.end(), name) == known.end()) {
+      throw py::type_error("evaluate: unexpected option '" + name + "'; " + ExpectedNames(name, known));
+    }
+  }
+  EvalRequest r;
+  const auto given = [&](const char* key) -> py::object {
+    if (!options.contains(key)) return py::none();
+    return options[key];
+  };
+  const auto name = [&](const char* key, std::string& field) {
+    if (py::object v = given(key); !v.is_none()) field = NameArg(v, key);
+  };
+  const auto optional_name = [&](const char* key, std::optional<std::string>& field) {
+    if (py::object v = given(key); !v.is_none()) field = NameArg(v, key);
+  };
+  const auto number = [&](const char* key, double& field) {
+    if (py::object v = given(key); !v.is_none()) field = NumberArg(v, key);
+  };
+  const auto optional_number = [&](const char* key, std::optional<double>& field) {
+    if (py::object v = given(key); !v.is_none()) field = NumberArg(v, key);
+  };
+  const auto flag = [&](const char* key, bool& field) {
+    if (py::object v = given(key); !v.is_none()) field = BoolArg(v, key);
+  };
+  name("protocol", r.protocol);
+  name("align", r.align);
+  if (py::object v = given("align_frames"); !v.is_none()) {
+    if (py::isinstance<py::bool_>(v) || !py::hasattr(v, "__index__")) {
+      throw py::type_error("align_frames: expected a number of poses (int), found " +
+                           py::str(py::type::of(v)).cast<std::string>());
+    }
+    const long long frames = py::int_(v).cast<long long>();
+    if (frames < 0) throw OptionError("--align-frames", std::to_string(frames), "expected at least 1 pose");
+    r.align_frames = static_cast<std::size_t>(frames);
+  }
+  flag("align_origin", r.align_origin);
+  name("yaw_axis", r.yaw_axis);
+  optional_number("rpe_delta", r.rpe_delta);
+  optional_name("rpe_unit", r.rpe_unit);
+  optional_name("rpe_pairs", r.rpe_pairs);
+  optional_name("rpe_pairs_from", r.rpe_pairs_from);
+  optional_number("rpe_delta_tol", r.rpe_delta_tol);
+  optional_number("t_start", r.t_start);
+  optional_number("t_end", r.t_end);
+  flag("interpolate_gt", r.interpolate_gt);
+  optional_number("max_interpolation_gap", r.max_interpolation_gap);
+  number("max_time_diff", r.max_time_diff);
+  number("time_offset", r.time_offset);
+  name("gt_format", r.gt_format);
+  name("est_format", r.est_format);
+  name("gt_axes", r.gt_axes);
+  name("est_axes", r.est_axes);
+  name("gt_times", r.gt_times);
+  flag("strict_stamps", r.strict_stamps);
+  flag("allow_missing", r.allow_missing);
+  return r;
+}
+
+// The --align parse and message of `vo-bench eval`.
+Alignment AlignmentArg(const py::handle& value) {
+  EvalRequest request;
+  request.align = NameArg(value, "align");
+  return MakeEvalSettings(request).evaluation.alignment.mode;
+}
+
+// A vobench enum over `values`, each under its Python member name, with the
+// command-line name as `id` and str().
+template <typename Enum>
+void NamedEnum(py::module_& m, const char* name, const char* doc,
+               const std::vector<std::pair<const char*, Enum>>& values) {
+  py::enum_<Enum> e(m, name, doc);
+  for (const auto& [member, value] : values) e.value(member, value);
+  e.def_property_readonly("id", [](Enum v) { return ToString(v); }, "the command-line name")
+      .def("__str__", [](Enum v) { return ToString(v); });
 }
 
 }  // namespace
@@ -231,7 +338,7 @@ void RegisterMetrics(py::module_& m) {
       [](const std::filesystem::path& path, const std::string& format, bool keep_first_duplicate,
          bool with_info) -> py::object {
         TrajectoryReadOptions options;
-        options.format = FormatArg(format, "format");
+        options.format = TrajectoryFormatOption(format, "format");
         options.duplicate_stamps = keep_first_duplicate ? DuplicateStamps::kKeepFirst : DuplicateStamps::kError;
         TrajectoryReadInfo info;
         Trajectory t;
@@ -256,7 +363,7 @@ void RegisterMetrics(py::module_& m) {
       [](const std::filesystem::path& path, py::handle trajectory, const std::string& format, py::handle stamps,
          py::handle stamps_ns, py::handle frame_ids) {
         const Trajectory t = ToTrajectory(trajectory, stamps, stamps_ns, frame_ids, "trajectory");
-        const TrajectoryFormat f = FormatArg(format, "format");
+        const TrajectoryFormat f = TrajectoryFormatOption(format, "format");
         py::gil_scoped_release release;
         WriteTrajectory(path, t, f);
       },
@@ -275,14 +382,21 @@ void RegisterMetrics(py::module_& m) {
       .def_readonly("description", &Protocol::description)
       .def_property_readonly("segment_lengths_m", [](const Protocol& p) { return p.segments.lengths_m; })
       .def_property_readonly("segment_step", [](const Protocol& p) { return p.segments.step; })
-      .def_property_readonly("aggregation",
-                             [](const Protocol& p) { return ToPython(ToJson(p)["aggregation"]); })
-      .def_readonly("rpe_delta_frames", &Protocol::rpe_delta_frames)
-      .def_readonly("rpe_delta_m", &Protocol::rpe_delta_m)
+      // The rest as `vo-bench protocols --format json` names them (one definition: ToJson).
+      .def_property_readonly("aggregation", [](const Protocol& p) { return ToPython(ToJson(p)["aggregation"]); })
+      .def_property_readonly("rebase", [](const Protocol& p) { return ToString(p.rebase); },
+                             "first-frame or none: what is done to both trajectories first")
+      .def_property_readonly("pose_inverse", [](const Protocol& p) { return ToPython(ToJson(p)["pose_inverse"]); })
+      .def_property_readonly("rotation_angle",
+                             [](const Protocol& p) { return ToPython(ToJson(p)["rotation_angle"]); })
+      .def_property_readonly("rpe", [](const Protocol& p) { return ToPython(ToJson(p)["rpe"]); },
+                             "the RPE reported unless evaluate() asks for another: {delta, unit, pairs, pairs_from, "
+                             "tolerance}")
       .def(
           "to_dict", [](const Protocol& p) { return ToPython(ToJson(p)); }, "as `vo-bench protocols --format json`")
       .def("__eq__", [](const Protocol& a, const Protocol& b) { return a.Id() == b.Id(); })
       .def("__hash__", [](const Protocol& p) { return py::hash(py::str(p.Id())); })
+      .def("__str__", [](const Protocol& p) { return p.Id(); })
       .def("__repr__", [](const Protocol& p) { return "<vobench.Protocol " + p.Id() + ">"; });
   m.def(
       "protocols",
@@ -294,17 +408,30 @@ void RegisterMetrics(py::module_& m) {
       "Every protocol, as `vo-bench protocols` lists them.");
   m.def(
       "protocol", [](py::handle name) { return &ProtocolArg(name); }, py::arg("name"),
-      py::return_value_policy::reference, "The protocol called name (\"zerovo\", \"kitti/v1\", ...).");
+      py::return_value_policy::reference, "The protocol called name (\"zerovo\", \"kitti/v1\", \"evo\", ...).");
 
-  py::enum_<Alignment> alignment_enum(m, "Alignment", "How the estimate is brought onto GT before scoring.");
+  py::enum_<Alignment> alignment_enum(m, "Alignment", "How the estimate is brought onto GT before scoring (--align).");
   for (Alignment a : AllAlignments()) {
     std::string upper = ToString(a);
     for (char& c : upper) c = c == '-' ? '_' : static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
     alignment_enum.value(upper.c_str(), a);
   }
   alignment_enum.def_property_readonly("id", [](Alignment a) { return ToString(a); }, "the --align name")
-      .def_property_readonly("privileged", &IsPrivileged, "whether the mode uses GT (reports mark such results)")
+      .def_property_readonly(
+          "privileged", [](Alignment a) { return IsPrivileged(a); },
+          "whether the mode uses GT (reports mark such results)")
       .def("__str__", [](Alignment a) { return ToString(a); });
+  NamedEnum<RpeUnit>(m, "RpeUnit", "What the RPE delta counts (--rpe-unit).",
+                     {{"FRAMES", RpeUnit::kFrames},
+                      {"METERS", RpeUnit::kMeters},
+                      {"DEGREES", RpeUnit::kDegrees},
+                      {"RADIANS", RpeUnit::kRadians}});
+  NamedEnum<RpePairs>(m, "RpePairs", "Which RPE pairs (--rpe-pairs): consecutive, or all (evo --all_pairs).",
+                      {{"CONSECUTIVE", RpePairs::kConsecutive}, {"ALL", RpePairs::kAll}});
+  NamedEnum<RpePairsFrom>(m, "RpePairsFrom", "Where RPE distances are measured (--rpe-pairs-from).",
+                          {{"ESTIMATE", RpePairsFrom::kEstimate}, {"GROUND_TRUTH", RpePairsFrom::kGroundTruth}});
+  NamedEnum<Axes>(m, "Axes", "The axis convention of a trajectory file (--gt-axes, --est-axes).",
+                  {{"RDF", Axes::kRdf}, {"NED", Axes::kNed}, {"FLU", Axes::kFlu}, {"ENU", Axes::kEnu}});
   m.def(
       "alignments",
       [] {
@@ -315,35 +442,33 @@ void RegisterMetrics(py::module_& m) {
       "Every alignment mode.");
   m.def(
       "alignment", [](py::handle name) { return AlignmentArg(name); }, py::arg("name"),
-      "The alignment called name (\"none\", \"scale\", \"per-frame-scale\", \"se3\", \"sim3\").");
+      "The alignment called name (\"none\", \"scale\", \"sim3\", \"7dof\", ...), in any case.");
   m.def(
-      "align",
-      [](py::handle gt_poses, py::handle est_poses, py::handle mode) {
-        const Alignment a = AlignmentArg(mode);
-        const Trajectory gt_in = ToTrajectory(gt_poses, py::none(), py::none(), py::none(), "gt");
-        const Trajectory est_in = ToTrajectory(est_poses, py::none(), py::none(), py::none(), "est");
-        if (gt_in.size() != est_in.size()) {
-          ThrowInputError("est: " + std::to_string(est_in.size()) + " poses, gt has " + std::to_string(gt_in.size()) +
+      "_align",
+      [](py::handle gt_poses, py::handle est_poses, const py::dict& options) {
+        const EvalSettings settings = MakeEvalSettings(RequestArg(options));
+        Trajectory gt = ToTrajectory(gt_poses, py::none(), py::none(), py::none(), "gt");
+        Trajectory est = ToTrajectory(est_poses, py::none(), py::none(), py::none(), "est");
+        if (gt.size() != est.size()) {
+          ThrowInputError("est: " + std::to_string(est.size()) + " poses, gt has " + std::to_string(gt.size()) +
                           "; expected associated trajectories of equal length");
         }
-        Trajectory gt = RebasedOnFirstFrame(gt_in);
-        Trajectory est = RebasedOnFirstFrame(est_in);
         AlignmentResult result;
         {
           py::gil_scoped_release release;
-          result = AlignEstimate(gt, est, a);
+          result = RebaseAndAlign(gt, est, *settings.protocol, settings.evaluation.alignment);
         }
         py::dict d;
         d["gt"] = py::cast(std::move(gt));
         d["estimate"] = py::cast(std::move(est));
         d["alignment"] = py::cast(result.mode);
         d["privileged"] = result.privileged;
+        d["frames_used"] = result.frames_used;
+        d["origin"] = result.origin;
         d["transform"] = SimilarityDict(result.transform);
         return d;
       },
-      py::arg("gt"), py::arg("est"), py::arg("align") = "sim3",
-      "Both re-based on frame 0, the estimate aligned as evaluate() aligns it: {gt, estimate, alignment, "
-      "privileged, transform: {scale, rotation, translation}}.");
+      py::arg("gt"), py::arg("est"), py::arg("options"));
   m.def(
       "umeyama",
       [](py::handle src, py::handle dst, bool with_scale) {
@@ -372,43 +497,36 @@ void RegisterMetrics(py::module_& m) {
       py::arg("rotation_sigma_rad") = 0.002, py::arg("scale") = 1.0, py::arg("yaw_drift_rad") = 0.0,
       "truth with every relative pose perturbed, re-chained from its first pose.");
 
+  m.def("_eval_option_names", &EvalOptionNames);
   m.def(
       "_evaluate_arrays",
-      [](py::handle gt, py::handle est, py::handle protocol_arg, py::handle align_arg, const std::string& name,
-         const std::string& gt_name, const std::string& est_name, py::handle gt_stamps, py::handle gt_stamps_ns,
-         py::handle gt_frame_ids, py::handle est_stamps, py::handle est_stamps_ns, py::handle est_frame_ids,
-         double max_time_diff, double time_offset, bool with_segments, bool with_series) {
-        const Protocol& protocol = ProtocolArg(protocol_arg);
-        const Alignment alignment = AlignmentArg(align_arg);
+      [](py::handle gt, py::handle est, const py::dict& options, const std::string& name, const std::string& gt_name,
+         const std::string& est_name, py::handle gt_stamps, py::handle gt_stamps_ns, py::handle gt_frame_ids,
+         py::handle est_stamps, py::handle est_stamps_ns, py::handle est_frame_ids, bool with_segments,
+         bool with_series) {
+        const EvalSettings settings = MakeEvalSettings(RequestArg(options));
         Trajectory g = ToTrajectory(gt, gt_stamps, gt_stamps_ns, gt_frame_ids, gt_name);
         Trajectory e = ToTrajectory(est, est_stamps, est_stamps_ns, est_frame_ids, est_name);
-        EvalInputOptions input;
-        input.max_time_diff_s = max_time_diff;
-        input.time_offset_s = time_offset;
-        EvaluationRun run;
-        run.protocol = &protocol;
-        run.alignment = alignment;
+        ScoreOutputs outputs;
+        outputs.series = with_series;
+        EvaluationResult result;
         {
           py::gil_scoped_release release;
-          run.sequences.push_back(ScoreTrajectories(name, std::move(g), std::move(e), ToPairingOptions(input),
-                                                    protocol, alignment, gt_name, est_name, with_series));
+          result = EvaluateTrajectories(name, std::move(g), std::move(e), settings, gt_name, est_name, outputs);
         }
-        return EvaluationResult(std::move(run), with_segments);
+        return ToPythonResult(std::move(result), with_segments);
       });
-  m.def("_evaluate_paths", [](const std::vector<std::string>& paths, py::handle protocol_arg, py::handle align_arg,
-                              const std::string& gt_format, const std::string& est_format, py::object gt_times,
-                              double max_time_diff, double time_offset, bool strict_stamps, bool allow_missing,
-                              bool with_segments, bool with_series) {
-    const Protocol& protocol = ProtocolArg(protocol_arg);
-    const Alignment alignment = AlignmentArg(align_arg);
-    const EvalInputOptions input =
-        InputOptions(gt_format, est_format, gt_times, max_time_diff, time_offset, strict_stamps, allow_missing);
-    EvaluationRun run;
+  m.def("_evaluate_paths", [](const std::vector<std::string>& paths, const py::dict& options, bool with_segments,
+                              bool with_series) {
+    const EvalSettings settings = MakeEvalSettings(RequestArg(options));
+    ScoreOutputs outputs;
+    outputs.series = with_series;
+    EvaluationResult result;
     {
       py::gil_scoped_release release;
-      run = EvaluatePaths(paths, input, protocol, alignment, with_series);
+      result = EvaluatePaths(paths, settings, outputs);
     }
-    return EvaluationResult(std::move(run), with_segments);
+    return ToPythonResult(std::move(result), with_segments);
   });
 }
 

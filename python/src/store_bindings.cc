@@ -108,8 +108,7 @@ void RegisterStores(py::module_& m) {
              const std::string& metric, bool sequences) {
             reports::ReportOptions options;
             options.leaderboard.protocol = &ProtocolArg(protocol);
-            if (!reports::IsMetricName(metric)) ThrowInputError("metric " + metric + ": expected ate, t_err, r_err or s_err");
-            options.metric = metric;
+            options.metric = reports::MetricOption(metric);
             options.leaderboard.datasets = Names(datasets);
             options.leaderboard.methods = Names(methods);
             // by: "weather", ["weather", "time_of_day"] (one breakdown each) or [["weather", "time_of_day"]].

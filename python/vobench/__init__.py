@@ -2,7 +2,7 @@
 
     import vobench
     result = vobench.evaluate(gt_poses, est_poses, protocol="zerovo", align="sim3")
-    result["sequences"][0]["t_err"], result.arrays[0].ape_m
+    result["sequences"][0]["t_err"], result.arrays[0].ape["translation_m"]
 
     kitti = vobench.open("/data/kitti", camera="image_2")
     sequence = kitti.load("00")
@@ -27,15 +27,19 @@ except ImportError as _error:  # the source folder python/vobench has no _core
 
 from ._core import (  # noqa: F401 (the public API)
     Alignment,
+    Axes,
     Dataset,
     InputError,
+    OptionError,
     Protocol,
+    RpePairs,
+    RpePairsFrom,
+    RpeUnit,
     Sequence,
     SequenceInfo,
     StoreError,
     Trajectory,
     __version__,
-    align,
     alignment,
     alignments,
     dataset_loaders,
@@ -48,7 +52,7 @@ from ._core import (  # noqa: F401 (the public API)
     umeyama,
     write_trajectory,
 )
-from ._results import Evaluation, SequenceArrays, evaluate  # noqa: F401
+from ._results import Evaluation, SequenceArrays, align, evaluate  # noqa: F401
 from .frame_pairs import FramePairs  # noqa: F401
 from .tables import Store, to_dataframe  # noqa: F401
 

@@ -95,27 +95,40 @@ TEST(EvaluateSequence, SeriesHoldWhatTheStatisticsSummarise) {
   noise.scale = 0.98;
   const Trajectory est = NoisyEstimate(gt, 4, noise);
   ErrorSeries series;
-  const SequenceEvaluation e = EvaluateSequence(gt, est, ZeroVoProtocol(), Alignment::kSim3, "s", &series);
+  EvaluationOptions options;
+  options.alignment.mode = Alignment::kSim3;
+  const SequenceEvaluation e = EvaluateSequence(gt, est, ZeroVoProtocol(), options, "s", &series);
   // The same numbers with and without the series.
   const SequenceEvaluation plain = EvaluateSequence(gt, est, ZeroVoProtocol(), Alignment::kSim3, "s");
   EXPECT_EQ(e.scores, plain.scores);
-  ASSERT_EQ(series.ape_m.size(), gt.size());
+  ASSERT_EQ(series.ape.translation_m.size(), gt.size());
+  ASSERT_EQ(series.ape.rotation_deg.size(), gt.size());
   ASSERT_EQ(series.gt.size(), gt.size());
   ASSERT_EQ(series.estimate.size(), gt.size());
   double sum_sq = 0;
-  for (double v : series.ape_m) sum_sq += v * v;
+  for (double v : series.ape.translation_m) sum_sq += v * v;
   EXPECT_NEAR(std::sqrt(sum_sq / static_cast<double>(gt.size())), *e.scores.ate, 1e-12);
   EXPECT_EQ(series.gt.poses.front().translation.norm(), 0.0);  // re-based
   // The aligned estimate is the one the ATE was measured on.
-  EXPECT_NEAR((series.gt.poses[700].translation - series.estimate.poses[700].translation).norm(), series.ape_m[700],
-              1e-12);
-  ASSERT_EQ(series.rpe_frames.pairs.size(), e.rpe_frames.translation_m.count);
-  EXPECT_EQ(series.rpe_frames.pairs.front(), std::make_pair(std::size_t{0}, std::size_t{1}));
-  EXPECT_EQ(*std::max_element(series.rpe_frames.translation_m.begin(), series.rpe_frames.translation_m.end()),
-            e.rpe_frames.translation_m.max);
-  ASSERT_EQ(series.rpe_distance.pairs.size(), e.rpe_distance.translation_m.count);
-  ASSERT_EQ(series.rpe_distance.rotation_deg.size(), series.rpe_distance.pairs.size());
-  EXPECT_EQ(ComputeStatistics(series.rpe_distance.rotation_deg).median, e.rpe_distance.rotation_deg.median);
+  EXPECT_NEAR((series.gt.poses[700].translation - series.estimate.poses[700].translation).norm(),
+              series.ape.translation_m[700], 1e-12);
+  EXPECT_EQ(ComputeStatistics(series.ape.rotation_deg).median, e.ape.rotation_deg.median);
+  // The protocol's RPE: consecutive 1-frame pairs.
+  ASSERT_EQ(series.rpe.pairs.size(), e.rpe.translation_m.count);
+  EXPECT_EQ(series.rpe.pairs.front(), std::make_pair(std::size_t{0}, std::size_t{1}));
+  EXPECT_EQ(*std::max_element(series.rpe.translation_m.begin(), series.rpe.translation_m.end()),
+            e.rpe.translation_m.max);
+  // A run's own RPE (all pairs 10 m apart on GT) fills the series with its pairs.
+  RpeOptions rpe;
+  rpe.delta = 10;
+  rpe.unit = RpeUnit::kMeters;
+  rpe.pairs = RpePairs::kAll;
+  options.rpe = rpe;
+  ErrorSeries by_distance;
+  const SequenceEvaluation d = EvaluateSequence(gt, est, ZeroVoProtocol(), options, "s", &by_distance);
+  ASSERT_EQ(by_distance.rpe.pairs.size(), d.rpe.translation_m.count);
+  ASSERT_EQ(by_distance.rpe.rotation_deg.size(), by_distance.rpe.pairs.size());
+  EXPECT_EQ(ComputeStatistics(by_distance.rpe.rotation_deg).median, d.rpe.rotation_deg.median);
 }
 
 TEST(PairTrajectories, MovedTrajectoriesPairAsCopiedOnes) {

@@ -36,10 +36,11 @@ def cli_json(*args, env=None):
     return json.loads(run_cli(*args, env=env).stdout)
 
 
-def cli_error(*args):
-    """The one-line message vo-bench prints for an input error (exit 1), without its prefix."""
+def cli_error(*args, status=1):
+    """The one-line message vo-bench prints for an input error (exit 1) or a usage error (exit 2:
+    an option value it cannot use), without its prefix."""
     result = run_cli(*args, check=False)
-    assert result.returncode == 1, (result.returncode, result.stdout, result.stderr)
+    assert result.returncode == status, (result.returncode, result.stdout, result.stderr)
     line = result.stderr.strip().splitlines()[-1]
     match = re.match(r"vo-bench [\w-]+: error: (.*)$", line)
     assert match, line

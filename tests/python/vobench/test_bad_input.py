@@ -159,13 +159,47 @@ def test_bad_files_carry_the_cli_message_file_and_line(tmp_path, fixtures):
     with pytest.raises(vobench.InputError) as error:
         vobench.evaluate(gt, missing)
     assert str(error.value) == cli_error("eval", gt, missing)
-    for option, value in (("--protocol", "devkit"), ("--align", "sim2"), ("--gt-format", "csv")):
-        cli = cli_error("eval", gt, gt, option, value)
-        keyword = {"--protocol": "protocol", "--align": "align", "--gt-format": "gt_format"}[option]
-        with pytest.raises(vobench.InputError) as error:
-            vobench.evaluate(gt, gt, **{keyword: value})
-        # The same message, naming the keyword instead of the option.
-        assert str(error.value) == cli.replace(option, keyword, 1)
+    # Values that cannot be used: the command line's message (a usage error there, exit 2), as
+    # vobench.OptionError with the option, the value and the keyword that took it.
+    for option, value, keyword in (("--protocol", "devkit", "protocol"), ("--align", "sim2", "align"),
+                                   ("--gt-format", "csv", "gt_format"), ("--rpe-unit", "km", "rpe_unit"),
+                                   ("--rpe-pairs", "every", "rpe_pairs"), ("--est-axes", "nde", "est_axes"),
+                                   ("--yaw-axis", "w", "yaw_axis"), ("--rpe-delta", "-1", "rpe_delta"),
+                                   ("--max-time-diff", "-0.5", "max_time_diff"), ("--align-frames", "0", "align_frames")):
+        cli = cli_error("eval", gt, gt, option, value, status=2)
+        typed = float(value) if keyword in ("rpe_delta", "max_time_diff") else value
+        typed = int(value) if keyword == "align_frames" else typed
+        with pytest.raises(vobench.OptionError) as error:
+            vobench.evaluate(gt, gt, **{keyword: typed})
+        assert str(error.value) == cli
+        assert (error.value.option, error.value.keyword) == (option, keyword)
+        assert isinstance(error.value, vobench.InputError) and isinstance(error.value, ValueError)
+    with pytest.raises(vobench.OptionError, match=r"--align sim4: unknown alignment; .*did you mean 'sim3'"):
+        vobench.evaluate(gt, gt, align="sim4")
+    # Options that depend on each other, and an RPE delta no pair reaches.
+    with pytest.raises(vobench.OptionError, match=r"--max-interpolation-gap 0.5: applies only with --interpolate-gt"):
+        vobench.evaluate(gt, gt, max_interpolation_gap=0.5)
+    with pytest.raises(vobench.OptionError, match=r"--t-start/--t-end .*: the range is empty"):
+        vobench.evaluate(gt, gt, t_start=10, t_end=5)
+    assert str(pytest.raises(vobench.OptionError, vobench.evaluate, gt, gt, rpe_delta=1e6, rpe_unit="m").value) == \
+        cli_error("eval", gt, gt, "--rpe-delta", "1e6", "--rpe-unit", "m", status=2)
+
+
+def test_mistyped_keywords_and_wrong_types(fixtures):
+    gt = fixtures / "kitti/poses/00.txt"
+    with pytest.raises(TypeError, match=r"evaluate\(\) got an unexpected keyword argument 'aling'; did you mean "
+                                        r"'align'"):
+        vobench.evaluate(gt, gt, aling="sim3")
+    with pytest.raises(TypeError, match=r"'rpe_unit'"):
+        vobench.evaluate(gt, gt, rpe_units="m")
+    with pytest.raises(TypeError, match=r"rpe_delta: expected a number, found <class 'str'>"):
+        vobench.evaluate(gt, gt, rpe_delta="10")
+    with pytest.raises(TypeError, match=r"align_frames: expected a number of poses"):
+        vobench.evaluate(gt, gt, align_frames=2.5)
+    with pytest.raises(TypeError, match=r"align: expected a name"):
+        vobench.evaluate(gt, gt, align=3)
+    with pytest.raises(TypeError, match=r"interpolate_gt: expected True or False"):
+        vobench.evaluate(gt, gt, interpolate_gt="yes")
 
 
 def test_datasets_and_images(tmp_path):
@@ -173,8 +207,13 @@ def test_datasets_and_images(tmp_path):
     with pytest.raises(vobench.InputError) as error:
         vobench.open(tmp_path / "empty")
     assert str(error.value) == cli_error("datasets", "info", tmp_path / "empty")
-    with pytest.raises(vobench.InputError, match="not a directory and not a dataset name"):
+    # A path that is not there is bad input; a mistyped loader name a usage error with a suggestion.
+    with pytest.raises(vobench.InputError, match="not a directory and not a dataset name") as error:
         vobench.open(tmp_path / "nowhere")
+    assert not isinstance(error.value, vobench.OptionError)
+    with pytest.raises(vobench.OptionError, match=r"path_or_name kiti: not a directory and not a dataset name "
+                                                  r"\(.*\); did you mean 'kitti'"):
+        vobench.open("kiti")
     with pytest.raises(vobench.InputError, match="unknown dataset kind 'kitty'"):
         vobench.open(tmp_path / "empty", kind="kitty")
 

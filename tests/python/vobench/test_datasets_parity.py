@@ -197,8 +197,12 @@ def test_selection_matches_convert(sample, tmp_path, selection):
 
 
 def test_unknown_sequence_and_missing_root(sample, monkeypatch):
-    with pytest.raises(vobench.InputError, match="ids: 'nope': no such sequence"):
+    # The command line's selection messages (--sequence is ids=, --tag tags=).
+    with pytest.raises(vobench.OptionError, match="--sequence nope: no such sequence in ") as error:
         vobench.open(sample).sequences(ids="nope")
+    assert error.value.keyword == "ids"
+    with pytest.raises(vobench.OptionError, match="--split nope: no sequence of that split"):
+        vobench.open(sample).sequences(split="nope")
     monkeypatch.delenv("VO_BENCH_KITTI_ROOT", raising=False)
     with pytest.raises(vobench.InputError, match="set VO_BENCH_KITTI_ROOT"):
         vobench.open("kitti")

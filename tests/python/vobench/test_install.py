@@ -25,7 +25,7 @@ truth = vobench.synthetic.random_drive(400, 3)
 result = vobench.evaluate(truth, vobench.synthetic.noisy_estimate(truth, 4), align="sim3")
 print(vobench.__file__)
 print(numpy.__file__)
-print(result["sequences"][0]["frames"], result.arrays[0].ape_m.shape[0])
+print(result["sequences"][0]["frames"], len(result.arrays[0].ape))
 """
 
 

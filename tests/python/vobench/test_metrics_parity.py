@@ -39,19 +39,30 @@ def check_arrays(result):
                     assert math.isnan(row[key])
                 else:
                     assert row[key] == length[key]
-        # ATE is the RMSE of the per-frame errors; the RPE statistics summarise the pairs.
-        assert len(arrays.ape_m) == document["frames"] == len(arrays.gt) == len(arrays.estimate)
-        assert abs(math.sqrt(np.mean(arrays.ape_m ** 2)) - document["ate"]) <= 1e-12 * max(1.0, document["ate"])
-        for key in ("rpe_frames", "rpe_distance"):
-            pairs = getattr(arrays, key)
-            stats = document[key]["translation_m"]
-            if stats is None:
-                assert len(pairs) == 0
-                continue
-            assert len(pairs) == stats["count"]
-            assert np.all(pairs["last"] > pairs["first"])
-            assert pairs["translation_m"].max() == stats["max"] and pairs["translation_m"].min() == stats["min"]
-            assert abs(np.median(pairs["rotation_deg"]) - document[key]["rotation_deg"]["median"]) <= 1e-12
+        # ATE is the RMSE of the per-frame errors; the APE and RPE statistics summarise the arrays.
+        ape = arrays.ape
+        assert len(ape) == document["frames"] == len(arrays.gt) == len(arrays.estimate)
+        assert abs(math.sqrt(np.mean(ape["translation_m"] ** 2)) - document["ate"]) <= 1e-12 * max(1.0, document["ate"])
+        check_statistics(ape["translation_m"], document["ape"]["trans"])
+        check_statistics(ape["rotation_deg"], document["ape"]["rot"])
+        pairs = arrays.rpe
+        assert len(pairs) == document["rpe"]["trans"]["count"]
+        assert np.all(pairs["last"] > pairs["first"])
+        check_statistics(pairs["translation_m"], document["rpe"]["trans"])
+        check_statistics(pairs["rotation_deg"], document["rpe"]["rot"])
+
+
+def check_statistics(values, stats):
+    """evo's statistics (metrics/statistics.h) of a series, recomputed with NumPy."""
+    assert len(values) == stats["count"]
+    if len(values) == 0:
+        assert stats["rmse"] is None and stats["mean"] is None
+        return
+    assert values.max() == stats["max"] and values.min() == stats["min"]
+    expected = {"rmse": math.sqrt(np.mean(values ** 2)), "mean": np.mean(values), "median": np.median(values),
+                "std": np.std(values), "sse": np.sum(values ** 2)}
+    for key, value in expected.items():
+        assert abs(value - stats[key]) <= 1e-9 * max(1.0, abs(value)), key
 
 
 def compare(expected, result):
@@ -152,15 +163,82 @@ def test_generated_frame_ids(tmp_path, protocol, align):
     compare(expected, result)
 
 
+# `vo-bench eval` options and the same as vobench.evaluate keywords (names, enums and numbers).
+KITTI_OPTIONS = [
+    (["--rpe-delta", "100", "--rpe-unit", "m", "--rpe-pairs", "all"],
+     dict(rpe_delta=100, rpe_unit=vobench.RpeUnit.METERS, rpe_pairs="all")),
+    (["--rpe-delta", "10", "--rpe-unit", "deg", "--rpe-pairs-from", "est"],
+     dict(rpe_delta=10.0, rpe_unit="deg", rpe_pairs_from=vobench.RpePairsFrom.ESTIMATE)),
+    (["--protocol", "evo", "--rpe-delta", "50", "--rpe-unit", "m", "--rpe-pairs", "all", "--rpe-delta-tol", "0.2"],
+     dict(protocol=vobench.protocol("evo"), rpe_delta=50, rpe_unit="m", rpe_pairs=vobench.RpePairs.ALL,
+          rpe_delta_tol=0.2)),
+    (["--rpe-delta", "5", "--rpe-unit", "frames"], dict(rpe_delta=5, rpe_unit="frames")),
+    (["--align", "se3", "--align-frames", "50"], dict(align="se3", align_frames=50)),
+    (["--align", "sim3", "--align-frames", "1"], dict(align=vobench.Alignment.SIM3, align_frames=1)),
+    (["--align", "se3", "--align-frames", "1"], dict(align="se3", align_frames=1)),
+    (["--align", "scale", "--align-origin"], dict(align="scale", align_origin=True)),
+    (["--align", "posyaw", "--yaw-axis", "y"], dict(align="posyaw", yaw_axis="y")),
+    (["--align", "7dof"], dict(align="7dof")),
+    (["--est-axes", "ned"], dict(est_axes=vobench.Axes.NED)),
+    (["--gt-axes", "flu", "--est-axes", "flu", "--align", "sim3"], dict(gt_axes="flu", est_axes="FLU", align="sim3")),
+]
+
+
+@pytest.mark.parametrize("cli, keywords", KITTI_OPTIONS, ids=[" ".join(c) for c, _ in KITTI_OPTIONS])
+def test_kitti00_eval_options(fixtures, cli, keywords):
+    gt = fixtures / "kitti/poses/00.txt"
+    est = fixtures / "kitti/estimates/00_orbslam2.txt"
+    expected = cli_json("eval", gt, est, "--format", "json", "--segments", *cli)
+    result = vobench.evaluate(gt, est, segments=True, **keywords)
+    compare(expected, result)
+    check_arrays(result)
+    g, e = vobench.read_trajectory(gt), vobench.read_trajectory(est)
+    from_arrays = vobench.evaluate(g, e, name="00_orbslam2", gt_name=str(gt), est_name=str(est), segments=True,
+                                   **keywords)
+    compare(expected, from_arrays)
+
+
+STAMPED_OPTIONS = [
+    (["--t-start", "1400000010", "--t-end", "1400000090.05"], dict(t_start=1400000010, t_end=1400000090.05)),
+    (["--interpolate-gt"], dict(interpolate_gt=True)),
+    (["--interpolate-gt", "--max-interpolation-gap", "0.25", "--align", "sim3"],
+     dict(interpolate_gt=True, max_interpolation_gap=0.25, align="sim3")),
+    (["--time-offset", "-0.003", "--max-time-diff", "0.001"], dict(time_offset=-0.003, max_time_diff=0.001)),
+    (["--rpe-delta", "20", "--rpe-unit", "m", "--t-end", "1400000100"], dict(rpe_delta=20, rpe_unit="m", t_end=1400000100)),
+]
+
+
+@pytest.mark.parametrize("cli, keywords", STAMPED_OPTIONS, ids=[" ".join(c) for c, _ in STAMPED_OPTIONS])
+def test_generated_timestamps_eval_options(stamped, cli, keywords):
+    gt_file, est_file = stamped / "gt.tum", stamped / "est.tum"
+    expected = cli_json("eval", gt_file, est_file, "--format", "json", "--segments", *cli)
+    result = vobench.evaluate(gt_file, est_file, segments=True, **keywords)
+    compare(expected, result)
+    check_arrays(result)
+    gt, est = vobench.read_trajectory(gt_file), vobench.read_trajectory(est_file)
+    from_arrays = vobench.evaluate(gt, est, name="est", gt_name=str(gt_file), est_name=str(est_file),
+                                   segments=True, **keywords)
+    compare(expected, from_arrays)
+
+
 def test_protocols_and_alignments_as_objects():
     listed = cli_json("protocols", "--format", "json")
     assert [p.to_dict() for p in vobench.protocols()] == listed
     zerovo = vobench.protocol("zerovo")
     assert zerovo == vobench.protocol("zerovo/v1") and zerovo.id == "zerovo/v1"
     assert zerovo.segment_lengths_m == [100.0, 200.0, 300.0, 400.0, 500.0, 600.0, 700.0, 800.0]
-    assert [a.id for a in vobench.alignments()] == ["none", "scale", "per-frame-scale", "se3", "sim3"]
+    assert [a.id for a in vobench.alignments()] == ["none", "scale", "scale-7dof", "per-frame-scale", "se3", "sim3",
+                                                    "posyaw"]
     assert not vobench.Alignment.NONE.privileged and vobench.Alignment.SIM3.privileged
     assert vobench.alignment("per-frame-scale") == vobench.Alignment.PER_FRAME_SCALE
+    # The command line's aliases and any case.
+    assert vobench.alignment("7dof") == vobench.Alignment.SIM3 and vobench.alignment("SE3") == vobench.Alignment.SE3
+    evo = vobench.protocol("evo")
+    assert (evo.rebase, evo.pose_inverse, evo.rotation_angle) == ("none", "transpose", "quaternion")
+    assert evo.rpe == listed[[p["name"] for p in listed].index("evo")]["rpe"]
+    assert [str(u) for u in vobench.RpeUnit.__members__.values()] == ["frames", "m", "deg", "rad"]
+    assert [str(p) for p in vobench.RpePairs.__members__.values()] == ["consecutive", "all"]
+    assert str(vobench.RpePairsFrom.GROUND_TRUTH) == "gt" and vobench.Axes.NED.id == "ned"
 
 
 def test_align_gives_the_transform_evaluate_reports(fixtures):
