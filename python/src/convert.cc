@@ -85,9 +85,9 @@ std::string ShapeText(const py::array& array) {
 std::string NameArg(const py::handle& value, const char* keyword) {
   if (py::isinstance<py::str>(value)) return value.cast<std::string>();
   if (py::isinstance<Protocol>(value)) return value.cast<const Protocol&>().Id();
-  // The vobench enums print as their command-line names.
-  if (py::hasattr(value, "__members__") || py::hasattr(py::type::of(value), "__members__")) {
-    return py::str(value).cast<std::string>();
+  // The vobench enums carry their command-line names as `id`.
+  if (py::hasattr(py::type::of(value), "__members__") && py::hasattr(value, "id")) {
+    return py::str(value.attr("id")).cast<std::string>();
   }
   throw py::type_error(std::string(keyword) + ": expected a name (str) or a vobench enum, found " +
                        py::str(py::type::of(value)).cast<std::string>());

@@ -179,15 +179,20 @@ double NumberArg(const py::handle& value, const char* keyword) {
     throw py::type_error(std::string(keyword) + ": expected a number, found " +
                          py::str(py::type::of(value)).cast<std::string>());
   }
-  return py::float_(value).cast<double>();
+  return py::float_(py::reinterpret_borrow<py::object>(value)).cast<double>();
 }
 
 bool BoolArg(const py::handle& value, const char* keyword) {
-  if (!py::isinstance<py::bool_>(value) && !py::hasattr(py::type::of(value), "__bool__")) {
+  // True, False or a NumPy bool; not 1, "yes" or a list (a flag given a value by mistake).
+  const bool numpy_bool = py::hasattr(py::module_::import("numpy"), "bool_") &&
+                          py::isinstance(value, py::module_::import("numpy").attr("bool_"));
+  if (!py::isinstance<py::bool_>(value) && !numpy_bool) {
     throw py::type_error(std::string(keyword) + ": expected True or False, found " +
                          py::str(py::type::of(value)).cast<std::string>());
   }
-  return py::bool_(value).cast<bool>();
+  const int truth = PyObject_IsTrue(value.ptr());
+  if (truth < 0) throw py::error_already_set();
+  return truth == 1;
 }
 
 // The dict of EvalOptionNames() to an EvalRequest; None leaves a field unset.
@@ -267,8 +272,9 @@ void NamedEnum(py::module_& m, const char* name, const char* doc,
                const std::vector<std::pair<const char*, Enum>>& values) {
   py::enum_<Enum> e(m, name, doc);
   for (const auto& [member, value] : values) e.value(member, value);
-  e.def_property_readonly("id", [](Enum v) { return ToString(v); }, "the command-line name")
-      .def("__str__", [](Enum v) { return ToString(v); });
+  e.def_property_readonly("id", [](Enum v) { return ToString(v); }, "the command-line name");
+  // Replaced, not overloaded: py::enum_ defines its own __str__ ("RpeUnit.METERS").
+  e.attr("__str__") = py::cpp_function([](Enum v) { return ToString(v); }, py::name("__str__"), py::is_method(e));
 }
 
 }  // namespace
@@ -317,7 +323,16 @@ void RegisterMetrics(py::module_& m) {
             return ReadOnlyIntegers(t.frame_ids, self);
           },
           "frame index per pose (13-column KITTI files), or None")
-      .def("rebased", &RebasedOnFirstFrame, "P_i := P_0^-1 P_i (what every metric does first)")
+      .def(
+          "rebased",
+          [](const Trajectory& t, const std::string& inverse) {
+            const std::optional<PoseInverse> parsed = ParsePoseInverse(inverse);
+            if (!parsed) throw OptionError("inverse", inverse, ExpectedNames(inverse, {"matrix", "transpose"}));
+            return RebasedOnFirstFrame(t, *parsed);
+          },
+          py::arg("inverse") = "matrix",
+          "P_i := P_0^-1 P_i (what the zerovo and kitti protocols do first), P_0^-1 the matrix inverse or "
+          "[R^T | -R^T t] (a protocol's pose_inverse)")
       .def(
           "relative_poses", [](const Trajectory& t) { return PoseMatrices(RelativePoses(t)); },
           "(N-1) x 4 x 4 T_(i-1,i) = P_(i-1)^-1 P_i")
@@ -419,8 +434,9 @@ void RegisterMetrics(py::module_& m) {
   alignment_enum.def_property_readonly("id", [](Alignment a) { return ToString(a); }, "the --align name")
       .def_property_readonly(
           "privileged", [](Alignment a) { return IsPrivileged(a); },
-          "whether the mode uses GT (reports mark such results)")
-      .def("__str__", [](Alignment a) { return ToString(a); });
+          "whether the mode uses GT (reports mark such results)");
+  alignment_enum.attr("__str__") =
+      py::cpp_function([](Alignment a) { return ToString(a); }, py::name("__str__"), py::is_method(alignment_enum));
   NamedEnum<RpeUnit>(m, "RpeUnit", "What the RPE delta counts (--rpe-unit).",
                      {{"FRAMES", RpeUnit::kFrames},
                       {"METERS", RpeUnit::kMeters},

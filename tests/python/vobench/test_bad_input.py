@@ -183,6 +183,10 @@ def test_bad_files_carry_the_cli_message_file_and_line(tmp_path, fixtures):
         vobench.evaluate(gt, gt, t_start=10, t_end=5)
     assert str(pytest.raises(vobench.OptionError, vobench.evaluate, gt, gt, rpe_delta=1e6, rpe_unit="m").value) == \
         cli_error("eval", gt, gt, "--rpe-delta", "1e6", "--rpe-unit", "m", status=2)
+    # An alignment the poses given cannot determine names the file, as on the command line.
+    with pytest.raises(vobench.OptionError) as error:
+        vobench.evaluate(gt, gt, align="sim3", align_frames=1)
+    assert str(error.value) == cli_error("eval", gt, gt, "--align", "sim3", "--align-frames", "1", status=2)
 
 
 def test_mistyped_keywords_and_wrong_types(fixtures):
@@ -214,8 +218,9 @@ def test_datasets_and_images(tmp_path):
     with pytest.raises(vobench.OptionError, match=r"path_or_name kiti: not a directory and not a dataset name "
                                                   r"\(.*\); did you mean 'kitti'"):
         vobench.open("kiti")
-    with pytest.raises(vobench.InputError, match="unknown dataset kind 'kitty'"):
+    with pytest.raises(vobench.OptionError, match=r"--kind kitty: unknown dataset kind; .*did you mean 'kitti'") as error:
         vobench.open(tmp_path / "empty", kind="kitty")
+    assert error.value.keyword == "kind"
 
 
 def test_the_interpreter_is_still_fine():

@@ -187,11 +187,14 @@ def test_selection_matches_convert(sample, tmp_path, selection):
         for v in values:
             flag = {"tags": "--tag", "ids": "--sequence", "split": "--split"}[key]
             options += [flag, "%s=%s" % v if isinstance(v, tuple) else v]
-    selected = [info.id for info in vobench.open(sample).sequences(**selection)]
     result = run_cli("convert", sample, "--out", tmp_path / "plain", *options, check=False)
-    if result.returncode != 0:  # nothing selected: convert refuses, the view is empty
-        assert selected == [] and "no sequence matches" in result.stderr
+    if result.returncode != 0:  # a selection of nothing: convert refuses (a usage error), and so does the view
+        assert result.returncode == 2
+        with pytest.raises(vobench.OptionError) as error:
+            vobench.open(sample).sequences(**selection)
+        assert "vo-bench convert: error: %s" % error.value in result.stderr
         return
+    selected = [info.id for info in vobench.open(sample).sequences(**selection)]
     with open(tmp_path / "plain" / "manifest.json", encoding="utf-8") as f:
         assert selected == [s["id"] for s in json.load(f)["sequences"]]
 

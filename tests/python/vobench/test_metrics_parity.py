@@ -174,7 +174,7 @@ KITTI_OPTIONS = [
           rpe_delta_tol=0.2)),
     (["--rpe-delta", "5", "--rpe-unit", "frames"], dict(rpe_delta=5, rpe_unit="frames")),
     (["--align", "se3", "--align-frames", "50"], dict(align="se3", align_frames=50)),
-    (["--align", "sim3", "--align-frames", "1"], dict(align=vobench.Alignment.SIM3, align_frames=1)),
+    (["--align", "sim3", "--align-frames", "3"], dict(align=vobench.Alignment.SIM3, align_frames=3)),
     (["--align", "se3", "--align-frames", "1"], dict(align="se3", align_frames=1)),
     (["--align", "scale", "--align-origin"], dict(align="scale", align_origin=True)),
     (["--align", "posyaw", "--yaw-axis", "y"], dict(align="posyaw", yaw_axis="y")),
