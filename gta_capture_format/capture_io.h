@@ -1,6 +1,6 @@
 #pragma once
 
-// Reader and writer of the GTA capture format (gta_capture_format/SPEC.md):
+// Reader and writer of the GTA capture format (docs/gta-capture-format.md):
 //   <root>/dataset.json                      format, version, clip ids
 //   <root>/clips/<clip_id>/clip.json         clip manifest and condition tags
 //   <root>/clips/<clip_id>/frames.csv        one row per frame
@@ -25,6 +25,9 @@ namespace vo {
 
 inline constexpr const char* kGtaFormatName = "vo-gta-capture";
 inline constexpr int kGtaFormatVersion = 1;
+// Upper bound of clip.json camera_height_m: a truck cab's camera is ~3.5 m up;
+// a larger value is a unit mistake (centimetres) or a drone, not a road rig.
+inline constexpr double kGtaMaxCameraHeightM = 10.0;
 
 struct GtaFrame {
   std::int64_t index = 0;                                  // 0-based, row order
@@ -41,7 +44,7 @@ struct GtaFrame {
   std::optional<Eigen::Matrix4d> projection_matrix;
 };
 
-// Condition tags of a clip; "" = not recorded. Vocabulary in SPEC.md and GtaTagVocabulary().
+// Condition tags of a clip; "" = not recorded. Vocabulary in docs/gta-capture-format.md and GtaTagVocabulary().
 struct GtaClipTags {
   std::string weather;      // clear, cloudy, rain, snow, fog, wet_after_rain
   std::string time_of_day;  // night, dawn, day, dusk
@@ -64,6 +67,10 @@ struct GtaClip {
   std::string game_weather;      // native name (EXTRASUNNY, RAIN, ...) at the clip start
   std::string game_clock_start;  // "HH:MM:SS" at the first frame
   std::string capture_tool;      // e.g. "GTAVisionExport", "DeepGTAV", "vo-bench synth"
+  // The camera's height above the road, metres, when the capture tool knows it
+  // (vo-bench synth: its rig; a game capture can read it from the vehicle
+  // model and the camera offset). Optional: absent in older captures.
+  std::optional<double> camera_height_m;
   GtaClipTags tags;
   std::vector<GtaFrame> frames;
 };

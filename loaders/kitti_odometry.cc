@@ -233,6 +233,7 @@ Sequence KittiOdometryLoader::LoadSequence(const std::string& id) const {
   const ImageSize size = ReadPngSize(image_path(0));
   sequence.camera = CameraFromProjection(*P, size.width, size.height);
   sequence.tags = KittiTags();
+  sequence.camera_height = KittiCameraHeight();
   sequence.metadata["camera_folder"] = camera;
   if (!colour_fallback.empty()) sequence.metadata[kColourFallbackKey] = colour_fallback;
   sequence.metadata["calib"] = calib.path;
@@ -288,6 +289,12 @@ std::vector<ConditionTag> KittiKarlsruheTags(const std::string& evidence) {
   return {{"time_of_day", "day", TagSource::kDatasetField, evidence},
           {"weather", "clear", TagSource::kDatasetField, evidence},
           {"location", "karlsruhe", TagSource::kDatasetField, evidence}};
+}
+
+CameraHeight KittiCameraHeight() {
+  return {kKittiCameraHeightM,
+          "KITTI sensor setup (cvlibs.net/datasets/kitti/setup.php): the cameras 1.65 m above the ground, "
+          "measured on the parked car; not calibrated per drive"};
 }
 
 }  // namespace vo

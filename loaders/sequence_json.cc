@@ -7,6 +7,11 @@ nlohmann::json ToJson(const Camera& c) {
           {"cx", c.cx},       {"cy", c.cy},         {"provenance", ToString(c.provenance)}};
 }
 
+nlohmann::json ToJson(const std::optional<CameraHeight>& h) {
+  if (!h) return nullptr;
+  return {{"metres", h->metres}, {"source", h->source}};
+}
+
 nlohmann::json ToJson(const ConditionTag& tag) {
   return {{"key", tag.key}, {"value", tag.value}, {"source", ToString(tag.source)}, {"evidence", tag.evidence}};
 }

@@ -213,6 +213,9 @@ void RegisterDatasets(py::module_& m) {
           "camera", [](const LoadedSequence& s) { return ToPython(ToJson(s.sequence.camera)); },
           "{width, height, fx, fy, cx, cy, provenance} as `vo-bench convert` writes it")
       .def_property_readonly(
+          "camera_height", [](const LoadedSequence& s) { return ToPython(ToJson(s.sequence.camera_height)); },
+          "{metres, source}: the camera's height above the road where the dataset gives it, else None")
+      .def_property_readonly(
           "intrinsics", [](const LoadedSequence& s) { return Intrinsics(s.sequence.camera); },
           "3 x 3 K of the sequence camera, or None without intrinsics (a YouTube clip)")
       .def_property_readonly(

@@ -34,6 +34,7 @@ def check_against_manifest(dataset, manifest, out):
         assert (sequence.id, sequence.split, sequence.has_gt) == (entry["id"], entry["split"], entry["has_gt"])
         assert len(sequence) == entry["frames"]
         assert sequence.camera == entry["camera"]
+        assert sequence.camera_height == entry["camera_height"]
         assert sequence.tags == entry["tags"]
         assert sequence.metadata == entry["metadata"]
         assert sequence.stamps_ns.tolist() == entry["t_ns"]
