@@ -19,6 +19,7 @@
 #include "cli/table.h"
 #include "loaders/loader.h"
 #include "loaders/plain.h"
+#include "loaders/sequence_json.h"
 #include "loaders/youtube.h"
 #include "metrics/evaluation_json.h"
 #include "util/did_you_mean.h"
@@ -93,26 +94,6 @@ double PathLength(const Sequence& s) {
   return d.empty() ? 0.0 : d.back();
 }
 
-nlohmann::json CameraJson(const Camera& c) {
-  return {{"width", c.width}, {"height", c.height}, {"fx", c.fx},   {"fy", c.fy},
-          {"cx", c.cx},       {"cy", c.cy},         {"provenance", ToString(c.provenance)}};
-}
-
-// The camera's height above the road and where it comes from; null when the
-// dataset does not say.
-nlohmann::json CameraHeightJson(const std::optional<CameraHeight>& h) {
-  if (!h) return nullptr;
-  return {{"metres", h->metres}, {"source", h->source}};
-}
-
-nlohmann::json TagsJson(const std::vector<ConditionTag>& tags) {
-  nlohmann::json j = nlohmann::json::array();
-  for (const ConditionTag& t : tags) {
-    j.push_back({{"key", t.key}, {"value", t.value}, {"source", ToString(t.source)}, {"evidence", t.evidence}});
-  }
-  return j;
-}
-
 std::string TagsText(const std::vector<ConditionTag>& tags) {
   std::string text;
   for (const ConditionTag& t : tags) text += (text.empty() ? "" : " ") + t.key + "=" + t.value;
@@ -167,9 +148,9 @@ int RunInfo(int argc, char** argv) {
                          {"duration_s", duration},
                          {"has_gt", s.has_gt},
                          {"gt_path_length_m", s.has_gt ? nlohmann::json(length) : nlohmann::json(nullptr)},
-                         {"camera", CameraJson(s.camera)},
-                         {"camera_height", CameraHeightJson(s.camera_height)},
-                         {"tags", TagsJson(s.tags)},
+                         {"camera", ToJson(s.camera)},
+                         {"camera_height", ToJson(s.camera_height)},
+                         {"tags", ToJson(s.tags)},
                          {"no_frames", no_frames.empty() ? nlohmann::json(nullptr) : nlohmann::json(no_frames)}});
     const std::string size =
         s.camera.width > 0 ? std::to_string(s.camera.width) + "x" + std::to_string(s.camera.height) : "n/a";
@@ -367,9 +348,9 @@ PlainLayoutCounts WritePlainLayout(const fs::path& out, const OpenedDataset& ope
                             {"frames", s.frames.size()},
                             {"has_gt", s.has_gt},
                             {"poses_form", poses_form},
-                            {"camera", CameraJson(s.camera)},
-                            {"camera_height", CameraHeightJson(s.camera_height)},
-                            {"tags", TagsJson(s.tags)},
+                            {"camera", ToJson(s.camera)},
+                            {"camera_height", ToJson(s.camera_height)},
+                            {"tags", ToJson(s.tags)},
                             {"metadata", s.metadata},
                             {"files", files},
                             {"image_links", links},

@@ -101,12 +101,7 @@ int RunReport(int argc, char** argv) {
     throw OptionError("--out", out, "the extension names no report format; expected ." + format_name +
                                         " (or no extension) with --format " + format_name);
   }
-  // Metric names in any case (--metric ATE).
-  const std::vector<std::string>& metrics = reports::MetricNames();
-  const auto named = std::find_if(metrics.begin(), metrics.end(),
-                                  [&](const std::string& m) { return CanonicalName(m) == CanonicalName(metric); });
-  if (named == metrics.end()) throw OptionError("--metric", metric, ExpectedNames(metric, metrics));
-  options.metric = *named;
+  options.metric = reports::MetricOption(metric);
   options.by_tags = SplitCommas(by);
   for (const std::string& group : by) options.breakdowns.push_back(SplitCommas({group}));
   options.sequences = sequences || *format == reports::Format::kHtml;

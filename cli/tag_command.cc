@@ -27,6 +27,7 @@
 #include "loaders/conditions/sequence_tagger.h"
 #include "loaders/conditions/tag_cache.h"
 #include "loaders/loader.h"
+#include "loaders/sequence_json.h"
 #include "util/input_error.h"
 #include "util/output_file.h"
 
@@ -45,10 +46,6 @@ struct SequenceResult {
   std::string cache_note;  // an unreadable cache entry, replaced
   double seconds = 0;
 };
-
-nlohmann::json TagJson(const ConditionTag& t) {
-  return {{"key", t.key}, {"value", t.value}, {"source", ToString(t.source)}, {"evidence", t.evidence}};
-}
 
 std::string Percent(double share) {
   char buffer[16];
@@ -133,8 +130,8 @@ nlohmann::json JsonReport(const SequenceResult& r) {
   const cond::SequenceConditions& c = *r.conditions;
   nlohmann::json labels = nlohmann::json::array(), inferred = nlohmann::json::array(), checks = nlohmann::json::array(),
                  frames = nlohmann::json::array(), errors = nlohmann::json::array();
-  for (const ConditionTag& t : r.labels) labels.push_back(TagJson(t));
-  for (const ConditionTag& t : c.SequenceTags()) inferred.push_back(TagJson(t));
+  for (const ConditionTag& t : r.labels) labels.push_back(ToJson(t));
+  for (const ConditionTag& t : c.SequenceTags()) inferred.push_back(ToJson(t));
   for (const cond::LabelCheck& check : cond::CompareWithLabels(r.labels, c)) {
     checks.push_back({{"key", check.key}, {"message", check.message}, {"clash", check.clash}});
   }

@@ -92,6 +92,22 @@ std::unique_ptr<DatasetLoader> OpenDataset(const std::filesystem::path& root, co
 // a dataset ..." when a direct subfolder is one; "" otherwise.
 std::string LayoutHint(const std::filesystem::path& path);
 
+// Where `vo-bench run --dataset X` and `vobench.open(X)` find a dataset: X
+// itself when it is a folder (kind "auto"); for a registry name, the folder
+// in the environment variable VO_BENCH_<NAME>_ROOT (kind = the name). `root`
+// is empty when that variable is unset or empty, so that a caller with a
+// default (the CLI's built-in GTA sample) can use it. For an X that is
+// neither, "OPTION X: not a directory and not a dataset name (kitti, ...)":
+// an InputError (bad input, exit 1) when X looks like a path (has a '/'),
+// else an OptionError with a did-you-mean (a usage error, exit 2). Throws
+// InputError "VAR=VALUE: not a directory" for a variable naming no folder.
+struct DatasetLocation {
+  std::filesystem::path root;
+  std::string kind = "auto";
+  std::string variable;  // VO_BENCH_<NAME>_ROOT for a name, else empty
+};
+DatasetLocation LocateDataset(const std::string& path_or_name, const std::string& option);
+
 // Sequence selection by split, id and condition tags (key=value). Empty
 // fields select everything.
 struct SequenceSelection {

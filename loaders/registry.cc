@@ -1,6 +1,8 @@
 #include "loaders/loader.h"
 
 #include <algorithm>
+#include <cctype>
+#include <cstdlib>
 #include <set>
 
 #include "loaders/argoverse2.h"
@@ -101,6 +103,32 @@ std::string LayoutHint(const std::filesystem::path& path) {
     }
   }
   return "";
+}
+
+DatasetLocation LocateDataset(const std::string& path_or_name, const std::string& option) {
+  DatasetLocation location;
+  std::error_code ec;
+  if (std::filesystem::is_directory(path_or_name, ec)) {
+    location.root = path_or_name;
+    return location;
+  }
+  if (FindLoader(path_or_name) == nullptr) {
+    std::vector<std::string> names;
+    for (const LoaderRegistration& r : LoaderRegistry()) names.push_back(r.name);
+    const std::string message = "not a directory and not a dataset name (" + JoinAlternatives(names) + ")";
+    // A path that is not there is bad input; a name that is not one, a usage error.
+    if (path_or_name.find('/') != std::string::npos) throw InputError(option + " " + path_or_name + ": " + message);
+    const std::string hint = DidYouMean(path_or_name, names);
+    throw OptionError(option, path_or_name, message + (hint.empty() ? "" : "; " + hint));
+  }
+  location.kind = path_or_name;
+  location.variable = "VO_BENCH_" + path_or_name + "_ROOT";
+  for (char& c : location.variable) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  const char* root = std::getenv(location.variable.c_str());
+  if (root == nullptr || *root == '\0') return location;
+  if (!std::filesystem::is_directory(root, ec)) throw InputError(location.variable + "=" + root + ": not a directory");
+  location.root = root;
+  return location;
 }
 
 bool SequenceSelection::Matches(const SequenceInfo& info) const {

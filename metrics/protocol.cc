@@ -121,6 +121,17 @@ void CheckScores(const Scores& scores, const std::string& sequence, Alignment al
 
 }  // namespace
 
+AlignmentResult RebaseAndAlign(Trajectory& gt, Trajectory& est, const Protocol& protocol,
+                               const AlignmentOptions& alignment) {
+  if (protocol.rebase == Rebase::kFirstFrame) {
+    RebaseOnFirstFrameInPlace(gt, protocol.pose_inverse);
+    RebaseOnFirstFrameInPlace(est, protocol.pose_inverse);
+  }
+  AlignmentOptions options = alignment;
+  options.inverse = protocol.pose_inverse;
+  return AlignEstimate(gt, est, options);
+}
+
 SequenceEvaluation EvaluateSequence(Trajectory gt, Trajectory est, const Protocol& protocol, Alignment alignment,
                                     const std::string& sequence) {
   EvaluationOptions options;
@@ -129,7 +140,8 @@ SequenceEvaluation EvaluateSequence(Trajectory gt, Trajectory est, const Protoco
 }
 
 SequenceEvaluation EvaluateSequence(Trajectory gt, Trajectory est, const Protocol& protocol,
-                                    const EvaluationOptions& options, const std::string& sequence) {
+                                    const EvaluationOptions& options, const std::string& sequence,
+                                    ErrorSeries* series) {
   if (gt.size() != est.size()) {
     throw InputError(sequence + ": GT has " + std::to_string(gt.size()) + " poses, the estimate " +
                      std::to_string(est.size()) + "; expected one estimated pose per GT pose");
@@ -139,13 +151,8 @@ SequenceEvaluation EvaluateSequence(Trajectory gt, Trajectory est, const Protoco
   }
   CheckPositionsWithinBound(gt, sequence, "GT");
   CheckPositionsWithinBound(est, sequence, "the estimate");
-  if (protocol.rebase == Rebase::kFirstFrame) {
-    RebaseOnFirstFrameInPlace(gt, protocol.pose_inverse);
-    RebaseOnFirstFrameInPlace(est, protocol.pose_inverse);
-  }
-  AlignmentOptions alignment = options.alignment;
-  alignment.inverse = protocol.pose_inverse;
-  const AlignmentResult aligned = AlignEstimate(gt, est, alignment);
+  const AlignmentOptions& alignment = options.alignment;
+  const AlignmentResult aligned = RebaseAndAlign(gt, est, protocol, alignment);
 
   SequenceEvaluation out;
   out.sequence = sequence;
@@ -171,7 +178,8 @@ SequenceEvaluation EvaluateSequence(Trajectory gt, Trajectory est, const Protoco
     out.scores.r_err = ToDegPer100m(r / static_cast<double>(out.segments));
   }
   out.per_length = ErrorsPerLength(out.segment_errors, protocol.segments);
-  out.ape = AbsolutePoseError(gt, est, protocol.pose_inverse, protocol.rotation_angle);
+  out.ape = AbsolutePoseError(gt, est, protocol.pose_inverse, protocol.rotation_angle,
+                              series != nullptr ? &series->ape : nullptr);
   out.scores.ate = out.ape.translation_m.rmse;
   // Per-frame scale makes every step length equal to GT by construction: a
   // scale error would be 0 and say nothing (the paper prints "-" there).
@@ -183,8 +191,13 @@ SequenceEvaluation EvaluateSequence(Trajectory gt, Trajectory est, const Protoco
                            : scale_errors.printed;
   }
   out.rpe = RelativePoseError(gt, est, options.rpe.value_or(protocol.rpe), protocol.pose_inverse,
-                              protocol.rotation_angle);
+                              protocol.rotation_angle, series != nullptr ? &series->rpe : nullptr);
   CheckScores(out.scores, sequence, alignment.mode);
+  if (series != nullptr) {
+    // Last use of both: moved, not copied (a million poses are 96 MB each).
+    series->gt = std::move(gt);
+    series->estimate = std::move(est);
+  }
   return out;
 }
 

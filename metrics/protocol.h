@@ -97,15 +97,34 @@ struct EvaluationOptions {
   std::optional<RpeOptions> rpe;
 };
 
+// The first step of EvaluateSequence: both re-based as the protocol says, then
+// the estimate aligned onto GT in place with the protocol's pose inverse
+// (vobench.align shows it). Throws OptionError when the alignment cannot be
+// estimated from the poses given.
+AlignmentResult RebaseAndAlign(Trajectory& gt, Trajectory& est, const Protocol& protocol,
+                               const AlignmentOptions& alignment);
+
+// The per-frame and per-pair errors a SequenceEvaluation summarises, and the
+// trajectories they were measured on (plots, the Python module's arrays).
+struct ErrorSeries {
+  Trajectory gt;        // as scored: re-based as the protocol says
+  Trajectory estimate;  // re-based and aligned
+  ApeSeries ape;        // per frame; ATE is the RMSE of ape.translation_m
+  RpeSeries rpe;        // per pair of SequenceEvaluation::rpe
+};
+
 // Scores an associated pair (equal lengths, row i of one is frame i of the
 // other). Both are re-based on their first frame here (as the protocol says),
 // then aligned. Taken by value: a caller done with the pair moves it in and
 // a million-pose pair is not copied.
-// Throws InputError for unusable input (fewer than 2 poses, ...).
+// Throws InputError for unusable input (fewer than 2 poses, ...). When
+// `series` is given it receives the errors behind the statistics and the
+// scored trajectories (moved in, not copied).
 SequenceEvaluation EvaluateSequence(Trajectory gt, Trajectory est, const Protocol& protocol, Alignment alignment,
                                     const std::string& sequence = "");
 SequenceEvaluation EvaluateSequence(Trajectory gt, Trajectory est, const Protocol& protocol,
-                                    const EvaluationOptions& options, const std::string& sequence = "");
+                                    const EvaluationOptions& options, const std::string& sequence = "",
+                                    ErrorSeries* series = nullptr);
 
 struct DatasetEvaluation {
   std::string protocol;

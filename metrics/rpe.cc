@@ -1,22 +1,17 @@
 #include "metrics/rpe.h"
 
 #include <cmath>
-#include <cstdio>
 #include <numbers>
+#include <utility>
 
 #include "util/did_you_mean.h"
+#include "util/number_format.h"
 #include "util/input_error.h"
 
 namespace vo {
 namespace {
 
 constexpr double kDegPerRad = 180.0 / std::numbers::pi;
-
-std::string Number(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%g", value);
-  return buffer;
-}
 
 bool IsAngle(RpeUnit unit) { return unit == RpeUnit::kDegrees || unit == RpeUnit::kRadians; }
 
@@ -180,7 +175,7 @@ std::optional<RpePairsFrom> ParseRpePairsFrom(std::string_view typed) {
 }
 
 void ValidateRpeOptions(const RpeOptions& o) {
-  const std::string value = Number(o.delta);
+  const std::string value = FormatShort(o.delta);
   if (!std::isfinite(o.delta) || o.delta <= 0.0) {
     throw OptionError("--rpe-delta", value, "expected a positive number (" + ToString(o.unit) + ")");
   }
@@ -190,11 +185,11 @@ void ValidateRpeOptions(const RpeOptions& o) {
   const double max_angle = o.unit == RpeUnit::kDegrees ? 180.0 : std::numbers::pi;
   if (IsAngle(o.unit) && o.delta > max_angle) {
     throw OptionError("--rpe-delta", value,
-                      "expected at most " + Number(max_angle) + " " + ToString(o.unit) +
+                      "expected at most " + FormatShort(max_angle) + " " + ToString(o.unit) +
                           " (a rotation angle lies in [0, 180] deg)");
   }
   if (!std::isfinite(o.tolerance) || o.tolerance < 0.0) {
-    throw OptionError("--rpe-delta-tol", Number(o.tolerance), "expected a non-negative fraction of the delta");
+    throw OptionError("--rpe-delta-tol", FormatShort(o.tolerance), "expected a non-negative fraction of the delta");
   }
 }
 
@@ -248,7 +243,7 @@ void RelativePoseErrors(const Trajectory& gt, const Trajectory& est, const Index
 }
 
 RpeResult RelativePoseError(const Trajectory& gt, const Trajectory& est, const RpeOptions& options,
-                            PoseInverse inverse, RotationAngleMethod angle) {
+                            PoseInverse inverse, RotationAngleMethod angle, RpeSeries* series) {
   if (gt.size() != est.size()) {
     throw InputError("RPE: GT has " + std::to_string(gt.size()) + " poses, the estimate " +
                      std::to_string(est.size()) + "; expected associated trajectories of equal length");
@@ -256,9 +251,15 @@ RpeResult RelativePoseError(const Trajectory& gt, const Trajectory& est, const R
   RpeResult result;
   result.options = options;
   const Trajectory& on = options.pairs_from == RpePairsFrom::kGroundTruth ? gt : est;
-  const IndexPairs pairs = RpePairIndices(on, options, inverse, angle);
+  IndexPairs pairs = RpePairIndices(on, options, inverse, angle);
   std::vector<double> translation, rotation;
   RelativePoseErrors(gt, est, pairs, inverse, angle, translation, rotation);
+  if (series != nullptr) {
+    // The statistics consume their vectors (the median reorders them).
+    series->pairs = std::move(pairs);
+    series->translation_m = translation;
+    series->rotation_deg = rotation;
+  }
   result.translation_m = ComputeStatistics(std::move(translation));
   result.rotation_deg = ComputeStatistics(std::move(rotation));
   return result;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <utility>
 
 #include "util/input_error.h"
 
@@ -72,15 +73,21 @@ std::optional<double> ScaleErrorPrinted(const Trajectory& gt, const Trajectory& 
 }
 
 ApeResult AbsolutePoseError(const Trajectory& gt, const Trajectory& est, PoseInverse inverse,
-                            RotationAngleMethod angle) {
+                            RotationAngleMethod angle, ApeSeries* series) {
   CheckSameSize(gt, est, "APE");
   std::vector<double> rotation(gt.size());
   for (std::size_t i = 0; i < gt.size(); ++i) {
     const Eigen::Matrix3d error = Inverse(est.poses[i], inverse).rotation * gt.poses[i].rotation;
     rotation[i] = RotationAngle(error, angle) * 180.0 / std::numbers::pi;
   }
+  std::vector<double> translation = PositionErrors(gt, est);
+  if (series != nullptr) {
+    // The statistics consume their vectors (the median reorders them).
+    series->translation_m = translation;
+    series->rotation_deg = rotation;
+  }
   ApeResult out;
-  out.translation_m = ComputeStatistics(PositionErrors(gt, est));
+  out.translation_m = ComputeStatistics(std::move(translation));
   out.rotation_deg = ComputeStatistics(std::move(rotation));
   return out;
 }

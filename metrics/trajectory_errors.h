@@ -46,7 +46,13 @@ struct ApeResult {
   Statistics translation_m;
   Statistics rotation_deg;
 };
+// The per-frame errors an ApeResult summarises (plots, the Python module's arrays).
+struct ApeSeries {
+  std::vector<double> translation_m;
+  std::vector<double> rotation_deg;
+};
+// When `series` is given it receives the per-frame errors (one copy).
 ApeResult AbsolutePoseError(const Trajectory& gt, const Trajectory& est, PoseInverse inverse,
-                            RotationAngleMethod angle);
+                            RotationAngleMethod angle, ApeSeries* series = nullptr);
 
 }  // namespace vo

@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "util/finite_number.h"
+#include "util/did_you_mean.h"
 #include "util/input_error.h"
 #include "util/input_file.h"
 #include "util/output_file.h"
@@ -495,6 +496,12 @@ std::optional<TrajectoryFormat> ParseTrajectoryFormat(std::string_view name) {
   return std::nullopt;
 }
 
+TrajectoryFormat TrajectoryFormatOption(const std::string& name, const std::string& option) {
+  const std::optional<TrajectoryFormat> format = ParseTrajectoryFormat(name);
+  if (!format) throw OptionError(option, name, "unknown format; " + ExpectedNames(name, {"auto", "kitti", "tum", "euroc"}));
+  return *format;
+}
+
 std::optional<std::int64_t> ParseSecondsToNanoseconds(std::string_view text) {
   const std::size_t n = text.size();
   std::size_t i = 0;
@@ -699,6 +706,51 @@ std::vector<std::int64_t> ReadKittiTimesFile(const fs::path& path) {
 
 std::vector<std::int64_t> ReadKittiTimes(const fs::path& path) {
   return ReadWithinMemory(path.string(), [&] { return ReadKittiTimesFile(path); });
+}
+
+void ValidatePose(const Rigid3d& pose, const std::string& name, std::size_t index) {
+  // The name of a pose is only built for the message (a million poses).
+  if (!pose.rotation.allFinite() || !pose.translation.allFinite()) {
+    throw InputError(name + " pose " + std::to_string(index), 0,
+                     "found a value that is not finite (nan or inf); expected finite numbers");
+  }
+  // The finite-number rule, as in every reader: a position beyond the
+  // physical bound would overflow the squares of the scores.
+  for (int k = 0; k < 3; ++k) {
+    const std::string why = PositionViolation(pose.translation[k]);
+    if (!why.empty()) throw InputError(name + " pose " + std::to_string(index) + ", position " + "xyz"[k], 0, why);
+  }
+  if (!IsRotation(pose.rotation, kRotationTolerance)) {
+    CheckRotation(pose.rotation, name + " pose " + std::to_string(index), 0);
+  }
+}
+
+void ValidateTrajectory(const Trajectory& trajectory, const std::string& name, bool check_poses) {
+  const std::size_t n = trajectory.size();
+  auto count_error = [&](std::size_t count, const char* what) {
+    throw InputError(name, 0,
+                     "found " + std::to_string(count) + " " + what + " for " + std::to_string(n) +
+                         " poses; expected one per pose");
+  };
+  if (trajectory.has_stamps() && trajectory.t_ns.size() != n) count_error(trajectory.t_ns.size(), "timestamps");
+  if (trajectory.has_frame_ids() && trajectory.frame_ids.size() != n) count_error(trajectory.frame_ids.size(), "frame ids");
+  auto where = [&](std::size_t i) { return name + " pose " + std::to_string(i); };
+  for (std::size_t i = 0; i < n; ++i) {
+    if (check_poses) ValidatePose(trajectory.poses[i], name, i);
+    if (trajectory.has_stamps() && i > 0 && trajectory.t_ns[i] <= trajectory.t_ns[i - 1]) {
+      throw InputError(where(i), 0,
+                       std::string(trajectory.t_ns[i] == trajectory.t_ns[i - 1] ? "found a duplicate timestamp "
+                                                                                : "found timestamp ") +
+                           std::to_string(trajectory.t_ns[i]) + " ns after " + std::to_string(trajectory.t_ns[i - 1]) +
+                           " ns; expected strictly increasing timestamps");
+    }
+    if (trajectory.has_frame_ids() &&
+        (trajectory.frame_ids[i] < 0 || (i > 0 && trajectory.frame_ids[i] <= trajectory.frame_ids[i - 1]))) {
+      throw InputError(where(i), 0,
+                       "found frame id " + std::to_string(trajectory.frame_ids[i]) +
+                           "; expected non-negative, strictly increasing frame ids");
+    }
+  }
 }
 
 void WriteTrajectory(const fs::path& path, const Trajectory& trajectory, TrajectoryFormat format) {

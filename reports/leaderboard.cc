@@ -4,6 +4,7 @@
 #include <cmath>
 #include <set>
 
+#include "util/did_you_mean.h"
 #include "util/input_error.h"
 
 namespace vo::reports {
@@ -78,6 +79,14 @@ const std::vector<std::string>& MetricNames() {
     return out;
   }();
   return names;
+}
+
+std::string MetricOption(const std::string& typed) {
+  const std::vector<std::string>& metrics = MetricNames();
+  const auto named = std::find_if(metrics.begin(), metrics.end(),
+                                  [&](const std::string& m) { return CanonicalName(m) == CanonicalName(typed); });
+  if (named == metrics.end()) throw OptionError("--metric", typed, ExpectedNames(typed, metrics));
+  return *named;
 }
 
 bool IsMetricName(const std::string& metric) {

@@ -97,6 +97,10 @@ bool IsMetricName(const std::string& metric);
 std::string MetricLabel(const std::string& metric);
 // The four headline metrics in Table 1 order.
 const std::vector<std::string>& MetricNames();
+// The headline metric named `typed` in any case ("ATE" is ate), for `report
+// --metric` and Store.report; OptionError "--metric X: expected ate, ...;
+// did you mean ..." otherwise.
+std::string MetricOption(const std::string& typed);
 
 // Display name of a dataset ("kitti" -> "KITTI", "nuscenes" -> "nuScenes").
 std::string DatasetTitle(const std::string& dataset);
