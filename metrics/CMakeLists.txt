@@ -9,6 +9,8 @@ vo_bench_add_library(vo_metrics
     trajectory_errors.cc
     scores.cc
     protocol.cc
+    drift_attribution.cc
+    error_growth.cc
     trajectory_pairing.cc
     evaluation_json.cc
     synthetic_drive.cc

@@ -52,8 +52,8 @@ const Protocol* FindProtocol(const std::string& name) {
   return nullptr;
 }
 
-SequenceEvaluation EvaluateSequence(const Trajectory& gt_in, const Trajectory& est_in, const Protocol& protocol,
-                                    Alignment alignment, const std::string& sequence) {
+PreparedPair PrepareForScoring(const Trajectory& gt_in, const Trajectory& est_in, Alignment alignment,
+                               const std::string& sequence) {
   if (gt_in.size() != est_in.size()) {
     throw InputError(sequence + ": GT has " + std::to_string(gt_in.size()) + " poses, the estimate " +
                      std::to_string(est_in.size()) + "; expected one estimated pose per GT pose");
@@ -61,9 +61,19 @@ SequenceEvaluation EvaluateSequence(const Trajectory& gt_in, const Trajectory& e
   if (gt_in.size() < 2) {
     throw InputError(sequence + ": " + std::to_string(gt_in.size()) + " pose(s); a sequence needs at least 2");
   }
-  const Trajectory gt = RebasedOnFirstFrame(gt_in);
-  Trajectory est = RebasedOnFirstFrame(est_in);
-  const AlignmentResult aligned = AlignEstimate(gt, est, alignment);
+  PreparedPair pair;
+  pair.gt = RebasedOnFirstFrame(gt_in);
+  pair.est = RebasedOnFirstFrame(est_in);
+  pair.alignment = AlignEstimate(pair.gt, pair.est, alignment);
+  return pair;
+}
+
+SequenceEvaluation EvaluateSequence(const Trajectory& gt_in, const Trajectory& est_in, const Protocol& protocol,
+                                    Alignment alignment, const std::string& sequence) {
+  const PreparedPair pair = PrepareForScoring(gt_in, est_in, alignment, sequence);
+  const Trajectory& gt = pair.gt;
+  const Trajectory& est = pair.est;
+  const AlignmentResult& aligned = pair.alignment;
 
   SequenceEvaluation out;
   out.sequence = sequence;

@@ -64,8 +64,21 @@ struct SequenceEvaluation {
   double gt_path_length_m = 0;
 };
 
+// The pair as every metric of a sequence sees it: GT and estimate re-based on
+// their first frame, the estimate aligned. EvaluateSequence scores exactly
+// this; the drift attribution and the error-growth timeline start from it.
+// Throws InputError for pairs of different lengths or fewer than 2 poses.
+struct PreparedPair {
+  Trajectory gt;
+  Trajectory est;
+  AlignmentResult alignment;
+};
+PreparedPair PrepareForScoring(const Trajectory& gt, const Trajectory& est, Alignment alignment,
+                               const std::string& sequence = "");
+
 // Scores an associated pair (equal lengths, row i of one is frame i of the
-// other). Both are re-based on their first frame here, then aligned.
+// other). Both are re-based on their first frame here, then aligned
+// (PrepareForScoring).
 // Throws InputError for unusable input (fewer than 2 poses, ...).
 SequenceEvaluation EvaluateSequence(const Trajectory& gt, const Trajectory& est, const Protocol& protocol,
                                     Alignment alignment, const std::string& sequence = "");
