@@ -28,3 +28,10 @@ if(VO_BENCH_PYTHON3)
 else()
   message(STATUS "python3 not found: python_xvo_backend_test and python_xvo_torch_test are not registered")
 endif()
+
+# The store's suite again, its PostgreSQL cases against a throwaway server
+# (initdb + pg_ctl in a temp folder, 127.0.0.1 and a unix socket only).
+add_test(NAME postgres_results_store
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/cluster/with_postgres.sh $<TARGET_FILE:${VO_BENCH_TEST}>
+                 --gtest_filter=*postgres*:*Postgres*)
+set_tests_properties(postgres_results_store PROPERTIES LABELS postgres SKIP_RETURN_CODE 77 TIMEOUT 300)
