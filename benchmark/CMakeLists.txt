@@ -24,6 +24,7 @@ target_include_directories(vo_benchmark_backends PUBLIC ${OpenCV_INCLUDE_DIRS})
 vo_bench_add_library(vo_benchmark
   SRCS
     results_store.cc
+    sequence_diagnostics.cc
     store/sql_connection.cc
     store/sqlite_connection.cc
     store/postgres_connection.cc

@@ -196,6 +196,12 @@ std::optional<RunRecord> ResultsStore::LatestRun(const std::string& config_key, 
 
 void ResultsStore::RecordSequence(const SequenceRecord& r, const std::vector<SegmentError>& segments,
                                   const Trajectory& gt, const Trajectory& estimate) {
+  RecordSequence(r, segments, gt, estimate, SequenceDiagnostics{});
+}
+
+void ResultsStore::RecordSequence(const SequenceRecord& r, const std::vector<SegmentError>& segments,
+                                  const Trajectory& gt, const Trajectory& estimate,
+                                  const SequenceDiagnostics& diagnostics) {
   std::vector<Value> record = {r.run_id, r.sequence_id, ToString(r.status), r.reason,
                                static_cast<std::int64_t>(r.frames), r.tags.dump(), r.metadata.dump()};
   for (const MetricDefinition& m : MetricDefinitions()) record.push_back(store::OptionalValue(r.scores.*(m.field)));
@@ -239,7 +245,59 @@ void ResultsStore::RecordSequence(const SequenceRecord& r, const std::vector<Seg
       connection_->Query(
           "INSERT INTO trajectories (run_id, sequence_id, kind, poses, t_ns, frame_ids) VALUES (?,?,?,?,?,?)", t);
     }
+    if (!diagnostics.empty()) InsertDiagnostics(r.run_id, r.sequence_id, diagnostics);
   });
+}
+
+void ResultsStore::InsertDiagnostics(std::int64_t run_id, const std::string& sequence_id,
+                                     const SequenceDiagnostics& d) {
+  const nlohmann::json attribution = d.attribution ? ToJson(*d.attribution) : nlohmann::json(nullptr);
+  connection_->Query(
+      "INSERT INTO sequence_diagnostics (run_id, sequence_id, frame_tags_json, attribution_json, worst_spans_json) "
+      "VALUES (?,?,?,?,?)",
+      {run_id, sequence_id, ToJson(d.frame_tags).dump(), attribution.dump(), ToJson(d.worst_spans).dump()});
+  for (const SpanThumbnail& t : d.thumbnails) {
+    connection_->Query("INSERT INTO span_thumbnails (run_id, sequence_id, span, frame, jpeg) VALUES (?,?,?,?,?)",
+                       {run_id, sequence_id, static_cast<std::int64_t>(t.span), t.frame, store::PackBlob(t.jpeg)});
+  }
+}
+
+std::map<std::string, SequenceDiagnostics> ResultsStore::DiagnosticsOfRun(std::int64_t run_id, bool with_thumbnails) {
+  std::map<std::string, SequenceDiagnostics> out;
+  for (const Row& r : connection_->Query("SELECT sequence_id, frame_tags_json, attribution_json, worst_spans_json "
+                                         "FROM sequence_diagnostics WHERE run_id = ?",
+                                         {run_id})) {
+    const std::string where = description() + ": run " + std::to_string(run_id) + ", sequence " + r.Text(0);
+    auto parse = [&](std::size_t c, const char* column) {
+      const nlohmann::json j = nlohmann::json::parse(r.Text(c), nullptr, false);
+      if (j.is_discarded()) throw StoreError(where + ": " + column + " is not JSON");
+      return j;
+    };
+    SequenceDiagnostics d;
+    try {
+      d.frame_tags = FrameTagsFromJson(parse(1, "frame_tags_json"), where);
+      const nlohmann::json attribution = parse(2, "attribution_json");
+      if (!attribution.is_null()) d.attribution = SequenceDriftAttributionFromJson(attribution, where);
+      d.worst_spans = WorstSpansFromJson(parse(3, "worst_spans_json"), where);
+    } catch (const StoreError&) {
+      throw;
+    } catch (const InputError& e) {
+      throw StoreError(e.what());
+    }
+    out[r.Text(0)] = std::move(d);
+  }
+  if (with_thumbnails) {
+    for (const Row& r : connection_->Query(
+             "SELECT sequence_id, span, frame, jpeg FROM span_thumbnails WHERE run_id = ? ORDER BY sequence_id, span",
+             {run_id})) {
+      SpanThumbnail t;
+      t.span = static_cast<std::size_t>(r.Int(1));
+      t.frame = r.Int(2);
+      t.jpeg = r.Unpack<std::uint8_t>(3);
+      out[r.Text(0)].thumbnails.push_back(std::move(t));
+    }
+  }
+  return out;
 }
 
 std::vector<std::string> ResultsStore::StoredSequences(std::int64_t run_id) {
@@ -347,13 +405,14 @@ std::size_t ResultsStore::MergeFrom(const std::string& other, MergeSummary* summ
     // One sequence per transaction, as the runner writes them: a merge of a
     // large shard never holds the write lock for long.
     std::map<std::string, std::vector<SegmentError>> segments_of_run = source.SegmentsOfRun(run.id);
+    std::map<std::string, SequenceDiagnostics> diagnostics_of_run = source.DiagnosticsOfRun(run.id, true);
     for (SequenceRecord s : source.Sequences(run.id)) {
       if (present.count(s.sequence_id) > 0) continue;
       const std::vector<SegmentError>& segments = segments_of_run[s.sequence_id];
       const Trajectory gt = source.LoadTrajectory(run.id, s.sequence_id, "gt");
       const Trajectory est = source.LoadTrajectory(run.id, s.sequence_id, "estimate");
       s.run_id = id;
-      RecordSequence(s, segments, gt, est);
+      RecordSequence(s, segments, gt, est, diagnostics_of_run[s.sequence_id]);
       ++done.sequences_copied;
       changed = true;
     }

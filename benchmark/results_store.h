@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "benchmark/sequence_diagnostics.h"
 #include "metrics/protocol.h"
 #include "metrics/scores.h"
 #include "metrics/trajectory.h"
@@ -133,7 +134,7 @@ struct MergeSummary {
 // rerunning a method and a killed run resumes where it stopped.
 class ResultsStore {
  public:
-  static constexpr int kSchemaVersion = 2;
+  static constexpr int kSchemaVersion = 3;
 
   // Opens or creates the store at `location` (a file path or a PostgreSQL
   // URL); throws StoreError naming it on any failure (not a SQLite file, a
@@ -161,6 +162,10 @@ class ResultsStore {
   // the earlier rows.
   void RecordSequence(const SequenceRecord& record, const std::vector<SegmentError>& segments,
                       const Trajectory& gt, const Trajectory& estimate);
+  // The same with the sequence's diagnostics (frame tags, drift
+  // attribution, worst spans, thumbnails), in the same transaction.
+  void RecordSequence(const SequenceRecord& record, const std::vector<SegmentError>& segments,
+                      const Trajectory& gt, const Trajectory& estimate, const SequenceDiagnostics& diagnostics);
   // Sequences already stored for a run (ok or failed), for --resume.
   std::vector<std::string> StoredSequences(std::int64_t run_id);
 
@@ -169,6 +174,11 @@ class ResultsStore {
   std::vector<SegmentError> Segments(std::int64_t run_id, const std::string& sequence_id);
   // Every stored segment list of a run in one query: sequence id -> segments.
   std::map<std::string, std::vector<SegmentError>> SegmentsOfRun(std::int64_t run_id);
+  // Every stored diagnostics of a run: sequence id -> diagnostics (sequences
+  // stored without any are missing). Thumbnails only when asked for.
+  // Throws StoreError naming the sequence for an entry this version cannot
+  // read.
+  std::map<std::string, SequenceDiagnostics> DiagnosticsOfRun(std::int64_t run_id, bool with_thumbnails);
   // kind: "gt" or "estimate"; empty when not stored.
   Trajectory LoadTrajectory(std::int64_t run_id, const std::string& sequence_id, const std::string& kind);
 
@@ -195,6 +205,8 @@ class ResultsStore {
   // rolled back and run again, with a growing pause, for up to
   // kRetryWindowS; `body` must therefore only write through the store.
   void Transaction(const std::function<void()>& body);
+  // Inside RecordSequence's transaction.
+  void InsertDiagnostics(std::int64_t run_id, const std::string& sequence_id, const SequenceDiagnostics& diagnostics);
   static constexpr double kRetryWindowS = 600;
 
   std::unique_ptr<store::Connection> connection_;

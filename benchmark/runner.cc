@@ -13,6 +13,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "benchmark/sequence_diagnostics.h"
 #include "loaders/conditions/tag_cache.h"
 #include "util/input_error.h"
 #include "metrics/axes.h"
@@ -256,23 +257,6 @@ nlohmann::json TagsJson(const Sequence& s) {
   return tags;
 }
 
-// A backend's estimate carries the sequence's frame indices: pair by frame.
-// A prediction file pairs by what it carries: frame ids (13-column KITTI),
-// stamps (TUM/EuRoC, on the dataset's clock), or rows.
-TrajectoryPair PairForScoring(const Trajectory& gt, const Trajectory& estimate, const std::string& sequence_id) {
-  Trajectory gt_for_pairing = gt, est_for_pairing = estimate;
-  if (estimate.has_frame_ids()) {
-    gt_for_pairing.t_ns.clear();
-    est_for_pairing.t_ns.clear();
-  } else if (estimate.has_stamps()) {
-    gt_for_pairing.frame_ids.clear();
-  } else {
-    gt_for_pairing.t_ns.clear();
-    gt_for_pairing.frame_ids.clear();
-  }
-  return PairTrajectories(gt_for_pairing, est_for_pairing, PairingOptions{}, "GT of " + sequence_id, "estimate");
-}
-
 std::string IntrinsicsText(const RunOptions& o) {
   switch (o.intrinsics) {
     case IntrinsicsMode::kGroundTruth: return "gt";
@@ -310,17 +294,20 @@ std::filesystem::path TagCache(const RunOptions& o, const DatasetLoader& loader)
   return conditions::TagCacheDir(o.tag_cache_root, loader.name(), o.dataset_root, o.loader_options);
 }
 
-// The inferred tags of a sequence, after its own. An unreadable cache entry
-// costs the sequence its inferred tags, not its score.
-void AttachInferredTags(const RunOptions& o, const DatasetLoader& loader, Sequence& sequence) {
-  if (o.inferred_tags == conditions::InferredTagsMode::kOff) return;
+// The inferred tags of a sequence, after its own; returns its frame tags
+// (empty without conditions). An unreadable cache entry costs the sequence
+// its inferred tags, not its score.
+FrameTags AttachInferredTags(const RunOptions& o, const DatasetLoader& loader, Sequence& sequence) {
+  if (o.inferred_tags == conditions::InferredTagsMode::kOff) return {};
   try {
     if (const auto c = conditions::ConditionsFor(sequence, o.inferred_tags, TagCache(o, loader))) {
       conditions::AddInferredTags(sequence, *c);
+      return conditions::ToFrameTags(*c);
     }
   } catch (const InputError& e) {
     sequence.metadata["inferred_conditions_error"] = e.what();
   }
+  return {};
 }
 
 // Listing: the cached tags, so that --tag selects on them too.
@@ -339,11 +326,27 @@ void AttachCachedTags(const RunOptions& o, const DatasetLoader& loader, std::vec
   }
 }
 
+// The drift attribution, the worst spans and their thumbnails of a scored
+// sequence. A failure here is noted in the metadata; the score stands.
+void AddDiagnostics(const Protocol& protocol, Alignment alignment, const Sequence& sequence, const Trajectory& gt,
+                    const TrajectoryPair& pair, const SequenceEvaluation& scored, SequenceDiagnostics& diagnostics,
+                    nlohmann::json& metadata) {
+  try {
+    SequenceDiagnostics d = ComputeDiagnostics(pair, scored, protocol, alignment, RowFrames(gt, pair));
+    diagnostics.attribution = std::move(d.attribution);
+    diagnostics.worst_spans = std::move(d.worst_spans);
+    diagnostics.thumbnails = SpanThumbnails(sequence, diagnostics.worst_spans);
+  } catch (const InputError& e) {
+    metadata["diagnostics_error"] = e.what();
+  }
+}
+
 // One sequence's outcome: what the store keeps of it.
 struct ScoredSequence {
   SequenceRecord record;
   std::vector<SegmentError> segments;
   Trajectory gt, estimate;
+  SequenceDiagnostics diagnostics;
   bool interrupted = false;  // stopped in flight: not stored, --resume redoes it
 };
 
@@ -366,7 +369,7 @@ ScoredSequence ScoreSequence(const RunOptions& o, const MethodManifest& method, 
     Sequence sequence = loader.LoadSequence(info.id);
     // Tagging (--inferred-tags compute) is not the method's time.
     const auto tagging = Clock::now();
-    AttachInferredTags(o, loader, sequence);
+    out.diagnostics.frame_tags = AttachInferredTags(o, loader, sequence);
     t0 += Clock::now() - tagging;
     record.frames = sequence.frames.size();
     record.tags = TagsJson(sequence);
@@ -389,6 +392,10 @@ ScoredSequence ScoreSequence(const RunOptions& o, const MethodManifest& method, 
       record.scores = e.scores;
       record.segments = e.segments;
       out.segments = e.segment_errors;
+      // Diagnosing is not the method's time either, and never costs the score.
+      const auto diagnosing = Clock::now();
+      AddDiagnostics(*o.protocol, alignment, sequence, out.gt, pair, e, out.diagnostics, record.metadata);
+      t0 += Clock::now() - diagnosing;
     }
   } catch (const BackendError& e) {
     backend.reset();
@@ -572,7 +579,7 @@ RunSummary RunBenchmark(const RunOptions& o, const MethodManifest& method, const
       std::lock_guard<std::mutex> lock(mutex);
       if (store_failure) return;
       try {
-        store.RecordSequence(scored.record, scored.segments, scored.gt, scored.estimate);
+        store.RecordSequence(scored.record, scored.segments, scored.gt, scored.estimate, scored.diagnostics);
       } catch (const StoreError&) {
         store_failure = std::current_exception();
         StopRequested() = true;

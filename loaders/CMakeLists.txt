@@ -11,6 +11,7 @@ find_package(simdjson REQUIRED)
 vo_bench_add_library(vo_loaders
   SRCS
     sequence.cc
+    frame_tags.cc
     dataset_paths.cc
     registry.cc
     arrow_ipc.cc

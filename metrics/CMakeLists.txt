@@ -11,6 +11,7 @@ vo_bench_add_library(vo_metrics
     protocol.cc
     drift_attribution.cc
     error_growth.cc
+    frame_spans.cc
     trajectory_pairing.cc
     evaluation_json.cc
     synthetic_drive.cc

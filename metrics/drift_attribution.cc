@@ -98,41 +98,136 @@ DriftAttribution AttributeDrift(const std::array<std::optional<double>, kDriftSu
   return out;
 }
 
-SequenceDriftAttribution AttributeSequenceDrift(const Trajectory& gt, const Trajectory& est, const Protocol& protocol,
-                                                Alignment alignment, const std::string& sequence) {
+SequenceDriftAttribution AttributeFromSubsets(const std::array<RecomposedScores, kDriftSubsets>& subsets) {
   SequenceDriftAttribution out;
+  out.subsets = subsets;
   std::array<std::optional<double>, kDriftSubsets> ate, t_err;
   for (unsigned s = 0; s < kDriftSubsets; ++s) {
-    // The empty subset is the estimate itself, so that v({}) is the stored
-    // score exactly rather than its re-chained copy.
-    out.evaluations[s] = s == 0 ? EvaluateSequence(gt, est, protocol, alignment, sequence)
-                                : EvaluateSequence(gt, RecomposeEstimate(gt, est, s), protocol, alignment, sequence);
-    ate[s] = out.evaluations[s].scores.ate;
-    t_err[s] = out.evaluations[s].scores.t_err;
+    ate[s] = subsets[s].ate;
+    t_err[s] = subsets[s].t_err;
   }
   out.ate = AttributeDrift(ate);
   out.t_err = AttributeDrift(t_err);
   return out;
 }
 
+SequenceDriftAttribution AttributeSequenceDrift(const Trajectory& gt, const Trajectory& est, const Protocol& protocol,
+                                                Alignment alignment, const SequenceEvaluation& scored) {
+  std::array<RecomposedScores, kDriftSubsets> subsets;
+  subsets[0] = {scored.scores.ate, scored.scores.t_err, scored.segments};
+  for (unsigned s = 1; s < kDriftSubsets; ++s) {
+    const SequenceEvaluation e =
+        EvaluateSequence(gt, RecomposeEstimate(gt, est, s), protocol, alignment, scored.sequence);
+    subsets[s] = {e.scores.ate, e.scores.t_err, e.segments};
+  }
+  return AttributeFromSubsets(subsets);
+}
+
+SequenceDriftAttribution AttributeSequenceDrift(const Trajectory& gt, const Trajectory& est, const Protocol& protocol,
+                                                Alignment alignment, const std::string& sequence) {
+  return AttributeSequenceDrift(gt, est, protocol, alignment, EvaluateSequence(gt, est, protocol, alignment, sequence));
+}
+
 DatasetDriftAttribution AttributeDatasetDrift(const std::vector<const SequenceDriftAttribution*>& sequences,
                                               const Protocol& protocol) {
   DatasetDriftAttribution out;
   out.sequences = sequences.size();
-  if (sequences.empty()) return out;
-  std::array<std::optional<double>, kDriftSubsets> ate, t_err;
-  std::vector<SequenceEvaluation> subset;
-  subset.reserve(sequences.size());
   for (unsigned s = 0; s < kDriftSubsets; ++s) {
-    subset.clear();
-    for (const SequenceDriftAttribution* a : sequences) subset.push_back(a->evaluations[s]);
-    const DatasetEvaluation d = AggregateDataset(subset, protocol);
-    ate[s] = d.scores.ate;
-    t_err[s] = d.scores.t_err;
+    double ate_sum = 0, t_sum = 0, t_weight = 0;
+    std::size_t ate_n = 0;
+    for (const SequenceDriftAttribution* a : sequences) {
+      const RecomposedScores& r = a->subsets[s];
+      out.subsets[s].segments += r.segments;
+      if (r.ate) {
+        ate_sum += *r.ate;
+        ++ate_n;
+      }
+      if (r.t_err && r.segments > 0) {
+        // Pooled: the mean over all segments is the sequences' means
+        // weighted by their segment counts.
+        const double w = protocol.aggregation == Aggregation::kPooledSegments ? static_cast<double>(r.segments) : 1.0;
+        t_sum += w * *r.t_err;
+        t_weight += w;
+      }
+    }
+    if (ate_n > 0) out.subsets[s].ate = ate_sum / static_cast<double>(ate_n);
+    if (t_weight > 0) out.subsets[s].t_err = t_sum / t_weight;
   }
-  out.ate = AttributeDrift(ate);
-  out.t_err = AttributeDrift(t_err);
+  const SequenceDriftAttribution decomposed = AttributeFromSubsets(out.subsets);
+  out.ate = decomposed.ate;
+  out.t_err = decomposed.t_err;
   return out;
+}
+
+std::string SubsetName(unsigned mask) {
+  if (mask == 0) return "none";
+  std::string name;
+  for (std::size_t k = 0; k < kDriftParts; ++k) {
+    if ((mask & (1u << k)) == 0) continue;
+    name += (name.empty() ? "" : "+") + ToString(static_cast<DriftPart>(k));
+  }
+  return name;
+}
+
+namespace {
+
+nlohmann::json Number(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
+
+nlohmann::json SubsetsJson(const std::array<RecomposedScores, kDriftSubsets>& subsets) {
+  nlohmann::json j = nlohmann::json::object();
+  for (unsigned s = 0; s < kDriftSubsets; ++s) {
+    j[SubsetName(s)] = {{"ate", Number(subsets[s].ate)}, {"t_err", Number(subsets[s].t_err)},
+                        {"segments", subsets[s].segments}};
+  }
+  return j;
+}
+
+std::optional<double> OptionalField(const nlohmann::json& j, const char* key, const std::string& where) {
+  if (!j.is_object() || !j.contains(key)) throw InputError(where + ": no field '" + key + "'; expected a number or null");
+  const nlohmann::json& v = j[key];
+  if (v.is_null()) return std::nullopt;
+  if (!v.is_number()) throw InputError(where + ": field '" + key + "' is " + v.dump() + "; expected a number or null");
+  return v.get<double>();
+}
+
+}  // namespace
+
+nlohmann::json ToJson(const DriftAttribution& a) {
+  nlohmann::json contributions = nlohmann::json::object(), shares = nlohmann::json::object();
+  for (std::size_t k = 0; k < kDriftParts; ++k) {
+    const std::string part = ToString(static_cast<DriftPart>(k));
+    contributions[part] = Number(a.contributions[k]);
+    shares[part] = Number(a.shares[k]);
+  }
+  return {{"total", Number(a.total())}, {"contributions", contributions}, {"shares", shares}};
+}
+
+nlohmann::json ToJson(const SequenceDriftAttribution& a) {
+  return {{"ate", ToJson(a.ate)}, {"t_err", ToJson(a.t_err)}, {"subsets", SubsetsJson(a.subsets)}};
+}
+
+nlohmann::json ToJson(const DatasetDriftAttribution& a) {
+  return {{"sequences", a.sequences}, {"ate", ToJson(a.ate)}, {"t_err", ToJson(a.t_err)},
+          {"subsets", SubsetsJson(a.subsets)}};
+}
+
+SequenceDriftAttribution SequenceDriftAttributionFromJson(const nlohmann::json& j, const std::string& where) {
+  if (!j.is_object() || !j.contains("subsets") || !j["subsets"].is_object()) {
+    throw InputError(where + ": no 'subsets' object; expected a drift attribution");
+  }
+  std::array<RecomposedScores, kDriftSubsets> subsets;
+  for (unsigned s = 0; s < kDriftSubsets; ++s) {
+    const std::string name = SubsetName(s);
+    const std::string at = where + ": subsets." + name;
+    if (!j["subsets"].contains(name)) throw InputError(at + ": missing; expected every subset of the parts");
+    const nlohmann::json& e = j["subsets"][name];
+    subsets[s].ate = OptionalField(e, "ate", at);
+    subsets[s].t_err = OptionalField(e, "t_err", at);
+    const std::optional<double> segments = OptionalField(e, "segments", at);
+    if (!segments || *segments < 0) throw InputError(at + ": field 'segments' must be a count");
+    subsets[s].segments = static_cast<std::size_t>(*segments);
+  }
+  return AttributeFromSubsets(subsets);
 }
 
 }  // namespace vo

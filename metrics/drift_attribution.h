@@ -27,6 +27,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "metrics/protocol.h"
 #include "metrics/trajectory.h"
 
@@ -74,30 +76,64 @@ struct DriftAttribution {
 // The Shapley decomposition of a measure given its value on every subset.
 DriftAttribution AttributeDrift(const std::array<std::optional<double>, kDriftSubsets>& errors);
 
-// One sequence: the evaluation of every recomposition (index = mask; [0] is
-// the estimate as scored) and the attributions of ATE and t_err.
+// What the attribution keeps of one recomposition's evaluation: the two
+// measures it decomposes and the segment count (the weight of a sequence in
+// the pooled t_err). Units as Scores: ATE m, t_err %.
+struct RecomposedScores {
+  std::optional<double> ate;
+  std::optional<double> t_err;
+  std::size_t segments = 0;
+
+  bool operator==(const RecomposedScores&) const = default;
+};
+
+// One sequence: the scores of every recomposition (index = mask; [0] is the
+// estimate as scored) and the attributions of ATE and t_err.
 struct SequenceDriftAttribution {
-  std::array<SequenceEvaluation, kDriftSubsets> evaluations;
+  std::array<RecomposedScores, kDriftSubsets> subsets;
   DriftAttribution ate;
   DriftAttribution t_err;
 };
 
-// Recomposes and scores `est` under `protocol` with `alignment` for every
-// subset (8 evaluations). gt and est are associated, as for EvaluateSequence.
+// Decomposes given scores (read back from the store, say).
+SequenceDriftAttribution AttributeFromSubsets(const std::array<RecomposedScores, kDriftSubsets>& subsets);
+
+// Recomposes `est` for every non-empty subset and scores each recomposition
+// with EvaluateSequence under `protocol` with `alignment` (7 evaluations);
+// `scored` is the estimate's own evaluation under the same protocol and
+// alignment (subset 0), so that v({}) is the stored score exactly. gt and
+// est are associated, as for EvaluateSequence.
+SequenceDriftAttribution AttributeSequenceDrift(const Trajectory& gt, const Trajectory& est, const Protocol& protocol,
+                                                Alignment alignment, const SequenceEvaluation& scored);
+// The same, evaluating the estimate itself too.
 SequenceDriftAttribution AttributeSequenceDrift(const Trajectory& gt, const Trajectory& est, const Protocol& protocol,
                                                 Alignment alignment, const std::string& sequence = "");
 
-// A dataset: each subset's evaluations aggregated under the protocol
-// (AggregateDataset: per-sequence means for zerovo, pooled segments for
-// kitti), then decomposed. Because the Shapley value is linear in v, under
-// per-sequence means the dataset's contributions are the means of the
-// sequences' contributions.
+// A dataset: each subset's scores aggregated as the protocol aggregates
+// them (AggregateDataset: ATE the mean over sequences; t_err the mean over
+// sequences with a segment for zerovo, the mean over all segments pooled for
+// kitti, i.e. the sequences' means weighted by their segment counts), then
+// decomposed. The Shapley value is linear in v, so under per-sequence means
+// the dataset's contributions are the means of the sequences'.
 struct DatasetDriftAttribution {
   std::size_t sequences = 0;
+  std::array<RecomposedScores, kDriftSubsets> subsets;
   DriftAttribution ate;
   DriftAttribution t_err;
 };
 DatasetDriftAttribution AttributeDatasetDrift(const std::vector<const SequenceDriftAttribution*>& sequences,
                                               const Protocol& protocol);
+
+// {"rotation": share, ...} objects and the subsets, for JSON writers and the
+// store: {"ate": {"total", "contributions": {...}, "shares": {...},
+// "errors": {"none", "rotation", "scale", "heading", "rotation+scale", ...}},
+// "t_err": {...}, "segments": n}.
+std::string SubsetName(unsigned mask);  // "none", "rotation", "rotation+scale", ...
+nlohmann::json ToJson(const DriftAttribution& attribution);
+nlohmann::json ToJson(const SequenceDriftAttribution& attribution);
+nlohmann::json ToJson(const DatasetDriftAttribution& attribution);
+// Reads ToJson(SequenceDriftAttribution) back; throws InputError naming
+// `where` and the field for anything else.
+SequenceDriftAttribution SequenceDriftAttributionFromJson(const nlohmann::json& json, const std::string& where);
 
 }  // namespace vo

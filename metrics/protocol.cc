@@ -52,6 +52,19 @@ const Protocol* FindProtocol(const std::string& name) {
   return nullptr;
 }
 
+void SetSegmentScores(const std::vector<SegmentError>& segments, Scores& scores) {
+  scores.t_err.reset();
+  scores.r_err.reset();
+  if (segments.empty()) return;
+  double t = 0, r = 0;
+  for (const SegmentError& s : segments) {
+    t += s.t_err;
+    r += s.r_err;
+  }
+  scores.t_err = ToPercent(t / static_cast<double>(segments.size()));
+  scores.r_err = ToDegPer100m(r / static_cast<double>(segments.size()));
+}
+
 PreparedPair PrepareForScoring(const Trajectory& gt_in, const Trajectory& est_in, Alignment alignment,
                                const std::string& sequence) {
   if (gt_in.size() != est_in.size()) {
@@ -87,15 +100,7 @@ SequenceEvaluation EvaluateSequence(const Trajectory& gt_in, const Trajectory& e
 
   out.segment_errors = ComputeSegmentErrors(gt, est, distances, protocol.segments);
   out.segments = out.segment_errors.size();
-  if (out.segments > 0) {
-    double t = 0, r = 0;
-    for (const SegmentError& s : out.segment_errors) {
-      t += s.t_err;
-      r += s.r_err;
-    }
-    out.scores.t_err = ToPercent(t / static_cast<double>(out.segments));
-    out.scores.r_err = ToDegPer100m(r / static_cast<double>(out.segments));
-  }
+  SetSegmentScores(out.segment_errors, out.scores);
   out.per_length = ErrorsPerLength(out.segment_errors, protocol.segments);
   out.scores.ate = AbsoluteTrajectoryError(gt, est);
   // Per-frame scale makes every step length equal to GT by construction: a

@@ -64,6 +64,11 @@ struct SequenceEvaluation {
   double gt_path_length_m = 0;
 };
 
+// A sequence's t_err (%) and r_err (deg/100 m): the means over its segments;
+// both undefined without a segment. EvaluateSequence sets them so; breakdowns
+// that score a subset of the segments (frame-level bins) too.
+void SetSegmentScores(const std::vector<SegmentError>& segments, Scores& scores);
+
 // The pair as every metric of a sequence sees it: GT and estimate re-based on
 // their first frame, the estimate aligned. EvaluateSequence scores exactly
 // this; the drift attribution and the error-growth timeline start from it.

@@ -36,14 +36,21 @@ bool ConditionTable::IsBest(std::size_t row, std::size_t column) const {
 
 std::optional<std::string> DerivedCondition(const nlohmann::json& tags) {
   const std::string lens = Tag(tags, "lens"), time = Tag(tags, "time_of_day"), weather = Tag(tags, "weather"),
-                    lighting = Tag(tags, "lighting"), road = Tag(tags, "road");
+                    lighting = Tag(tags, "lighting"), road = Tag(tags, "road"), visibility = Tag(tags, "visibility"),
+                    glare = Tag(tags, "glare");
   if (lens == "raindrops" || lens == "dirt" || lens == "corrupted") return "lens " + lens;
   if (time == "night" || time == "dusk" || time == "dawn") return time;
   if (weather == "rain" || weather == "snow" || weather == "fog") return weather;
   if (weather == "wet" || weather == "wet_after_rain") return std::string("wet");
+  // The image-derived tags (docs/conditions.md) say the same of a frame.
+  if (visibility == "fog") return visibility;
   if (lighting == "strong_light" || lighting == "low_sun" || lighting == "dark") return lighting;
+  if (glare == "yes") return std::string("strong_light");
   if (road == "off_road") return road;
-  if (!time.empty() || !weather.empty() || !lighting.empty() || !lens.empty() || !road.empty()) return std::string("day");
+  if (!time.empty() || !weather.empty() || !lighting.empty() || !lens.empty() || !road.empty() ||
+      !visibility.empty() || !glare.empty()) {
+    return std::string("day");
+  }
   return std::nullopt;
 }
 

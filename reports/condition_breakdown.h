@@ -46,9 +46,11 @@ std::vector<ConditionTable> BuildConditionBreakdown(const Leaderboard& leaderboa
 // per sequence in the spirit of the paper's Day / Night / Rainy / Light
 // split, from its tags, first rule that applies: lens raindrops|dirt|corrupted
 // -> "lens <value>"; time_of_day night|dusk|dawn -> that; weather
-// rain|snow|fog -> that, wet|wet_after_rain -> "wet"; lighting
-// strong_light|low_sun|dark -> that; road off_road -> "off_road"; any other
-// tagged sequence -> "day". nullopt without any of these tags.
+// rain|snow|fog -> that, wet|wet_after_rain -> "wet"; visibility fog ->
+// "fog"; lighting strong_light|low_sun|dark -> that; glare yes ->
+// "strong_light" (the paper's Light); road off_road -> "off_road"; any other
+// tagged sequence -> "day". nullopt without any of these tags. Frame-level
+// breakdowns derive it per frame (frame_breakdown.h).
 inline constexpr const char* kDerivedConditionTag = "condition";
 std::optional<std::string> DerivedCondition(const nlohmann::json& tags);
 

@@ -62,6 +62,22 @@ CREATE TABLE submission_shards (
   stored ${INT} NOT NULL, selected ${INT}, ok ${INT} NOT NULL, failed ${INT} NOT NULL,
   PRIMARY KEY (submission_id, shard));
 )sql",
+    // 3: sequence diagnostics (benchmark/sequence_diagnostics.h): the frame
+    // tags as runs of frames, the drift attribution (the score of every
+    // recomposition) and the worst spans of the error growth, as JSON; a
+    // small JPEG of each worst span's peak frame.
+    R"sql(
+CREATE TABLE sequence_diagnostics (
+  run_id ${INT} NOT NULL, sequence_id ${TEXT} NOT NULL,
+  frame_tags_json ${TEXT} NOT NULL, attribution_json ${TEXT} NOT NULL, worst_spans_json ${TEXT} NOT NULL,
+  PRIMARY KEY (run_id, sequence_id),
+  FOREIGN KEY (run_id, sequence_id) REFERENCES sequences(run_id, sequence_id) ON DELETE CASCADE);
+CREATE TABLE span_thumbnails (
+  run_id ${INT} NOT NULL, sequence_id ${TEXT} NOT NULL, span ${INT} NOT NULL, frame ${INT} NOT NULL,
+  jpeg ${BLOB} NOT NULL,
+  PRIMARY KEY (run_id, sequence_id, span),
+  FOREIGN KEY (run_id, sequence_id) REFERENCES sequences(run_id, sequence_id) ON DELETE CASCADE);
+)sql",
 };
 static_assert(std::size(kMigrations) == kSchemaVersion, "one migration per schema version");
 

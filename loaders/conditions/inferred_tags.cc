@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <map>
 
 #include "loaders/condition_vocabulary.h"
 #include "loaders/conditions/tag_cache.h"
@@ -154,6 +155,22 @@ std::vector<LabelCheck> CompareWithLabels(const std::vector<ConditionTag>& label
     }
   }
   return checks;
+}
+
+}  // namespace vo::conditions
+
+namespace vo::conditions {
+
+FrameTags ToFrameTags(const SequenceConditions& conditions) {
+  std::vector<std::int64_t> frames;
+  std::map<std::string, std::vector<std::string>> values;
+  for (std::string_view key : InferredTagKeys()) values[std::string(key)].assign(conditions.frames.size(), "");
+  frames.reserve(conditions.frames.size());
+  for (std::size_t i = 0; i < conditions.frames.size(); ++i) {
+    frames.push_back(conditions.frames[i].frame);
+    for (const TagDecision& d : conditions.frames[i].Decide().tags) values[std::string(d.key)][i] = std::string(d.value);
+  }
+  return MakeFrameTags(conditions.tagger, frames, values);
 }
 
 }  // namespace vo::conditions

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "loaders/conditions/sequence_tagger.h"
+#include "loaders/frame_tags.h"
 #include "loaders/loader.h"
 
 namespace vo::conditions {
@@ -37,6 +38,11 @@ std::optional<SequenceConditions> ConditionsFor(const Sequence& sequence, Inferr
 // shares to metadata["inferred_conditions"] ({tagger, frames, shares}).
 void AddInferredTags(Sequence& sequence, const SequenceConditions& conditions);
 void AddInferredTags(SequenceInfo& info, const SequenceConditions& conditions);
+
+// Every frame's decided tags as runs (loaders/frame_tags.h), the form a run
+// stores them in for frame-level breakdowns: keys in InferredTagKeys(), a
+// frame that could not decide a key (or could not be read) in no run of it.
+FrameTags ToFrameTags(const SequenceConditions& conditions);
 
 // One place where a dataset label and the frames do not agree, or where a
 // label's value is outside the vocabulary so that it cannot be compared (a
