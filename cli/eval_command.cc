@@ -11,6 +11,7 @@
 #include "cli/arguments.h"
 #include "cli/commands.h"
 #include "cli/table.h"
+#include "metrics/drift_attribution.h"
 #include "metrics/evaluation_json.h"
 #include "util/input_error.h"
 #include "util/number_format.h"
@@ -35,6 +36,7 @@ struct EvalOptions {
   double max_time_diff_s = 0.01;
   double time_offset_s = 0.0;
   bool with_segments = false;
+  bool attribution = false;
   bool allow_missing = false;
   bool strict_stamps = false;
   std::string out;
@@ -46,6 +48,7 @@ struct ScoredPair {
   std::string est_path;
   TrajectoryPair pairing;
   SequenceEvaluation evaluation;
+  std::optional<SequenceDriftAttribution> attribution;  // --attribution
   // Lines dropped because they repeat the previous stamp (published TUM and
   // EuRoC files have a few); reported, never silent.
   std::vector<std::size_t> gt_dropped_lines;
@@ -97,6 +100,10 @@ ScoredPair Score(const std::string& name, const fs::path& gt_path, const fs::pat
   scored.pairing = PairTrajectories(gt, est, pairing, gt_path.string(), est_path.string());
   try {
     scored.evaluation = EvaluateSequence(scored.pairing.gt, scored.pairing.est, protocol, alignment, name);
+    if (o.attribution) {
+      scored.attribution =
+          AttributeSequenceDrift(scored.pairing.gt, scored.pairing.est, protocol, alignment, scored.evaluation);
+    }
   } catch (const InputError& e) {
     throw InputError(est_path.string() + ": " + e.what());
   }
@@ -157,6 +164,36 @@ void PrintTable(std::FILE* out, const std::vector<ScoredPair>& scored, const Dat
   for (const std::string& m : missing) std::fprintf(out, "missing estimate: %s (not scored)\n", m.c_str());
 }
 
+// --attribution: what share of each sequence's ATE and t_err its rotations,
+// step lengths and headings cause (metrics/drift_attribution.h).
+void PrintAttribution(std::FILE* out, const std::vector<ScoredPair>& scored, const DatasetDriftAttribution* aggregate) {
+  std::vector<std::string> header = {"sequence", "ATE[m]"};
+  for (std::size_t k = 0; k < kDriftParts; ++k) header.push_back(ToString(static_cast<DriftPart>(k)));
+  header.push_back("t_err[%]");
+  for (std::size_t k = 0; k < kDriftParts; ++k) header.push_back(ToString(static_cast<DriftPart>(k)));
+  TextTable table(header);
+  auto row = [](const std::string& name, const DriftAttribution& ate, const DriftAttribution& t_err) {
+    std::vector<std::string> cells = {name};
+    for (const DriftAttribution* a : {&ate, &t_err}) {
+      cells.push_back(FormatOptional(a->total(), 4));
+      for (std::size_t k = 0; k < kDriftParts; ++k) {
+        cells.push_back(a->shares[k] ? FormatOptional(100.0 * *a->shares[k], 1) + "%" : "n/a");
+      }
+    }
+    return cells;
+  };
+  for (const ScoredPair& s : scored) {
+    if (s.attribution) table.AddRow(row(s.name, s.attribution->ate, s.attribution->t_err));
+  }
+  if (aggregate != nullptr) {
+    table.AddSeparator();
+    table.AddRow(row("dataset", aggregate->ate, aggregate->t_err));
+  }
+  std::fprintf(out, "\ndrift attribution: share of the error removed by the GT's rotation increments, step lengths "
+                    "(scale) and step directions (heading), Shapley-averaged over the orders of correction\n%s",
+               table.Render().c_str());
+}
+
 }  // namespace
 
 int RunEval(int argc, char** argv) {
@@ -179,6 +216,9 @@ int RunEval(int argc, char** argv) {
   app.add_option("--time-offset", o.time_offset_s, "seconds added to estimate stamps before association")
       ->capture_default_str();
   app.add_flag("--segments", o.with_segments, "include every segment error in the JSON output");
+  app.add_flag("--attribution", o.attribution,
+               "drift attribution: the estimate recomposed with GT rotations, step lengths and headings, each scored "
+               "under the protocol, and the share of ATE and t_err each part causes");
   app.add_flag("--allow-missing", o.allow_missing,
                "directory form: score the sequences that have an estimate even if some have none");
   app.add_flag("--strict-stamps", o.strict_stamps,
@@ -237,10 +277,16 @@ int RunEval(int argc, char** argv) {
   }
 
   std::optional<DatasetEvaluation> aggregate;
+  std::optional<DatasetDriftAttribution> aggregate_attribution;
   if (directory_form) {
     std::vector<SequenceEvaluation> evaluations;
     for (const ScoredPair& s : scored) evaluations.push_back(s.evaluation);
     aggregate = AggregateDataset(evaluations, *protocol);
+    if (o.attribution) {
+      std::vector<const SequenceDriftAttribution*> parts;
+      for (const ScoredPair& s : scored) parts.push_back(&*s.attribution);
+      aggregate_attribution = AttributeDatasetDrift(parts, *protocol);
+    }
   }
 
   std::FILE* out = stdout;
@@ -255,14 +301,17 @@ int RunEval(int argc, char** argv) {
     for (const ScoredPair& s : scored) {
       nlohmann::json row = ToJson(s.evaluation, o.with_segments);
       row["pairing"] = PairingJson(s);
+      if (s.attribution) row["attribution"] = ToJson(*s.attribution);
       sequences.push_back(row);
     }
     j["sequences"] = sequences;
     j["aggregate"] = aggregate ? ToJson(*aggregate) : nlohmann::json(nullptr);
+    if (aggregate_attribution) j["aggregate"]["attribution"] = ToJson(*aggregate_attribution);
     j["missing"] = missing;
     std::fprintf(out, "%s\n", j.dump(2).c_str());
   } else {
     PrintTable(out, scored, aggregate ? &*aggregate : nullptr, *protocol, *alignment, missing);
+    if (o.attribution) PrintAttribution(out, scored, aggregate_attribution ? &*aggregate_attribution : nullptr);
   }
   if (out != stdout && std::fclose(out) != 0) throw InputError(o.out + ": write failed");
   return kExitOk;

@@ -50,7 +50,7 @@ int RunReport(int argc, char** argv) {
                "results store.",
                argv[0]};
   std::string db = "vo-bench.db", protocol_name = "zerovo", format_name, out, metric = "ate";
-  std::vector<std::string> datasets, methods, by;
+  std::vector<std::string> datasets, methods, by, by_frames;
   bool sequences = false;
   std::size_t max_plots = 12;
   app.add_option("--db", db, "results store to read: a SQLite file or a PostgreSQL URL")->capture_default_str();
@@ -63,6 +63,10 @@ int RunReport(int argc, char** argv) {
   app.add_option("--by", by,
                  "condition breakdown over these sequence tags (TAG[,TAG]: one column per value combination); "
                  "repeat --by for separate breakdowns");
+  app.add_option("--by-frames", by_frames,
+                 "frame-level breakdown over this tag (a frame tag such as glare or time_of_day, a sequence tag, or "
+                 "condition): ATE within spans of frames carrying each value and t_err by the share of a segment's "
+                 "frames carrying it; repeat for several tags");
   app.add_option("--metric", metric, "metric of the condition breakdown: ate, t_err, r_err or s_err")->capture_default_str();
   app.add_flag("--sequences", sequences, "per-sequence tables too (always in html)");
   app.add_option("--max-plots", max_plots, "html: sequences per dataset with a trajectory plot")->capture_default_str();
@@ -84,6 +88,7 @@ int RunReport(int argc, char** argv) {
   options.metric = metric;
   options.by_tags = SplitCommas(by);
   for (const std::string& group : by) options.breakdowns.push_back(SplitCommas({group}));
+  options.by_frames = SplitCommas(by_frames);
   options.sequences = sequences || *format == reports::Format::kHtml;
   options.max_plotted_sequences = max_plots;
   options.leaderboard.datasets = SplitCommas(datasets);

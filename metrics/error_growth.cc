@@ -73,7 +73,7 @@ std::vector<ErrorSpan> WorstSpans(const Trajectory& gt, const ErrorGrowth& growt
   if (d.size() != n) throw InputError("error growth: one rate per GT pose expected");
   std::vector<std::size_t> order;
   for (std::size_t i = 0; i < n; ++i) {
-    if (growth.rate[i] && *growth.rate[i] > 0) order.push_back(i);
+    if (growth.rate[i] && *growth.rate[i] > kGrowthFloor) order.push_back(i);
   }
   // Worst first; ties go to the earlier frame so the result does not depend
   // on the sort's stability.

@@ -54,10 +54,14 @@ struct ErrorSpan {
   double path_m = 0;      // GT path of the window
 };
 
+// Below this a growth is rounding, not error (m/m): chaining double-precision
+// poses leaves ~1e-15 per metre; 1e-9 is a micrometre per kilometre.
+inline constexpr double kGrowthFloor = 1e-9;
+
 // The worst spans, worst first: the window of the row with the largest
 // growth, then of the largest among rows whose windows do not overlap any
-// span taken, and so on, up to `max_spans`. Only rates above 0 count (an
-// error-free estimate has no worst span).
+// span taken, and so on, up to `max_spans`. Only rates above kGrowthFloor
+// count (an error-free estimate, or an error-free stretch, has no worst span).
 std::vector<ErrorSpan> WorstSpans(const Trajectory& gt, const ErrorGrowth& growth, std::size_t max_spans);
 
 }  // namespace vo

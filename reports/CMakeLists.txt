@@ -6,6 +6,10 @@ vo_bench_add_library(vo_reports
     escaping.cc
     leaderboard.cc
     condition_breakdown.cc
+    stored_pair.cc
+    frame_breakdown.cc
+    attribution_report.cc
+    failure_localisation.cc
     svg_plots.cc
     report.cc
     markdown_writer.cc

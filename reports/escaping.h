@@ -1,8 +1,10 @@
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "util/number_format.h"
 
@@ -15,6 +17,9 @@ std::string EscapeHtml(std::string_view text);      // & < > " ' ; newlines kept
 std::string EscapeLatex(std::string_view text);     // \ { } $ & # ^ _ % ~ < > |, newlines -> space
 std::string EscapeMarkdown(std::string_view text);  // table-cell safe: | \ * _ ` [ ] < > & #, newlines -> <br>
 std::string EscapeCsv(std::string_view text);       // RFC 4180: quoted when it holds , " CR LF, quotes doubled
+
+// Bytes as base64 (RFC 4648, padded): images inline in HTML as data: URLs.
+std::string EncodeBase64(const std::vector<std::uint8_t>& bytes);
 
 // Numbers. Full: shortest text that reads back to the same double (for csv,
 // json). Fixed-point text is util/number_format.h.

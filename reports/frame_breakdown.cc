@@ -117,7 +117,7 @@ std::optional<std::string> FrameTagValue(const FrameTags& frame_tags, const nloh
 
 std::vector<FrameBreakdownTable> BuildFrameBreakdown(ResultsStore& store, const Leaderboard& lb,
                                                      const std::string& tag) {
-  std::map<std::int64_t, std::map<std::string, SequenceDiagnostics>> diagnostics;  // by run
+  StoredDiagnostics diagnostics(store, false);
   std::vector<FrameBreakdownTable> tables;
   for (const std::string& dataset : lb.datasets) {
     FrameBreakdownTable table;
@@ -140,10 +140,9 @@ std::vector<FrameBreakdownTable> BuildFrameBreakdown(ResultsStore& store, const 
           ++without_pair;
           continue;
         }
-        if (diagnostics.count(s.run_id) == 0) diagnostics[s.run_id] = store.DiagnosticsOfRun(s.run_id, false);
-        const auto d = diagnostics[s.run_id].find(s.record.sequence_id);
+        const SequenceDiagnostics* d = diagnostics.Find(s.run_id, s.record.sequence_id);
         const FrameTags none;
-        const FrameTags& frame_tags = d != diagnostics[s.run_id].end() ? d->second.frame_tags : none;
+        const FrameTags& frame_tags = d != nullptr ? d->frame_tags : none;
         if (frame_tags.empty()) ++without_frame_tags;
         std::vector<std::string> row_values;
         row_values.reserve(p->row_frames.size());

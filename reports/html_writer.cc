@@ -1,7 +1,9 @@
 #include <algorithm>
+#include <limits>
 #include <map>
 
 #include "reports/escaping.h"
+#include "reports/svg_plots.h"
 #include "reports/report.h"
 #include "vo_bench/version.h"
 
@@ -57,6 +59,11 @@ details{margin:6px 0;border:1px solid var(--line);border-radius:4px;padding:4px 
 summary{cursor:pointer;font-weight:600}
 .status-failed,.status-timeout{color:#b00020;font-weight:600}
 .reason{white-space:pre-wrap;max-width:700px}
+tr.priv td{color:var(--priv);font-style:italic}
+figure.timeline{margin:8px 0}
+.spans{display:flex;gap:12px;flex-wrap:wrap;padding:4px 6px 2px;font-size:12px}
+.span{max-width:260px}
+.span img{display:block;width:160px;border:1px solid var(--line)}
 )css";
 
 const char* kScript = R"js(
@@ -213,6 +220,161 @@ void Conditions(std::string& out, const ReportDocument& doc) {
   }
 }
 
+// --by-frames: the span ATE table, then per value the segment t_err by the
+// share of their frames carrying it.
+void FrameConditions(std::string& out, const ReportDocument& doc) {
+  if (doc.frame_conditions.empty() && doc.frame_condition_notes.empty()) return;
+  out += "<h2 id=\"frame-conditions\">Frame-level breakdown</h2>\n";
+  for (const std::string& n : doc.frame_condition_notes) out += "<p>" + H(n) + "</p>\n";
+  for (const FrameBreakdownTable& t : doc.frame_conditions) {
+    out += "<h3>ATE [m] within spans of frames on " + H(DatasetTitle(t.dataset)) + " by " + H(t.tag) + "</h3>\n";
+    out += "<div class=\"wrap\"><table class=\"sortable\"><thead><tr><th class=\"method\">Method</th>";
+    for (std::size_t c = 0; c < t.values.size(); ++c) {
+      out += "<th class=\"sortable\" data-col=\"" + std::to_string(c + 1) + "\">" + H(t.values[c]) +
+             " <span class=\"n\">(" + std::to_string(t.value_frames[c]) + " frames)</span></th>";
+    }
+    out += "</tr></thead>\n";
+    for (bool privileged : {false, true}) {
+      std::string body;
+      for (std::size_t r = 0; r < t.methods.size(); ++r) {
+        if (t.privileged[r] != privileged) continue;
+        body += "<tr><td class=\"method\">" + H(t.methods[r]) + (privileged ? " &dagger;" : "") + "</td>";
+        for (std::size_t c = 0; c < t.values.size(); ++c) {
+          const FrameSpanCell& cell = t.spans[r][c];
+          body += NumCell(cell.ate, t.IsBestSpan(r, c), false,
+                          " <span class=\"n\">(" + std::to_string(cell.spans) + "/" + std::to_string(cell.frames) + ")</span>");
+        }
+        body += "</tr>\n";
+      }
+      if (!body.empty()) out += std::string(privileged ? "<tbody class=\"privileged\">" : "<tbody>") + body + "</tbody>\n";
+    }
+    out += "</table></div>\n<ul class=\"notes\"><li>Each cell: the mean ATE of the spans of consecutive frames that "
+           "carry the value, each span re-based on its first frame, so that a span is charged only the error made "
+           "within it (spans/frames).</li></ul>\n<div class=\"figs\">";
+    for (std::size_t c = 0; c < t.values.size(); ++c) {
+      if (t.values[c] == kUntaggedFrames) continue;
+      out += "<figure><table><thead><tr><th class=\"method\">t<sub>err</sub> [%] by share of frames with " + H(t.tag) +
+             "=" + H(t.values[c]) + "</th>";
+      for (std::size_t b = 0; b < kShareBins; ++b) out += "<th>" + H(ShareBinLabel(b)) + "</th>";
+      out += "</tr></thead><tbody>";
+      for (std::size_t r = 0; r < t.methods.size(); ++r) {
+        out += std::string("<tr") + (t.privileged[r] ? " class=\"priv\"" : "") + "><td class=\"method\">" +
+               H(t.methods[r]) + (t.privileged[r] ? " &dagger;" : "") + "</td>";
+        for (const ShareBinCell& cell : t.bins[r][c]) {
+          out += NumCell(cell.t_err, false, false,
+                         " <span class=\"n\">(" + std::to_string(cell.segments) + "/" + std::to_string(cell.frames) + ")</span>");
+        }
+        out += "</tr>";
+      }
+      out += "</tbody></table></figure>";
+    }
+    out += "</div>\n<ul class=\"notes\"><li>Segments (100&ndash;800 m) binned by the share of their frames carrying the "
+           "value; t<sub>err</sub> aggregated under the protocol (segments/frames they cover).</li>";
+    for (const std::string& n : t.notes) out += "<li>" + H(n) + "</li>";
+    out += "</ul>\n";
+    Provenance(out, doc, RunIdsOf(doc.leaderboard, t.dataset));
+  }
+}
+
+// Stacked bars of the shares of ATE and t_err per method, and the numbers.
+void Attribution(std::string& out, const ReportDocument& doc) {
+  if (doc.attribution.empty()) return;
+  out += "<h2 id=\"attribution\">Drift attribution</h2>\n";
+  std::vector<std::string> parts;
+  for (std::size_t k = 0; k < kDriftParts; ++k) parts.push_back(ToString(static_cast<DriftPart>(k)));
+  for (const AttributionTable& t : doc.attribution) {
+    out += "<h3>" + H(DatasetTitle(t.dataset)) + "</h3>\n<div class=\"figs\">";
+    for (const bool ate : {true, false}) {
+      std::vector<StackedBar> bars;
+      for (const AttributionRow& r : t.rows) {
+        const DriftAttribution& a = ate ? r.dataset.ate : r.dataset.t_err;
+        bars.push_back({r.method + (r.privileged ? " \u2020" : ""), {a.shares.begin(), a.shares.end()}});
+      }
+      out += "<figure>" + StackedBarsSvg(std::string("Share of ") + (ate ? "ATE" : "t_err") + " on " + DatasetTitle(t.dataset), parts, bars) +
+             "</figure>";
+    }
+    out += "</div>\n<div class=\"wrap\"><table><thead><tr><th class=\"method\">Method</th><th>ATE [m]</th>";
+    for (const std::string& p : parts) out += "<th>" + H(p) + "</th>";
+    out += "<th class=\"group-start\">t<sub>err</sub> [%]</th>";
+    for (const std::string& p : parts) out += "<th>" + H(p) + "</th>";
+    out += "</tr></thead><tbody>\n";
+    for (const AttributionRow& r : t.rows) {
+      out += "<tr><td class=\"method\">" + H(r.method) + (r.privileged ? " &dagger;" : "") + "</td>";
+      for (const DriftAttribution* a : {&r.dataset.ate, &r.dataset.t_err}) {
+        out += NumCell(a->total(), false, a == &r.dataset.t_err);
+        for (std::size_t k = 0; k < kDriftParts; ++k) {
+          out += "<td class=\"num\" data-v=\"" + (a->shares[k] ? FormatFull(*a->shares[k]) : "") + "\">" +
+                 H(FormatShare(a->shares[k])) + "</td>";
+        }
+      }
+      out += "</tr>\n";
+    }
+    out += "</tbody></table></div>\n<ul class=\"notes\"><li>The estimate is recomposed with the ground truth's rotation "
+           "increments, step lengths (scale) or step directions (heading), in every combination, and each "
+           "recomposition scored under the protocol; a part's share is the error its correction removes, averaged "
+           "over the orders of correction (Shapley), so the three add up to 100&nbsp;%. A negative share: correcting "
+           "that part makes the error larger (its errors had cancelled others).</li>";
+    for (const std::string& n : t.notes) out += "<li>" + H(n) + "</li>";
+    out += "</ul>\n";
+  }
+}
+
+// One timeline per plotted sequence and method: tag bands, error growth,
+// the worst spans shaded, their thumbnails below.
+void Timelines(std::string& out, const ReportDocument& doc) {
+  if (doc.timelines.empty()) return;
+  out += "<h2 id=\"failures-where\">Where the error grows</h2>\n";
+  std::string dataset;
+  for (const SequenceTimeline& t : doc.timelines) {
+    if (t.dataset != dataset) {
+      dataset = t.dataset;
+      out += "<h3>" + H(DatasetTitle(dataset)) + "</h3>\n";
+    }
+    std::vector<TimelineBand> bands;
+    for (const auto& [key, runs] : t.frame_tags.keys) {
+      TimelineBand band{key, {}};
+      for (const FrameTagRun& r : runs) band.runs.push_back({static_cast<double>(r.first), static_cast<double>(r.last), r.value});
+      bands.push_back(std::move(band));
+    }
+    std::vector<std::pair<double, double>> curve;
+    for (std::size_t r = 0; r < t.row_frames.size(); ++r) {
+      curve.emplace_back(static_cast<double>(t.row_frames[r]),
+                         t.growth.rate[r] ? 100.0 * *t.growth.rate[r] : std::numeric_limits<double>::quiet_NaN());
+    }
+    std::vector<TimelineMark> marks;
+    for (std::size_t k = 0; k < t.worst_spans.size(); ++k) {
+      marks.push_back({static_cast<double>(t.worst_spans[k].first_frame), static_cast<double>(t.worst_spans[k].last_frame),
+                       std::to_string(k + 1)});
+    }
+    TimelineOptions options;
+    options.title = t.sequence + ": " + t.method;
+    options.y_label = "error growth [%]";
+    const std::optional<double> median = t.growth.median ? std::optional<double>(100.0 * *t.growth.median) : std::nullopt;
+    out += "<figure class=\"timeline\">" + TimelineSvg(bands, curve, median, marks, options);
+    out += "<div class=\"spans\">";
+    for (std::size_t k = 0; k < t.worst_spans.size(); ++k) {
+      const WorstSpan& w = t.worst_spans[k];
+      out += "<div class=\"span\">";
+      for (const SpanThumbnail& th : t.thumbnails) {
+        if (th.span == k) {
+          out += "<img alt=\"frame " + std::to_string(th.frame) + "\" src=\"data:image/jpeg;base64," +
+                 EncodeBase64(th.jpeg) + "\">";
+        }
+      }
+      out += "<div><b>" + std::to_string(k + 1) + "</b>: frames " + std::to_string(w.first_frame) + "&ndash;" +
+             std::to_string(w.last_frame) + ", growth " + H(FormatGrowth(w.rate)) + " at frame " +
+             std::to_string(w.peak_frame) + "</div><div class=\"n\">" + H(k < t.span_tags.size() ? t.span_tags[k] : "") +
+             "</div></div>";
+    }
+    if (t.worst_spans.empty()) out += "<div class=\"n\">No span with a growing error.</div>";
+    out += "</div></figure>\n";
+  }
+  out += "<ul class=\"notes\"><li>Error growth: the translation error of a 10 m window around each frame per metre of "
+         "its path (a local t<sub>err</sub>), after the run's alignment; dashed: its median. Shaded: the worst spans "
+         "(the windows of the highest growth that do not overlap), with the run's thumbnail of each span's peak "
+         "frame.</li></ul>\n";
+}
+
 void Plots(std::string& out, const ReportDocument& doc) {
   if (!doc.per_length.empty()) {
     out += "<h2 id=\"per-length\">Errors per segment length</h2>\n<div class=\"figs\">";
@@ -313,13 +475,20 @@ std::string RenderHtml(const ReportDocument& doc) {
          " datasets &middot; vo-bench " + H(kToolVersion) + " &middot; generated " + H(doc.generated_at) + "</p></header>\n";
   out += "<main><nav><a href=\"#leaderboard\">Leaderboard</a>";
   if (!doc.conditions.empty()) out += "<a href=\"#conditions\">Conditions</a>";
+  if (!doc.frame_conditions.empty()) out += "<a href=\"#frame-conditions\">Frame conditions</a>";
+  if (!doc.attribution.empty()) out += "<a href=\"#attribution\">Drift attribution</a>";
   if (!doc.per_length.empty()) out += "<a href=\"#per-length\">Per-length errors</a>";
-  out += "<a href=\"#trajectories\">Trajectories</a><a href=\"#failures\">Failures</a><a href=\"#sequences\">Per "
+  out += "<a href=\"#trajectories\">Trajectories</a>";
+  if (!doc.timelines.empty()) out += "<a href=\"#failures-where\">Where the error grows</a>";
+  out += "<a href=\"#failures\">Failures</a><a href=\"#sequences\">Per "
          "sequence</a></nav>\n";
   out += "<p class=\"notes\" style=\"padding:0\">" + H(lb.protocol->description) + "</p>\n";
   LeaderboardSection(out, doc);
   Conditions(out, doc);
+  FrameConditions(out, doc);
+  Attribution(out, doc);
   Plots(out, doc);
+  Timelines(out, doc);
   Failures(out, doc);
   Sequences(out, doc);
   out += "</main>\n<script>";

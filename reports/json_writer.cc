@@ -1,3 +1,6 @@
+#include <map>
+#include <tuple>
+
 #include <nlohmann/json.hpp>
 
 #include "metrics/evaluation_json.h"
@@ -5,6 +8,75 @@
 #include "vo_bench/version.h"
 
 namespace vo::reports {
+
+namespace {
+
+nlohmann::json FrameConditionsJson(const ReportDocument& doc) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const FrameBreakdownTable& t : doc.frame_conditions) {
+    nlohmann::json table = {{"dataset", t.dataset}, {"tag", t.tag}, {"notes", t.notes}};
+    table["values"] = nlohmann::json::array();
+    for (std::size_t c = 0; c < t.values.size(); ++c) {
+      table["values"].push_back({{"value", t.values[c]}, {"frames", t.value_frames[c]}});
+    }
+    table["rows"] = nlohmann::json::array();
+    for (std::size_t r = 0; r < t.methods.size(); ++r) {
+      nlohmann::json cells = nlohmann::json::array();
+      for (std::size_t c = 0; c < t.values.size(); ++c) {
+        const FrameSpanCell& span = t.spans[r][c];
+        nlohmann::json bins = nlohmann::json::array();
+        for (std::size_t b = 0; b < kShareBins; ++b) {
+          const ShareBinCell& bin = t.bins[r][c][b];
+          bins.push_back({{"share", ShareBinLabel(b)}, {"t_err", OptionalNumber(bin.t_err)},
+                          {"r_err", OptionalNumber(bin.r_err)}, {"segments", bin.segments}, {"frames", bin.frames}});
+        }
+        cells.push_back({{"value", t.values[c]},
+                         {"spans", {{"ate", OptionalNumber(span.ate)}, {"spans", span.spans}, {"frames", span.frames}}},
+                         {"segments_by_share", bins}});
+      }
+      table["rows"].push_back({{"method", t.methods[r]}, {"privileged", t.privileged[r]}, {"cells", cells}});
+    }
+    out.push_back(std::move(table));
+  }
+  return out;
+}
+
+nlohmann::json AttributionJson(const ReportDocument& doc) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const AttributionTable& t : doc.attribution) {
+    nlohmann::json rows = nlohmann::json::array();
+    for (const AttributionRow& r : t.rows) {
+      nlohmann::json row = ToJson(r.dataset);
+      row["method"] = r.method;
+      row["privileged"] = r.privileged;
+      row["without_attribution"] = r.without;
+      rows.push_back(std::move(row));
+    }
+    out.push_back({{"dataset", t.dataset}, {"rows", rows}, {"notes", t.notes}});
+  }
+  return out;
+}
+
+// Per-sequence lookups for the sequence entries, built once.
+using SequenceKey = std::pair<std::int64_t, std::string>;  // run, sequence
+std::map<SequenceKey, const SequenceWorstSpans*> WorstSpansIndex(const ReportDocument& doc) {
+  std::map<SequenceKey, const SequenceWorstSpans*> index;
+  for (const SequenceWorstSpans& w : doc.worst_spans) index[{w.run_id, w.sequence}] = &w;
+  return index;
+}
+// dataset, method, sequence -> attribution
+std::map<std::tuple<std::string, std::string, std::string>, const SequenceDriftAttribution*> AttributionIndex(
+    const ReportDocument& doc) {
+  std::map<std::tuple<std::string, std::string, std::string>, const SequenceDriftAttribution*> index;
+  for (const AttributionTable& t : doc.attribution) {
+    for (const AttributionRow& r : t.rows) {
+      for (const auto& [id, a] : r.sequences) index[{t.dataset, r.method, id}] = &a;
+    }
+  }
+  return index;
+}
+
+}  // namespace
 
 // Numbers are written by nlohmann::json, which prints the shortest text that
 // reads back to the same double; undefined values are null.
@@ -53,8 +125,12 @@ std::string RenderJson(const ReportDocument& doc) {
     }
     out["conditions"].push_back(std::move(table));
   }
+  out["frame_conditions"] = FrameConditionsJson(doc);
+  out["attribution"] = AttributionJson(doc);
   if (doc.options.sequences) {
     out["sequences"] = nlohmann::json::array();
+    const auto worst_spans = WorstSpansIndex(doc);
+    const auto attribution = AttributionIndex(doc);
     for (const LeaderboardRow& row : lb.rows) {
       for (const SequenceRow& s : row.per_sequence) {
         const SequenceRecord& r = s.record;
@@ -69,6 +145,15 @@ std::string RenderJson(const ReportDocument& doc) {
                                     {"alignment", r.alignment},
                                     {"tags", r.tags}};
         AddScores(entry, r.scores);
+        const auto a = attribution.find({row.dataset, row.method, r.sequence_id});
+        entry["attribution"] = a != attribution.end() ? ToJson(*a->second) : nlohmann::json(nullptr);
+        nlohmann::json spans = nlohmann::json::array();
+        if (const auto w_it = worst_spans.find({s.run_id, r.sequence_id}); w_it != worst_spans.end()) {
+          const SequenceWorstSpans* w = w_it->second;
+          spans = ToJson(w->spans);
+          for (std::size_t k = 0; k < spans.size(); ++k) spans[k]["tags"] = w->span_tags[k];
+        }
+        entry["worst_spans"] = std::move(spans);
         out["sequences"].push_back(std::move(entry));
       }
     }

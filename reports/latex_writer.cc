@@ -107,6 +107,53 @@ void Conditions(std::string& out, const ReportDocument& doc) {
   }
 }
 
+// --by-frames: the span ATE table (the paper's Day / Night / Rainy / Light
+// layout) and the drift attribution; the share bins stay in md/html/csv/json.
+void FrameConditions(std::string& out, const ReportDocument& doc) {
+  for (const FrameBreakdownTable& t : doc.frame_conditions) {
+    out += "\n\\medskip\\noindent\\textbf{" + L("ATE [m] within spans of frames on " + DatasetTitle(t.dataset) + " by " + t.tag) +
+           "}\\par\\smallskip\n\\begin{tabular}{l" + std::string(t.values.size(), 'c') + "}\n\\toprule\n\\textbf{Method}";
+    for (std::size_t i = 0; i < t.values.size(); ++i) {
+      out += " & \\textbf{" + L(t.values[i]) + "} (" + std::to_string(t.value_frames[i]) + ")";
+    }
+    out += " \\\\\n\\midrule\n";
+    for (std::size_t r = 0; r < t.methods.size(); ++r) {
+      out += t.privileged[r] ? "\\textcolor{gray}{" + L(t.methods[r]) + "$^\\dagger$}" : L(t.methods[r]);
+      for (std::size_t c = 0; c < t.values.size(); ++c) {
+        out += " & " + Value(t.spans[r][c].ate, t.IsBestSpan(r, c), t.privileged[r]) + " (" +
+               std::to_string(t.spans[r][c].spans) + ")";
+      }
+      out += " \\\\\n";
+    }
+    out += "\\bottomrule\n\\end{tabular}\n";
+    std::vector<std::string> notes = {"Each cell: the mean ATE of the spans of consecutive frames carrying the value, "
+                                      "each re-based on its first frame (spans); headers: frames."};
+    notes.insert(notes.end(), t.notes.begin(), t.notes.end());
+    Notes(out, notes, doc, RunIdsOf(doc.leaderboard, t.dataset));
+  }
+}
+
+void Attribution(std::string& out, const ReportDocument& doc) {
+  for (const AttributionTable& t : doc.attribution) {
+    out += "\n\\medskip\\noindent\\textbf{" + L("Drift attribution on " + DatasetTitle(t.dataset)) +
+           "}\\par\\smallskip\n\\begin{tabular}{lcccccccc}\n\\toprule\n\\textbf{Method} & ATE & rot. & scale & heading & "
+           "$t_{err}$ & rot. & scale & heading \\\\\n\\midrule\n";
+    for (const AttributionRow& r : t.rows) {
+      out += r.privileged ? "\\textcolor{gray}{" + L(r.method) + "$^\\dagger$}" : L(r.method);
+      for (const DriftAttribution* a : {&r.dataset.ate, &r.dataset.t_err}) {
+        out += " & " + FormatOptional(a->total(), kTableDecimals);
+        for (std::size_t k = 0; k < kDriftParts; ++k) out += " & " + L(FormatShare(a->shares[k]));
+      }
+      out += " \\\\\n";
+    }
+    out += "\\bottomrule\n\\end{tabular}\n";
+    std::vector<std::string> notes = {"Share of the error removed by the ground truth's rotation increments, step "
+                                      "lengths (scale) or step directions (heading), Shapley-averaged."};
+    notes.insert(notes.end(), t.notes.begin(), t.notes.end());
+    Notes(out, notes, doc, RunIdsOf(doc.leaderboard, t.dataset));
+  }
+}
+
 void Sequences(std::string& out, const ReportDocument& doc) {
   const auto& lb = doc.leaderboard;
   for (const std::string& d : lb.datasets) {
@@ -135,6 +182,8 @@ std::string RenderLatex(const ReportDocument& doc) {
       "% vo-bench report (booktabs fragment). Needs \\usepackage{booktabs} and \\usepackage{xcolor}.\n";
   LeaderboardSection(out, doc);
   Conditions(out, doc);
+  FrameConditions(out, doc);
+  Attribution(out, doc);
   if (doc.options.sequences) Sequences(out, doc);
   return out;
 }

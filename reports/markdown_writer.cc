@@ -1,3 +1,5 @@
+#include <algorithm>
+
 #include "reports/escaping.h"
 #include "reports/report.h"
 
@@ -92,6 +94,117 @@ void Conditions(std::string& out, const ReportDocument& doc) {
   }
 }
 
+std::string MethodCell(const std::string& method, bool privileged) {
+  return privileged ? "*" + M(method) + "* †" : M(method);
+}
+
+// --by-frames: ATE within tagged spans, then t_err by the share of a
+// segment's frames carrying each value.
+void FrameConditions(std::string& out, const ReportDocument& doc) {
+  for (const std::string& n : doc.frame_condition_notes) out += M(n) + "\n\n";
+  for (const FrameBreakdownTable& t : doc.frame_conditions) {
+    out += "## Frame-level breakdown: ATE [m] within spans of frames on " + M(DatasetTitle(t.dataset)) + " by " +
+           M(t.tag) + "\n\n| Method |";
+    std::string rule = "| --- |";
+    for (std::size_t c = 0; c < t.values.size(); ++c) {
+      out += " " + M(t.values[c]) + " (" + std::to_string(t.value_frames[c]) + " frames) |";
+      rule += " ---: |";
+    }
+    out += "\n" + rule + "\n";
+    for (std::size_t r = 0; r < t.methods.size(); ++r) {
+      out += "| " + MethodCell(t.methods[r], t.privileged[r]) + " |";
+      for (std::size_t c = 0; c < t.values.size(); ++c) {
+        const FrameSpanCell& cell = t.spans[r][c];
+        out += " " + Value(cell.ate, t.IsBestSpan(r, c), t.privileged[r]) + " (" + std::to_string(cell.spans) + "/" +
+               std::to_string(cell.frames) + ") |";
+      }
+      out += "\n";
+    }
+    out += "\nEach cell: the mean ATE of the spans of consecutive frames carrying the value, each span re-based on "
+           "its first frame (spans/frames).\n\n";
+    for (std::size_t c = 0; c < t.values.size(); ++c) {
+      if (t.values[c] == kUntaggedFrames) continue;
+      out += "t_err [%] by the share of a segment's frames with " + M(t.tag) + "=" + M(t.values[c]) +
+             " (segments/frames):\n\n| Method |";
+      std::string bins_rule = "| --- |";
+      for (std::size_t b = 0; b < kShareBins; ++b) {
+        out += " " + M(ShareBinLabel(b)) + " |";
+        bins_rule += " ---: |";
+      }
+      out += "\n" + bins_rule + "\n";
+      for (std::size_t r = 0; r < t.methods.size(); ++r) {
+        out += "| " + MethodCell(t.methods[r], t.privileged[r]) + " |";
+        for (const ShareBinCell& cell : t.bins[r][c]) {
+          out += " " + Value(cell.t_err, false, t.privileged[r]) + " (" + std::to_string(cell.segments) + "/" +
+                 std::to_string(cell.frames) + ") |";
+        }
+        out += "\n";
+      }
+      out += "\n";
+    }
+    for (const std::string& n : t.notes) out += "- " + M(n) + "\n";
+    Provenance(out, doc, RunIdsOf(doc.leaderboard, t.dataset));
+  }
+}
+
+void Attribution(std::string& out, const ReportDocument& doc) {
+  for (const AttributionTable& t : doc.attribution) {
+    out += "## Drift attribution on " + M(DatasetTitle(t.dataset)) +
+           "\n\n| Method | ATE [m] | rotation | scale | heading | t_err [%] | rotation | scale | heading |\n"
+           "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n";
+    for (const AttributionRow& r : t.rows) {
+      out += "| " + MethodCell(r.method, r.privileged) + " |";
+      for (const DriftAttribution* a : {&r.dataset.ate, &r.dataset.t_err}) {
+        out += " " + FormatOptional(a->total(), kTableDecimals) + " |";
+        for (std::size_t k = 0; k < kDriftParts; ++k) out += " " + FormatShare(a->shares[k]) + " |";
+      }
+      out += "\n";
+    }
+    out += "\nShare of the error removed by giving the estimate the ground truth's rotation increments, step lengths "
+           "(scale) or step directions (heading), averaged over the orders of correction (Shapley); negative: "
+           "correcting that part alone makes the error larger.\n";
+    for (const std::string& n : t.notes) out += "- " + M(n) + "\n";
+    out += "\n";
+  }
+}
+
+// The sequences whose error grew fastest, per dataset and method.
+void WorstSpans(std::string& out, const ReportDocument& doc) {
+  if (doc.worst_spans.empty()) return;
+  out += "## Where the error grows fastest\n\n";
+  std::string group;
+  std::vector<const SequenceWorstSpans*> rows;
+  auto flush = [&] {
+    if (rows.empty()) return;
+    std::stable_sort(rows.begin(), rows.end(), [](const SequenceWorstSpans* a, const SequenceWorstSpans* b) {
+      return a->spans.front().rate > b->spans.front().rate;
+    });
+    out += "### " + M(DatasetTitle(rows.front()->dataset)) + ": " + M(rows.front()->method) +
+           "\n\n| sequence | frames | peak | growth | tags |\n| --- | --- | ---: | ---: | --- |\n";
+    const std::size_t shown = std::min(rows.size(), doc.options.max_plotted_sequences);
+    for (std::size_t i = 0; i < shown; ++i) {
+      const SequenceWorstSpans& w = *rows[i];
+      const WorstSpan& s = w.spans.front();
+      out += "| " + M(w.sequence) + " | " + std::to_string(s.first_frame) + "-" + std::to_string(s.last_frame) + " | " +
+             std::to_string(s.peak_frame) + " | " + FormatGrowth(s.rate) + " | " + M(w.span_tags.front()) + " |\n";
+    }
+    if (shown < rows.size()) {
+      out += "\n" + std::to_string(rows.size() - shown) + " more sequence(s) (--max-plots sets how many).\n";
+    }
+    out += "\n";
+    rows.clear();
+  };
+  for (const SequenceWorstSpans& w : doc.worst_spans) {
+    if (w.dataset + "\n" + w.method != group) {
+      flush();
+      group = w.dataset + "\n" + w.method;
+    }
+    rows.push_back(&w);
+  }
+  flush();
+  out += "Growth: the translation error of a 10 m window around the peak frame per metre of its path (a local t_err).\n\n";
+}
+
 void Sequences(std::string& out, const ReportDocument& doc) {
   const auto& lb = doc.leaderboard;
   for (const std::string& d : lb.datasets) {
@@ -122,6 +235,9 @@ std::string RenderMarkdown(const ReportDocument& doc) {
   std::string out = "# vo-bench report\n\n";
   LeaderboardSection(out, doc);
   Conditions(out, doc);
+  FrameConditions(out, doc);
+  Attribution(out, doc);
+  if (doc.options.sequences) WorstSpans(out, doc);
   if (doc.options.sequences) Sequences(out, doc);
   return out;
 }

@@ -1,6 +1,7 @@
 #include "reports/report.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <map>
 #include <set>
 
@@ -8,6 +9,7 @@
 #include "util/input_error.h"
 #include "util/utc_time.h"
 #include "reports/escaping.h"
+#include "reports/stored_pair.h"
 #include "reports/svg_plots.h"
 #include "vo_bench/version.h"
 
@@ -111,6 +113,19 @@ std::vector<std::string> ProvenanceLines(const ReportDocument& doc, const std::v
   return lines;
 }
 
+std::string FormatShare(const std::optional<double>& share) {
+  if (!share) return "n/a";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.0f%%", 100.0 * *share);
+  return b;
+}
+
+std::string FormatGrowth(double rate) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.2f%%", 100.0 * rate);
+  return b;
+}
+
 namespace {
 
 // The sequences whose trajectories are drawn: scored ones in the order of
@@ -212,11 +227,33 @@ void AddPerLengthCurves(ResultsStore& store, const std::string& dataset, ReportD
                             PerLengthSvg(DatasetTitle(dataset) + ": r_err per segment length", true, curves)});
 }
 
+// Error timelines of the sequences whose trajectories are plotted.
+void AddTimelines(ResultsStore& store, const std::string& dataset, ReportDocument& doc) {
+  std::size_t total = 0;
+  const std::vector<std::string> ids = PlottedSequences(doc.leaderboard, dataset, doc.options.max_plotted_sequences, total);
+  for (SequenceTimeline& t : BuildTimelines(store, doc.leaderboard, dataset, ids, doc.plot_notes)) {
+    doc.timelines.push_back(std::move(t));
+  }
+}
+
 void AddPlots(ResultsStore& store, ReportDocument& doc) {
   for (const std::string& dataset : doc.leaderboard.datasets) {
     AddTrajectoryFigures(store, dataset, doc);
     AddPerLengthCurves(store, dataset, doc);
+    AddTimelines(store, dataset, doc);
   }
+}
+
+// `--by-frames TAG` tables, and the drift attribution the runs stored.
+void AddFrameLevelSections(ResultsStore& store, ReportDocument& doc) {
+  for (const std::string& tag : doc.options.by_frames) {
+    std::vector<FrameBreakdownTable> tables = BuildFrameBreakdown(store, doc.leaderboard, tag);
+    if (tables.empty()) doc.frame_condition_notes.push_back("No scored frame carries the tag " + tag + ".");
+    for (FrameBreakdownTable& t : tables) doc.frame_conditions.push_back(std::move(t));
+  }
+  StoredDiagnostics diagnostics(store, false);
+  doc.attribution = BuildAttribution(diagnostics, doc.leaderboard);
+  doc.worst_spans = CollectWorstSpans(diagnostics, doc.leaderboard);
 }
 
 }  // namespace
@@ -233,6 +270,7 @@ ReportDocument BuildReport(ResultsStore& store, const ReportOptions& options, bo
       doc.conditions.push_back(std::move(table));
     }
   }
+  AddFrameLevelSections(store, doc);
   if (with_plots) AddPlots(store, doc);
   return doc;
 }

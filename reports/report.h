@@ -5,7 +5,10 @@
 #include <vector>
 
 #include "benchmark/results_store.h"
+#include "reports/attribution_report.h"
 #include "reports/condition_breakdown.h"
+#include "reports/failure_localisation.h"
+#include "reports/frame_breakdown.h"
 #include "reports/leaderboard.h"
 #include "util/number_format.h"
 
@@ -20,6 +23,8 @@ struct ReportOptions {
   // One condition breakdown per group (one `--by TAG[,TAG]` each; the tags of
   // a group are combined into one column per value combination).
   std::vector<std::vector<std::string>> breakdowns;
+  // One frame-level breakdown per tag (`--by-frames TAG`, frame_breakdown.h).
+  std::vector<std::string> by_frames;
   std::string metric = "ate";        // for the condition breakdown
   bool sequences = false;            // per-sequence drill-down (always in HTML)
   // HTML plots: sequences per dataset with a trajectory plot.
@@ -41,6 +46,11 @@ struct ReportDocument {
   ReportOptions options;
   Leaderboard leaderboard;
   std::vector<ConditionTable> conditions;
+  std::vector<FrameBreakdownTable> frame_conditions;  // --by-frames
+  std::vector<std::string> frame_condition_notes;      // tags no scored frame carries
+  std::vector<AttributionTable> attribution;           // when the runs stored attributions
+  std::vector<SequenceWorstSpans> worst_spans;         // every scored sequence's, as stored
+  std::vector<SequenceTimeline> timelines;             // HTML only: the plotted sequences
   std::vector<TrajectoryFigure> trajectories;  // HTML only
   std::vector<PerLengthFigure> per_length;      // HTML only
   std::vector<std::string> plot_notes;          // what was capped or missing
@@ -59,6 +69,11 @@ std::string RenderCsv(const ReportDocument& document);
 std::string RenderJson(const ReportDocument& document);
 
 // Shared by the writers (plain text; each writer escapes).
+// A share (1 = 100 %) as "82%", "n/a" when undefined.
+std::string FormatShare(const std::optional<double>& share);
+// An error growth rate (m/m) as a percentage of the path, "3.4%".
+std::string FormatGrowth(double rate);
+
 // Decimals of every metric cell in md, tex and html tables (FormatOptional).
 inline constexpr int kTableDecimals = 2;
 // Footnotes under the leaderboard: privileged alignments and the rows' notes.

@@ -26,4 +26,11 @@ std::optional<StoredPair> LoadStoredPair(ResultsStore& store, const SequenceRow&
   }
 }
 
+const SequenceDiagnostics* StoredDiagnostics::Find(std::int64_t run_id, const std::string& sequence_id) {
+  auto run = runs_.find(run_id);
+  if (run == runs_.end()) run = runs_.emplace(run_id, store_.DiagnosticsOfRun(run_id, with_thumbnails_)).first;
+  const auto it = run->second.find(sequence_id);
+  return it == run->second.end() ? nullptr : &it->second;
+}
+
 }  // namespace vo::reports

@@ -1,5 +1,7 @@
 #pragma once
 
+#include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -24,5 +26,19 @@ struct StoredPair {
 // nullopt, with `why` set, when the run stored no trajectories (imported
 // results) or they no longer pair or align.
 std::optional<StoredPair> LoadStoredPair(ResultsStore& store, const SequenceRow& row, std::string* why = nullptr);
+
+// The stored diagnostics of the runs a report reads, each run's read once
+// (ResultsStore::DiagnosticsOfRun), with or without thumbnails.
+class StoredDiagnostics {
+ public:
+  StoredDiagnostics(ResultsStore& store, bool with_thumbnails) : store_(store), with_thumbnails_(with_thumbnails) {}
+  // nullptr when the sequence was stored without diagnostics.
+  const SequenceDiagnostics* Find(std::int64_t run_id, const std::string& sequence_id);
+
+ private:
+  ResultsStore& store_;
+  bool with_thumbnails_;
+  std::map<std::int64_t, std::map<std::string, SequenceDiagnostics>> runs_;
+};
 
 }  // namespace vo::reports

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 
 #include "metrics/protocol.h"
@@ -197,6 +198,197 @@ std::string PerLengthSvg(const std::string& title, bool rotation,
   o.width = 556;
   o.height = 300;
   return LinePlotSvg(series, o);
+}
+
+}  // namespace vo::reports
+
+namespace vo::reports {
+namespace {
+
+std::string Rect(double x, double y, double w, double h, const std::string& fill, const std::string& title = "") {
+  std::string r = "<rect x=\"" + Num(x) + "\" y=\"" + Num(y) + "\" width=\"" + Num(std::max(w, 0.0)) + "\" height=\"" +
+                  Num(h) + "\" fill=\"" + fill + "\"";
+  if (title.empty()) return r + "/>";
+  return r + "><title>" + EscapeHtml(title) + "</title></rect>";
+}
+
+std::string Text(double x, double y, const std::string& cls, const std::string& text, const char* anchor = "start") {
+  return "<text x=\"" + Num(x) + "\" y=\"" + Num(y) + "\" class=\"" + cls + "\" text-anchor=\"" + anchor + "\">" +
+         EscapeHtml(text) + "</text>";
+}
+
+std::string SvgOpen(int width, int height, const std::string& title) {
+  const std::string w = std::to_string(width), h = std::to_string(height);
+  return "<svg class=\"plot\" width=\"" + w + "\" height=\"" + h + "\" viewBox=\"0 0 " + w + " " + h +
+         "\" role=\"img\"><title>" + EscapeHtml(title) + "</title><rect x=\"0\" y=\"0\" width=\"" + w +
+         "\" height=\"" + h + "\" fill=\"#fff\"/>";
+}
+
+std::string Percent(double share) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.0f%%", 100.0 * share);
+  return b;
+}
+
+}  // namespace
+
+const char* TagValueColor(const std::string& key, const std::string& value) {
+  static const std::pair<const char*, const char*> fixed[] = {
+      {"day", "#f3d36b"},       {"dusk", "#e08a4a"},      {"night", "#27325e"},      {"dawn", "#e08a4a"},
+      {"fog", "#9aa6b2"},       {"raindrops", "#4f8fd1"}, {"dirt", "#8a5a2b"},       {"corrupted", "#b0306a"},
+      {"rain", "#4f8fd1"},      {"snow", "#c9d6e3"},      {"strong_light", "#ffe53b"}, {"low_sun", "#ffb23b"}};
+  if (value == "no" || value == "clean" || value == "clear") return "#eef0f3";
+  if (value == "yes") return key == "glare" ? "#ffe53b" : key == "motion_blur" ? "#b57bd8" : "#d9534f";
+  for (const auto& [v, color] : fixed) {
+    if (value == v) return color;
+  }
+  return SeriesColor(std::hash<std::string>{}(value) % 10);
+}
+
+std::string StackedBarsSvg(const std::string& title, const std::vector<std::string>& part_names,
+                           const std::vector<StackedBar>& bars, int width) {
+  const double left = 150, right = 16, top = 42, bar_h = 16, gap = 8;
+  const double height = top + static_cast<double>(bars.size()) * (bar_h + gap) + 30;
+  double lo = 0, hi = 1;  // shares; at least 0..100 %
+  for (const StackedBar& b : bars) {
+    double neg = 0, pos = 0;
+    for (const std::optional<double>& p : b.parts) {
+      if (!p) continue;
+      (*p < 0 ? neg : pos) += *p;
+    }
+    lo = std::min(lo, neg);
+    hi = std::max(hi, pos);
+  }
+  const double pw = width - left - right;
+  auto X = [&](double v) { return left + (v - lo) / (hi - lo) * pw; };
+  std::string svg = SvgOpen(width, static_cast<int>(height), title);
+  svg += Text(8, 17, "pt", title);
+  double lx = 8;
+  for (std::size_t k = 0; k < part_names.size(); ++k) {
+    svg += Rect(lx, 26, 10, 10, SeriesColor(k)) + Text(lx + 14, 35, "lg", part_names[k]);
+    lx += 24 + 6.5 * static_cast<double>(part_names[k].size());
+  }
+  const double axis_y = top + static_cast<double>(bars.size()) * (bar_h + gap);
+  const double step = TickStep((hi - lo) * 100, 5) / 100;
+  for (double t = std::ceil(lo / step) * step; t <= hi + 1e-12; t += step) {
+    svg += "<line x1=\"" + Num(X(t)) + "\" y1=\"" + Num(top - 4) + "\" x2=\"" + Num(X(t)) + "\" y2=\"" + Num(axis_y) +
+           "\" class=\"grid\"/>" + Text(X(t), axis_y + 14, "tick", TickLabel(t * 100, step * 100) + "%", "middle");
+  }
+  svg += "<line x1=\"" + Num(X(0)) + "\" y1=\"" + Num(top - 4) + "\" x2=\"" + Num(X(0)) + "\" y2=\"" + Num(axis_y) +
+         "\" stroke=\"#555\"/>";
+  for (std::size_t i = 0; i < bars.size(); ++i) {
+    const StackedBar& b = bars[i];
+    const double y = top + static_cast<double>(i) * (bar_h + gap);
+    svg += Text(left - 6, y + bar_h - 4, "al", b.label, "end");
+    double pos = 0, neg = 0;
+    bool any = false;
+    for (std::size_t k = 0; k < b.parts.size(); ++k) {
+      if (!b.parts[k]) continue;
+      any = true;
+      const double v = *b.parts[k];
+      const std::string tip = (k < part_names.size() ? part_names[k] : "") + ": " + Percent(v);
+      if (v >= 0) {
+        svg += Rect(X(pos), y, X(pos + v) - X(pos), bar_h, SeriesColor(k), tip);
+        pos += v;
+      } else {
+        svg += Rect(X(neg + v), y, X(neg) - X(neg + v), bar_h, SeriesColor(k), tip);
+        neg += v;
+      }
+    }
+    if (!any) svg += Text(X(0) + 4, y + bar_h - 4, "tick", "n/a (nothing to attribute)");
+  }
+  return svg + "</svg>";
+}
+
+std::string TimelineSvg(const std::vector<TimelineBand>& bands, const std::vector<std::pair<double, double>>& curve,
+                        std::optional<double> median, const std::vector<TimelineMark>& marks,
+                        const TimelineOptions& o) {
+  const double left = 96, right = 12, band_h = 11, band_gap = 3;
+  // Legend of the values seen, under the title.
+  std::vector<std::pair<std::string, std::string>> legend;  // key, value
+  for (const TimelineBand& b : bands) {
+    for (const TimelineRun& r : b.runs) {
+      if (std::find(legend.begin(), legend.end(), std::pair{b.key, r.value}) == legend.end()) legend.emplace_back(b.key, r.value);
+    }
+  }
+  std::string legend_svg;
+  double lx = 8, ly = 32;
+  for (const auto& [key, value] : legend) {
+    const double w = 22 + 6.2 * static_cast<double>(value.size());
+    if (lx > 8 && lx + w > o.width - 6) lx = 8, ly += 14;
+    legend_svg += Rect(lx, ly - 9, 10, 10, TagValueColor(key, value), key + "=" + value) + Text(lx + 13, ly, "lg", value);
+    lx += w;
+  }
+  const double bands_top = (legend.empty() ? 26 : ly + 8);
+  const double curve_top = bands_top + static_cast<double>(bands.size()) * (band_h + band_gap) + 6;
+  const double ph = o.curve_height, height = curve_top + ph + 36, pw = o.width - left - right;
+  double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y1 = 0;
+  for (const auto& [x, y] : curve) {
+    if (!std::isfinite(x)) continue;
+    x0 = std::min(x0, x);
+    x1 = std::max(x1, x);
+    if (std::isfinite(y)) y1 = std::max(y1, y);
+  }
+  for (const TimelineBand& b : bands) {
+    for (const TimelineRun& r : b.runs) x0 = std::min(x0, r.first), x1 = std::max(x1, r.last);
+  }
+  if (!std::isfinite(x0)) x0 = 0, x1 = 1;
+  if (x1 - x0 < 1) x1 = x0 + 1;
+  if (!(y1 > 0)) y1 = 1;
+  y1 *= 1.05;
+  auto X = [&](double x) { return left + (x - x0) / (x1 - x0) * pw; };
+  auto Y = [&](double y) { return curve_top + ph - y / y1 * ph; };
+  std::string svg = SvgOpen(o.width, static_cast<int>(height), o.title);
+  svg += Text(8, 17, "pt", o.title) + legend_svg;
+  // A run covers its frames: from first to one past last.
+  const double frame_w = pw / (x1 - x0 + 1);
+  for (std::size_t i = 0; i < bands.size(); ++i) {
+    const double y = bands_top + static_cast<double>(i) * (band_h + band_gap);
+    svg += Text(left - 6, y + band_h - 2, "tick", bands[i].key, "end");
+    svg += Rect(left, y, pw, band_h, "#fafbfc");
+    for (const TimelineRun& r : bands[i].runs) {
+      svg += Rect(X(r.first), y, X(r.last) - X(r.first) + frame_w, band_h, TagValueColor(bands[i].key, r.value),
+                  bands[i].key + "=" + r.value + ", frames " + TickLabel(r.first, 1) + "-" + TickLabel(r.last, 1));
+    }
+  }
+  for (const TimelineMark& m : marks) {
+    svg += Rect(X(m.first), bands_top - 2, X(m.last) - X(m.first) + frame_w, curve_top + ph - bands_top + 2,
+                "rgba(214,39,40,0.12)", "span " + m.label + ": frames " + TickLabel(m.first, 1) + "-" + TickLabel(m.last, 1));
+    svg += Text(X(m.first) + 2, curve_top + 11, "lg", m.label);
+  }
+  const double xs = TickStep(x1 - x0, 8), ys = TickStep(y1, 4);
+  for (double t = std::ceil(x0 / xs) * xs; t <= x1; t += xs) {
+    svg += "<line x1=\"" + Num(X(t)) + "\" y1=\"" + Num(curve_top) + "\" x2=\"" + Num(X(t)) + "\" y2=\"" +
+           Num(curve_top + ph) + "\" class=\"grid\"/>" + Text(X(t), curve_top + ph + 14, "tick", TickLabel(t, xs), "middle");
+  }
+  for (double t = 0; t <= y1; t += ys) {
+    svg += "<line x1=\"" + Num(left) + "\" y1=\"" + Num(Y(t)) + "\" x2=\"" + Num(left + pw) + "\" y2=\"" + Num(Y(t)) +
+           "\" class=\"grid\"/>" + Text(left - 4, Y(t) + 4, "tick", TickLabel(t, ys), "end");
+  }
+  svg += "<rect x=\"" + Num(left) + "\" y=\"" + Num(curve_top) + "\" width=\"" + Num(pw) + "\" height=\"" + Num(ph) +
+         "\" fill=\"none\" stroke=\"#888\"/>";
+  // The curve, broken where the growth is undefined (the vehicle stands).
+  std::string points;
+  auto flush = [&] {
+    if (!points.empty()) svg += "<polyline fill=\"none\" stroke=\"#d62728\" stroke-width=\"1.3\" points=\"" + points + "\"/>";
+    points.clear();
+  };
+  for (const auto& [x, y] : curve) {
+    if (!std::isfinite(y)) {
+      flush();
+      continue;
+    }
+    points += Num(X(x)) + "," + Num(Y(y)) + " ";
+  }
+  flush();
+  if (median && std::isfinite(*median)) {
+    svg += "<line x1=\"" + Num(left) + "\" y1=\"" + Num(Y(*median)) + "\" x2=\"" + Num(left + pw) + "\" y2=\"" +
+           Num(Y(*median)) + "\" stroke=\"#555\" stroke-dasharray=\"4 3\"><title>median</title></line>";
+  }
+  svg += Text(left + pw / 2, height - 6, "al", "frame", "middle");
+  svg += "<text transform=\"translate(13 " + Num(curve_top + ph / 2) + ") rotate(-90)\" class=\"al\" text-anchor=\"middle\">" +
+         EscapeHtml(o.y_label) + "</text>";
+  return svg + "</svg>";
 }
 
 }  // namespace vo::reports

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -36,6 +37,45 @@ std::string TrajectorySvg(const std::string& title, const Trajectory& gt,
 // length), one line per method, from pooled LengthErrors.
 std::string PerLengthSvg(const std::string& title, bool rotation,
                          const std::vector<std::pair<std::string, std::vector<LengthErrors>>>& methods);
+
+// Horizontal stacked bars, one per label: each part a share (1 = 100 %),
+// positive parts stacked right of 0, negative ones left of it (a part whose
+// correction made the error larger). Parts are named in a legend; an
+// undefined part is left out of its bar and the bar is marked "n/a" when all are.
+struct StackedBar {
+  std::string label;
+  std::vector<std::optional<double>> parts;  // one per part name
+};
+std::string StackedBarsSvg(const std::string& title, const std::vector<std::string>& part_names,
+                           const std::vector<StackedBar>& bars, int width = 560);
+
+// A sequence's timeline: bands of frame tags (one row per key, runs of
+// frames coloured by value; a legend names the values) above a curve of the
+// error growth against the frame index, with the median dashed and marked
+// spans shaded and numbered.
+struct TimelineRun {
+  double first = 0, last = 0;  // frame indices
+  std::string value;
+};
+struct TimelineBand {
+  std::string key;
+  std::vector<TimelineRun> runs;
+};
+struct TimelineMark {
+  double first = 0, last = 0;
+  std::string label;  // "1", "2"...
+};
+struct TimelineOptions {
+  std::string title, y_label;
+  int width = 900;
+  int curve_height = 150;
+};
+std::string TimelineSvg(const std::vector<TimelineBand>& bands, const std::vector<std::pair<double, double>>& curve,
+                        std::optional<double> median, const std::vector<TimelineMark>& marks,
+                        const TimelineOptions& options);
+// The fill of a tag value in timelines (fixed for the vocabulary's values, so
+// that night is dark in every report).
+const char* TagValueColor(const std::string& key, const std::string& value);
 
 // The colour of series i (the same in every plot and legend).
 const char* SeriesColor(std::size_t i);

@@ -3,6 +3,7 @@
 #include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <thread>
 
@@ -11,6 +12,7 @@
 #include <sqlite3.h>
 
 #include "benchmark/store/store_location.h"
+#include "metrics/drift_attribution.h"
 #include "metrics/protocol.h"
 #include "metrics/synthetic_drive.h"
 #include "tests/support/fixtures.h"
@@ -317,13 +319,113 @@ TEST(ResultsStore, MigratesAVersionOneStore) {
   }
   sqlite3* raw = nullptr;
   ASSERT_EQ(sqlite3_open(db.c_str(), &raw), SQLITE_OK);
-  ASSERT_EQ(sqlite3_exec(raw, "DROP TABLE submission_shards; DROP TABLE submissions; PRAGMA user_version = 1", nullptr,
-                         nullptr, nullptr),
+  ASSERT_EQ(sqlite3_exec(raw,
+                         "DROP TABLE span_thumbnails; DROP TABLE sequence_diagnostics; DROP TABLE submission_shards; "
+                         "DROP TABLE submissions; PRAGMA user_version = 1",
+                         nullptr, nullptr, nullptr),
             SQLITE_OK);
   sqlite3_close(raw);
   ResultsStore store(db.string());
   EXPECT_EQ(store.Runs().size(), 1u);
   EXPECT_TRUE(store.Submissions().empty());
+}
+
+SequenceDiagnostics MakeDiagnostics(const Scored& s) {
+  SequenceDiagnostics d;
+  d.frame_tags = MakeFrameTags("vo-bench-conditions/1", {0, 1, 2, 3, 5},
+                               {{"glare", {"no", "yes", "yes", "", "no"}}, {"time_of_day", {"day", "day", "day", "day", "dusk"}}});
+  d.attribution = AttributeSequenceDrift(s.gt, s.estimate, ZeroVoProtocol(), Alignment::kNone);
+  d.worst_spans = {{100, 112, 106, 0.031, 10.5}, {400, 411, 405, 0.02, 10.1}};
+  d.thumbnails = {{0, 106, {0xff, 0xd8, 0x00, 0x01, 0xff, 0xd9}}, {1, 405, {0xff, 0xd8, 0xff, 0xd9}}};
+  return d;
+}
+
+TEST_P(StoreTest, KeepsSequenceDiagnosticsAndMergesThem) {
+  const std::string location = Fresh("diagnostics");
+  const std::string shard = Fresh("diagnostics_shard");
+  {
+    ResultsStore store(shard);
+    const std::int64_t run = store.BeginRun(TestRun("m"));
+    const Scored a = MakeScored(run, "00", 3);
+    const SequenceDiagnostics d = MakeDiagnostics(a);
+    store.RecordSequence(a.record, a.segments, a.gt, a.estimate, d);
+    const Scored b = MakeScored(run, "01", 4);
+    store.RecordSequence(b.record, b.segments, b.gt, b.estimate);  // none
+
+    std::map<std::string, SequenceDiagnostics> back = store.DiagnosticsOfRun(run, true);
+    ASSERT_EQ(back.size(), 1u);
+    const SequenceDiagnostics& got = back["00"];
+    EXPECT_EQ(got.frame_tags, d.frame_tags);
+    EXPECT_EQ(got.frame_tags.ValueAt("glare", 2), "yes");
+    EXPECT_FALSE(got.frame_tags.ValueAt("glare", 3).has_value());
+    EXPECT_EQ(got.worst_spans, d.worst_spans);
+    EXPECT_EQ(got.thumbnails, d.thumbnails);
+    ASSERT_TRUE(got.attribution.has_value());
+    EXPECT_EQ(got.attribution->subsets, d.attribution->subsets);
+    EXPECT_TRUE(store.DiagnosticsOfRun(run, false)["00"].thumbnails.empty());
+    store.FinishRun(run, "finished");
+  }
+  ResultsStore merged(location);
+  merged.MergeFrom(shard);
+  const std::int64_t run = merged.Runs().at(0).id;
+  std::map<std::string, SequenceDiagnostics> copied = merged.DiagnosticsOfRun(run, true);
+  ASSERT_EQ(copied.size(), 1u);
+  EXPECT_EQ(copied["00"].thumbnails.size(), 2u);
+  EXPECT_EQ(copied["00"].worst_spans.size(), 2u);
+  // Stored again without diagnostics: the old ones go with the old rows.
+  const Scored again = MakeScored(run, "00", 3);
+  merged.RecordSequence(again.record, again.segments, again.gt, again.estimate);
+  EXPECT_TRUE(merged.DiagnosticsOfRun(run, true).empty());
+}
+
+// A store of schema version 2 (before sequence diagnostics) is migrated on
+// open; its sequences read back without diagnostics.
+TEST(ResultsStore, MigratesAVersionTwoStore) {
+  const fs::path db = testing::MakeTempDir("store_v2") / "v2.db";
+  std::int64_t run = 0;
+  {
+    ResultsStore store(db.string());
+    run = store.BeginRun(TestRun("old"));
+    const Scored a = MakeScored(run, "00", 5);
+    store.RecordSequence(a.record, a.segments, a.gt, a.estimate);
+  }
+  sqlite3* raw = nullptr;
+  ASSERT_EQ(sqlite3_open(db.c_str(), &raw), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(raw, "DROP TABLE span_thumbnails; DROP TABLE sequence_diagnostics; PRAGMA user_version = 2",
+                         nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  sqlite3_close(raw);
+  ResultsStore store(db.string());
+  EXPECT_EQ(store.Sequences(run).size(), 1u);
+  EXPECT_TRUE(store.DiagnosticsOfRun(run, true).empty());
+  const Scored b = MakeScored(run, "01", 6);
+  store.RecordSequence(b.record, b.segments, b.gt, b.estimate, MakeDiagnostics(b));
+  EXPECT_EQ(store.DiagnosticsOfRun(run, false).size(), 1u);
+}
+
+TEST(ResultsStore, UnreadableDiagnosticsNameTheSequence) {
+  const fs::path db = testing::MakeTempDir("store_bad_diagnostics") / "s.db";
+  std::int64_t run = 0;
+  {
+    ResultsStore store(db.string());
+    run = store.BeginRun(TestRun("m"));
+    const Scored a = MakeScored(run, "scene-7", 7);
+    store.RecordSequence(a.record, a.segments, a.gt, a.estimate, MakeDiagnostics(a));
+  }
+  sqlite3* raw = nullptr;
+  ASSERT_EQ(sqlite3_open(db.c_str(), &raw), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(raw, "UPDATE sequence_diagnostics SET worst_spans_json = '[{\"rate\": 1}]'", nullptr, nullptr,
+                         nullptr),
+            SQLITE_OK);
+  sqlite3_close(raw);
+  ResultsStore store(db.string());
+  try {
+    store.DiagnosticsOfRun(run, false);
+    FAIL() << "expected StoreError";
+  } catch (const StoreError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("sequence scene-7"));
+    EXPECT_THAT(e.what(), HasSubstr("first_frame"));
+  }
 }
 
 TEST(ResultsStore, PostgresServerThatRefusesOrIsUnreachableIsOneLineWithThePasswordMasked) {

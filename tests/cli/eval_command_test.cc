@@ -64,6 +64,37 @@ TEST(EvalCommand, DirectoryFormJsonCarriesEveryFieldAndNullForUndefined) {
   EXPECT_EQ(j["privileged"], false);
 }
 
+// --attribution: each sequence's and the dataset's share of ATE and t_err by
+// rotation, scale and heading; a pure scale bias is all scale.
+TEST(EvalCommand, AttributionSplitsTheErrorByPart) {
+  const fs::path dir = MakeDataset();
+  const testing::CommandResult r =
+      RunVoBench("eval " + Quoted(dir / "gt") + " " + Quoted(dir / "est") + " --attribution --format json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json j = nlohmann::json::parse(r.output);
+  for (const nlohmann::json& s : j["sequences"]) {
+    const nlohmann::json& a = s["attribution"];
+    EXPECT_EQ(a["ate"]["total"], s["ate"]);
+    double sum = 0;
+    for (const char* part : {"rotation", "scale", "heading"}) sum += a["ate"]["shares"][part].get<double>();
+    EXPECT_NEAR(sum, 1.0, 1e-9);
+  }
+  EXPECT_TRUE(j["sequences"][2]["attribution"]["t_err"]["total"].is_null());  // no segment
+  EXPECT_EQ(j["aggregate"]["attribution"]["sequences"], 3);
+
+  // A pure 10 % scale bias (rows of the GT with every step 10 % longer).
+  const fs::path scaled = testing::MakeTempDir("eval_cli_scale");
+  const Trajectory gt = RandomDrive(800, 9);
+  EstimateNoise noise{0.0, 0.0, 1.1, 0.0};
+  WriteTrajectory(scaled / "gt.txt", gt, TrajectoryFormat::kKitti);
+  WriteTrajectory(scaled / "est.txt", NoisyEstimate(gt, 1, noise), TrajectoryFormat::kKitti);
+  const testing::CommandResult t =
+      RunVoBench("eval " + Quoted(scaled / "gt.txt") + " " + Quoted(scaled / "est.txt") + " --attribution");
+  ASSERT_EQ(t.exit_code, 0) << t.output;
+  EXPECT_THAT(t.output, HasSubstr("drift attribution"));
+  EXPECT_THAT(t.output, HasSubstr("100.0%"));
+}
+
 TEST(EvalCommand, KittiProtocolPoolsSegmentsAndAlignmentIsMarkedPrivileged) {
   const fs::path dir = MakeDataset();
   const testing::CommandResult r = RunVoBench("eval " + Quoted(dir / "gt") + " " + Quoted(dir / "est") +

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "benchmark/results_store.h"
+#include "metrics/drift_attribution.h"
 #include "loaders/dataset_paths.h"
 #include "tests/cli/cli_runner.h"
 #include "tests/support/fixtures.h"
@@ -159,6 +160,85 @@ TEST_F(TagCommand, RunStoresTheInferredTagsAndSelectsOnThem) {
   EXPECT_EQ(sequences[0].tags["glare"], "no");
   EXPECT_EQ(sequences[0].metadata["inferred_conditions"]["shares"]["time_of_day"]["value"], "night");
   EXPECT_EQ(store.Runs()[0].options["inferred_tags"], "cached");
+}
+
+// The run keeps what frame-level reports need: the frames' tags as the
+// cache decided them, the drift attribution, the worst spans with their
+// thumbnails; reports break errors down by frames from them.
+TEST_F(TagCommand, RunStoresFrameTagsAttributionAndWorstSpansForFrameLevelReports) {
+  const CommandResult tagged = RunVoBench("tag " + Quoted(data_) + Cache() + " --format json --frames");
+  ASSERT_EQ(tagged.exit_code, 0) << tagged.output;
+  const nlohmann::json tags = nlohmann::json::parse(tagged.output);
+  const fs::path db = work_ / "r.db";
+  // A pure scale bias of 20 %: all of the error is the step lengths'.
+  const CommandResult r = RunVoBench("run --dataset " + Quoted(data_) + " --method oracle --method-option scale=1.2 --db " +
+                                     Quoted(db) + Cache());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  {
+    ResultsStore store(db);
+    const std::int64_t run = store.Runs().at(0).id;
+    std::map<std::string, SequenceDiagnostics> diagnostics = store.DiagnosticsOfRun(run, true);
+    ASSERT_EQ(diagnostics.size(), 2u);
+    for (const nlohmann::json& sequence : tags["sequences"]) {
+      const std::string id = sequence["sequence"];
+      const SequenceDiagnostics& d = diagnostics[id];
+      EXPECT_EQ(d.frame_tags.frames, 32u) << id;
+      EXPECT_EQ(d.frame_tags.tagger, sequence["tagger"]);
+      for (const nlohmann::json& frame : sequence["frames"]) {
+        for (const char* key : {"time_of_day", "glare", "visibility", "lens", "motion_blur"}) {
+          const std::optional<std::string> stored = d.frame_tags.ValueAt(key, frame["frame"].get<std::int64_t>());
+          if (frame["tags"].contains(key)) {
+            EXPECT_EQ(stored, frame["tags"][key].get<std::string>()) << id << " frame " << frame["frame"] << " " << key;
+          } else {
+            EXPECT_FALSE(stored.has_value()) << id << " frame " << frame["frame"] << " " << key;
+          }
+        }
+      }
+      ASSERT_TRUE(d.attribution.has_value()) << id;
+      EXPECT_GE(d.attribution->ate.share(DriftPart::kScale).value_or(0), 0.95) << id;
+      ASSERT_FALSE(d.worst_spans.empty()) << id;
+      ASSERT_EQ(d.thumbnails.size(), d.worst_spans.size()) << id;
+      for (const SpanThumbnail& t : d.thumbnails) {
+        ASSERT_GT(t.jpeg.size(), 200u);
+        EXPECT_EQ(t.jpeg[0], 0xff);
+        EXPECT_EQ(t.jpeg[1], 0xd8);
+        EXPECT_EQ(t.jpeg[t.jpeg.size() - 2], 0xff);
+        EXPECT_EQ(t.jpeg.back(), 0xd9);
+        EXPECT_EQ(t.frame, d.worst_spans[t.span].peak_frame);
+      }
+    }
+  }
+  const fs::path json = work_ / "report.json";
+  const CommandResult report =
+      RunVoBench("report --db " + Quoted(db) + " --by-frames time_of_day --by-frames condition --out " + Quoted(json));
+  ASSERT_EQ(report.exit_code, 0) << report.output;
+  std::ifstream in(json);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["frame_conditions"].size(), 2u);
+  std::map<std::string, int> frames;
+  for (const nlohmann::json& v : j["frame_conditions"][0]["values"]) frames[v["value"]] = v["frames"];
+  std::map<std::string, int> measured;
+  for (const nlohmann::json& sequence : tags["sequences"]) {
+    for (const nlohmann::json& frame : sequence["frames"]) {
+      if (frame["tags"].contains("time_of_day")) ++measured[frame["tags"]["time_of_day"].get<std::string>()];
+    }
+  }
+  EXPECT_GE(measured["night"], 30);  // the night clip
+  EXPECT_EQ(frames, measured);
+  EXPECT_GE(j["attribution"][0]["rows"][0]["ate"]["shares"]["scale"].get<double>(), 0.95);
+
+  const fs::path html = work_ / "report.html";
+  ASSERT_EQ(RunVoBench("report --db " + Quoted(db) + " --by-frames glare --out " + Quoted(html)).exit_code, 0);
+  std::ifstream page(html);
+  const std::string text((std::istreambuf_iterator<char>(page)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("data:image/jpeg;base64,/9j/"), std::string::npos);
+  EXPECT_NE(text.find("Drift attribution"), std::string::npos);
+  EXPECT_NE(text.find("Where the error grows"), std::string::npos);
+
+  // A tag nothing carries (a typo) says so.
+  const CommandResult typo = RunVoBench("report --db " + Quoted(db) + " --by-frames tim_of_day");
+  EXPECT_EQ(typo.exit_code, 0);
+  EXPECT_NE(typo.output.find("No scored frame carries the tag tim\\_of\\_day."), std::string::npos) << typo.output;
 }
 
 }  // namespace

@@ -53,7 +53,7 @@ TEST(ErrorGrowth, TheWorstSpanIsWhereTheErrorWasMade) {
   for (std::size_t k = 1; k < spans.size(); ++k) {
     EXPECT_LE(spans[k].rate, spans[k - 1].rate);
     for (std::size_t j = 0; j < k; ++j) EXPECT_TRUE(spans[k].first > spans[j].last || spans[j].first > spans[k].last);
-    EXPECT_GT(spans[k].rate, 0.0);
+    EXPECT_GT(spans[k].rate, kGrowthFloor);
     EXPECT_LT(spans[k].first, 226u);
     EXPECT_GT(spans[k].last, 189u);
   }
