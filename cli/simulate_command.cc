@@ -34,7 +34,7 @@ int RunSimulateTrajectories(int argc, char** argv) {
   fs::create_directories(fs::path(out) / "est", ec);
   if (ec) throw InputError(out + ": cannot create (" + ec.message() + ")");
   for (std::size_t s = 0; s < sequences; ++s) {
-    char name[16];
+    char name[32];  // 20 digits of a size_t and ".txt"
     std::snprintf(name, sizeof name, "%02zu.txt", s);
     const bool short_clip = sequences > 1 && s + 1 == sequences;
     const Trajectory gt = RandomDrive(short_clip ? std::min<std::size_t>(frames, 60) : frames, seed + static_cast<std::uint32_t>(s));

@@ -147,22 +147,17 @@ std::vector<std::string> PlottedSequences(const Leaderboard& lb, const std::stri
   return ids;
 }
 
-// A stored sequence's GT and estimate as scored: re-based on their first
-// frame and, when they pair row by row, after the run's alignment
-// (per-frame scale, Sim3...).
+// A stored sequence's GT and estimate as scored (LoadStoredPair: paired as
+// the runner pairs them, re-based, after the run's alignment); trajectories
+// that no longer pair are plotted as stored, re-based on their first frame.
 std::pair<Trajectory, Trajectory> ScoredTrajectories(ResultsStore& store, const SequenceRow& s) {
+  if (std::optional<StoredPair> p = LoadStoredPair(store, s)) {
+    return {std::move(p->prepared.gt), std::move(p->prepared.est)};
+  }
   Trajectory gt = store.LoadTrajectory(s.run_id, s.record.sequence_id, "gt");
   Trajectory est = store.LoadTrajectory(s.run_id, s.record.sequence_id, "estimate");
   if (!gt.empty()) gt = RebasedOnFirstFrame(gt);
   if (!est.empty()) est = RebasedOnFirstFrame(est);
-  const Alignment alignment = ParseAlignment(s.record.alignment).value_or(Alignment::kNone);
-  if (alignment != Alignment::kNone && gt.size() == est.size() && est.size() >= 3) {
-    try {
-      AlignEstimate(gt, est, alignment);
-    } catch (const InputError&) {
-      // degenerate for this alignment: plotted unaligned
-    }
-  }
   return {std::move(gt), std::move(est)};
 }
 

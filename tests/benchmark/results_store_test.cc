@@ -288,7 +288,8 @@ TEST_P(StoreTest, RefusesASchemaOfANewerVoBenchAndChangesNothing) {
     ResultsStore store(location);
     FAIL() << "expected StoreError";
   } catch (const StoreError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("schema version 99 is newer than this vo-bench knows (2)"));
+    EXPECT_THAT(e.what(), HasSubstr("schema version 99 is newer than this vo-bench knows (" +
+                                    std::to_string(ResultsStore::kSchemaVersion) + ")"));
     EXPECT_THAT(std::string(e.what()), Not(HasSubstr("\n")));
   }
 }

@@ -6,6 +6,7 @@ vo_bench_add_test(kitti_test SRCS kitti_test.cc LINK_LIBS vo_loaders ${Geographi
 vo_bench_add_test(nuscenes_test SRCS nuscenes_test.cc LINK_LIBS vo_loaders simdjson::simdjson)
 vo_bench_add_test(youtube_test SRCS youtube_test.cc LINK_LIBS vo_loaders)
 vo_bench_add_test(sequence_validation_test SRCS sequence_validation_test.cc LINK_LIBS vo_loaders)
+vo_bench_add_test(frame_tags_test SRCS frame_tags_test.cc LINK_LIBS vo_loaders)
 vo_bench_add_test(gta_test SRCS gta_test.cc LINK_LIBS vo_loaders vo_gta_capture_format)
 vo_bench_add_test(nuscenes_tokens_test SRCS nuscenes_tokens_test.cc LINK_LIBS vo_loaders simdjson::simdjson)
 add_subdirectory(conditions)

@@ -13,6 +13,7 @@
 #include "metrics/synthetic_drive.h"
 #include "reports/condition_breakdown.h"
 #include "reports/report.h"
+#include "reports/stored_pair.h"
 #include "tests/reports/demo_store.h"
 #include "tests/support/fixtures.h"
 
@@ -273,12 +274,15 @@ TEST(Report, WritersShowFrameBreakdownsAttributionAndTimelines) {
   EXPECT_THAT(csv, HasSubstr("frame_condition_share,M,argoverse2,,yes 75-100%,"));
   EXPECT_THAT(csv, HasSubstr("\nattribution,M,argoverse2,"));
   // Every row has as many columns as the header.
-  std::size_t header_commas = std::count(csv.begin(), csv.begin() + static_cast<std::ptrdiff_t>(csv.find('\n')), ',');
+  const std::size_t header_commas = static_cast<std::size_t>(
+      std::count(csv.begin(), csv.begin() + static_cast<std::ptrdiff_t>(csv.find('\n')), ','));
   std::size_t start = 0;
   while (start < csv.size()) {
     const std::size_t end = csv.find('\n', start);
     const std::string line = csv.substr(start, end - start);
-    if (line.find('"') == std::string::npos) EXPECT_EQ(std::count(line.begin(), line.end(), ','), header_commas) << line;
+    if (line.find('"') == std::string::npos) {
+      EXPECT_EQ(static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')), header_commas) << line;
+    }
     start = end + 1;
   }
 

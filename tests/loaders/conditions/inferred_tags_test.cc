@@ -146,6 +146,28 @@ TEST(InferredTags, ALabelOutsideTheVocabularyIsAClashNotAComparison) {
   EXPECT_TRUE(Checks(Label("location", "boston-seaport"), Frames({DayMeasures()})).empty());
 }
 
+// What a run stores: every frame's decided tags as runs of frames; an
+// unreadable frame is in no run and splits them.
+TEST(InferredTags, FrameTagsAreTheFramesDecisionsAsRuns) {
+  SequenceConditions c = Frames({DayMeasures(), DayMeasures(), NightMeasures(), NightMeasures(), DayMeasures(),
+                                 NightMeasures()});
+  c.frames[4].error = "frame 4: /data/4.jpg: truncated JPEG";
+  for (FrameConditions& f : c.frames) f.frame += 10;  // Frame::index, not the row
+  const FrameTags tags = ToFrameTags(c);
+  EXPECT_EQ(tags.tagger, kTaggerVersion);
+  EXPECT_EQ(tags.frames, 6u);
+  EXPECT_EQ(tags.keys.at("time_of_day"),
+            (std::vector<FrameTagRun>{{10, 11, "day"}, {12, 13, "night"}, {15, 15, "night"}}));
+  EXPECT_EQ(tags.ValueAt("time_of_day", 13), "night");
+  EXPECT_FALSE(tags.ValueAt("time_of_day", 14).has_value());
+  EXPECT_FALSE(tags.HasKey("lens"));  // no lens window: no frame decided it
+  for (std::size_t i = 0; i < c.frames.size(); ++i) {
+    for (const TagDecision& d : c.frames[i].Decide().tags) {
+      EXPECT_EQ(tags.ValueAt(std::string(d.key), c.frames[i].frame), std::string(d.value)) << i << " " << d.key;
+    }
+  }
+}
+
 TEST(InferredTags, ModesParseAndPrint) {
   for (const char* text : {"off", "cached", "compute"}) EXPECT_EQ(ToString(ParseInferredTagsMode(text)), text);
   EXPECT_THROW(ParseInferredTagsMode("always"), InputError);
