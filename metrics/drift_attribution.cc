@@ -51,7 +51,12 @@ Trajectory RecomposeEstimate(const Trajectory& gt, const Trajectory& est, unsign
   const bool length = (parts & PartBit(DriftPart::kScale)) != 0;
   const bool heading = (parts & PartBit(DriftPart::kHeading)) != 0;
   out.poses.reserve(est.size());
-  out.poses.push_back(est.poses.front());
+  // From where GT starts: scoring re-bases both on their first frame, so the
+  // start changes no score, and the all-GT recomposition is then GT itself
+  // to rounding even when the estimate's first pose is orthonormal only to
+  // its printed digits (re-basing by its transpose would leave ~1e-7 of the
+  // path: 2e-5 m of ATE on ORB-SLAM2's KITTI 00).
+  out.poses.push_back(gt.poses.front());
   for (std::size_t i = 1; i < est.size(); ++i) {
     const Rigid3d e = MatrixInverse(est.poses[i - 1]) * est.poses[i];
     const Rigid3d g = MatrixInverse(gt.poses[i - 1]) * gt.poses[i];

@@ -44,7 +44,8 @@ inline constexpr unsigned kAllDriftParts = kDriftSubsets - 1;
 
 // The estimate with the parts in `parts` (a mask of PartBit) of every
 // relative pose replaced by those of the ground truth, chained from the
-// estimate's first pose. gt and est are associated (equal lengths). Relative
+// ground truth's first pose (where it starts changes no score: scoring
+// re-bases on the first frame). gt and est are associated (equal lengths). Relative
 // poses use the general matrix inverse (as the devkit's segment errors do),
 // so that GT re-chained from its own relative poses is GT to rounding even
 // when its rotations are orthonormal only to their printed digits. A

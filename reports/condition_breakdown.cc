@@ -54,6 +54,11 @@ std::optional<std::string> DerivedCondition(const nlohmann::json& tags) {
   return std::nullopt;
 }
 
+const std::vector<std::string>& ConditionTagKeys() {
+  static const std::vector<std::string> keys = {"lens", "time_of_day", "weather", "visibility", "lighting", "glare", "road"};
+  return keys;
+}
+
 std::string ConditionKey(const SequenceRecord& record, const std::vector<std::string>& tags) {
   std::string key;
   for (const std::string& tag : tags) {

@@ -54,6 +54,10 @@ std::vector<ConditionTable> BuildConditionBreakdown(const Leaderboard& leaderboa
 inline constexpr const char* kDerivedConditionTag = "condition";
 std::optional<std::string> DerivedCondition(const nlohmann::json& tags);
 
+// The keys DerivedCondition reads: lens, time_of_day, weather, visibility,
+// lighting, glare, road (what a span's or a frame's condition is made of).
+const std::vector<std::string>& ConditionTagKeys();
+
 // The value of tags (joined with ", ") on one sequence.
 std::string ConditionKey(const SequenceRecord& record, const std::vector<std::string>& tags);
 

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <map>
 
+#include "reports/condition_breakdown.h"
 #include "reports/stored_pair.h"
 
 namespace vo::reports {
@@ -29,8 +30,9 @@ std::string SpanTags(const FrameTags& frame_tags, const nlohmann::json& sequence
     add(key + "=" + top->first + " (" + share + ")");
   }
   if (sequence_tags.is_object()) {
-    for (const auto& [key, value] : sequence_tags.items()) {
-      if (frame_tags.HasKey(key)) continue;
+    for (const std::string& key : ConditionTagKeys()) {
+      if (frame_tags.HasKey(key) || !sequence_tags.contains(key)) continue;
+      const nlohmann::json& value = sequence_tags[key];
       add(key + "=" + (value.is_string() ? value.get<std::string>() : value.dump()));
     }
   }

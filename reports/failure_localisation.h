@@ -32,7 +32,8 @@ struct SequenceTimeline {
 };
 
 // The tags a span was driven under: per frame key, the most frequent value
-// over the span's frames and its share; then the sequence tags of other keys.
+// over the span's frames and its share; then the sequence's condition tags
+// (ConditionTagKeys) of other keys.
 std::string SpanTags(const FrameTags& frame_tags, const nlohmann::json& sequence_tags, std::int64_t first_frame,
                      std::int64_t last_frame);
 

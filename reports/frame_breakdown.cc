@@ -98,6 +98,15 @@ bool FrameBreakdownTable::IsBestSpan(std::size_t row, std::size_t column) const 
   return true;
 }
 
+bool FrameBreakdownTable::HasSegments(std::size_t column) const {
+  for (const auto& row : bins) {
+    for (const ShareBinCell& cell : row[column]) {
+      if (cell.segments > 0) return true;
+    }
+  }
+  return false;
+}
+
 std::optional<std::string> FrameTagValue(const FrameTags& frame_tags, const nlohmann::json& sequence_tags,
                                          const std::string& tag, std::int64_t frame) {
   if (tag == kDerivedConditionTag && !(sequence_tags.is_object() && sequence_tags.contains(tag))) {

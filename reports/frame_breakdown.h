@@ -70,6 +70,9 @@ struct FrameBreakdownTable {
   std::vector<std::string> notes;
   // Smallest span ATE of its column among non-privileged rows (bold).
   bool IsBestSpan(std::size_t row, std::size_t column) const;
+  // Whether any method has a segment in any share bin of the value (writers
+  // leave out the bins of a value without one).
+  bool HasSegments(std::size_t column) const;
 };
 
 // The value of `tag` at `frame` (above); nullopt when the frame has none.

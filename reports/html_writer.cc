@@ -251,8 +251,10 @@ void FrameConditions(std::string& out, const ReportDocument& doc) {
     out += "</table></div>\n<ul class=\"notes\"><li>Each cell: the mean ATE of the spans of consecutive frames that "
            "carry the value, each span re-based on its first frame, so that a span is charged only the error made "
            "within it (spans/frames).</li></ul>\n<div class=\"figs\">";
+    bool any_segments = false;
     for (std::size_t c = 0; c < t.values.size(); ++c) {
-      if (t.values[c] == kUntaggedFrames) continue;
+      if (t.values[c] == kUntaggedFrames || !t.HasSegments(c)) continue;
+      any_segments = true;
       out += "<figure><table><thead><tr><th class=\"method\">t<sub>err</sub> [%] by share of frames with " + H(t.tag) +
              "=" + H(t.values[c]) + "</th>";
       for (std::size_t b = 0; b < kShareBins; ++b) out += "<th>" + H(ShareBinLabel(b)) + "</th>";
@@ -268,8 +270,11 @@ void FrameConditions(std::string& out, const ReportDocument& doc) {
       }
       out += "</tbody></table></figure>";
     }
-    out += "</div>\n<ul class=\"notes\"><li>Segments (100&ndash;800 m) binned by the share of their frames carrying the "
-           "value; t<sub>err</sub> aggregated under the protocol (segments/frames they cover).</li>";
+    out += "</div>\n<ul class=\"notes\"><li>";
+    out += any_segments ? "Segments (100&ndash;800 m) binned by the share of their frames carrying the value; "
+                          "t<sub>err</sub> aggregated under the protocol (segments/frames they cover)."
+                        : "No segment of 100 m or more: no t<sub>err</sub> by the share of tagged frames.";
+    out += "</li>";
     for (const std::string& n : t.notes) out += "<li>" + H(n) + "</li>";
     out += "</ul>\n";
     Provenance(out, doc, RunIdsOf(doc.leaderboard, t.dataset));

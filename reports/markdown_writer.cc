@@ -122,8 +122,10 @@ void FrameConditions(std::string& out, const ReportDocument& doc) {
     }
     out += "\nEach cell: the mean ATE of the spans of consecutive frames carrying the value, each span re-based on "
            "its first frame (spans/frames).\n\n";
+    bool any_segments = false;
     for (std::size_t c = 0; c < t.values.size(); ++c) {
-      if (t.values[c] == kUntaggedFrames) continue;
+      if (t.values[c] == kUntaggedFrames || !t.HasSegments(c)) continue;
+      any_segments = true;
       out += "t_err [%] by the share of a segment's frames with " + M(t.tag) + "=" + M(t.values[c]) +
              " (segments/frames):\n\n| Method |";
       std::string bins_rule = "| --- |";
@@ -142,6 +144,7 @@ void FrameConditions(std::string& out, const ReportDocument& doc) {
       }
       out += "\n";
     }
+    if (!any_segments) out += "No segment of 100 m or more: no t_err by the share of tagged frames.\n\n";
     for (const std::string& n : t.notes) out += "- " + M(n) + "\n";
     Provenance(out, doc, RunIdsOf(doc.leaderboard, t.dataset));
   }

@@ -1,6 +1,7 @@
 #include "reports/report.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <set>
@@ -116,7 +117,9 @@ std::vector<std::string> ProvenanceLines(const ReportDocument& doc, const std::v
 std::string FormatShare(const std::optional<double>& share) {
   if (!share) return "n/a";
   char b[32];
-  std::snprintf(b, sizeof b, "%.0f%%", 100.0 * *share);
+  // No "-0%": a share that rounds to 0 is 0.
+  const double percent = std::abs(100.0 * *share) < 0.5 ? 0.0 : 100.0 * *share;
+  std::snprintf(b, sizeof b, "%.0f%%", percent);
   return b;
 }
 

@@ -304,19 +304,29 @@ std::string TimelineSvg(const std::vector<TimelineBand>& bands, const std::vecto
                         std::optional<double> median, const std::vector<TimelineMark>& marks,
                         const TimelineOptions& o) {
   const double left = 96, right = 12, band_h = 11, band_gap = 3;
-  // Legend of the values seen, under the title.
-  std::vector<std::pair<std::string, std::string>> legend;  // key, value
+  // Legend of the values seen, under the title: one entry per colour
+  // ("key=value"), the neutral values (no, clean, clear) as one entry.
+  const std::string neutral = TagValueColor("", "no");
+  std::vector<std::pair<std::string, std::string>> legend;  // colour, label
+  bool any_neutral = false;
   for (const TimelineBand& b : bands) {
     for (const TimelineRun& r : b.runs) {
-      if (std::find(legend.begin(), legend.end(), std::pair{b.key, r.value}) == legend.end()) legend.emplace_back(b.key, r.value);
+      const std::string color = TagValueColor(b.key, r.value);
+      if (color == neutral) {
+        any_neutral = true;
+        continue;
+      }
+      const std::string label = b.key + "=" + r.value;
+      if (std::find(legend.begin(), legend.end(), std::pair{color, label}) == legend.end()) legend.emplace_back(color, label);
     }
   }
+  if (any_neutral) legend.emplace_back(neutral, "no / clean / clear");
   std::string legend_svg;
   double lx = 8, ly = 32;
-  for (const auto& [key, value] : legend) {
-    const double w = 22 + 6.2 * static_cast<double>(value.size());
+  for (const auto& [color, label] : legend) {
+    const double w = 22 + 6.2 * static_cast<double>(label.size());
     if (lx > 8 && lx + w > o.width - 6) lx = 8, ly += 14;
-    legend_svg += Rect(lx, ly - 9, 10, 10, TagValueColor(key, value), key + "=" + value) + Text(lx + 13, ly, "lg", value);
+    legend_svg += Rect(lx, ly - 9, 10, 10, color) + Text(lx + 13, ly, "lg", label);
     lx += w;
   }
   const double bands_top = (legend.empty() ? 26 : ly + 8);
@@ -352,8 +362,10 @@ std::string TimelineSvg(const std::vector<TimelineBand>& bands, const std::vecto
     }
   }
   for (const TimelineMark& m : marks) {
-    svg += Rect(X(m.first), bands_top - 2, X(m.last) - X(m.first) + frame_w, curve_top + ph - bands_top + 2,
-                "rgba(214,39,40,0.12)", "span " + m.label + ": frames " + TickLabel(m.first, 1) + "-" + TickLabel(m.last, 1));
+    // Shaded over the curve; a dark tick under the bands marks it there.
+    svg += Rect(X(m.first), curve_top, X(m.last) - X(m.first) + frame_w, ph, "rgba(214,39,40,0.12)",
+                "span " + m.label + ": frames " + TickLabel(m.first, 1) + "-" + TickLabel(m.last, 1));
+    svg += Rect(X(m.first), curve_top - 5, X(m.last) - X(m.first) + frame_w, 3, "#d62728");
     svg += Text(X(m.first) + 2, curve_top + 11, "lg", m.label);
   }
   const double xs = TickStep(x1 - x0, 8), ys = TickStep(y1, 4);

@@ -166,9 +166,11 @@ TEST_F(TagCommand, RunStoresTheInferredTagsAndSelectsOnThem) {
 // cache decided them, the drift attribution, the worst spans with their
 // thumbnails; reports break errors down by frames from them.
 TEST_F(TagCommand, RunStoresFrameTagsAttributionAndWorstSpansForFrameLevelReports) {
-  const CommandResult tagged = RunVoBench("tag " + Quoted(data_) + Cache() + " --format json --frames");
+  const CommandResult tagged =
+      RunVoBench("tag " + Quoted(data_) + Cache() + " --format json --out " + Quoted(work_ / "tags.json"));
   ASSERT_EQ(tagged.exit_code, 0) << tagged.output;
-  const nlohmann::json tags = nlohmann::json::parse(tagged.output);
+  std::ifstream tags_file(work_ / "tags.json");
+  const nlohmann::json tags = nlohmann::json::parse(tags_file);
   const fs::path db = work_ / "r.db";
   // A pure scale bias of 20 %: all of the error is the step lengths'.
   const CommandResult r = RunVoBench("run --dataset " + Quoted(data_) + " --method oracle --method-option scale=1.2 --db " +

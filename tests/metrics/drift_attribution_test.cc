@@ -80,6 +80,21 @@ TEST(DriftAttribution, RecomposingWithEveryGroundTruthPartGivesTheGroundTruth) {
   EXPECT_LT((same.poses.back().translation - est.poses.back().translation).norm(), 1e-9);
 }
 
+TEST(DriftAttribution, AnEstimateStartingElsewhereWithAPrintedRotationStillRecomposesToTheTruth) {
+  // Estimate files start anywhere, their rotations orthonormal only to the
+  // printed digits; the all-GT recomposition must still score 0.
+  const Trajectory gt = Drive();
+  Trajectory est = NoisyEstimate(gt, 3, {0.05, 0.004, 1.1, 0.0});
+  Rigid3d offset;
+  offset.rotation = Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.2, 1.0, 0.1).normalized()).toRotationMatrix();
+  offset.rotation(0, 1) += 3e-7;  // a 6-digit print
+  offset.translation = Eigen::Vector3d(120.0, -3.0, 4500.0);
+  for (Rigid3d& p : est.poses) p = offset * p;
+  const SequenceDriftAttribution a = AttributeSequenceDrift(gt, est, ZeroVoProtocol(), Alignment::kNone);
+  EXPECT_LT(*a.subsets[kAllDriftParts].ate, 1e-9);
+  EXPECT_LT(*a.subsets[kAllDriftParts].t_err, 1e-9);
+}
+
 TEST(DriftAttribution, RecomposedPartsComeFromTheGroundTruth) {
   const Trajectory gt = Drive();
   const Trajectory est = NoisyEstimate(gt, 5, {0.05, 0.004, 1.2, 0.0});
