@@ -1,21 +1,10 @@
 #include "metrics/drift_attribution.h"
 
+#include "metrics/segment_errors.h"
 #include "util/input_error.h"
 
 namespace vo {
 namespace {
-
-// [R|t]^-1 with the general matrix inverse of R (the devkit's Matrix::inv,
-// as segment_errors.cc inverts): P_(i-1) (P_(i-1)^-1 P_i) = P_i to rounding
-// for any R, so GT re-chained from its own steps is GT even when its
-// rotations were printed to 6 digits; with R^T the chain would drift by
-// ~1e-7 per frame.
-Rigid3d MatrixInverse(const Rigid3d& pose) {
-  Rigid3d inv;
-  inv.rotation = pose.rotation.inverse();
-  inv.translation = -(inv.rotation * pose.translation);
-  return inv;
-}
 
 // The Shapley weight of a coalition of `size` parts out of three:
 // size! (n - size - 1)! / n!.
@@ -58,8 +47,12 @@ Trajectory RecomposeEstimate(const Trajectory& gt, const Trajectory& est, unsign
   // path: 2e-5 m of ATE on ORB-SLAM2's KITTI 00).
   out.poses.push_back(gt.poses.front());
   for (std::size_t i = 1; i < est.size(); ++i) {
-    const Rigid3d e = MatrixInverse(est.poses[i - 1]) * est.poses[i];
-    const Rigid3d g = MatrixInverse(gt.poses[i - 1]) * gt.poses[i];
+    // The general matrix inverse: P_(i-1) (P_(i-1)^-1 P_i) = P_i to rounding
+    // for any R, so GT re-chained from its own steps is GT even when its
+    // rotations were printed to 6 digits (with R^T it would drift by ~1e-7
+    // per frame).
+    const Rigid3d e = MatrixRelativePose(est.poses[i - 1], est.poses[i]);
+    const Rigid3d g = MatrixRelativePose(gt.poses[i - 1], gt.poses[i]);
     Rigid3d step;
     step.rotation = rotation ? g.rotation : e.rotation;
     const double e_length = e.translation.norm();

@@ -2,20 +2,10 @@
 
 #include <algorithm>
 
+#include "metrics/segment_errors.h"
 #include "util/input_error.h"
 
 namespace vo {
-namespace {
-
-// As segment_errors.cc inverts poses (the devkit's Matrix::inv).
-Rigid3d MatrixInverse(const Rigid3d& pose) {
-  Rigid3d inv;
-  inv.rotation = pose.rotation.inverse();
-  inv.translation = -(inv.rotation * pose.translation);
-  return inv;
-}
-
-}  // namespace
 
 ErrorGrowth ComputeErrorGrowth(const Trajectory& gt, const Trajectory& est, double window_m, double min_path_m) {
   if (gt.size() != est.size()) {
@@ -47,9 +37,9 @@ ErrorGrowth ComputeErrorGrowth(const Trajectory& gt, const Trajectory& est, doub
     out.last[i] = b;
     const double path = d[b] - d[a];
     if (path <= min_path_m) continue;
-    const Rigid3d gt_motion = MatrixInverse(gt.poses[a]) * gt.poses[b];
-    const Rigid3d est_motion = MatrixInverse(est.poses[a]) * est.poses[b];
-    const Rigid3d error = MatrixInverse(est_motion) * gt_motion;
+    // The devkit's segment error of rows a..b.
+    const Rigid3d error = MatrixRelativePose(MatrixRelativePose(est.poses[a], est.poses[b]),
+                                             MatrixRelativePose(gt.poses[a], gt.poses[b]));
     out.rate[i] = error.translation.norm() / path;
     defined.push_back(*out.rate[i]);
   }

@@ -46,6 +46,8 @@ void CheckSameSize(const Trajectory& gt, const Trajectory& est) {
 
 }  // namespace
 
+Rigid3d MatrixRelativePose(const Rigid3d& a, const Rigid3d& b) { return MatrixInverse(a) * b; }
+
 std::vector<std::size_t> SegmentStarts(std::size_t num_poses, std::size_t step,
                                        const std::vector<std::int64_t>& frame_ids) {
   std::vector<std::size_t> starts;

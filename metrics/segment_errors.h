@@ -43,6 +43,12 @@ std::vector<std::ptrdiff_t> SegmentEnds(const std::vector<double>& distances, co
 std::vector<std::ptrdiff_t> SegmentEndsByScan(const std::vector<double>& distances,
                                               const std::vector<std::size_t>& starts, double length_m);
 
+// a^-1 b with the general matrix inverse of a's rotation, as the devkit
+// (Matrix::inv) inverts: relative poses as the segment errors take them,
+// exact for rotations orthonormal only to their printed digits. The error
+// growth and the drift attribution take relative poses so too.
+Rigid3d MatrixRelativePose(const Rigid3d& a, const Rigid3d& b);
+
 // All segment errors in devkit order (start-major, then length).
 // X = (E_f^-1 E_j)^-1 (G_f^-1 G_j). gt and est are associated (same size).
 std::vector<SegmentError> ComputeSegmentErrors(const Trajectory& gt, const Trajectory& est,

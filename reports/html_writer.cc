@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <functional>
 #include <limits>
 #include <map>
 
@@ -100,6 +101,23 @@ std::string NumCell(const std::optional<double>& v, bool best, bool group_start,
   return "<td class=\"" + cls + "\" data-v=\"" + (v ? FormatFull(*v) : "") + "\">" + FormatOptional(v, kTableDecimals) + suffix + "</td>";
 }
 
+// The rows of a methods x columns table: methods that used no ground truth,
+// then the privileged ones in their own greyed group; `cells(r)` gives the
+// cells of row r after the method's.
+std::string MethodBodies(const std::vector<std::string>& methods, const std::vector<bool>& privileged,
+                         const std::function<std::string(std::size_t)>& cells) {
+  std::string out;
+  for (const bool group : {false, true}) {
+    std::string body;
+    for (std::size_t r = 0; r < methods.size(); ++r) {
+      if (privileged[r] != group) continue;
+      body += "<tr><td class=\"method\">" + H(methods[r]) + (group ? " &dagger;" : "") + "</td>" + cells(r) + "</tr>\n";
+    }
+    if (!body.empty()) out += std::string(group ? "<tbody class=\"privileged\">" : "<tbody>") + body + "</tbody>\n";
+  }
+  return out;
+}
+
 void Provenance(std::string& out, const ReportDocument& doc, const std::vector<std::int64_t>& runs) {
   const std::vector<std::string> lines = ProvenanceLines(doc, runs);
   out += "<div class=\"prov\"><b>Provenance</b> " + H(lines.front());
@@ -196,22 +214,16 @@ void Conditions(std::string& out, const ReportDocument& doc) {
              ")</span></th>";
     }
     out += "</tr></thead>\n";
-    for (bool privileged : {false, true}) {
-      std::string body;
-      for (std::size_t r = 0; r < t.methods.size(); ++r) {
-        if (t.privileged[r] != privileged) continue;
-        body += "<tr><td class=\"method\">" + H(t.methods[r]) + (privileged ? " &dagger;" : "") + "</td>";
-        for (std::size_t c = 0; c < t.values.size(); ++c) {
-          const ConditionCell& cell = t.cells[r][c];
-          const bool best = t.IsBest(r, c);
-          body += NumCell(cell.value, best, false,
-                          std::string(" <span class=\"") + (cell.sequences < kFewSequences ? "n few" : "n") + "\">(" +
-                              std::to_string(cell.sequences) + ")</span>");
-        }
-        body += "</tr>\n";
+    out += MethodBodies(t.methods, t.privileged, [&](std::size_t r) {
+      std::string cells;
+      for (std::size_t c = 0; c < t.values.size(); ++c) {
+        const ConditionCell& cell = t.cells[r][c];
+        cells += NumCell(cell.value, t.IsBest(r, c), false,
+                         std::string(" <span class=\"") + (cell.sequences < kFewSequences ? "n few" : "n") + "\">(" +
+                             std::to_string(cell.sequences) + ")</span>");
       }
-      if (!body.empty()) out += std::string(privileged ? "<tbody class=\"privileged\">" : "<tbody>") + body + "</tbody>\n";
-    }
+      return cells;
+    });
     out += "</table></div>\n<ul class=\"notes\"><li>Each cell: value (scored sequences with that tag value); headers "
            "give the most sequences any method has there.</li>";
     for (const std::string& n : t.notes) out += "<li>" + H(n) + "</li>";
@@ -234,20 +246,15 @@ void FrameConditions(std::string& out, const ReportDocument& doc) {
              " <span class=\"n\">(" + std::to_string(t.value_frames[c]) + " frames)</span></th>";
     }
     out += "</tr></thead>\n";
-    for (bool privileged : {false, true}) {
-      std::string body;
-      for (std::size_t r = 0; r < t.methods.size(); ++r) {
-        if (t.privileged[r] != privileged) continue;
-        body += "<tr><td class=\"method\">" + H(t.methods[r]) + (privileged ? " &dagger;" : "") + "</td>";
-        for (std::size_t c = 0; c < t.values.size(); ++c) {
-          const FrameSpanCell& cell = t.spans[r][c];
-          body += NumCell(cell.ate, t.IsBestSpan(r, c), false,
-                          " <span class=\"n\">(" + std::to_string(cell.spans) + "/" + std::to_string(cell.frames) + ")</span>");
-        }
-        body += "</tr>\n";
+    out += MethodBodies(t.methods, t.privileged, [&](std::size_t r) {
+      std::string cells;
+      for (std::size_t c = 0; c < t.values.size(); ++c) {
+        const FrameSpanCell& cell = t.spans[r][c];
+        cells += NumCell(cell.ate, t.IsBestSpan(r, c), false,
+                         " <span class=\"n\">(" + std::to_string(cell.spans) + "/" + std::to_string(cell.frames) + ")</span>");
       }
-      if (!body.empty()) out += std::string(privileged ? "<tbody class=\"privileged\">" : "<tbody>") + body + "</tbody>\n";
-    }
+      return cells;
+    });
     out += "</table></div>\n<ul class=\"notes\"><li>Each cell: the mean ATE of the spans of consecutive frames that "
            "carry the value, each span re-based on its first frame, so that a span is charged only the error made "
            "within it (spans/frames).</li></ul>\n<div class=\"figs\">";
