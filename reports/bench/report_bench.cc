@@ -17,6 +17,7 @@
 #include <unistd.h>
 
 #include "benchmark/results_store.h"
+#include "benchmark/sequence_diagnostics.h"
 #include "metrics/synthetic_drive.h"
 #include "reports/report.h"
 
@@ -138,7 +139,91 @@ void BM_ReportMarkdownByConditionPostgres(benchmark::State& state) {
   Render(state, vo::reports::Format::kMarkdown, true, true);
 }
 void BM_ReportHtmlPostgres(benchmark::State& state) { Render(state, vo::reports::Format::kHtml, true, true); }
+// Frame-level sections: 3 methods x 300 sequences of 400 frames, every one
+// with trajectories and diagnostics as a run stores them (frame tags with a
+// glare burst, the drift attribution, worst spans), rendered as Markdown with
+// --by-frames glare (loads and re-pairs every trajectory) and without it (the
+// attribution and worst spans only).
+const fs::path& FrameBenchStore() {
+  static const fs::path db = [] {
+    const fs::path dir = fs::temp_directory_path() / ("vo_bench_report_frames_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    const fs::path path = dir / "frames.db";
+    const auto t0 = std::chrono::steady_clock::now();
+    vo::ResultsStore store(path);
+    std::vector<std::string> glare(400, "no");
+    std::vector<std::int64_t> frames(400);
+    for (std::size_t i = 0; i < 400; ++i) {
+      frames[i] = static_cast<std::int64_t>(i);
+      if (i >= 150 && i < 210) glare[i] = "yes";
+    }
+    const vo::FrameTags tags = vo::MakeFrameTags("bench", frames, {{"glare", glare}});
+    for (int m = 0; m < 3; ++m) {
+      vo::RunRecord run;
+      run.method = "method-" + std::to_string(m);
+      run.method_kind = "builtin";
+      run.translation_scale = "metric";
+      run.dataset = "nuscenes";
+      run.dataset_root = "/data/nuscenes";
+      run.protocol = "zerovo/v1";
+      run.alignment = "none";
+      run.intrinsics = "gt";
+      run.config_key = run.method;
+      run.tool_version = "bench";
+      run.host = "bench";
+      run.started_at = "2026-01-01T00:00:00Z";
+      const std::int64_t id = store.BeginRun(run);
+      for (int s = 0; s < 300; ++s) {
+        vo::Trajectory gt = vo::RandomDrive(400, static_cast<std::uint32_t>(s + 1));
+        vo::Trajectory est = vo::NoisyEstimate(gt, static_cast<std::uint32_t>(1000 * m + s));
+        gt.frame_ids = est.frame_ids = frames;
+        const vo::TrajectoryPair pair = vo::PairForScoring(gt, est, "s");
+        const vo::SequenceEvaluation e = vo::EvaluateSequence(pair.gt, pair.est, vo::ZeroVoProtocol(), vo::Alignment::kNone);
+        vo::SequenceRecord r;
+        r.run_id = id;
+        char name[32];
+        std::snprintf(name, sizeof name, "scene-%05d", s);
+        r.sequence_id = name;
+        r.frames = 400;
+        r.tags = {{"time_of_day", s % 2 == 0 ? "day" : "night"}};
+        r.alignment = "none";
+        r.scores = e.scores;
+        r.segments = e.segments;
+        vo::SequenceDiagnostics d =
+            vo::ComputeDiagnostics(pair, e, vo::ZeroVoProtocol(), vo::Alignment::kNone, vo::RowFrames(gt, pair));
+        d.frame_tags = tags;
+        store.RecordSequence(r, e.segment_errors, gt, est, d);
+      }
+      store.FinishRun(id, "finished");
+    }
+    std::atexit([] {
+      std::error_code ec;
+      fs::remove_all(fs::temp_directory_path() / ("vo_bench_report_frames_" + std::to_string(::getpid())), ec);
+    });
+    std::fprintf(stderr, "frame bench store: 3 methods x 300 sequences written in %.1f s (%s)\n",
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), path.c_str());
+    return path;
+  }();
+  return db;
+}
+
+void RenderFrames(benchmark::State& state, bool by_frames) {
+  for (auto _ : state) {
+    vo::ResultsStore store(FrameBenchStore().string());
+    vo::reports::ReportOptions options;
+    options.sequences = true;
+    if (by_frames) options.by_frames = {"glare"};
+    const std::string text = vo::reports::Render(vo::reports::BuildReport(store, options, false),
+                                                 vo::reports::Format::kMarkdown);
+    benchmark::DoNotOptimize(text.data());
+  }
+}
+void BM_ReportAttributionAndWorstSpans(benchmark::State& state) { RenderFrames(state, false); }
+void BM_ReportByFrames(benchmark::State& state) { RenderFrames(state, true); }
+
 BENCHMARK(BM_ReportMarkdown)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_ReportAttributionAndWorstSpans)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_ReportByFrames)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_ReportMarkdownByCondition)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_ReportHtml)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_ReportMarkdownPostgres)->Name("BM_ReportMarkdown/postgres")->Unit(benchmark::kMillisecond)->Iterations(3);
