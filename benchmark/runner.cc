@@ -374,6 +374,9 @@ ScoredSequence ScoreSequence(const RunOptions& o, const MethodManifest& method, 
     record.frames = sequence.frames.size();
     record.tags = TagsJson(sequence);
     record.metadata = sequence.metadata;
+    // Nothing to run a method on: failed, with the loader's reason, never a row of n/a.
+    if (sequence.frames.empty()) throw InputError("0 frames: " + NoFramesReason(sequence));
+    if (sequence.frames.size() < 2) throw InputError("1 frame; a trajectory needs at least 2");
     const std::uint32_t seed = o.seed + static_cast<std::uint32_t>(std::hash<std::string>{}(info.id) & 0xffff);
     if (method.kind == MethodKind::kPredictions) {
       out.estimate = ReadPrediction(o.predictions_dir, sequence, method);
@@ -388,6 +391,9 @@ ScoredSequence ScoreSequence(const RunOptions& o, const MethodManifest& method, 
     if (sequence.has_gt) {
       out.gt = sequence.GroundTruth();
       const TrajectoryPair pair = PairForScoring(out.gt, out.estimate, info.id);
+      const std::string axes = AxesMismatchWarning(
+          pair.gt, pair.est, method.kind == MethodKind::kPredictions ? method.prediction_axes : Axes::kRdf);
+      if (!axes.empty()) record.metadata[kAxesWarningKey] = axes;
       const SequenceEvaluation e = EvaluateSequence(pair.gt, pair.est, *o.protocol, alignment, info.id);
       record.scores = e.scores;
       record.segments = e.segments;
@@ -507,28 +513,42 @@ Alignment ScoringAlignment(TranslationScale scale) {
   return scale == TranslationScale::kMetric ? Alignment::kNone : Alignment::kPerFrameScale;
 }
 
-RunSummary RunBenchmark(const RunOptions& o, const MethodManifest& method, const BackendFactory& factory,
-                        ResultsStore& store) {
-  const auto started = Clock::now();
-  auto report = [&](const std::string& line, bool transient) {
-    if (o.progress) o.progress(line, transient);
-  };
+RunPlan PlanRun(const RunOptions& o, const MethodManifest& method) {
   if (o.shard_count == 0 || o.shard_index >= o.shard_count) {
     throw InputError("--shard: expected i/n with 0 <= i < n");
-  }
-  const std::unique_ptr<DatasetLoader> loader = OpenDataset(o.dataset_root, o.dataset_kind, o.loader_options);
-  if (method.colour && method.kind != MethodKind::kPredictions) loader->PreferColour();
-  std::vector<SequenceInfo> listed = loader->ListSequences();
-  AttachCachedTags(o, *loader, listed);
-  std::vector<SequenceInfo> selected = SelectSequences(listed, o.selection);
-  std::vector<SequenceInfo> mine;
-  for (std::size_t i = 0; i < selected.size(); ++i) {
-    if (i % o.shard_count == o.shard_index) mine.push_back(selected[i]);
   }
   if (method.kind == MethodKind::kPredictions && o.predictions_dir.empty()) {
     throw InputError("method " + method.name + " scores trajectory files: give --predictions DIR");
   }
-  const RunRecord run = MakeRunRecord(o, method, loader->name(), mine.size());
+  RunPlan plan;
+  plan.loader = OpenDataset(o.dataset_root, o.dataset_kind, o.loader_options);
+  if (method.colour && method.kind != MethodKind::kPredictions) plan.loader->PreferColour();
+  std::vector<SequenceInfo> listed = plan.loader->ListSequences();
+  AttachCachedTags(o, *plan.loader, listed);
+  plan.selected = SelectRequiredSequences(listed, o.selection,
+                                          o.dataset_root.string() + " (" + plan.loader->name() + ")");
+  return plan;
+}
+
+RunSummary RunBenchmark(const RunOptions& o, const MethodManifest& method, const BackendFactory& factory,
+                        ResultsStore& store) {
+  return RunBenchmark(o, method, factory, store, PlanRun(o, method));
+}
+
+RunSummary RunBenchmark(const RunOptions& o, const MethodManifest& method, const BackendFactory& factory,
+                        ResultsStore& store, RunPlan plan) {
+  const auto started = Clock::now();
+  auto report = [&](const std::string& line, bool transient) {
+    if (o.progress) o.progress(line, transient);
+  };
+  const std::unique_ptr<DatasetLoader> loader = std::move(plan.loader);
+  const std::vector<SequenceInfo>& selected = plan.selected;
+  // A shard may be empty (more shards than sequences); the selection is not.
+  std::vector<SequenceInfo> mine;
+  for (std::size_t i = 0; i < selected.size(); ++i) {
+    if (i % o.shard_count == o.shard_index) mine.push_back(selected[i]);
+  }
+  const RunRecord run = MakeRunRecord(o, method, loader->dataset(), mine.size());
 
   RunSummary summary;
   summary.selected = mine.size();
@@ -593,6 +613,10 @@ RunSummary RunBenchmark(const RunOptions& o, const MethodManifest& method, const
       const double eta = elapsed / static_cast<double>(finished) * static_cast<double>(pending.size() - finished);
       if (scored.record.metadata.contains(kColourFallbackKey)) {
         report(scored.record.sequence_id + ": " + scored.record.metadata[kColourFallbackKey].get<std::string>(), false);
+      }
+      if (scored.record.metadata.contains(kAxesWarningKey)) {
+        report(scored.record.sequence_id + ": warning: " + scored.record.metadata[kAxesWarningKey].get<std::string>(),
+               false);
       }
       report(StoredSequenceLine(scored.record, finished, pending.size(), eta), false);
     }

@@ -97,8 +97,10 @@ SequenceDiagnostics ComputeDiagnostics(const TrajectoryPair& pair, const Sequenc
                      std::to_string(pair.gt.size()) + " paired poses; expected one per row");
   }
   SequenceDiagnostics d;
-  d.attribution = AttributeSequenceDrift(pair.gt, pair.est, protocol, alignment, scored);
-  const PreparedPair prepared = PrepareForScoring(pair.gt, pair.est, alignment, scored.sequence);
+  EvaluationOptions options;
+  options.alignment.mode = alignment;
+  d.attribution = AttributeSequenceDrift(pair.gt, pair.est, protocol, options, scored);
+  const PreparedPair prepared = PrepareForScoring(pair.gt, pair.est, protocol, options.alignment, scored.sequence);
   const ErrorGrowth growth = ComputeErrorGrowth(prepared.gt, prepared.est);
   for (const ErrorSpan& s : WorstSpans(prepared.gt, growth, kWorstSpansKept)) {
     d.worst_spans.push_back({row_frames[s.first], row_frames[s.last], row_frames[s.peak], s.rate, s.path_m});

@@ -18,7 +18,9 @@
 #include "cli/commands.h"
 #include "cli/table.h"
 #include "loaders/loader.h"
+#include "loaders/plain.h"
 #include "loaders/youtube.h"
+#include "util/did_you_mean.h"
 #include "util/input_error.h"
 #include "metrics/trajectory_io.h"
 #include "vo_bench/version.h"
@@ -65,11 +67,9 @@ OpenedDataset Open(const DatasetArgs& a) {
   OpenedDataset opened;
   opened.loader = OpenDataset(a.path, a.kind, options);
   const std::vector<SequenceInfo> all = opened.loader->ListSequences();
-  for (const std::string& id : a.sequences) {
-    const bool known = std::any_of(all.begin(), all.end(), [&](const SequenceInfo& s) { return s.id == id; });
-    if (!known) throw InputError("--sequence " + id + ": no such sequence in " + a.path + " (" + opened.loader->name() + ")");
-  }
-  opened.selected = SelectSequences(all, selection);
+  const bool selects = !selection.ids.empty() || !selection.splits.empty() || !selection.tags.empty();
+  opened.selected =
+      selects ? SelectRequiredSequences(all, selection, a.path + " (" + opened.loader->name() + ")") : all;
   return opened;
 }
 
@@ -119,7 +119,7 @@ int RunList(int argc, char** argv) {
     std::printf("%s\n", j.dump(2).c_str());
     return kExitOk;
   }
-  if (format != "table") throw InputError("--format: '" + format + "'; expected table or json");
+  if (format != "table") throw OptionError("--format", format, ExpectedNames(format, {"table", "json"}));
   for (const LoaderRegistration& r : LoaderRegistry()) std::printf("%-12s %s\n", r.name.c_str(), r.description.c_str());
   return kExitOk;
 }
@@ -131,15 +131,18 @@ int RunInfo(int argc, char** argv) {
   AddDatasetOptions(app, a);
   app.add_option("--format", format, "output: table or json")->capture_default_str();
   if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
-  if (format != "table" && format != "json") throw InputError("--format: '" + format + "'; expected table or json");
+  if (format != "table" && format != "json") throw OptionError("--format", format, ExpectedNames(format, {"table", "json"}));
   const OpenedDataset opened = Open(a);
 
   nlohmann::json sequences = nlohmann::json::array();
   TextTable table({"sequence", "split", "frames", "duration[s]", "GT length[m]", "camera", "fx", "provenance", "tags"});
   std::size_t total_frames = 0, with_gt = 0;
   double total_duration = 0, total_length = 0;
+  std::vector<std::string> notes;  // why a sequence has no frames
   for (const SequenceInfo& info : opened.selected) {
     const Sequence s = opened.loader->LoadSequence(info.id);
+    const std::string no_frames = NoFramesReason(s);
+    if (!no_frames.empty()) notes.push_back(s.id + ": 0 frames: " + no_frames);
     const double duration = DurationSeconds(s);
     const double length = s.has_gt ? PathLength(s) : 0.0;
     total_frames += s.frames.size();
@@ -153,14 +156,17 @@ int RunInfo(int argc, char** argv) {
                          {"has_gt", s.has_gt},
                          {"gt_path_length_m", s.has_gt ? nlohmann::json(length) : nlohmann::json(nullptr)},
                          {"camera", CameraJson(s.camera)},
-                         {"tags", TagsJson(s.tags)}});
-    const std::string size = std::to_string(s.camera.width) + "x" + std::to_string(s.camera.height);
+                         {"tags", TagsJson(s.tags)},
+                         {"no_frames", no_frames.empty() ? nlohmann::json(nullptr) : nlohmann::json(no_frames)}});
+    const std::string size =
+        s.camera.width > 0 ? std::to_string(s.camera.width) + "x" + std::to_string(s.camera.height) : "n/a";
     table.AddRow({s.id, s.split, std::to_string(s.frames.size()), Fixed(duration, 3), s.has_gt ? Fixed(length, 3) : "n/a",
                   size, s.camera.has_intrinsics() ? Fixed(s.camera.fx, 2) : "n/a", ToString(s.camera.provenance),
                   TagsText(s.tags)});
   }
   if (format == "json") {
     const nlohmann::json j = {{"dataset", opened.loader->name()},
+                              {"source_dataset", opened.loader->dataset()},
                               {"root", opened.loader->root().string()},
                               {"sequences", sequences},
                               {"totals",
@@ -175,8 +181,11 @@ int RunInfo(int argc, char** argv) {
   table.AddSeparator();
   table.AddRow({"total (" + std::to_string(opened.selected.size()) + ")", "", std::to_string(total_frames),
                 Fixed(total_duration, 3), Fixed(total_length, 3), "", "", "", ""});
-  std::printf("dataset %s at %s\n%s", opened.loader->name().c_str(), opened.loader->root().string().c_str(),
-              table.Render().c_str());
+  const std::string name = opened.loader->name() == opened.loader->dataset()
+                               ? opened.loader->name()
+                               : opened.loader->name() + " (converted from " + opened.loader->dataset() + ")";
+  std::printf("dataset %s at %s\n%s", name.c_str(), opened.loader->root().string().c_str(), table.Render().c_str());
+  for (const std::string& note : notes) std::printf("%s\n", note.c_str());
   return kExitOk;
 }
 
@@ -220,7 +229,23 @@ int RunDatasets(int argc, char** argv) {
       "       vo-bench datasets info PATH [--kind K] [--loader-option K=V ...] [--split S] [--sequence ID ...]\n"
       "                                   [--tag K=V ...] [--format table|json]\n";
   if (argc < 2 || std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0) {
-    std::fprintf(argc < 2 ? stderr : stdout, "%s", usage.c_str());
+    std::FILE* out = argc < 2 ? stderr : stdout;
+    std::fprintf(out, "vo-bench datasets: the dataset loaders, and what a dataset folder holds (read only).\n\n%s\n",
+                 usage.c_str());
+    std::fprintf(out,
+                 "subcommands:\n"
+                 "  list   the loaders: the names --kind takes and the layout each one detects\n"
+                 "  info   one row per sequence: split, frames, duration, GT path length, image size, fx,\n"
+                 "         intrinsics provenance, condition tags; why a sequence has no frames\n\n"
+                 "loaders (detected in this order when --kind is auto):\n");
+    for (const LoaderRegistration& r : LoaderRegistry()) std::fprintf(out, "  %-11s %s\n", r.name.c_str(), r.description.c_str());
+    std::fprintf(out,
+                 "\nexamples:\n"
+                 "  vo-bench datasets info /data/kitti/odometry --sequence 00\n"
+                 "  vo-bench datasets info /data/av2/sensor --split val --format json\n"
+                 "  vo-bench datasets info ./vo-bench-sample --tag time_of_day=night\n\n"
+                 "`vo-bench datasets info --help` lists every option. Related: `vo-bench convert` (the plain layout,\n"
+                 "--poses-only for trajectories alone), `vo-bench validate` (checks), `vo-bench tag` (image-derived tags).\n");
     return argc < 2 ? kExitUsage : kExitOk;
   }
   std::string program = std::string(argv[0]) + " " + argv[1];
@@ -230,7 +255,9 @@ int RunDatasets(int argc, char** argv) {
   const int n = static_cast<int>(args.size());
   if (std::strcmp(argv[1], "list") == 0) return RunList(n, args.data());
   if (std::strcmp(argv[1], "info") == 0) return RunInfo(n, args.data());
-  std::fprintf(stderr, "vo-bench datasets: unknown subcommand '%s'\n%s", argv[1], usage.c_str());
+  const std::string hint = DidYouMean(argv[1], {"list", "info"});
+  std::fprintf(stderr, "vo-bench datasets: unknown subcommand '%s'%s\n%s", argv[1], hint.empty() ? "" : ("; " + hint).c_str(),
+               usage.c_str());
   return kExitUsage;
 }
 
@@ -242,9 +269,13 @@ int RunConvert(int argc, char** argv) {
                argv[0]};
   AddDatasetOptions(app, a);
   app.add_option("--out", out_dir, "output folder (created; must be empty if it exists)")->required();
+  bool poses_only = false;
+  app.add_flag("--poses-only", poses_only,
+               "poses, times and intrinsics without image links: the ground-truth trajectories, also where the "
+               "images are absent (an Argoverse 2 log without camera images: the camera's pose at every ego pose)");
   if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
   const OpenedDataset opened = Open(a);
-  if (opened.selected.empty()) throw InputError(a.path + ": no sequence matches the selection; nothing to convert");
+  if (opened.selected.empty()) throw InputError(a.path + ": the dataset lists no sequence; nothing to convert");
 
   // File names first, so a collision is refused before anything is written.
   std::map<std::string, std::string> name_owner;  // sanitized name -> id
@@ -264,16 +295,23 @@ int RunConvert(int argc, char** argv) {
   if (fs::exists(out, ec) && (!fs::is_directory(out, ec) || !fs::is_empty(out, ec))) {
     throw InputError(out.string() + ": exists and is not an empty folder; expected a new or empty output folder");
   }
-  for (const char* sub : {"poses", "times", "intrinsics", "images"}) {
+  std::vector<const char*> folders = {"poses", "times", "intrinsics"};
+  if (!poses_only) folders.push_back("images");
+  for (const char* sub : folders) {
     fs::create_directories(out / sub, ec);
     if (ec) throw InputError((out / sub).string() + ": cannot create (" + ec.message() + ")");
   }
 
   nlohmann::json manifest_sequences = nlohmann::json::array();
-  std::size_t total_frames = 0;
+  std::size_t total_frames = 0, without_frames = 0;
   for (std::size_t k = 0; k < opened.selected.size(); ++k) {
-    const Sequence s = opened.loader->LoadSequence(opened.selected[k].id);
+    const Sequence s = poses_only ? opened.loader->LoadPoses(opened.selected[k].id)
+                                  : opened.loader->LoadSequence(opened.selected[k].id);
     const std::string& name = names[k];
+    if (const std::string why = NoFramesReason(s); !why.empty()) {
+      std::fprintf(stderr, "vo-bench convert: %s: 0 frames: %s\n", s.id.c_str(), why.c_str());
+      ++without_frames;
+    }
     nlohmann::json files = {{"times", "times/" + name + ".txt"}, {"intrinsics", "intrinsics/" + name + ".txt"}};
     total_frames += s.frames.size();
 
@@ -311,14 +349,16 @@ int RunConvert(int argc, char** argv) {
 
     // Image links: absolute targets; a sampled video frame has no file to link.
     const fs::path image_dir = out / "images" / name;
-    fs::create_directories(image_dir, ec);
-    if (ec) throw InputError(image_dir.string() + ": cannot create (" + ec.message() + ")");
+    if (!poses_only) {
+      fs::create_directories(image_dir, ec);
+      if (ec) throw InputError(image_dir.string() + ": cannot create (" + ec.message() + ")");
+    }
     const int digits = s.frames.size() > 1000000 ? 9 : 6;
     std::size_t links = 0;
     nlohmann::json link_names = nlohmann::json::array();
     for (std::size_t i = 0; i < s.frames.size(); ++i) {
       const Frame& f = s.frames[i];
-      if (f.image_path.empty() || ParseVideoFrameImagePath(f.image_path)) {
+      if (poses_only || f.image_path.empty() || ParseVideoFrameImagePath(f.image_path)) {
         link_names.push_back(nullptr);
         continue;
       }
@@ -331,7 +371,7 @@ int RunConvert(int argc, char** argv) {
       link_names.push_back(link_name);
       ++links;
     }
-    files["images"] = "images/" + name;
+    files["images"] = poses_only ? nlohmann::json(nullptr) : nlohmann::json("images/" + name);
 
     nlohmann::json entry = {{"id", s.id},
                             {"name", name},
@@ -349,19 +389,23 @@ int RunConvert(int argc, char** argv) {
                             {"t_ns", t_ns}};
     manifest_sequences.push_back(std::move(entry));
   }
-  const nlohmann::json manifest = {{"format", "vo-bench-plain"},
-                                   {"format_version", 1},
+  const nlohmann::json manifest = {{"format", kPlainFormat},
+                                   {"format_version", kPlainFormatVersion},
                                    {"tool_version", kToolVersion},
-                                   {"dataset", opened.loader->name()},
+                                   {"dataset", opened.loader->dataset()},
                                    {"source_root", opened.loader->root().string()},
+                                   {"poses_only", poses_only},
                                    {"conventions",
                                     {{"poses", "KITTI 3x4 row-major T_world_cam, OpenCV camera axes, re-based on frame 0"},
                                      {"times", "seconds since the first frame; absolute t_ns here"},
                                      {"intrinsics", "fx fy cx cy width height"}}},
                                    {"sequences", manifest_sequences}};
-  WriteTextFile(out / "manifest.json", manifest.dump(2) + "\n");
-  std::printf("wrote %zu sequences (%zu frames) of %s to %s\n", opened.selected.size(), total_frames,
-              opened.loader->name().c_str(), out.string().c_str());
+  WriteTextFile(out / kPlainManifest, manifest.dump(2) + "\n");
+  std::printf("wrote %zu sequences (%zu frames%s) of %s to %s%s\n", opened.selected.size(), total_frames,
+              poses_only ? ", poses only" : "", opened.loader->name().c_str(), out.string().c_str(),
+              without_frames > 0
+                  ? ("; " + std::to_string(without_frames) + " of them without frames (the reasons above)").c_str()
+                  : "");
   return kExitOk;
 }
 

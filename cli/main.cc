@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "cli/commands.h"
+#include "util/did_you_mean.h"
 #include "util/memory_tuning.h"
 #include "util/input_error.h"
 #include "vo_bench/version.h"
@@ -65,6 +66,10 @@ int main(int argc, char** argv) {
     for (int i = 2; i < argc; ++i) args.push_back(argv[i]);
     try {
       return command.run(static_cast<int>(args.size()), args.data());
+    } catch (const vo::OptionError& e) {
+      // An option value the input cannot be scored with: a usage error.
+      std::fprintf(stderr, "vo-bench %s: error: %s\n", argv[1], e.what());
+      return vo::cli::kExitUsage;
     } catch (const vo::InputError& e) {
       std::fprintf(stderr, "vo-bench %s: error: %s\n", argv[1], e.what());
       return vo::cli::kExitInputError;
@@ -73,7 +78,10 @@ int main(int argc, char** argv) {
       return vo::cli::kExitInputError;
     }
   }
-  std::fprintf(stderr, "vo-bench: unknown command '%s'\n\n", argv[1]);
+  std::vector<std::string> names;
+  for (const vo::cli::Command& command : Commands()) names.push_back(command.name);
+  const std::string hint = vo::DidYouMean(argv[1], names);
+  std::fprintf(stderr, "vo-bench: unknown command '%s'%s\n\n", argv[1], hint.empty() ? "" : ("; " + hint).c_str());
   PrintUsage(stderr);
   return vo::cli::kExitUsage;
 }

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -9,6 +10,7 @@
 #include "cli/arguments.h"
 #include "cli/commands.h"
 #include "benchmark/results_store.h"
+#include "util/did_you_mean.h"
 #include "util/input_error.h"
 #include "reports/report.h"
 
@@ -36,10 +38,8 @@ std::vector<std::string> SplitCommas(const std::vector<std::string>& values) {
 void CheckKnown(const std::vector<std::string>& wanted, const std::vector<std::string>& known, const char* option) {
   for (const std::string& w : wanted) {
     if (std::find(known.begin(), known.end(), w) != known.end()) continue;
-    std::string list;
-    for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
-    throw InputError(std::string(option) + " " + w + ": no run of that name in the store; expected one of: " +
-                     (list.empty() ? "(the store has no runs)" : list));
+    throw OptionError(option, w, "no run of that name in the store; " +
+                                     (known.empty() ? std::string("the store has no runs") : ExpectedNames(w, known)));
   }
 }
 
@@ -73,19 +73,42 @@ int RunReport(int argc, char** argv) {
   if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
   reports::ReportOptions options;
   options.leaderboard.protocol = FindProtocol(protocol_name);
-  if (options.leaderboard.protocol == nullptr) throw InputError("--protocol " + protocol_name + ": expected zerovo or kitti");
-  if (format_name.empty()) {
-    const std::string ext = fs::path(out).extension().string();
-    format_name = ext == ".html" || ext == ".htm" ? "html"
-                  : ext == ".tex"                 ? "tex"
-                  : ext == ".csv"                 ? "csv"
-                  : ext == ".json"                ? "json"
-                                                  : "md";
+  if (options.leaderboard.protocol == nullptr) {
+    throw OptionError("--protocol", protocol_name, "unknown protocol; " + ExpectedNames(protocol_name, ProtocolNames()));
   }
-  const std::optional<reports::Format> format = reports::ParseFormat(format_name);
-  if (!format) throw InputError("--format " + format_name + ": expected md, tex, html, csv or json");
-  if (!reports::IsMetricName(metric)) throw InputError("--metric " + metric + ": expected ate, t_err, r_err or s_err");
-  options.metric = metric;
+  // The --out extension names the format; one that names none (x.pdf, x.docx)
+  // is refused rather than filled with Markdown.
+  const std::vector<std::string> formats = {"md", "tex", "html", "csv", "json"};
+  std::optional<reports::Format> from_extension;
+  if (!out.empty()) {
+    const std::string ext = CanonicalName(fs::path(out).extension().string());
+    from_extension = ext == ".md" || ext == ".markdown" ? std::optional(reports::Format::kMarkdown)
+                                                        : reports::ParseFormat(ext.empty() ? "" : ext.substr(1));
+    if (!from_extension && format_name.empty()) {
+      throw OptionError("--out", out,
+                        "vo-bench writes md, tex, html, csv or json reports, chosen by the extension (.md, .tex, "
+                        ".html, .csv, .json) or --format" +
+                            std::string(ext == ".pdf" ? "; for a PDF, write .tex and run pdflatex, or print the .html" : ""));
+    }
+  }
+  if (format_name.empty()) format_name = from_extension ? "" : "md";
+  const std::optional<reports::Format> format =
+      format_name.empty() ? from_extension : reports::ParseFormat(format_name);
+  if (!format) throw OptionError("--format", format_name, ExpectedNames(format_name, formats));
+  if (from_extension && *from_extension != *format) {
+    throw OptionError("--out", out, "the extension says one format and --format " + format_name +
+                                        " another; expected them to agree");
+  }
+  if (!out.empty() && !from_extension && fs::path(out).has_extension()) {
+    throw OptionError("--out", out, "the extension names no report format; expected ." + format_name +
+                                        " (or no extension) with --format " + format_name);
+  }
+  // Metric names in any case (--metric ATE).
+  const std::vector<std::string>& metrics = reports::MetricNames();
+  const auto named = std::find_if(metrics.begin(), metrics.end(),
+                                  [&](const std::string& m) { return CanonicalName(m) == CanonicalName(metric); });
+  if (named == metrics.end()) throw OptionError("--metric", metric, ExpectedNames(metric, metrics));
+  options.metric = *named;
   options.by_tags = SplitCommas(by);
   for (const std::string& group : by) options.breakdowns.push_back(SplitCommas({group}));
   options.by_frames = SplitCommas(by_frames);

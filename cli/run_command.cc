@@ -22,6 +22,7 @@
 #include "benchmark/runner.h"
 #include "gta_capture_format/capture_io.h"
 #include "gta_capture_format/synth/sample.h"
+#include "util/did_you_mean.h"
 #include "util/input_error.h"
 #include "metrics/scores.h"
 #include "util/number_format.h"
@@ -80,7 +81,13 @@ fs::path ResolveDataset(const std::string& dataset, std::string& kind) {
   if (fs::is_directory(dataset, ec)) return dataset;
   const LoaderRegistration* registration = FindLoader(dataset);
   if (registration == nullptr) {
-    throw InputError("--dataset " + dataset + ": not a directory and not a dataset name (`vo-bench datasets list`)");
+    std::vector<std::string> names;
+    for (const LoaderRegistration& r : LoaderRegistry()) names.push_back(r.name);
+    const std::string message = "not a directory and not a dataset name (" + JoinAlternatives(names) + ")";
+    // A path that is not there is bad input; a name that is not one, a usage error.
+    if (dataset.find('/') != std::string::npos) throw InputError("--dataset " + dataset + ": " + message);
+    const std::string hint = DidYouMean(dataset, names);
+    throw OptionError("--dataset", dataset, message + (hint.empty() ? "" : "; " + hint));
   }
   kind = dataset;
   std::string var = "VO_BENCH_" + dataset + "_ROOT";
@@ -239,7 +246,9 @@ std::optional<int> ParseRunInvocation(int argc, char** argv, RunInvocation& out)
   ApplyMethodOptions(method_options, method);
   options.dataset_root = ResolveDataset(dataset, options.dataset_kind);
   options.protocol = FindProtocol(protocol_name);
-  if (options.protocol == nullptr) throw InputError("--protocol " + protocol_name + ": expected zerovo or kitti");
+  if (options.protocol == nullptr) {
+    throw OptionError("--protocol", protocol_name, "unknown protocol; " + ExpectedNames(protocol_name, ProtocolNames()));
+  }
   ParseIntrinsics(intrinsics, options);
   if (!out.shard.empty()) ParseShard(out.shard, options);
   options.selection.splits = splits;
@@ -259,6 +268,9 @@ int RunRun(int argc, char** argv) {
   if (const std::optional<int> exit = ParseRunInvocation(argc, argv, run)) return *exit;
   RunOptions& options = run.options;
   const MethodManifest& method = run.method;
+  // The dataset and the selection first: a typo in --sequence or --tag
+  // starts no method and creates no store.
+  RunPlan plan = PlanRun(options, method);
   // Fails here, before any work, if something the method needs is missing.
   const BackendFactory factory = MakeBackendFactory(method, run.log);
 
@@ -274,7 +286,7 @@ int RunRun(int argc, char** argv) {
                method.name.c_str(), options.dataset_root.c_str(), options.dataset_kind.c_str(),
                options.protocol->Id().c_str(), run.intrinsics.c_str(), DescribeStoreLocation(run.db).c_str(),
                logs ? ", log " : "", logs ? fs::absolute(run.log).c_str() : "");
-  const RunSummary summary = RunBenchmark(options, method, factory, store);
+  const RunSummary summary = RunBenchmark(options, method, factory, store, std::move(plan));
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
   if (tty) std::fprintf(stderr, "\r\033[K");

@@ -17,6 +17,7 @@
 #include "loaders/conditions/tag_cache.h"
 #include "loaders/loader.h"
 #include "loaders/sequence_validation.h"
+#include "util/did_you_mean.h"
 #include "util/input_error.h"
 
 namespace vo::cli {
@@ -98,7 +99,7 @@ int RunValidate(int argc, char** argv) {
   app.add_option("--tag-cache", tag_cache, "root of the tag cache (default $XDG_CACHE_HOME/vo-bench or ~/.cache/vo-bench)");
   if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
   const conditions::InferredTagsMode tags_mode = conditions::ParseInferredTagsMode(inferred_tags);
-  if (format != "table" && format != "json") throw InputError("--format: '" + format + "'; expected table or json");
+  if (format != "table" && format != "json") throw OptionError("--format", format, ExpectedNames(format, {"table", "json"}));
   LoaderOptions loader_opts;
   for (const std::string& o : loader_options) {
     const auto [key, value] = SplitKeyValue(o, "--loader-option");
@@ -114,12 +115,8 @@ int RunValidate(int argc, char** argv) {
     SequenceSelection selection;
     selection.ids = sequences;
     const std::vector<SequenceInfo> all = loader->ListSequences();
-    for (const std::string& id : sequences) {
-      if (std::none_of(all.begin(), all.end(), [&](const SequenceInfo& s) { return s.id == id; })) {
-        throw InputError("--sequence " + id + ": no such sequence in " + path + " (" + loader->name() + ")");
-      }
-    }
-    const std::vector<SequenceInfo> selected = SelectSequences(all, selection);
+    const std::vector<SequenceInfo> selected =
+        sequences.empty() ? all : SelectRequiredSequences(all, selection, path + " (" + loader->name() + ")");
     const fs::path tag_cache_dir = conditions::TagCacheDir(tag_cache, loader->name(), path, loader_opts);
     if (all.empty()) findings.push_back({"", {IssueSeverity::kError, path, 0, -1, "no sequences found"}});
 
@@ -144,6 +141,8 @@ int RunValidate(int argc, char** argv) {
         findings.push_back({info.id, issue});
       }
     }
+  } catch (const OptionError&) {
+    throw;  // a selection typo is a usage error, not a finding
   } catch (const InputError& e) {
     findings.push_back({"", IssueFromError(e)});
   }

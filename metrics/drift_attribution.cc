@@ -1,5 +1,6 @@
 #include "metrics/drift_attribution.h"
 
+#include "metrics/pose.h"
 #include "metrics/segment_errors.h"
 #include "util/input_error.h"
 
@@ -27,7 +28,7 @@ std::string ToString(DriftPart part) {
   return "rotation";
 }
 
-Trajectory RecomposeEstimate(const Trajectory& gt, const Trajectory& est, unsigned parts) {
+Trajectory RecomposeEstimate(const Trajectory& gt, const Trajectory& est, unsigned parts, Rebase rebase) {
   if (gt.size() != est.size()) {
     throw InputError("drift attribution: GT has " + std::to_string(gt.size()) + " poses, the estimate " +
                      std::to_string(est.size()) + "; expected associated trajectories of equal length");
@@ -40,19 +41,21 @@ Trajectory RecomposeEstimate(const Trajectory& gt, const Trajectory& est, unsign
   const bool length = (parts & PartBit(DriftPart::kScale)) != 0;
   const bool heading = (parts & PartBit(DriftPart::kHeading)) != 0;
   out.poses.reserve(est.size());
-  // From where GT starts: scoring re-bases both on their first frame, so the
-  // start changes no score, and the all-GT recomposition is then GT itself
-  // to rounding even when the estimate's first pose is orthonormal only to
-  // its printed digits (re-basing by its transpose would leave ~1e-7 of the
-  // path: 2e-5 m of ATE on ORB-SLAM2's KITTI 00).
-  out.poses.push_back(gt.poses.front());
+  // Re-based scoring: from where GT starts. Re-basing makes the start change
+  // no score, and the all-GT recomposition is then GT itself to rounding
+  // even when the estimate's first pose is orthonormal only to its printed
+  // digits (re-basing by its transpose would leave ~1e-7 of the path: 2e-5 m
+  // of ATE on ORB-SLAM2's KITTI 00). Scoring as read (evo): from where the
+  // estimate starts, so that its initial pose offset is no part's doing; it
+  // stays in the all-GT recomposition's error, outside what is attributed.
+  out.poses.push_back(rebase == Rebase::kFirstFrame ? gt.poses.front() : est.poses.front());
   for (std::size_t i = 1; i < est.size(); ++i) {
     // The general matrix inverse: P_(i-1) (P_(i-1)^-1 P_i) = P_i to rounding
     // for any R, so GT re-chained from its own steps is GT even when its
     // rotations were printed to 6 digits (with R^T it would drift by ~1e-7
     // per frame).
-    const Rigid3d e = MatrixRelativePose(est.poses[i - 1], est.poses[i]);
-    const Rigid3d g = MatrixRelativePose(gt.poses[i - 1], gt.poses[i]);
+    const Rigid3d e = RelativePose(est.poses[i - 1], est.poses[i], PoseInverse::kMatrix);
+    const Rigid3d g = RelativePose(gt.poses[i - 1], gt.poses[i], PoseInverse::kMatrix);
     Rigid3d step;
     step.rotation = rotation ? g.rotation : e.rotation;
     const double e_length = e.translation.norm();
@@ -110,12 +113,12 @@ SequenceDriftAttribution AttributeFromSubsets(const std::array<RecomposedScores,
 }
 
 SequenceDriftAttribution AttributeSequenceDrift(const Trajectory& gt, const Trajectory& est, const Protocol& protocol,
-                                                Alignment alignment, const SequenceEvaluation& scored) {
+                                                const EvaluationOptions& options, const SequenceEvaluation& scored) {
   std::array<RecomposedScores, kDriftSubsets> subsets;
   subsets[0] = {scored.scores.ate, scored.scores.t_err, scored.segments};
   for (unsigned s = 1; s < kDriftSubsets; ++s) {
     const SequenceEvaluation e =
-        EvaluateSequence(gt, RecomposeEstimate(gt, est, s), protocol, alignment, scored.sequence);
+        EvaluateSequence(gt, RecomposeEstimate(gt, est, s, protocol.rebase), protocol, options, scored.sequence);
     subsets[s] = {e.scores.ate, e.scores.t_err, e.segments};
   }
   return AttributeFromSubsets(subsets);
@@ -123,7 +126,9 @@ SequenceDriftAttribution AttributeSequenceDrift(const Trajectory& gt, const Traj
 
 SequenceDriftAttribution AttributeSequenceDrift(const Trajectory& gt, const Trajectory& est, const Protocol& protocol,
                                                 Alignment alignment, const std::string& sequence) {
-  return AttributeSequenceDrift(gt, est, protocol, alignment, EvaluateSequence(gt, est, protocol, alignment, sequence));
+  EvaluationOptions options;
+  options.alignment.mode = alignment;
+  return AttributeSequenceDrift(gt, est, protocol, options, EvaluateSequence(gt, est, protocol, options, sequence));
 }
 
 DatasetDriftAttribution AttributeDatasetDrift(const std::vector<const SequenceDriftAttribution*>& sequences,

@@ -44,15 +44,18 @@ inline constexpr unsigned kAllDriftParts = kDriftSubsets - 1;
 
 // The estimate with the parts in `parts` (a mask of PartBit) of every
 // relative pose replaced by those of the ground truth, chained from the
-// ground truth's first pose (where it starts changes no score: scoring
-// re-bases on the first frame). gt and est are associated (equal lengths). Relative
+// ground truth's first pose when the protocol re-bases on the first frame
+// (where it starts then changes no score), from the estimate's first pose
+// when it scores poses as read (evo: the initial offset is then nobody's
+// part). gt and est are associated (equal lengths). Relative
 // poses use the general matrix inverse (as the devkit's segment errors do),
 // so that GT re-chained from its own relative poses is GT to rounding even
 // when its rotations are orthonormal only to their printed digits. A
 // zero-length step has no heading: an estimated step of length 0 stays 0
 // when only its length is corrected (as per-frame scale alignment does), and
 // a GT step of length 0 leaves the estimate's heading in place.
-Trajectory RecomposeEstimate(const Trajectory& gt, const Trajectory& est, unsigned parts);
+Trajectory RecomposeEstimate(const Trajectory& gt, const Trajectory& est, unsigned parts,
+                             Rebase rebase = Rebase::kFirstFrame);
 
 // Below this an error is rounding, not drift (m for ATE, m/m for t_err):
 // chaining 10^6 double-precision poses leaves ~1e-10 of the path length.
@@ -100,13 +103,13 @@ struct SequenceDriftAttribution {
 SequenceDriftAttribution AttributeFromSubsets(const std::array<RecomposedScores, kDriftSubsets>& subsets);
 
 // Recomposes `est` for every non-empty subset and scores each recomposition
-// with EvaluateSequence under `protocol` with `alignment` (7 evaluations);
+// with EvaluateSequence under `protocol` with `options` (7 evaluations);
 // `scored` is the estimate's own evaluation under the same protocol and
-// alignment (subset 0), so that v({}) is the stored score exactly. gt and
+// options (subset 0), so that v({}) is the stored score exactly. gt and
 // est are associated, as for EvaluateSequence.
 SequenceDriftAttribution AttributeSequenceDrift(const Trajectory& gt, const Trajectory& est, const Protocol& protocol,
-                                                Alignment alignment, const SequenceEvaluation& scored);
-// The same, evaluating the estimate itself too.
+                                                const EvaluationOptions& options, const SequenceEvaluation& scored);
+// The same with only an alignment mode, evaluating the estimate itself too.
 SequenceDriftAttribution AttributeSequenceDrift(const Trajectory& gt, const Trajectory& est, const Protocol& protocol,
                                                 Alignment alignment, const std::string& sequence = "");
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "metrics/pose.h"
 #include "metrics/segment_errors.h"
 #include "util/input_error.h"
 
@@ -38,8 +39,9 @@ ErrorGrowth ComputeErrorGrowth(const Trajectory& gt, const Trajectory& est, doub
     const double path = d[b] - d[a];
     if (path <= min_path_m) continue;
     // The devkit's segment error of rows a..b.
-    const Rigid3d error = MatrixRelativePose(MatrixRelativePose(est.poses[a], est.poses[b]),
-                                             MatrixRelativePose(gt.poses[a], gt.poses[b]));
+    constexpr PoseInverse kDevkit = PoseInverse::kMatrix;
+    const Rigid3d error = RelativePose(RelativePose(est.poses[a], est.poses[b], kDevkit),
+                                       RelativePose(gt.poses[a], gt.poses[b], kDevkit), kDevkit);
     out.rate[i] = error.translation.norm() / path;
     defined.push_back(*out.rate[i]);
   }

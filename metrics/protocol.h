@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "metrics/alignment.h"
+#include "metrics/rpe.h"
 #include "metrics/scores.h"
 #include "metrics/segment_errors.h"
 #include "metrics/trajectory_errors.h"
@@ -23,6 +24,13 @@ enum class Aggregation {
 
 enum class ScaleErrorForm { kReference, kPrinted };
 
+// What is done to both trajectories before anything else.
+enum class Rebase {
+  kFirstFrame,  // P_i := P_0^-1 P_i (ZeroVO, kitti-odom-eval); ATE then ignores a constant offset
+  kNone,        // as read (evo, the KITTI devkit)
+};
+std::string ToString(Rebase rebase);  // first-frame, none
+
 // A named, versioned evaluation protocol: everything that decides a number.
 // Changing any field of a shipped protocol means a new version.
 struct Protocol {
@@ -33,18 +41,32 @@ struct Protocol {
   Aggregation aggregation = Aggregation::kPerSequenceMean;
   ScaleErrorForm s_err_form = ScaleErrorForm::kReference;
   ScaleErrorOptions s_err;
-  // Pairs for the RPE reported next to the headline metrics.
-  std::size_t rpe_delta_frames = 1;
-  double rpe_delta_m = 100.0;
+  Rebase rebase = Rebase::kFirstFrame;
+  // The inverse and the angle formula of the re-basing, the RPE and the APE
+  // (segment errors always use the devkit's: matrix inverse, trace angle).
+  // kitti-odom-eval: matrix + trace; evo: transpose + quaternion. On KITTI 00
+  // ORB-SLAM2 (rotations printed to ~7 digits) the mean 1-frame RPE rotation
+  // is 0.05896 deg with matrix + trace, 0.05958 with transpose + quaternion,
+  // but 0.06702 with transpose + trace (+14 %; docs/metrics.md).
+  PoseInverse pose_inverse = PoseInverse::kMatrix;
+  RotationAngleMethod rotation_angle = RotationAngleMethod::kTrace;
+  // The RPE reported next to the headline metrics, unless the run asks for
+  // another (vo-bench eval --rpe-*). The result always carries its options.
+  RpeOptions rpe;
 
   std::string Id() const { return name + "/v" + std::to_string(version); }
 };
 
 const Protocol& ZeroVoProtocol();
 const Protocol& KittiProtocol();
+// evo's conventions, for agreement with evo_ape / evo_rpe: no re-basing, R^T,
+// quaternion angles, RPE pairs from the estimate. Segments as the devkit's.
+const Protocol& EvoProtocol();
 const std::vector<const Protocol*>& Protocols();
 // Accepts "zerovo", "zerovo/v1", "kitti"... Returns nullptr when unknown.
 const Protocol* FindProtocol(const std::string& name);
+// The protocols' names (zerovo, kitti, evo), for messages and suggestions.
+std::vector<std::string> ProtocolNames();
 
 // Everything measured on one sequence: the headline scores (units as
 // papers print them, nullopt = undefined) and what they were computed from.
@@ -58,9 +80,13 @@ struct SequenceEvaluation {
   std::size_t segments = 0;
   std::vector<SegmentError> segment_errors;
   std::vector<LengthErrors> per_length;
-  RpeResult rpe_frames;
-  RpeResult rpe_distance;
+  // APE after the alignment: translation (m; ate is its rmse) and rotation
+  // (deg). RPE with its options. Undefined statistics have count 0.
+  ApeResult ape;
+  RpeResult rpe;
   Sim3d alignment_transform;
+  std::size_t alignment_frames = 0;  // poses the alignment was estimated on (0: none estimated)
+  bool alignment_origin = false;     // --align-origin applied
   double gt_path_length_m = 0;
 };
 
@@ -69,24 +95,35 @@ struct SequenceEvaluation {
 // that score a subset of the segments (frame-level bins) too.
 void SetSegmentScores(const std::vector<SegmentError>& segments, Scores& scores);
 
+// How one run scores its sequences beyond the protocol.
+struct EvaluationOptions {
+  AlignmentOptions alignment;
+  // Replaces the protocol's RPE (vo-bench eval --rpe-*).
+  std::optional<RpeOptions> rpe;
+};
+
 // The pair as every metric of a sequence sees it: GT and estimate re-based on
-// their first frame, the estimate aligned. EvaluateSequence scores exactly
-// this; the drift attribution and the error-growth timeline start from it.
-// Throws InputError for pairs of different lengths or fewer than 2 poses.
+// their first frame (as the protocol says), the estimate aligned (with the
+// protocol's pose inverse). EvaluateSequence scores exactly this; the drift
+// attribution and the error-growth timeline start from it. Taken by value
+// (moved in by a caller done with the pair). Throws InputError for pairs of
+// different lengths or fewer than 2 poses.
 struct PreparedPair {
   Trajectory gt;
   Trajectory est;
   AlignmentResult alignment;
 };
-PreparedPair PrepareForScoring(const Trajectory& gt, const Trajectory& est, Alignment alignment,
-                               const std::string& sequence = "");
+PreparedPair PrepareForScoring(Trajectory gt, Trajectory est, const Protocol& protocol,
+                               const AlignmentOptions& alignment, const std::string& sequence = "");
 
 // Scores an associated pair (equal lengths, row i of one is frame i of the
-// other). Both are re-based on their first frame here, then aligned
-// (PrepareForScoring).
+// other), prepared by PrepareForScoring. Taken by value: a caller done with
+// the pair moves it in and a million-pose pair is not copied.
 // Throws InputError for unusable input (fewer than 2 poses, ...).
-SequenceEvaluation EvaluateSequence(const Trajectory& gt, const Trajectory& est, const Protocol& protocol,
-                                    Alignment alignment, const std::string& sequence = "");
+SequenceEvaluation EvaluateSequence(Trajectory gt, Trajectory est, const Protocol& protocol, Alignment alignment,
+                                    const std::string& sequence = "");
+SequenceEvaluation EvaluateSequence(Trajectory gt, Trajectory est, const Protocol& protocol,
+                                    const EvaluationOptions& options, const std::string& sequence = "");
 
 struct DatasetEvaluation {
   std::string protocol;

@@ -2,12 +2,16 @@
 
 namespace vo {
 
-Trajectory RebasedOnFirstFrame(const Trajectory& trajectory) {
+Trajectory RebasedOnFirstFrame(const Trajectory& trajectory, PoseInverse inverse) {
   Trajectory out = trajectory;
-  if (trajectory.empty()) return out;
-  const Rigid3d first_inverse = trajectory.poses.front().Inverse();
-  for (Rigid3d& pose : out.poses) pose = first_inverse * pose;
+  RebaseOnFirstFrameInPlace(out, inverse);
   return out;
+}
+
+void RebaseOnFirstFrameInPlace(Trajectory& trajectory, PoseInverse inverse) {
+  if (trajectory.empty()) return;
+  const Rigid3d first_inverse = Inverse(trajectory.poses.front(), inverse);
+  for (Rigid3d& pose : trajectory.poses) pose = first_inverse * pose;
 }
 
 std::vector<Rigid3d> RelativePoses(const Trajectory& trajectory) {
@@ -24,7 +28,9 @@ Trajectory ChainRelativePoses(const std::vector<Rigid3d>& relative_poses) {
   Trajectory out;
   out.poses.reserve(relative_poses.size() + 1);
   out.poses.emplace_back();
-  for (const Rigid3d& step : relative_poses) out.poses.push_back(out.poses.back() * step);
+  for (const Rigid3d& step : relative_poses) {
+    out.poses.push_back(out.poses.back() * Rigid3d(NearestRotation(step.rotation), step.translation));
+  }
   return out;
 }
 

@@ -72,7 +72,7 @@ std::vector<SequenceTimeline> BuildTimelines(ResultsStore& store, const Leaderbo
       if (row == nullptr) continue;
       for (const SequenceRow& s : row->per_sequence) {
         if (s.record.sequence_id != id || s.record.status != SequenceStatus::kOk) continue;
-        const std::optional<StoredPair> p = LoadStoredPair(store, s);
+        const std::optional<StoredPair> p = LoadStoredPair(store, s, *lb.protocol);
         if (!p) {
           ++without_pair;
           continue;

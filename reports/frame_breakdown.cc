@@ -144,7 +144,7 @@ std::vector<FrameBreakdownTable> BuildFrameBreakdown(ResultsStore& store, const 
       std::size_t without_pair = 0, without_frame_tags = 0;
       for (const SequenceRow& s : row->per_sequence) {
         if (s.record.status != SequenceStatus::kOk) continue;
-        const std::optional<StoredPair> p = LoadStoredPair(store, s);
+        const std::optional<StoredPair> p = LoadStoredPair(store, s, *lb.protocol);
         if (!p) {
           ++without_pair;
           continue;

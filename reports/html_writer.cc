@@ -135,12 +135,13 @@ void Provenance(std::string& out, const ReportDocument& doc, const std::vector<s
   out += "</details></div>\n";
 }
 
-// Units go in a note under the table (as in the paper), keeping 16 columns narrow.
+// The unit on a small second line (metrics/scores.h), keeping 16 columns narrow.
 std::string MetricHeader(const std::string& m) {
-  if (m == "t_err") return "t<sub>err</sub>";
-  if (m == "r_err") return "r<sub>err</sub>";
-  if (m == "ate") return "ATE";
-  return "s<sub>err</sub>";
+  const std::string name = m == "t_err" ? "t<sub>err</sub>" : m == "r_err" ? "r<sub>err</sub>" : m == "ate" ? "ATE" : "s<sub>err</sub>";
+  const MetricDefinition* d = FindMetric(m);
+  const std::string unit = d != nullptr ? std::string(d->unit) : "";
+  if (unit.empty()) return name;
+  return name + "<br><span class=\"n\">[" + (unit == "deg/100m" ? std::string("&deg;/100 m") : H(unit)) + "]</span>";
 }
 
 void LeaderboardSection(std::string& out, const ReportDocument& doc) {
@@ -388,6 +389,12 @@ void Timelines(std::string& out, const ReportDocument& doc) {
 }
 
 void Plots(std::string& out, const ReportDocument& doc) {
+  if (!doc.distributions.empty()) {
+    out += "<h2 id=\"distributions\">Per-sequence distributions</h2>\n<div class=\"figs\">";
+    for (const DistributionFigure& f : doc.distributions) out += "<figure>" + f.svg + "</figure>";
+    out += "</div>\n<p class=\"notes\">Each dot is one scored sequence; the box spans the quartiles, the line is "
+           "the median. \u2020: used ground truth in its alignment.</p>\n";
+  }
   if (!doc.per_length.empty()) {
     out += "<h2 id=\"per-length\">Errors per segment length</h2>\n<div class=\"figs\">";
     for (const PerLengthFigure& f : doc.per_length) out += "<figure>" + f.t_svg + "</figure><figure>" + f.r_svg + "</figure>";
@@ -463,7 +470,7 @@ void Sequences(std::string& out, const ReportDocument& doc) {
         out += "<tr><td class=\"method\">" + H(r.sequence_id) + "</td><td class=\"status-" + ToString(r.status) + "\">" +
                ToString(r.status) + "</td>" + NumCell(r.scores.t_err, false, false) + NumCell(r.scores.r_err, false, false) +
                NumCell(r.scores.ate, false, false) + NumCell(r.scores.s_err, false, false) + "<td class=\"num\" data-v=\"" +
-               std::to_string(r.segments) + "\">" + std::to_string(r.segments) + "</td><td>" + H(tags) +
+               (s.segment_count_known ? std::to_string(r.segments) : std::string("-1")) + "\">" + SegmentsCell(s) + "</td><td>" + H(tags) +
                "</td><td class=\"reason\">" + H(r.reason) + "</td></tr>\n";
       }
       out += "</tbody></table></div>\n";
@@ -489,6 +496,7 @@ std::string RenderHtml(const ReportDocument& doc) {
   if (!doc.conditions.empty()) out += "<a href=\"#conditions\">Conditions</a>";
   if (!doc.frame_conditions.empty()) out += "<a href=\"#frame-conditions\">Frame conditions</a>";
   if (!doc.attribution.empty()) out += "<a href=\"#attribution\">Drift attribution</a>";
+  if (!doc.distributions.empty()) out += "<a href=\"#distributions\">Distributions</a>";
   if (!doc.per_length.empty()) out += "<a href=\"#per-length\">Per-length errors</a>";
   out += "<a href=\"#trajectories\">Trajectories</a>";
   if (!doc.timelines.empty()) out += "<a href=\"#failures-where\">Where the error grows</a>";

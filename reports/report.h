@@ -27,7 +27,8 @@ struct ReportOptions {
   std::vector<std::string> by_frames;
   std::string metric = "ate";        // for the condition breakdown
   bool sequences = false;            // per-sequence drill-down (always in HTML)
-  // HTML plots: sequences per dataset with a trajectory plot.
+  // HTML plots: sequences per dataset with a trajectory plot, chosen to
+  // cover every condition (the --by tags, else the derived condition).
   std::size_t max_plotted_sequences = 12;
 };
 
@@ -39,6 +40,12 @@ struct TrajectoryFigure {
 struct PerLengthFigure {
   std::string dataset;
   std::string t_svg, r_svg;
+};
+
+// Per-sequence values of the report's metric, per method, on one dataset.
+struct DistributionFigure {
+  std::string dataset, metric;
+  std::string svg;
 };
 
 // Everything a writer renders; built once from the store.
@@ -53,6 +60,7 @@ struct ReportDocument {
   std::vector<SequenceTimeline> timelines;             // HTML only: the plotted sequences
   std::vector<TrajectoryFigure> trajectories;  // HTML only
   std::vector<PerLengthFigure> per_length;      // HTML only
+  std::vector<DistributionFigure> distributions;  // HTML only
   std::vector<std::string> plot_notes;          // what was capped or missing
   std::string generated_at;                     // ISO 8601 UTC
 };
@@ -73,9 +81,9 @@ std::string RenderJson(const ReportDocument& document);
 std::string FormatShare(const std::optional<double>& share);
 // An error growth rate (m/m) as a percentage of the path, "3.4%".
 std::string FormatGrowth(double rate);
-
-// Decimals of every metric cell in md, tex and html tables (FormatOptional).
-inline constexpr int kTableDecimals = 2;
+// The segments cell of a per-sequence row: the count, or "n/a" where the
+// results came without one (an imported file).
+std::string SegmentsCell(const SequenceRow& row);
 // Footnotes under the leaderboard: privileged alignments and the rows' notes.
 std::vector<std::string> LeaderboardFootnotes(const Leaderboard& leaderboard);
 // Provenance lines: tool, protocol, then one per run used (with its state).

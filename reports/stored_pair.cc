@@ -5,7 +5,8 @@
 
 namespace vo::reports {
 
-std::optional<StoredPair> LoadStoredPair(ResultsStore& store, const SequenceRow& row, std::string* why) {
+std::optional<StoredPair> LoadStoredPair(ResultsStore& store, const SequenceRow& row, const Protocol& protocol,
+                                         std::string* why) {
   const std::string& id = row.record.sequence_id;
   const Trajectory gt = store.LoadTrajectory(row.run_id, id, "gt");
   const Trajectory est = store.LoadTrajectory(row.run_id, id, "estimate");
@@ -17,7 +18,7 @@ std::optional<StoredPair> LoadStoredPair(ResultsStore& store, const SequenceRow&
     StoredPair out;
     out.alignment = ParseAlignment(row.record.alignment).value_or(Alignment::kNone);
     out.pair = PairForScoring(gt, est, id);
-    out.prepared = PrepareForScoring(out.pair.gt, out.pair.est, out.alignment, id);
+    out.prepared = PrepareForScoring(out.pair.gt, out.pair.est, protocol, {.mode = out.alignment}, id);
     out.row_frames = RowFrames(gt, out.pair);
     return out;
   } catch (const InputError& e) {

@@ -14,8 +14,9 @@
 namespace vo::reports {
 
 // A stored ok sequence as its run scored it: GT and estimate paired as the
-// runner pairs them (PairForScoring), the pair re-based and aligned with the
-// run's alignment (PrepareForScoring), and the frame index of every row.
+// runner pairs them (PairForScoring), the pair re-based as `protocol` says
+// and aligned with the run's alignment (PrepareForScoring), and the frame
+// index of every row.
 struct StoredPair {
   TrajectoryPair pair;
   PreparedPair prepared;
@@ -25,7 +26,8 @@ struct StoredPair {
 
 // nullopt, with `why` set, when the run stored no trajectories (imported
 // results) or they no longer pair or align.
-std::optional<StoredPair> LoadStoredPair(ResultsStore& store, const SequenceRow& row, std::string* why = nullptr);
+std::optional<StoredPair> LoadStoredPair(ResultsStore& store, const SequenceRow& row, const Protocol& protocol,
+                                         std::string* why = nullptr);
 
 // The stored diagnostics of the runs a report reads, each run's read once
 // (ResultsStore::DiagnosticsOfRun), with or without thumbnails.

@@ -144,6 +144,37 @@ TEST(DriftAttribution, OnlyRotationNoiseIsAttributedToRotation) {
   EXPECT_GE(Share(mixed.ate, DriftPart::kRotation), 0.95);
 }
 
+TEST(DriftAttribution, AnInitialOffsetScoredAsReadIsNoPartsDoing) {
+  // evo scores poses as read: an estimate that is GT moved by a constant
+  // 2 m has an ATE of 2 m but no drift. Recomposed from the estimate's first
+  // pose every recomposition is the estimate itself: nothing to attribute.
+  const Trajectory gt = Drive();
+  Trajectory offset = gt;
+  const Rigid3d shift(Eigen::Matrix3d::Identity(), Eigen::Vector3d(2.0, 0.0, 0.0));
+  for (Rigid3d& p : offset.poses) p = shift * p;
+  const SequenceDriftAttribution none = AttributeSequenceDrift(gt, offset, EvoProtocol(), Alignment::kNone);
+  EXPECT_NEAR(*none.ate.total(), 2.0, 1e-9);
+  EXPECT_NEAR(*none.subsets[kAllDriftParts].ate, 2.0, 1e-9);
+  for (std::size_t k = 0; k < kDriftParts; ++k) EXPECT_FALSE(none.ate.shares[k].has_value());
+  // Rotation noise on top: the drift is attributed to rotation, the offset
+  // stays in the all-GT recomposition's error.
+  EstimateNoise noise;
+  noise.translation_sigma_m = 0;
+  noise.rotation_sigma_rad = 0.003;
+  Trajectory noisy = NoisyEstimate(gt, 11, noise);
+  for (Rigid3d& p : noisy.poses) p = shift * p;
+  const SequenceDriftAttribution a = AttributeSequenceDrift(gt, noisy, EvoProtocol(), Alignment::kNone);
+  EXPECT_NEAR(*a.subsets[kAllDriftParts].ate, 2.0, 1e-9);
+  EXPECT_GE(Share(a.ate, DriftPart::kRotation), 0.95);
+  // Re-based (zerovo) the offset is gone before scoring: the same noise
+  // without the shift gives the same attribution.
+  const SequenceDriftAttribution rebased = AttributeSequenceDrift(gt, noisy, ZeroVoProtocol(), Alignment::kNone);
+  const SequenceDriftAttribution unshifted =
+      AttributeSequenceDrift(gt, NoisyEstimate(gt, 11, noise), ZeroVoProtocol(), Alignment::kNone);
+  EXPECT_NEAR(*rebased.ate.total(), *unshifted.ate.total(), 1e-9);
+  EXPECT_NEAR(*rebased.subsets[kAllDriftParts].ate, 0.0, 1e-9);
+}
+
 TEST(DriftAttribution, OnlyScaleBiasIsAttributedToScale) {
   const Trajectory gt = Drive();
   EstimateNoise noise;

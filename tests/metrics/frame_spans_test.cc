@@ -21,7 +21,7 @@ TEST(FrameSpans, MaximalRunsOfAtLeastTheMinimum) {
 TEST(FrameSpans, ASpanOverTheWholePairIsTheSequencesAte) {
   const Trajectory gt = RandomDrive(300, 1);
   const Trajectory est = NoisyEstimate(gt, 2, {0.02, 0.002, 1.05, 0.0});
-  const PreparedPair pair = PrepareForScoring(gt, est, Alignment::kNone);
+  const PreparedPair pair = PrepareForScoring(gt, est, ZeroVoProtocol(), {.mode = Alignment::kNone});
   const SequenceEvaluation e = EvaluateSequence(gt, est, ZeroVoProtocol(), Alignment::kNone);
   EXPECT_DOUBLE_EQ(SpanAte(pair.gt, pair.est, {0, gt.size() - 1}), *e.scores.ate);
 }
