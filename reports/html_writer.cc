@@ -65,6 +65,7 @@ figure.timeline{margin:8px 0}
 .spans{display:flex;gap:12px;flex-wrap:wrap;padding:4px 6px 2px;font-size:12px}
 .span{max-width:260px}
 .span img{display:block;width:160px;border:1px solid var(--line)}
+.span .no{font-weight:700}
 )css";
 
 const char* kScript = R"js(
@@ -374,7 +375,7 @@ void Timelines(std::string& out, const ReportDocument& doc) {
                  EncodeBase64(th.jpeg) + "\">";
         }
       }
-      out += "<div><b>" + std::to_string(k + 1) + "</b>: frames " + std::to_string(w.first_frame) + "&ndash;" +
+      out += "<div><span class=\"no\">" + std::to_string(k + 1) + "</span>: frames " + std::to_string(w.first_frame) + "&ndash;" +
              std::to_string(w.last_frame) + ", growth " + H(FormatGrowth(w.rate)) + " at frame " +
              std::to_string(w.peak_frame) + "</div><div class=\"n\">" + H(k < t.span_tags.size() ? t.span_tags[k] : "") +
              "</div></div>";
