@@ -63,9 +63,12 @@ std::vector<ErrorSpan> WorstSpans(const Trajectory& gt, const ErrorGrowth& growt
   if (n == 0 || max_spans == 0) return spans;
   const std::vector<double> d = PathDistances(gt);
   if (d.size() != n) throw InputError("error growth: one rate per GT pose expected");
+  // A stretch at the sequence's median growth (to rounding) or below is
+  // where the error grows as it usually does, not where it grows fastest.
+  const double threshold = growth.median.value_or(0.0) + kGrowthFloor;
   std::vector<std::size_t> order;
   for (std::size_t i = 0; i < n; ++i) {
-    if (growth.rate[i] && *growth.rate[i] > kGrowthFloor) order.push_back(i);
+    if (growth.rate[i] && *growth.rate[i] > threshold) order.push_back(i);
   }
   // Worst first; ties go to the earlier frame so the result does not depend
   // on the sort's stability.

@@ -60,8 +60,10 @@ inline constexpr double kGrowthFloor = 1e-9;
 
 // The worst spans, worst first: the window of the row with the largest
 // growth, then of the largest among rows whose windows do not overlap any
-// span taken, and so on, up to `max_spans`. Only rates above kGrowthFloor
-// count (an error-free estimate, or an error-free stretch, has no worst span).
+// span taken, and so on, up to `max_spans`. Only rates above the sequence's
+// median growth by more than kGrowthFloor count: an error-free estimate, or an
+// error-free stretch, has no worst span, and neither has an error that
+// grows everywhere alike (a pure scale bias on a straight drive).
 std::vector<ErrorSpan> WorstSpans(const Trajectory& gt, const ErrorGrowth& growth, std::size_t max_spans);
 
 }  // namespace vo

@@ -257,9 +257,7 @@ void FrameConditions(std::string& out, const ReportDocument& doc) {
       }
       return cells;
     });
-    out += "</table></div>\n<ul class=\"notes\"><li>Each cell: the mean ATE of the spans of consecutive frames that "
-           "carry the value, each span re-based on its first frame, so that a span is charged only the error made "
-           "within it (spans/frames).</li></ul>\n<div class=\"figs\">";
+    out += "</table></div>\n<ul class=\"notes\"><li>" + H(FrameSpansNote()) + "</li></ul>\n<div class=\"figs\">";
     bool any_segments = false;
     for (std::size_t c = 0; c < t.values.size(); ++c) {
       if (t.values[c] == kUntaggedFrames || !t.HasSegments(c)) continue;
@@ -363,6 +361,9 @@ void Timelines(std::string& out, const ReportDocument& doc) {
     TimelineOptions options;
     options.title = t.sequence + ": " + t.method;
     options.y_label = "error growth [%]";
+    // 0.1 %: a tenth of a good method's t_err on KITTI, far above rounding
+    // (~1e-12 %), so an exact estimate draws flat and a good one stays readable.
+    options.min_y_range = 0.1;
     const std::optional<double> median = t.growth.median ? std::optional<double>(100.0 * *t.growth.median) : std::nullopt;
     out += "<figure class=\"timeline\">" + TimelineSvg(bands, curve, median, marks, options);
     out += "<div class=\"spans\">";
@@ -380,7 +381,7 @@ void Timelines(std::string& out, const ReportDocument& doc) {
              std::to_string(w.peak_frame) + "</div><div class=\"n\">" + H(k < t.span_tags.size() ? t.span_tags[k] : "") +
              "</div></div>";
     }
-    if (t.worst_spans.empty()) out += "<div class=\"n\">No span with a growing error.</div>";
+    if (t.worst_spans.empty()) out += "<div class=\"n\">No span where the error grows faster than its median.</div>";
     out += "</div></figure>\n";
   }
   out += "<ul class=\"notes\"><li>Error growth: the translation error of a 10 m window around each frame per metre of "

@@ -146,8 +146,7 @@ void FrameConditions(std::string& out, const ReportDocument& doc) {
       out += " \\\\\n";
     }
     out += "\\bottomrule\n\\end{tabular}\n";
-    std::vector<std::string> notes = {"Each cell: the mean ATE of the spans of consecutive frames carrying the value, "
-                                      "each re-based on its first frame (spans); headers: frames."};
+    std::vector<std::string> notes = {FrameSpansNote()};
     notes.insert(notes.end(), t.notes.begin(), t.notes.end());
     Notes(out, notes, doc, RunIdsOf(doc.leaderboard, t.dataset));
   }

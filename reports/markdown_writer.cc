@@ -120,8 +120,7 @@ void FrameConditions(std::string& out, const ReportDocument& doc) {
       }
       out += "\n";
     }
-    out += "\nEach cell: the mean ATE of the spans of consecutive frames carrying the value, each span re-based on "
-           "its first frame (spans/frames).\n\n";
+    out += "\n" + M(FrameSpansNote()) + "\n\n";
     bool any_segments = false;
     for (std::size_t c = 0; c < t.values.size(); ++c) {
       if (t.values[c] == kUntaggedFrames || !t.HasSegments(c)) continue;

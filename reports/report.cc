@@ -129,6 +129,12 @@ std::string FormatShare(const std::optional<double>& share) {
   return b;
 }
 
+std::string FrameSpansNote() {
+  return "Each cell: the mean ATE of the spans of consecutive frames carrying the value, each span re-based on its "
+         "first frame so that it is charged only the error made within it (spans/frames in them). Headers: every "
+         "frame carrying the value; a lone frame is no span (it has no motion to be wrong about).";
+}
+
 std::string FormatGrowth(double rate) {
   char b[32];
   std::snprintf(b, sizeof b, "%.2f%%", 100.0 * rate);

@@ -81,6 +81,8 @@ std::string RenderJson(const ReportDocument& document);
 std::string FormatShare(const std::optional<double>& share);
 // An error growth rate (m/m) as a percentage of the path, "3.4%".
 std::string FormatGrowth(double rate);
+// What a frame-level ATE cell and its header count, under every such table.
+std::string FrameSpansNote();
 // The segments cell of a per-sequence row: the count, or "n/a" where the
 // results came without one (an imported file).
 std::string SegmentsCell(const SequenceRow& row);

@@ -357,16 +357,18 @@ std::string TimelineSvg(const std::vector<TimelineBand>& bands, const std::vecto
   for (const TimelineBand& b : bands) {
     for (const TimelineRun& r : b.runs) x0 = std::min(x0, r.first), x1 = std::max(x1, r.last);
   }
-  if (!std::isfinite(x0)) x0 = 0, x1 = 1;
-  if (x1 - x0 < 1) x1 = x0 + 1;
+  if (!std::isfinite(x0)) x0 = 0, x1 = 0;
+  if (!(y1 > o.min_y_range)) y1 = o.min_y_range;
   if (!(y1 > 0)) y1 = 1;
   y1 *= 1.05;
-  auto X = [&](double x) { return left + (x - x0) / (x1 - x0) * pw; };
+  // Frame f covers [X(f), X(f + 1)): bands and spans end at the plot's edge,
+  // the curve and the ticks sit at the frames' centres.
+  const double frame_w = pw / (x1 - x0 + 1);
+  auto X = [&](double x) { return left + (x - x0) * frame_w; };
+  auto Xc = [&](double x) { return X(x) + frame_w / 2; };
   auto Y = [&](double y) { return curve_top + ph - y / y1 * ph; };
   std::string svg = SvgOpen(o.width, static_cast<int>(height), o.title);
   svg += Text(8, 17, "pt", o.title) + legend_svg;
-  // A run covers its frames: from first to one past last.
-  const double frame_w = pw / (x1 - x0 + 1);
   for (std::size_t i = 0; i < bands.size(); ++i) {
     const double y = bands_top + static_cast<double>(i) * (band_h + band_gap);
     svg += Text(left - 6, y + band_h - 2, "tick", bands[i].key, "end");
@@ -383,10 +385,10 @@ std::string TimelineSvg(const std::vector<TimelineBand>& bands, const std::vecto
     svg += Rect(X(m.first), curve_top - 5, X(m.last) - X(m.first) + frame_w, 3, "#d62728");
     svg += Text(X(m.first) + 2, curve_top + 11, "lg", m.label);
   }
-  const double xs = TickStep(x1 - x0, 8), ys = TickStep(y1, 4);
+  const double xs = TickStep(std::max(1.0, x1 - x0), 8), ys = TickStep(y1, 4);
   for (double t = std::ceil(x0 / xs) * xs; t <= x1; t += xs) {
-    svg += "<line x1=\"" + Num(X(t)) + "\" y1=\"" + Num(curve_top) + "\" x2=\"" + Num(X(t)) + "\" y2=\"" +
-           Num(curve_top + ph) + "\" class=\"grid\"/>" + Text(X(t), curve_top + ph + 14, "tick", TickLabel(t, xs), "middle");
+    svg += "<line x1=\"" + Num(Xc(t)) + "\" y1=\"" + Num(curve_top) + "\" x2=\"" + Num(Xc(t)) + "\" y2=\"" +
+           Num(curve_top + ph) + "\" class=\"grid\"/>" + Text(Xc(t), curve_top + ph + 14, "tick", TickLabel(t, xs), "middle");
   }
   for (double t = 0; t <= y1; t += ys) {
     svg += "<line x1=\"" + Num(left) + "\" y1=\"" + Num(Y(t)) + "\" x2=\"" + Num(left + pw) + "\" y2=\"" + Num(Y(t)) +
@@ -405,7 +407,7 @@ std::string TimelineSvg(const std::vector<TimelineBand>& bands, const std::vecto
       flush();
       continue;
     }
-    points += Num(X(x)) + "," + Num(Y(y)) + " ";
+    points += Num(Xc(x)) + "," + Num(Y(y)) + " ";
   }
   flush();
   if (median && std::isfinite(*median)) {

@@ -79,6 +79,10 @@ struct TimelineOptions {
   std::string title, y_label;
   int width = 900;
   int curve_height = 150;
+  // The curve's y axis reaches at least this far, so that a curve of
+  // rounding noise (an exact estimate) draws flat on 0 instead of being
+  // stretched to fill the plot.
+  double min_y_range = 0;
 };
 std::string TimelineSvg(const std::vector<TimelineBand>& bands, const std::vector<std::pair<double, double>>& curve,
                         std::optional<double> median, const std::vector<TimelineMark>& marks,

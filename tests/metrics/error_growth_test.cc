@@ -28,6 +28,8 @@ TEST(ErrorGrowth, AConstantScaleBiasGrowsAtItsRateEverywhere) {
     EXPECT_NEAR(*g.rate[i], 0.1, 1e-9) << i;
   }
   EXPECT_NEAR(*g.median, 0.1, 1e-9);
+  // Growing everywhere alike, it grows fastest nowhere: no worst span.
+  EXPECT_TRUE(WorstSpans(gt, g, 3).empty());
   // Windows span at least half the window on each side where the sequence allows.
   EXPECT_EQ(g.first[100], 95u);
   EXPECT_EQ(g.last[100], 105u);
@@ -56,6 +58,26 @@ TEST(ErrorGrowth, TheWorstSpanIsWhereTheErrorWasMade) {
     EXPECT_GT(spans[k].rate, kGrowthFloor);
     EXPECT_LT(spans[k].first, 226u);
     EXPECT_GT(spans[k].last, 189u);
+  }
+}
+
+TEST(ErrorGrowth, WorstSpansStandOutOfTheSequencesUsualGrowth) {
+  // A 2 % scale bias everywhere and a lateral burst at rows 200..215: the
+  // burst is the one place where the error grows faster than usual.
+  const Trajectory gt = StraightDrive(400, 1.0);
+  Trajectory est = WithLateralBurst(gt, 200, 215, 0.05);
+  std::vector<Rigid3d> steps = RelativePoses(est);
+  for (Rigid3d& s : steps) s.translation *= 1.02;
+  est = ChainRelativePoses(steps);
+  const ErrorGrowth g = ComputeErrorGrowth(gt, est);
+  EXPECT_NEAR(*g.median, 0.02, 1e-9);
+  const std::vector<ErrorSpan> spans = WorstSpans(gt, g, 3);
+  ASSERT_FALSE(spans.empty());
+  for (const ErrorSpan& s : spans) {
+    EXPECT_GT(s.rate, *g.median + kGrowthFloor);
+    // Every span's window reaches into the burst.
+    EXPECT_LE(s.first, 215u);
+    EXPECT_GE(s.last, 200u);
   }
 }
 
