@@ -317,14 +317,33 @@ void AddPlots(ResultsStore& store, ReportDocument& doc) {
   }
 }
 
+// The tags a --by-frames TAG could have meant: the stored frame tags' keys,
+// the sequence tags' keys, and the derived condition.
+std::vector<std::string> FrameLevelTagNames(StoredDiagnostics& diagnostics, const Leaderboard& lb) {
+  std::set<std::string> names = {"condition"};
+  for (const LeaderboardRow& row : lb.rows) {
+    for (const SequenceRow& s : row.per_sequence) {
+      for (const auto& [key, value] : s.record.tags.items()) names.insert(key);
+      if (const SequenceDiagnostics* d = diagnostics.Find(s.run_id, s.record.sequence_id)) {
+        for (const auto& [key, runs] : d->frame_tags.keys) names.insert(key);
+      }
+    }
+  }
+  return {names.begin(), names.end()};
+}
+
 // `--by-frames TAG` tables, and the drift attribution the runs stored.
 void AddFrameLevelSections(ResultsStore& store, ReportDocument& doc) {
+  StoredDiagnostics diagnostics(store, false);
   for (const std::string& tag : doc.options.by_frames) {
     std::vector<FrameBreakdownTable> tables = BuildFrameBreakdown(store, doc.leaderboard, tag);
-    if (tables.empty()) doc.frame_condition_notes.push_back("No scored frame carries the tag " + tag + ".");
+    if (tables.empty()) {
+      const std::string suggestion = DidYouMean(tag, FrameLevelTagNames(diagnostics, doc.leaderboard));
+      doc.frame_condition_notes.push_back("No scored frame carries the tag " + tag +
+                                          (suggestion.empty() ? "" : " (" + suggestion + ")") + ".");
+    }
     for (FrameBreakdownTable& t : tables) doc.frame_conditions.push_back(std::move(t));
   }
-  StoredDiagnostics diagnostics(store, false);
   doc.attribution = BuildAttribution(diagnostics, doc.leaderboard);
   doc.worst_spans = CollectWorstSpans(diagnostics, doc.leaderboard);
 }

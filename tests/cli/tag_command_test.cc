@@ -237,10 +237,12 @@ TEST_F(TagCommand, RunStoresFrameTagsAttributionAndWorstSpansForFrameLevelReport
   EXPECT_NE(text.find("Drift attribution"), std::string::npos);
   EXPECT_NE(text.find("Where the error grows"), std::string::npos);
 
-  // A tag nothing carries (a typo) says so.
+  // A tag nothing carries (a typo) says so, with what it could have meant.
   const CommandResult typo = RunVoBench("report --db " + Quoted(db) + " --by-frames tim_of_day");
   EXPECT_EQ(typo.exit_code, 0);
-  EXPECT_NE(typo.output.find("No scored frame carries the tag tim\\_of\\_day."), std::string::npos) << typo.output;
+  EXPECT_NE(typo.output.find("No scored frame carries the tag tim\\_of\\_day (did you mean 'time\\_of\\_day'?)."),
+            std::string::npos)
+      << typo.output;
 }
 
 }  // namespace
