@@ -27,6 +27,24 @@ namespace fs = std::filesystem;
 constexpr int kMethods = 10;
 constexpr int kSequences = 5000;
 
+// Method m's run on nuScenes; an up-to-scale one is scored with per-frame scale.
+vo::RunRecord BenchRun(int m, bool up_to_scale) {
+  vo::RunRecord run;
+  run.method = "method-" + std::to_string(m);
+  run.method_kind = "builtin";
+  run.translation_scale = up_to_scale ? "up-to-scale" : "metric";
+  run.dataset = "nuscenes";
+  run.dataset_root = "/data/nuscenes";
+  run.protocol = "zerovo/v1";
+  run.alignment = up_to_scale ? "per-frame-scale" : "none";
+  run.intrinsics = "gt";
+  run.config_key = run.method;
+  run.tool_version = "bench";
+  run.host = "bench";
+  run.started_at = "2026-01-01T00:00:00Z";
+  return run;
+}
+
 const fs::path& BenchStore() {
   static const fs::path db = [] {
     const fs::path dir = fs::temp_directory_path() / ("vo_bench_report_bench_" + std::to_string(::getpid()));
@@ -40,19 +58,7 @@ const fs::path& BenchStore() {
     const char* weather[] = {"clear", "rain", "fog", "snow"};
     const vo::Trajectory gt = vo::RandomDrive(300, 1);
     for (int m = 0; m < kMethods; ++m) {
-      vo::RunRecord run;
-      run.method = "method-" + std::to_string(m);
-      run.method_kind = "builtin";
-      run.translation_scale = m == 9 ? "up-to-scale" : "metric";
-      run.dataset = "nuscenes";
-      run.dataset_root = "/data/nuscenes";
-      run.protocol = "zerovo/v1";
-      run.alignment = m == 9 ? "per-frame-scale" : "none";
-      run.intrinsics = "gt";
-      run.config_key = run.method;
-      run.tool_version = "bench";
-      run.host = "bench";
-      run.started_at = "2026-01-01T00:00:00Z";
+      const vo::RunRecord run = BenchRun(m, m == 9);
       const std::int64_t id = store.BeginRun(run);
       const vo::Trajectory est = vo::NoisyEstimate(gt, static_cast<std::uint32_t>(m + 1));
       for (int s = 0; s < kSequences; ++s) {
@@ -159,20 +165,7 @@ const fs::path& FrameBenchStore() {
     }
     const vo::FrameTags tags = vo::MakeFrameTags("bench", frames, {{"glare", glare}});
     for (int m = 0; m < 3; ++m) {
-      vo::RunRecord run;
-      run.method = "method-" + std::to_string(m);
-      run.method_kind = "builtin";
-      run.translation_scale = "metric";
-      run.dataset = "nuscenes";
-      run.dataset_root = "/data/nuscenes";
-      run.protocol = "zerovo/v1";
-      run.alignment = "none";
-      run.intrinsics = "gt";
-      run.config_key = run.method;
-      run.tool_version = "bench";
-      run.host = "bench";
-      run.started_at = "2026-01-01T00:00:00Z";
-      const std::int64_t id = store.BeginRun(run);
+      const std::int64_t id = store.BeginRun(BenchRun(m, false));
       for (int s = 0; s < 300; ++s) {
         vo::Trajectory gt = vo::RandomDrive(400, static_cast<std::uint32_t>(s + 1));
         vo::Trajectory est = vo::NoisyEstimate(gt, static_cast<std::uint32_t>(1000 * m + s));

@@ -16,20 +16,26 @@ struct DemoSequence {
   nlohmann::json tags;
 };
 
-// Scores `estimate` against `gt` the way the runner does and stores it.
-inline void StoreScored(ResultsStore& store, std::int64_t run, const std::string& id, const Trajectory& gt,
-                        const Trajectory& estimate, Alignment alignment, const nlohmann::json& tags) {
-  const SequenceEvaluation e = EvaluateSequence(gt, estimate, ZeroVoProtocol(), alignment, id);
+// The record the runner stores for a sequence of `frames` scored as `e`.
+inline SequenceRecord ScoredRecord(std::int64_t run, const std::string& id, std::size_t frames,
+                                   const SequenceEvaluation& e, Alignment alignment, const nlohmann::json& tags) {
   SequenceRecord r;
   r.run_id = run;
   r.sequence_id = id;
-  r.frames = gt.size();
+  r.frames = frames;
   r.tags = tags;
   r.scores = e.scores;
   r.segments = e.segments;
   r.privileged = e.privileged;
   r.alignment = ToString(alignment);
-  store.RecordSequence(r, e.segment_errors, gt, estimate);
+  return r;
+}
+
+// Scores `estimate` against `gt` the way the runner does and stores it.
+inline void StoreScored(ResultsStore& store, std::int64_t run, const std::string& id, const Trajectory& gt,
+                        const Trajectory& estimate, Alignment alignment, const nlohmann::json& tags) {
+  const SequenceEvaluation e = EvaluateSequence(gt, estimate, ZeroVoProtocol(), alignment, id);
+  store.RecordSequence(ScoredRecord(run, id, gt.size(), e, alignment, tags), e.segment_errors, gt, estimate);
 }
 
 inline RunRecord DemoRun(const std::string& method, const std::string& dataset, const std::string& alignment,

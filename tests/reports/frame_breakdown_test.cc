@@ -49,15 +49,7 @@ void StoreLikeRunner(ResultsStore& store, std::int64_t run, const std::string& i
   WithFrames(est);
   const TrajectoryPair pair = PairForScoring(gt, est, id);
   const SequenceEvaluation e = EvaluateSequence(pair.gt, pair.est, ZeroVoProtocol(), alignment, id);
-  SequenceRecord r;
-  r.run_id = run;
-  r.sequence_id = id;
-  r.frames = gt.size();
-  r.tags = tags;
-  r.scores = e.scores;
-  r.segments = e.segments;
-  r.privileged = e.privileged;
-  r.alignment = ToString(alignment);
+  const SequenceRecord r = testing::ScoredRecord(run, id, gt.size(), e, alignment, tags);
   SequenceDiagnostics d = ComputeDiagnostics(pair, e, ZeroVoProtocol(), alignment, RowFrames(gt, pair));
   d.frame_tags = frame_tags;
   for (std::size_t k = 0; k < d.worst_spans.size(); ++k) d.thumbnails.push_back({k, d.worst_spans[k].peak_frame, {0xff, 0xd8, 0x42, 0xff, 0xd9}});
