@@ -17,6 +17,7 @@
 #include "cli/run_invocation.h"
 #include "cli/commands.h"
 #include "cli/table.h"
+#include "cli/third_party_log.h"
 #include "benchmark/method_manifest.h"
 #include "benchmark/results_store.h"
 #include "benchmark/runner.h"
@@ -157,21 +158,23 @@ void ResolvePredictions(const std::string& predictions, MethodManifest& method, 
 
 // On a terminal the live line is rewritten in place and the per-sequence
 // lines scroll above it; in a log only the per-sequence lines appear.
-std::function<void(const std::string&, bool)> StderrProgress(bool tty) {
-  return [tty](const std::string& line, bool transient) {
+std::function<void(const std::string&, bool)> TerminalProgress(bool tty, std::FILE* terminal) {
+  return [tty, terminal](const std::string& line, bool transient) {
     if (!tty) {
-      if (!transient) std::fprintf(stderr, "%s\n", line.c_str());
+      if (!transient) std::fprintf(terminal, "%s\n", line.c_str());
       return;
     }
-    std::fprintf(stderr, "\r\033[K%s%s", line.c_str(), transient ? "" : "\n");
-    std::fflush(stderr);
+    std::fprintf(terminal, "\r\033[K%s%s", line.c_str(), transient ? "" : "\n");
+    std::fflush(terminal);
   };
 }
 
 // The run's sequences as stored (resumed ones included), their mean under
-// the protocol, and one line on the run.
+// the protocol, and one line on the run (with how many lines the libraries
+// printed into the run log, when they did).
 void PrintRunSummary(ResultsStore& store, const RunSummary& summary, const MethodManifest& method,
-                     const Protocol& protocol, const std::string& db) {
+                     const Protocol& protocol, const std::string& db, std::size_t third_party_lines,
+                     const std::string& log) {
   std::vector<SequenceEvaluation> scored;
   std::vector<std::string> header = {"sequence", "status", "frames"};
   for (const MetricDefinition* m : HeadlineMetrics()) header.push_back(MetricHeader(*m));
@@ -191,10 +194,16 @@ void PrintRunSummary(ResultsStore& store, const RunSummary& summary, const Metho
   }
   std::printf("%s", table.Render().c_str());
   const Alignment alignment = ScoringAlignment(method.translation);
-  std::printf("run %lld: %zu scored, %zu failed, %zu resumed of %zu selected in %.1f s%s; alignment %s%s; store %s\n",
+  std::string third_party;
+  if (third_party_lines > 0) {
+    third_party = "; " + std::to_string(third_party_lines) + " third-party log line" +
+                  (third_party_lines == 1 ? "" : "s") + " (Ceres, OpenCV, codecs) in " + fs::absolute(log).string();
+  }
+  std::printf("run %lld: %zu scored, %zu failed, %zu resumed of %zu selected in %.1f s%s; alignment %s%s; store %s%s\n",
               static_cast<long long>(summary.run_id), summary.scored, summary.failed, summary.resumed, summary.selected,
               summary.elapsed_s, summary.interrupted ? " (interrupted: --resume continues)" : "",
-              ToString(alignment).c_str(), IsPrivileged(alignment) ? " (privileged)" : "", DescribeStoreLocation(db).c_str());
+              ToString(alignment).c_str(), IsPrivileged(alignment) ? " (privileged)" : "", DescribeStoreLocation(db).c_str(),
+              third_party.c_str());
 }
 
 }  // namespace
@@ -228,8 +237,9 @@ std::optional<int> ParseRunInvocation(int argc, char** argv, RunInvocation& out)
   app.add_option("--shard", out.shard, "i/n: score only sequences with index % n == i");
   app.add_option("--predictions", predictions, "score trajectory files in DIR (one per sequence) instead of running");
   app.add_option("--seed", options.seed, "seed for noise models")->capture_default_str();
-  app.add_option("--log", out.log, "run log: external methods' stderr, one line per message (default: the store's name "
-                 "with .log; vo-bench.log for a PostgreSQL store)");
+  app.add_option("--log", out.log,
+                 "run log: external methods' stderr and what the libraries print (Ceres, OpenCV, codecs), one line "
+                 "per message (default: the store's name with .log; vo-bench.log for a PostgreSQL store)");
   app.add_option("--inferred-tags", inferred_tags,
                  "image-derived condition tags: cached (those `vo-bench tag` cached), compute (tag what the cache "
                  "lacks first: costs a pass over the images), off")
@@ -269,28 +279,33 @@ int RunRun(int argc, char** argv) {
   RunOptions& options = run.options;
   const MethodManifest& method = run.method;
   // The dataset and the selection first: a typo in --sequence or --tag
-  // starts no method and creates no store.
+  // starts no method and creates no store (nor a log).
   RunPlan plan = PlanRun(options, method);
+  // From here on, what the libraries print (glog from Ceres, OpenCV, the
+  // image codecs) goes to the run log; vo-bench's own lines to `terminal`.
+  ThirdPartyLog quiet(run.log);
+  std::FILE* const terminal = quiet.terminal();
   // Fails here, before any work, if something the method needs is missing.
   const BackendFactory factory = MakeBackendFactory(method, run.log);
 
   ResultsStore store(run.db);
   const bool tty = isatty(STDERR_FILENO) != 0;
-  options.progress = StderrProgress(tty);
+  options.progress = TerminalProgress(tty, terminal);
   std::signal(SIGINT, OnInterrupt);
   // A cluster's scheduler stops a task (scancel, time limit, preemption,
   // requeue) with SIGTERM before SIGKILL: the same clean stop as Ctrl-C.
   std::signal(SIGTERM, OnInterrupt);
   const bool logs = method.kind == MethodKind::kProcess;
-  std::fprintf(stderr, "vo-bench run: %s on %s (%s), protocol %s, intrinsics %s, results in %s%s%s\n",
+  std::fprintf(terminal, "vo-bench run: %s on %s (%s), protocol %s, intrinsics %s, results in %s%s%s\n",
                method.name.c_str(), options.dataset_root.c_str(), options.dataset_kind.c_str(),
                options.protocol->Id().c_str(), run.intrinsics.c_str(), DescribeStoreLocation(run.db).c_str(),
                logs ? ", log " : "", logs ? fs::absolute(run.log).c_str() : "");
   const RunSummary summary = RunBenchmark(options, method, factory, store, std::move(plan));
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
-  if (tty) std::fprintf(stderr, "\r\033[K");
-  PrintRunSummary(store, summary, method, *options.protocol, run.db);
+  if (tty) std::fprintf(terminal, "\r\033[K");
+  quiet.Stop();
+  PrintRunSummary(store, summary, method, *options.protocol, run.db, quiet.lines(), run.log);
   return summary.interrupted ? 128 + StopSignal() : kExitOk;
 }
 
