@@ -26,6 +26,7 @@ vo_bench_add_library(vo_benchmark
   SRCS
     results_store.cc
     results_json.cc
+    sequence_diagnostics.cc
     store/sql_connection.cc
     store/sqlite_connection.cc
     store/postgres_connection.cc

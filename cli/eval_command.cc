@@ -13,6 +13,7 @@
 #include "cli/table.h"
 #include "benchmark/results_import.h"
 #include "benchmark/results_store.h"
+#include "metrics/drift_attribution.h"
 #include "metrics/evaluation_json.h"
 #include "metrics/evaluation_run.h"
 #include "metrics/protocol.h"
@@ -32,6 +33,7 @@ struct EvalOptions {
   std::vector<std::string> paths;
   std::string format = "table";
   bool with_segments = false;
+  bool attribution = false;
   std::string out;
   // Storing the results as a run (--db).
   std::string db, method, dataset;
@@ -116,6 +118,37 @@ void PrintTable(std::FILE* out, const std::vector<ScoredTrajectory>& scored, con
   }
 }
 
+// --attribution: what share of each sequence's ATE and t_err its rotations,
+// step lengths and headings cause (metrics/drift_attribution.h).
+void PrintAttribution(std::FILE* out, const std::vector<ScoredTrajectory>& scored,
+                      const DatasetDriftAttribution* aggregate) {
+  std::vector<std::string> header = {"sequence", "ATE[m]"};
+  for (std::size_t k = 0; k < kDriftParts; ++k) header.push_back(ToString(static_cast<DriftPart>(k)));
+  header.push_back("t_err[%]");
+  for (std::size_t k = 0; k < kDriftParts; ++k) header.push_back(ToString(static_cast<DriftPart>(k)));
+  TextTable table(header);
+  auto row = [](const std::string& name, const DriftAttribution& ate, const DriftAttribution& t_err) {
+    std::vector<std::string> cells = {EscapeControlCharacters(name)};
+    for (const DriftAttribution* a : {&ate, &t_err}) {
+      cells.push_back(FormatOptional(a->total(), 4));
+      for (std::size_t k = 0; k < kDriftParts; ++k) {
+        cells.push_back(a->shares[k] ? FormatOptional(100.0 * *a->shares[k], 1) + "%" : "n/a");
+      }
+    }
+    return cells;
+  };
+  for (const ScoredTrajectory& s : scored) {
+    if (s.attribution) table.AddRow(row(s.name, s.attribution->ate, s.attribution->t_err));
+  }
+  if (aggregate != nullptr) {
+    table.AddSeparator();
+    table.AddRow(row("dataset", aggregate->ate, aggregate->t_err));
+  }
+  std::fprintf(out, "\ndrift attribution: share of the error removed by the GT's rotation increments, step lengths "
+                    "(scale) and step directions (heading), Shapley-averaged over the orders of correction\n%s",
+               table.Render().c_str());
+}
+
 }  // namespace
 
 int RunEval(int argc, char** argv) {
@@ -165,6 +198,9 @@ int RunEval(int argc, char** argv) {
   app.add_option("--time-offset", r.time_offset, "seconds added to estimate stamps before association")
       ->capture_default_str();
   app.add_flag("--segments", o.with_segments, "include every segment error in the JSON output");
+  app.add_flag("--attribution", o.attribution,
+               "drift attribution: the estimate recomposed with GT rotations, step lengths and headings, each scored "
+               "under the protocol, and the share of ATE and t_err each part causes");
   app.add_flag("--allow-missing", r.allow_missing,
                "directory form: score the sequences that have an estimate even if some have none");
   app.add_flag("--strict-stamps", r.strict_stamps,
@@ -203,6 +239,7 @@ int RunEval(int argc, char** argv) {
   }
   ScoreOutputs outputs;
   outputs.paired_trajectories = !o.db.empty();
+  outputs.attribution = o.attribution;
   EvaluationResult result = EvaluatePaths(o.paths, settings, outputs);
   const Protocol* protocol = settings.protocol;
   const Alignment alignment = settings.evaluation.alignment.mode;
@@ -251,6 +288,9 @@ int RunEval(int argc, char** argv) {
   } else {
     PrintTable(out, result.sequences, result.aggregate ? &*result.aggregate : nullptr, *protocol, alignment,
                IsPrivileged(settings.evaluation.alignment), result.missing);
+    if (o.attribution) {
+      PrintAttribution(out, result.sequences, result.aggregate_attribution ? &*result.aggregate_attribution : nullptr);
+    }
   }
   if (out_file) out_file->Commit();
   return kExitOk;

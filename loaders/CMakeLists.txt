@@ -12,6 +12,7 @@ vo_bench_add_library(vo_loaders
   SRCS
     sequence.cc
     sequence_json.cc
+    frame_tags.cc
     dataset_paths.cc
     registry.cc
     image_file.cc

@@ -9,6 +9,9 @@ vo_bench_add_library(vo_metrics
     trajectory_errors.cc
     scores.cc
     protocol.cc
+    drift_attribution.cc
+    error_growth.cc
+    frame_spans.cc
     trajectory_pairing.cc
     evaluation_json.cc
     evaluation_run.cc

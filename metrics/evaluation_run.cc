@@ -195,9 +195,17 @@ ScoredTrajectory ScoreTrajectories(const std::string& name, Trajectory gt, Traje
   }
   if (outputs.series) scored.series.emplace();
   try {
-    scored.evaluation = EvaluateSequence(std::move(scored.pairing.gt), std::move(scored.pairing.est),
-                                         *settings.protocol, settings.evaluation, name,
-                                         scored.series ? &*scored.series : nullptr);
+    if (outputs.attribution) {
+      // The attribution re-scores recompositions of this pair: kept for it.
+      scored.evaluation = EvaluateSequence(scored.pairing.gt, scored.pairing.est, *settings.protocol,
+                                           settings.evaluation, name, scored.series ? &*scored.series : nullptr);
+      scored.attribution = AttributeSequenceDrift(scored.pairing.gt, scored.pairing.est, *settings.protocol,
+                                                  settings.evaluation, scored.evaluation);
+    } else {
+      scored.evaluation = EvaluateSequence(std::move(scored.pairing.gt), std::move(scored.pairing.est),
+                                           *settings.protocol, settings.evaluation, name,
+                                           scored.series ? &*scored.series : nullptr);
+    }
   } catch (const OptionError& e) {
     throw OptionError(e.option(), e.value(), est_name + ": " + StripOption(e));
   } catch (const InputError& e) {
@@ -276,6 +284,11 @@ EvaluationResult EvaluatePaths(const std::vector<std::string>& paths, const Eval
   evaluations.reserve(result.sequences.size());
   for (const ScoredTrajectory& s : result.sequences) evaluations.push_back(s.evaluation);
   result.aggregate = AggregateDataset(evaluations, *settings.protocol);
+  if (outputs.attribution) {
+    std::vector<const SequenceDriftAttribution*> parts;
+    for (const ScoredTrajectory& s : result.sequences) parts.push_back(&*s.attribution);
+    result.aggregate_attribution = AttributeDatasetDrift(parts, *settings.protocol);
+  }
   return result;
 }
 
@@ -322,12 +335,14 @@ nlohmann::json ToJson(const EvaluationResult& result, bool with_segments) {
   for (const ScoredTrajectory& s : result.sequences) {
     nlohmann::json row = ToJson(s.evaluation, with_segments);
     row["pairing"] = PairingJson(s);
+    if (s.attribution) row["attribution"] = ToJson(*s.attribution);
     row["axes"] = {{"gt", ToString(result.gt_axes)}, {"estimate", ToString(result.est_axes)}};
     row["warnings"] = s.axes_warning.empty() ? nlohmann::json::array() : nlohmann::json::array({s.axes_warning});
     sequences.push_back(std::move(row));
   }
   j["sequences"] = std::move(sequences);
   j["aggregate"] = result.aggregate ? ToJson(*result.aggregate) : nlohmann::json(nullptr);
+  if (result.aggregate_attribution) j["aggregate"]["attribution"] = ToJson(*result.aggregate_attribution);
   j["missing"] = result.missing;
   return j;
 }

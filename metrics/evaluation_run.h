@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "metrics/axes.h"
+#include "metrics/drift_attribution.h"
 #include "metrics/protocol.h"
 #include "metrics/trajectory_io.h"
 #include "metrics/trajectory_pairing.h"
@@ -78,6 +79,7 @@ EvalSettings MakeEvalSettings(const EvalRequest& request);
 struct ScoreOutputs {
   bool paired_trajectories = false;  // ScoredTrajectory::paired_gt/paired_est (a results store keeps them)
   bool series = false;               // ScoredTrajectory::series (the Python module's arrays)
+  bool attribution = false;          // ScoredTrajectory::attribution, EvaluationResult::aggregate_attribution
 };
 
 // One GT/estimate pair, paired and scored.
@@ -99,6 +101,8 @@ struct ScoredTrajectory {
   Trajectory paired_gt, paired_est;
   // With ScoreOutputs::series.
   std::optional<ErrorSeries> series;
+  // With ScoreOutputs::attribution (metrics/drift_attribution.h).
+  std::optional<SequenceDriftAttribution> attribution;
 };
 
 // Pairs and scores trajectories already in memory (read in the settings'
@@ -125,6 +129,7 @@ struct EvaluationResult {
   bool directory_form = false;
   std::vector<ScoredTrajectory> sequences;
   std::optional<DatasetEvaluation> aggregate;  // the directory form only
+  std::optional<DatasetDriftAttribution> aggregate_attribution;  // the directory form with ScoreOutputs::attribution
   std::vector<std::string> missing;            // GT sequences without an estimate (allow_missing)
 };
 
@@ -149,7 +154,8 @@ std::string RpeLabel(const RpeOptions& options);
 nlohmann::json PairingJson(const ScoredTrajectory& scored);
 // The `vo-bench eval --format json` document: tool, version, protocol,
 // alignment, privileged, sequences (ToJson of each evaluation plus its
-// pairing, axes and warnings), aggregate (null without one) and missing.
+// pairing, axes, warnings and, when computed, attribution), aggregate (null
+// without one; its "attribution" when computed) and missing.
 // The command line adds "dataset" and "stored_run" when it has them.
 nlohmann::json ToJson(const EvaluationResult& result, bool with_segments);
 

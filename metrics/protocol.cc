@@ -132,16 +132,21 @@ AlignmentResult RebaseAndAlign(Trajectory& gt, Trajectory& est, const Protocol& 
   return AlignEstimate(gt, est, options);
 }
 
-SequenceEvaluation EvaluateSequence(Trajectory gt, Trajectory est, const Protocol& protocol, Alignment alignment,
-                                    const std::string& sequence) {
-  EvaluationOptions options;
-  options.alignment.mode = alignment;
-  return EvaluateSequence(std::move(gt), std::move(est), protocol, options, sequence);
+void SetSegmentScores(const std::vector<SegmentError>& segments, Scores& scores) {
+  scores.t_err.reset();
+  scores.r_err.reset();
+  if (segments.empty()) return;
+  double t = 0, r = 0;
+  for (const SegmentError& s : segments) {
+    t += s.t_err;
+    r += s.r_err;
+  }
+  scores.t_err = ToPercent(t / static_cast<double>(segments.size()));
+  scores.r_err = ToDegPer100m(r / static_cast<double>(segments.size()));
 }
 
-SequenceEvaluation EvaluateSequence(Trajectory gt, Trajectory est, const Protocol& protocol,
-                                    const EvaluationOptions& options, const std::string& sequence,
-                                    ErrorSeries* series) {
+PreparedPair PrepareForScoring(Trajectory gt, Trajectory est, const Protocol& protocol,
+                               const AlignmentOptions& alignment, const std::string& sequence) {
   if (gt.size() != est.size()) {
     throw InputError(sequence + ": GT has " + std::to_string(gt.size()) + " poses, the estimate " +
                      std::to_string(est.size()) + "; expected one estimated pose per GT pose");
@@ -151,8 +156,28 @@ SequenceEvaluation EvaluateSequence(Trajectory gt, Trajectory est, const Protoco
   }
   CheckPositionsWithinBound(gt, sequence, "GT");
   CheckPositionsWithinBound(est, sequence, "the estimate");
+  PreparedPair pair;
+  pair.alignment = RebaseAndAlign(gt, est, protocol, alignment);
+  pair.gt = std::move(gt);
+  pair.est = std::move(est);
+  return pair;
+}
+
+SequenceEvaluation EvaluateSequence(Trajectory gt, Trajectory est, const Protocol& protocol, Alignment alignment,
+                                    const std::string& sequence) {
+  EvaluationOptions options;
+  options.alignment.mode = alignment;
+  return EvaluateSequence(std::move(gt), std::move(est), protocol, options, sequence);
+}
+
+SequenceEvaluation EvaluateSequence(Trajectory gt_in, Trajectory est_in, const Protocol& protocol,
+                                    const EvaluationOptions& options, const std::string& sequence,
+                                    ErrorSeries* series) {
+  PreparedPair pair = PrepareForScoring(std::move(gt_in), std::move(est_in), protocol, options.alignment, sequence);
+  Trajectory& gt = pair.gt;
+  Trajectory& est = pair.est;
+  const AlignmentResult& aligned = pair.alignment;
   const AlignmentOptions& alignment = options.alignment;
-  const AlignmentResult aligned = RebaseAndAlign(gt, est, protocol, alignment);
 
   SequenceEvaluation out;
   out.sequence = sequence;
@@ -168,15 +193,7 @@ SequenceEvaluation EvaluateSequence(Trajectory gt, Trajectory est, const Protoco
 
   out.segment_errors = ComputeSegmentErrors(gt, est, distances, protocol.segments);
   out.segments = out.segment_errors.size();
-  if (out.segments > 0) {
-    double t = 0, r = 0;
-    for (const SegmentError& s : out.segment_errors) {
-      t += s.t_err;
-      r += s.r_err;
-    }
-    out.scores.t_err = ToPercent(t / static_cast<double>(out.segments));
-    out.scores.r_err = ToDegPer100m(r / static_cast<double>(out.segments));
-  }
+  SetSegmentScores(out.segment_errors, out.scores);
   out.per_length = ErrorsPerLength(out.segment_errors, protocol.segments);
   out.ape = AbsolutePoseError(gt, est, protocol.pose_inverse, protocol.rotation_angle,
                               series != nullptr ? &series->ape : nullptr);

@@ -90,6 +90,11 @@ struct SequenceEvaluation {
   double gt_path_length_m = 0;
 };
 
+// A sequence's t_err (%) and r_err (deg/100 m): the means over its segments;
+// both undefined without a segment. EvaluateSequence sets them so; breakdowns
+// that score a subset of the segments (frame-level bins) too.
+void SetSegmentScores(const std::vector<SegmentError>& segments, Scores& scores);
+
 // How one run scores its sequences beyond the protocol.
 struct EvaluationOptions {
   AlignmentOptions alignment;
@@ -113,10 +118,23 @@ struct ErrorSeries {
   RpeSeries rpe;        // per pair of SequenceEvaluation::rpe
 };
 
+// The pair as every metric of a sequence sees it: GT and estimate re-based on
+// their first frame (as the protocol says), the estimate aligned (with the
+// protocol's pose inverse). EvaluateSequence scores exactly this; the drift
+// attribution and the error-growth timeline start from it. Taken by value
+// (moved in by a caller done with the pair). Throws InputError for pairs of
+// different lengths or fewer than 2 poses.
+struct PreparedPair {
+  Trajectory gt;
+  Trajectory est;
+  AlignmentResult alignment;
+};
+PreparedPair PrepareForScoring(Trajectory gt, Trajectory est, const Protocol& protocol,
+                               const AlignmentOptions& alignment, const std::string& sequence = "");
+
 // Scores an associated pair (equal lengths, row i of one is frame i of the
-// other). Both are re-based on their first frame here (as the protocol says),
-// then aligned. Taken by value: a caller done with the pair moves it in and
-// a million-pose pair is not copied.
+// other), prepared by PrepareForScoring. Taken by value: a caller done with
+// the pair moves it in and a million-pose pair is not copied.
 // Throws InputError for unusable input (fewer than 2 poses, ...). When
 // `series` is given it receives the errors behind the statistics and the
 // scored trajectories (moved in, not copied).
