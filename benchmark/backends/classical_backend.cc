@@ -331,21 +331,37 @@ void DetectRoad(const cv::Mat& gray, const ClassicalOptions& options, const Road
 
 // The metric length of the newest window step: the road plane's height in
 // window units against the known camera height, through the scale filter.
+// A step the road did not measure (too few road points, or the fit gated
+// out) keeps the previous step's speed as far as the filter's uncertainty
+// allows (ScaleFilter::Prior): the window's unit drifts without a fit, and on
+// a snow-covered road, where there is none for a whole clip, following it made
+// the steps grow 78-fold in 190 frames. Before the first fit of a sequence the
+// previous step's length is kept outright (1 m after a start).
+// `previous_length` is 0 before the sequence's first answered step.
 double MetricLength(ScaleFilter& filter, const std::deque<WindowFrame>& window, const Intrinsics& k,
-                    const RoadRegion& road, std::uint64_t frame, const GroundFitOptions& fit, ClassicalStats& stats) {
+                    const RoadRegion& road, std::uint64_t frame, const GroundFitOptions& fit,
+                    const ScaleFilterOptions& filter_options, double previous_length,
+                    ClassicalStats& stats) {
   filter.Predict();
   const std::vector<GroundPoint> candidates = GroundCandidates(window, k, road);
   stats.last_ground_points = static_cast<double>(candidates.size());
+  bool measured = false;
   if (const std::optional<GroundPlane> plane = FitGroundPlane(candidates, fit, frame)) {
     ++stats.ground_fits;
     stats.last_height_units = plane->height;
-    if (!filter.Update(road.camera_height / plane->height, plane->relative_sigma)) ++stats.ground_rejected;
+    measured = filter.Update(road.camera_height / plane->height, plane->relative_sigma);
+    if (!measured) ++stats.ground_rejected;
   }
   const double units = window.back().T_prev_this.translation.norm();
+  const bool prior = !measured && previous_length > 0 && units > 0;
+  if (prior) {
+    ++stats.constant_speed_steps;
+    filter.Prior(previous_length / units, filter_options.speed_change_per_frame);
+  }
   const std::optional<double> metres_per_unit = filter.metres_per_unit();
   if (!metres_per_unit) {
     ++stats.unscaled_steps;
-    return units;
+    return prior ? previous_length : units;
   }
   return *metres_per_unit * units;
 }
@@ -489,7 +505,9 @@ std::optional<Rigid3d> ClassicalBackend::ProcessFrame(const FrameInput& frame) {
     step = Rigid3d(refined.rotation, refined.translation.normalized());
   }
   if (s.scale) {
-    step.translation *= MetricLength(*s.scale, s.window, s.k, road, s.frame, options_.ground_fit, stats_);
+    const double previous_length = s.last_step ? s.last_step->translation.norm() : 0.0;  // 0: none yet
+    step.translation *= MetricLength(*s.scale, s.window, s.k, road, s.frame, options_.ground_fit,
+                                     options_.scale_filter, previous_length, stats_);
   }
   s.previous_pyramid = pyramid;
   const std::size_t estimated = stats_.steps - stats_.fallbacks;
@@ -527,7 +545,7 @@ ClassicalOptions ParseClassicalOptions(const std::map<std::string, std::string>&
       "ransac_threshold_px";
   const std::string ground =
       "camera_height_m, ground_max_distance_m, ground_half_width_m, ground_features, ground_min_points, "
-      "ground_inlier_ratio, ground_max_tilt_deg, scale_drift, scale_measurement_floor";
+      "ground_inlier_ratio, ground_max_tilt_deg, scale_drift, scale_measurement_floor, scale_speed_change";
   for (const auto& [key, text] : values) {
     if (key == "max_features") options.max_features = integer(key, text, 8);
     else if (key == "min_features") options.min_features = integer(key, text, 0);
@@ -549,6 +567,7 @@ ClassicalOptions ParseClassicalOptions(const std::map<std::string, std::string>&
     else if (metric && key == "ground_max_tilt_deg") options.ground_fit.max_tilt_deg = real(key, text, 89.0);
     else if (metric && key == "scale_drift") options.scale_filter.drift_per_frame = real(key, text, 1.0);
     else if (metric && key == "scale_measurement_floor") options.scale_filter.measurement_floor = real(key, text, 1.0);
+    else if (metric && key == "scale_speed_change") options.scale_filter.speed_change_per_frame = real(key, text, 1.0);
     else {
       throw InputError(origin, 0,
                        "unknown " + method + " option '" + key + "'; expected " + common +

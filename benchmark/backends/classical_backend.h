@@ -29,9 +29,12 @@
 // neither the sequence fails with a message saying how to give it. Extra
 // corners are detected in the road region every frame (ground_features), as
 // road texture is weaker than facades and road points leave the image
-// quickly. Until the first fit of a sequence, steps have length 1 m per
-// window unit (counted in stats().unscaled_steps); after a tracking failure
-// the filter restarts from constant speed.
+// quickly. A step without an accepted fit keeps the previous step's speed
+// as far as the filter's uncertainty allows (ScaleFilter::Prior, sigma
+// scale_speed_change; counted in stats().constant_speed_steps): the window's
+// unit drifts without a fit. Until the first fit of a sequence the previous
+// step's length is kept outright, 1 m after a start (stats().unscaled_steps);
+// after a tracking failure the filter restarts from constant speed.
 //
 // Without intrinsics (--intrinsics none) it assumes a pinhole with
 // f = 0.8 max(W, H) (a ~64 degree horizontal field of view for landscape
@@ -81,7 +84,7 @@ struct ClassicalOptions {
 // with `metric` also
 // camera_height_m, ground_max_distance_m, ground_half_width_m,
 // ground_features, ground_min_points, ground_inlier_ratio, ground_max_tilt_deg,
-// scale_drift, scale_measurement_floor. Throws InputError naming `origin` for
+// scale_drift, scale_measurement_floor, scale_speed_change. Throws InputError naming `origin` for
 // an unknown key or a bad value.
 ClassicalOptions ParseClassicalOptions(const std::map<std::string, std::string>& values,
                                        const std::string& origin = "classical options", bool metric = false);
@@ -98,6 +101,7 @@ struct ClassicalStats {
   std::size_t ground_fits = 0;      // frames with a ground-plane fit
   std::size_t ground_rejected = 0;  // fits the scale filter's gate rejected
   std::size_t unscaled_steps = 0;   // steps answered before the sequence's first fit
+  std::size_t constant_speed_steps = 0;  // steps without an accepted fit: the constant-speed prior
   double last_ground_points = 0;    // road candidates in the last frame
   double last_height_units = 0;     // the last fit's camera height, window units
 };

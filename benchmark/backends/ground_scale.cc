@@ -147,27 +147,52 @@ bool ScaleFilter::Update(double metres_per_unit, double relative_sigma) {
     warmup_logs_.push_back(z);
     warmup_vars_.push_back(measurement_variance);
     ++accepted_;
-    if (warmup_logs_.size() >= std::max<std::size_t>(1, options_.warmup)) {
-      std::vector<double> logs = warmup_logs_, vars = warmup_vars_;
-      std::nth_element(logs.begin(), logs.begin() + static_cast<long>(logs.size() / 2), logs.end());
-      std::nth_element(vars.begin(), vars.begin() + static_cast<long>(vars.size() / 2), vars.end());
-      log_scale_ = logs[logs.size() / 2];
-      variance_ = vars[vars.size() / 2] / static_cast<double>(vars.size());
-      initialised_ = true;
-    }
+    if (warmup_logs_.size() >= std::max<std::size_t>(1, options_.warmup)) InitialiseFrom(warmup_logs_, warmup_vars_);
     return true;
   }
   const double innovation = z - log_scale_;
   const double s = variance_ + measurement_variance;
   if (innovation * innovation > options_.gate_sigmas * options_.gate_sigmas * s) {
     ++rejected_;
+    if (!rejected_logs_.empty() && (rejected_logs_.back() > log_scale_) != (z > log_scale_)) {
+      rejected_logs_.clear();
+      rejected_vars_.clear();
+    }
+    rejected_logs_.push_back(z);
+    rejected_vars_.push_back(measurement_variance);
+    if (rejected_logs_.size() >= std::max<std::size_t>(1, options_.warmup)) {
+      std::vector<double> logs = std::move(rejected_logs_), vars = std::move(rejected_vars_);
+      InitialiseFrom(logs, vars);
+      ++reinitialised_;
+    }
     return false;
   }
+  rejected_logs_.clear();
+  rejected_vars_.clear();
   const double gain = variance_ / s;
   log_scale_ += gain * innovation;
   variance_ *= 1.0 - gain;
   ++accepted_;
   return true;
+}
+
+void ScaleFilter::InitialiseFrom(const std::vector<double>& logs_in, const std::vector<double>& vars_in) {
+  std::vector<double> logs = logs_in, vars = vars_in;
+  std::nth_element(logs.begin(), logs.begin() + static_cast<long>(logs.size() / 2), logs.end());
+  std::nth_element(vars.begin(), vars.begin() + static_cast<long>(vars.size() / 2), vars.end());
+  log_scale_ = logs[logs.size() / 2];
+  variance_ = vars[vars.size() / 2] / static_cast<double>(vars.size());
+  initialised_ = true;
+  rejected_logs_.clear();
+  rejected_vars_.clear();
+}
+
+void ScaleFilter::Prior(double metres_per_unit, double relative_sigma) {
+  if (!initialised_ || !(metres_per_unit > 0) || !std::isfinite(metres_per_unit) || !(relative_sigma > 0)) return;
+  const double s = variance_ + relative_sigma * relative_sigma;
+  const double gain = variance_ / s;
+  log_scale_ += gain * (std::log(metres_per_unit) - log_scale_);
+  variance_ *= 1.0 - gain;
 }
 
 void ScaleFilter::Restart(double metres_per_unit, double relative_sigma) {
@@ -177,11 +202,15 @@ void ScaleFilter::Restart(double metres_per_unit, double relative_sigma) {
   }
   log_scale_ = std::log(metres_per_unit);
   variance_ += relative_sigma * relative_sigma;
+  rejected_logs_.clear();  // in the old units
+  rejected_vars_.clear();
 }
 
 void ScaleFilter::Reset() {
   warmup_logs_.clear();
   warmup_vars_.clear();
+  rejected_logs_.clear();
+  rejected_vars_.clear();
   initialised_ = false;
   log_scale_ = 0;
   variance_ = 0;

@@ -17,7 +17,10 @@
 //   ScaleFilter      the log of metres-per-unit as a random walk (the
 //                    reconstruction's unit drifts slowly from frame to frame)
 //                    with the per-frame fits as measurements; a measurement
-//                    more than `gate_sigmas` from the prediction is rejected.
+//                    more than `gate_sigmas` from the prediction is rejected;
+//                    `warmup` rejected in a row on the same side restart it
+//                    from their median. A frame without an accepted fit gets
+//                    the constant-speed prior instead (Prior).
 
 #include <cstddef>
 #include <cstdint>
@@ -66,6 +69,10 @@ struct ScaleFilterOptions {
   double measurement_floor = 0.04;   // smallest relative sigma of one fit (shared pose error of all its points)
   double gate_sigmas = 3.0;
   std::size_t warmup = 3;            // the first fits are pooled by their median before gating starts
+  // Sigma of the vehicle's relative speed change from one frame to the next:
+  // the constant-speed prior for a step the road did not measure. A car
+  // accelerating at 3 m/s^2 at 7 m/s changes speed by about 4 % in 0.1 s.
+  double speed_change_per_frame = 0.05;
 };
 
 // Metres per reconstruction unit, filtered in the log domain (relative errors
@@ -85,13 +92,25 @@ class ScaleFilter {
   // `relative_sigma`. Before the warm-up is over the pooled fits are in the
   // old units, so they are dropped instead.
   void Restart(double metres_per_unit, double relative_sigma);
+  // A frame without an accepted fit: the motion model's metres per unit (the
+  // previous step's metric length over this step's length in units, i.e.
+  // constant speed) as a measurement of `relative_sigma`, never gated and
+  // not counted as a fit. Without it the estimate would stay where the last
+  // fit left it while the window's unit drifts. Before the warm-up is over
+  // it does nothing: the warm-up pools fits only.
+  void Prior(double metres_per_unit, double relative_sigma);
   void Reset();
 
   std::optional<double> metres_per_unit() const;
   std::size_t accepted() const { return accepted_; }
   std::size_t rejected() const { return rejected_; }
+  std::size_t reinitialised() const { return reinitialised_; }
 
  private:
+  // The estimate from pooled measurements: their median, with the median
+  // variance over their count.
+  void InitialiseFrom(const std::vector<double>& logs, const std::vector<double>& vars);
+
   ScaleFilterOptions options_;
   std::vector<double> warmup_logs_;  // log measurements while warming up
   std::vector<double> warmup_vars_;
@@ -100,6 +119,13 @@ class ScaleFilter {
   double variance_ = 0;
   std::size_t accepted_ = 0;
   std::size_t rejected_ = 0;
+  // Rejected fits in a row, as log measurements and variances: `warmup` of
+  // them on the same side of the estimate are a level the estimate lost, not
+  // outliers (which scatter to both sides), and the filter starts over from
+  // their median.
+  std::vector<double> rejected_logs_;
+  std::vector<double> rejected_vars_;
+  std::size_t reinitialised_ = 0;
 };
 
 }  // namespace vo

@@ -168,5 +168,59 @@ TEST(ScaleFilter, RestartJumpsToTheGivenScaleAndWidensTheGate) {
   EXPECT_FALSE(fresh.metres_per_unit().has_value());
 }
 
+TEST(ScaleFilter, ThePriorFollowsTheMotionModelByTheVarianceRatioAndNeedsAWarmUp) {
+  ScaleFilterOptions options;
+  options.warmup = 1;
+  options.drift_per_frame = 0.03;
+  ScaleFilter filter(options);
+  // Before any fit there is nothing to hold: the prior does not start the filter.
+  filter.Prior(3.0, 0.05);
+  EXPECT_FALSE(filter.metres_per_unit().has_value());
+  ASSERT_TRUE(filter.Update(2.0, 0.04));  // variance 0.04^2
+  filter.Predict();                       // + 0.03^2 = 0.0025
+  filter.Prior(2.0 * std::exp(0.1), 0.05);
+  // Kalman gain P / (P + r^2) = 0.0025 / (0.0025 + 0.0025) = 0.5 in log.
+  EXPECT_NEAR(std::log(*filter.metres_per_unit() / 2.0), 0.05, 1e-12);
+  // Not a fit: the counters stay, and a fit inside the gate still counts.
+  EXPECT_EQ(filter.accepted(), 1u);
+  EXPECT_EQ(filter.rejected(), 0u);
+  // Frames without fits: each prior moves the estimate onto the held speed,
+  // so the window's drifting unit is followed instead of kept.
+  for (int i = 0; i < 60; ++i) {
+    filter.Predict();
+    filter.Prior(5.0, 0.05);
+  }
+  EXPECT_NEAR(*filter.metres_per_unit(), 5.0, 5.0 * 1e-6);
+}
+
+TEST(ScaleFilter, RejectedFitsOnOneSideRestartItFromTheirMedianOutliersToBothSidesDoNot) {
+  ScaleFilterOptions options;
+  options.warmup = 3;
+  options.drift_per_frame = 0.01;
+  ScaleFilter filter(options);
+  for (const double fit : {1.0, 1.0, 1.0}) filter.Update(fit, 0.04);
+  ASSERT_NEAR(*filter.metres_per_unit(), 1.0, 1e-12);
+  // Outliers alternating high and low are rejected and never restart it.
+  for (int i = 0; i < 6; ++i) {
+    filter.Predict();
+    EXPECT_FALSE(filter.Update(i % 2 == 0 ? 2.0 : 0.5, 0.04));
+  }
+  EXPECT_EQ(filter.reinitialised(), 0u);
+  EXPECT_NEAR(*filter.metres_per_unit(), 1.0, 1e-12);
+  // The level moved (a restart the filter missed): three fits in a row, all
+  // high, are the new level, and the filter starts over from their median.
+  filter.Predict();
+  EXPECT_FALSE(filter.Update(1.9, 0.04));
+  filter.Predict();
+  EXPECT_FALSE(filter.Update(2.1, 0.04));
+  filter.Predict();
+  EXPECT_FALSE(filter.Update(2.0, 0.04));
+  EXPECT_EQ(filter.reinitialised(), 1u);
+  EXPECT_NEAR(*filter.metres_per_unit(), 2.0, 1e-12);
+  // From there, fits at the new level are accepted.
+  filter.Predict();
+  EXPECT_TRUE(filter.Update(2.05, 0.04));
+}
+
 }  // namespace
 }  // namespace vo
