@@ -9,6 +9,7 @@ id and tags against convert's --split, --sequence and --tag."""
 import csv
 import decimal
 import json
+import os
 import shutil
 
 import numpy as np
@@ -28,7 +29,10 @@ def convert(root, out, *options):
 
 def check_against_manifest(dataset, manifest, out):
     assert manifest["dataset"] == dataset.name
-    assert manifest["source_root"] == dataset.root
+    # convert records the root with symlinks and ".." resolved (the plain
+    # loader's containment check compares against it); Dataset.root is the
+    # path as given.
+    assert manifest["source_root"] == os.path.realpath(dataset.root)
     for entry in manifest["sequences"]:
         sequence = dataset.load(entry["id"])
         assert (sequence.id, sequence.split, sequence.has_gt) == (entry["id"], entry["split"], entry["has_gt"])
