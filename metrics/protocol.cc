@@ -92,11 +92,9 @@ void CheckPositionsWithinBound(const Trajectory& trajectory, const std::string& 
   for (std::size_t i = 0; i < trajectory.size(); ++i) {
     const Rigid3d& pose = trajectory.poses[i];
     for (int k = 0; k < 3; ++k) {
-      const std::string why = PositionViolation(pose.translation[k]);
-      if (!why.empty()) {
-        throw InputError(sequence + ": " + which + " pose " + std::to_string(i) + ", position " + "xyz"[k] + ": " +
-                         why);
-      }
+      if (IsFiniteWithin(pose.translation[k], kMaxAbsPositionM)) continue;  // the words only on failure
+      throw InputError(sequence + ": " + which + " pose " + std::to_string(i) + ", position " + "xyz"[k] + ": " +
+                       PositionViolation(pose.translation[k]));
     }
     if (!pose.rotation.allFinite()) {
       throw InputError(sequence + ": " + which + " pose " + std::to_string(i) + ": rotation is not finite");

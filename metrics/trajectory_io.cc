@@ -716,9 +716,11 @@ void ValidatePose(const Rigid3d& pose, const std::string& name, std::size_t inde
   }
   // The finite-number rule, as in every reader: a position beyond the
   // physical bound would overflow the squares of the scores.
+  // The words only for a pose that breaks it (a million poses pass here).
   for (int k = 0; k < 3; ++k) {
-    const std::string why = PositionViolation(pose.translation[k]);
-    if (!why.empty()) throw InputError(name + " pose " + std::to_string(index) + ", position " + "xyz"[k], 0, why);
+    if (IsFiniteWithin(pose.translation[k], kMaxAbsPositionM)) continue;
+    throw InputError(name + " pose " + std::to_string(index) + ", position " + "xyz"[k], 0,
+                     PositionViolation(pose.translation[k]));
   }
   if (!IsRotation(pose.rotation, kRotationTolerance)) {
     CheckRotation(pose.rotation, name + " pose " + std::to_string(index), 0);
