@@ -223,7 +223,10 @@ std::vector<ImportedSequence> ReadImportCsv(const fs::path& path, const ImportOp
   }
   std::vector<ImportedSequence> out;
   for (std::size_t r = 1; r < records.size(); ++r) {
-    const auto& [line, fields] = records[r];
+    // Named members, not a structured binding: clang 14 (the fuzz build's
+    // compiler) cannot capture a binding in the lambda below.
+    const std::size_t line = records[r].first;
+    const std::vector<std::string>& fields = records[r].second;
     if (fields.size() != header.size()) {
       throw InputError(file, line, std::to_string(fields.size()) + " fields; expected " + std::to_string(header.size()) +
                                        " as in the header (quote a field that holds a comma)");
