@@ -36,6 +36,13 @@ vo_bench_add_fuzzer(manifest_fuzzer
   SRCS ${PROJECT_SOURCE_DIR}/benchmark/method_manifest.cc ${PROJECT_SOURCE_DIR}/benchmark/backend.cc
   LINK_LIBS vo_loaders)
 target_compile_definitions(manifest_fuzzer PRIVATE VO_BENCH_METHODS_DIR="${PROJECT_SOURCE_DIR}/methods")
+# The store's sources, not the vo_benchmark library: that would instrument the
+# method backends (Ceres, the runner) as well, which no import input reaches.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(FUZZ_LIBPQ REQUIRED IMPORTED_TARGET libpq)
+set(store_sources results_import.cc results_store.cc results_json.cc sequence_diagnostics.cc store/sql_connection.cc
+    store/sqlite_connection.cc store/postgres_connection.cc store/schema.cc store/store_location.cc)
+list(TRANSFORM store_sources PREPEND ${PROJECT_SOURCE_DIR}/benchmark/)
 vo_bench_add_fuzzer(import_fuzzer
-  SRCS ${PROJECT_SOURCE_DIR}/benchmark/results_import.cc ${PROJECT_SOURCE_DIR}/benchmark/results_store.cc
-  LINK_LIBS vo_metrics SQLite::SQLite3)
+  SRCS ${store_sources}
+  LINK_LIBS vo_conditions vo_loaders vo_metrics SQLite::SQLite3 PkgConfig::FUZZ_LIBPQ)
