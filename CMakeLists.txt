@@ -13,6 +13,8 @@ option(VO_BENCH_TESTS "Build the GoogleTest suites" ON)
 option(VO_BENCH_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(VO_BENCH_WERROR "Treat compiler warnings as errors (CI sets this)" OFF)
 option(VO_BENCH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(VO_BENCH_FUZZ "Build the libFuzzer targets (clang only; every library instrumented, tests/fuzz)" OFF)
+option(VO_BENCH_PYTHON "Build the vobench Python module (needs pybind11-dev and python3-numpy; skipped with a message when they are missing)" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(VoBenchHelpers)
@@ -30,6 +32,15 @@ if(VO_BENCH_BENCHMARKS)
   find_package(benchmark REQUIRED)
 endif()
 
+# Found before any library is defined: the module is a shared object that
+# links every folder's static library, so all of them are compiled as PIC.
+if(VO_BENCH_PYTHON)
+  include(VoBenchPython)
+endif()
+if(VO_BENCH_PYTHON_FOUND)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
+
 # Version string compiled into the tool; every stored result records it.
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/cmake/version.h.in
                ${CMAKE_CURRENT_BINARY_DIR}/generated/vo_bench/version.h @ONLY)
@@ -37,6 +48,15 @@ configure_file(${CMAKE_CURRENT_SOURCE_DIR}/cmake/version.h.in
 # Folder order is dependency order (no arrows back, checked by
 # scripts/check-layering.sh): util <- metrics <- gta_capture_format <- loaders
 # <- benchmark <- reports <- cli. docs/architecture.md says what each owns.
+if(VO_BENCH_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "VO_BENCH_FUZZ needs clang (-fsanitize=fuzzer): CXX=clang++-14 CC=clang-14")
+  endif()
+  # Coverage for libFuzzer and ASan/UBSan in every library the targets link.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 add_subdirectory(util)
 add_subdirectory(metrics)
 add_subdirectory(gta_capture_format)
@@ -44,7 +64,13 @@ add_subdirectory(loaders)
 add_subdirectory(benchmark)
 add_subdirectory(reports)
 add_subdirectory(cli)
+if(VO_BENCH_PYTHON_FOUND)
+  add_subdirectory(python)
+endif()
 
 if(VO_BENCH_TESTS)
   add_subdirectory(tests)
+endif()
+if(VO_BENCH_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

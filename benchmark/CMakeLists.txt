@@ -25,6 +25,8 @@ target_include_directories(vo_benchmark_backends PUBLIC ${OpenCV_INCLUDE_DIRS})
 vo_bench_add_library(vo_benchmark
   SRCS
     results_store.cc
+    results_json.cc
+    sequence_diagnostics.cc
     store/sql_connection.cc
     store/sqlite_connection.cc
     store/postgres_connection.cc

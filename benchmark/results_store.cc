@@ -1,6 +1,11 @@
 #include "benchmark/results_store.h"
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <chrono>
 #include <set>
 #include <thread>
@@ -12,6 +17,7 @@
 #include "benchmark/store/store_location.h"
 #include "metrics/evaluation_json.h"
 #include "util/input_error.h"
+#include "util/output_file.h"
 #include "util/utc_time.h"
 
 namespace vo {
@@ -84,7 +90,18 @@ std::vector<SegmentError> UnpackSegments(const std::vector<double>& rows) {
   return out;
 }
 
-std::unique_ptr<store::Connection> Open(const std::string& location) {
+// What stands at `path` when it is not a store file vo-bench can open, "" when
+// it is a regular file or nothing.
+std::string NotAStoreFile(const std::filesystem::path& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return "";
+  if (S_ISREG(st.st_mode)) return "";
+  if (S_ISDIR(st.st_mode)) return "is a directory";
+  if (S_ISFIFO(st.st_mode)) return "is a FIFO (named pipe)";
+  return "is not a regular file";
+}
+
+std::unique_ptr<store::Connection> Open(const std::string& location, ResultsStore::OpenMode mode) {
   if (store::IsPostgresUrl(location)) return store::OpenPostgres(location);
   // A mistyped scheme would otherwise become a file path SQLite cannot open.
   if (const std::size_t scheme = location.find("://"); scheme != std::string::npos && scheme > 0 &&
@@ -92,6 +109,10 @@ std::unique_ptr<store::Connection> Open(const std::string& location) {
     throw StoreError(store::MaskPassword(location) +
                      ": not a results store location; expected a SQLite file path or a postgresql:// URL");
   }
+  if (const std::string what = NotAStoreFile(location); !what.empty()) {
+    throw StoreError(location + ": " + what + "; expected a results store file (SQLite)");
+  }
+  if (mode == ResultsStore::OpenMode::kCreate) ResultsStore::CreateIfMissing(location);
   return store::OpenSqlite(location);
 }
 
@@ -146,7 +167,52 @@ SequenceEvaluation ToEvaluation(const SequenceRecord& r) {
 
 std::string TrialGroup(const RunRecord& run) { return run.trial_key.empty() ? run.config_key : run.trial_key; }
 
-ResultsStore::ResultsStore(const std::string& location) : connection_(Open(location)) {
+bool ResultsStore::CreateStaged(const std::filesystem::path& path, const std::function<void(ResultsStore&)>& fill) {
+  std::error_code ec;
+  const std::filesystem::path temporary = TemporarySibling(path);
+  const auto remove_staged = [&] {
+    for (const char* suffix : {"", "-wal", "-shm", "-journal"}) std::filesystem::remove(temporary.string() + suffix, ec);
+  };
+  bool published = true;
+  try {
+    try {
+      ResultsStore staged(temporary.string(), OpenMode::kInPlace);
+      fill(staged);
+    } catch (const StoreError& e) {
+      throw StoreError(path.string() + ": cannot create the results store; nothing was written (" + e.what() + ")");
+    }
+    if (::link(temporary.c_str(), path.c_str()) != 0) {
+      if (errno != EEXIST) throw StoreError(path.string() + ": cannot create the results store: " + std::strerror(errno));
+      published = false;
+    }
+  } catch (...) {
+    remove_staged();
+    throw;
+  }
+  remove_staged();
+  return published;
+}
+
+void ResultsStore::CreateIfMissing(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec) || std::filesystem::is_symlink(path, ec)) return;
+  CreateStaged(path, [](ResultsStore&) {});
+}
+
+void ResultsStore::Write(const std::string& location, const std::function<void(ResultsStore&)>& write) {
+  std::error_code ec;
+  if (!IsStoreUrl(location) && !std::filesystem::exists(location, ec) && !std::filesystem::is_symlink(location, ec)) {
+    if (!CreateStaged(location, write)) {
+      throw StoreError(location + ": cannot create the results store: another process created it meanwhile; "
+                       "nothing was written, run the command again");
+    }
+    return;
+  }
+  ResultsStore store(location);
+  write(store);
+}
+
+ResultsStore::ResultsStore(const std::string& location, OpenMode mode) : connection_(Open(location, mode)) {
   RetryWhileBusy(kRetryWindowS, [&] { store::Migrate(*connection_); });
 }
 
@@ -202,6 +268,12 @@ std::optional<RunRecord> ResultsStore::LatestRun(const std::string& config_key, 
 
 void ResultsStore::RecordSequence(const SequenceRecord& r, const std::vector<SegmentError>& segments,
                                   const Trajectory& gt, const Trajectory& estimate) {
+  RecordSequence(r, segments, gt, estimate, SequenceDiagnostics{});
+}
+
+void ResultsStore::RecordSequence(const SequenceRecord& r, const std::vector<SegmentError>& segments,
+                                  const Trajectory& gt, const Trajectory& estimate,
+                                  const SequenceDiagnostics& diagnostics) {
   std::vector<Value> record = {r.run_id, r.sequence_id, ToString(r.status), r.reason,
                                static_cast<std::int64_t>(r.frames), r.tags.dump(), r.metadata.dump()};
   for (const MetricDefinition& m : MetricDefinitions()) record.push_back(store::OptionalValue(r.scores.*(m.field)));
@@ -248,7 +320,59 @@ void ResultsStore::RecordSequence(const SequenceRecord& r, const std::vector<Seg
       connection_->Query(
           "INSERT INTO trajectories (run_id, sequence_id, kind, poses, t_ns, frame_ids) VALUES (?,?,?,?,?,?)", t);
     }
+    if (!diagnostics.empty()) InsertDiagnostics(r.run_id, r.sequence_id, diagnostics);
   });
+}
+
+void ResultsStore::InsertDiagnostics(std::int64_t run_id, const std::string& sequence_id,
+                                     const SequenceDiagnostics& d) {
+  const nlohmann::json attribution = d.attribution ? ToJson(*d.attribution) : nlohmann::json(nullptr);
+  connection_->Query(
+      "INSERT INTO sequence_diagnostics (run_id, sequence_id, frame_tags_json, attribution_json, worst_spans_json) "
+      "VALUES (?,?,?,?,?)",
+      {run_id, sequence_id, ToJson(d.frame_tags).dump(), attribution.dump(), ToJson(d.worst_spans).dump()});
+  for (const SpanThumbnail& t : d.thumbnails) {
+    connection_->Query("INSERT INTO span_thumbnails (run_id, sequence_id, span, frame, jpeg) VALUES (?,?,?,?,?)",
+                       {run_id, sequence_id, static_cast<std::int64_t>(t.span), t.frame, store::PackBlob(t.jpeg)});
+  }
+}
+
+std::map<std::string, SequenceDiagnostics> ResultsStore::DiagnosticsOfRun(std::int64_t run_id, bool with_thumbnails) {
+  std::map<std::string, SequenceDiagnostics> out;
+  for (const Row& r : connection_->Query("SELECT sequence_id, frame_tags_json, attribution_json, worst_spans_json "
+                                         "FROM sequence_diagnostics WHERE run_id = ?",
+                                         {run_id})) {
+    const std::string where = description() + ": run " + std::to_string(run_id) + ", sequence " + r.Text(0);
+    auto parse = [&](std::size_t c, const char* column) {
+      const nlohmann::json j = nlohmann::json::parse(r.Text(c), nullptr, false);
+      if (j.is_discarded()) throw StoreError(where + ": " + column + " is not JSON");
+      return j;
+    };
+    SequenceDiagnostics d;
+    try {
+      d.frame_tags = FrameTagsFromJson(parse(1, "frame_tags_json"), where);
+      const nlohmann::json attribution = parse(2, "attribution_json");
+      if (!attribution.is_null()) d.attribution = SequenceDriftAttributionFromJson(attribution, where);
+      d.worst_spans = WorstSpansFromJson(parse(3, "worst_spans_json"), where);
+    } catch (const StoreError&) {
+      throw;
+    } catch (const InputError& e) {
+      throw StoreError(e.what());
+    }
+    out[r.Text(0)] = std::move(d);
+  }
+  if (with_thumbnails) {
+    for (const Row& r : connection_->Query(
+             "SELECT sequence_id, span, frame, jpeg FROM span_thumbnails WHERE run_id = ? ORDER BY sequence_id, span",
+             {run_id})) {
+      SpanThumbnail t;
+      t.span = static_cast<std::size_t>(r.Int(1));
+      t.frame = r.Int(2);
+      t.jpeg = r.Unpack<std::uint8_t>(3);
+      out[r.Text(0)].thumbnails.push_back(std::move(t));
+    }
+  }
+  return out;
 }
 
 std::vector<std::string> ResultsStore::StoredSequences(std::int64_t run_id) {
@@ -289,10 +413,15 @@ std::vector<SequenceRecord> ResultsStore::Sequences(std::int64_t run_id) {
     r.alignment = q.Text(c + 2);
     r.elapsed_s = q.Double(c + 3);
     r.frames_per_s = q.Double(c + 4);
+    const std::string where = description() + ": run " + std::to_string(r.run_id) + ", sequence " + r.sequence_id;
     const nlohmann::json pose_errors = nlohmann::json::parse(q.Text(c + 5), nullptr, false);
-    const std::string where = description() + ": run " + std::to_string(r.run_id) + " sequence " + r.sequence_id;
-    if (pose_errors.is_object() && pose_errors.contains("ape")) r.ape = ApeFromJson(pose_errors["ape"], where + " ape");
-    if (pose_errors.is_object() && pose_errors.contains("rpe")) r.rpe = RpeFromJson(pose_errors["rpe"], where + " rpe");
+    if (!pose_errors.is_object()) throw StoreError(where + ": pose_errors_json is not a JSON object");
+    try {
+      if (pose_errors.contains("ape")) r.ape = ApeFromJson(pose_errors["ape"], where + ": pose_errors_json.ape");
+      if (pose_errors.contains("rpe")) r.rpe = RpeFromJson(pose_errors["rpe"], where + ": pose_errors_json.rpe");
+    } catch (const InputError& e) {
+      throw StoreError(e.what());
+    }
     out.push_back(std::move(r));
   }
   return out;
@@ -360,13 +489,14 @@ std::size_t ResultsStore::MergeFrom(const std::string& other, MergeSummary* summ
     // One sequence per transaction, as the runner writes them: a merge of a
     // large shard never holds the write lock for long.
     std::map<std::string, std::vector<SegmentError>> segments_of_run = source.SegmentsOfRun(run.id);
+    std::map<std::string, SequenceDiagnostics> diagnostics_of_run = source.DiagnosticsOfRun(run.id, true);
     for (SequenceRecord s : source.Sequences(run.id)) {
       if (present.count(s.sequence_id) > 0) continue;
       const std::vector<SegmentError>& segments = segments_of_run[s.sequence_id];
       const Trajectory gt = source.LoadTrajectory(run.id, s.sequence_id, "gt");
       const Trajectory est = source.LoadTrajectory(run.id, s.sequence_id, "estimate");
       s.run_id = id;
-      RecordSequence(s, segments, gt, est);
+      RecordSequence(s, segments, gt, est, diagnostics_of_run[s.sequence_id]);
       ++done.sequences_copied;
       changed = true;
     }

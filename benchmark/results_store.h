@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "benchmark/sequence_diagnostics.h"
 #include "metrics/protocol.h"
 #include "metrics/scores.h"
 #include "metrics/trajectory.h"
@@ -37,7 +38,7 @@ struct RunRecord {
   std::string config_key;  // equal for shards of the same configuration
   // Equal for repeated trials: the configuration without its seed (the run's
   // --seed and a method option "seed"). Empty in runs stored before schema
-  // version 3, which count as the only trial of their configuration.
+  // version 4, which count as the only trial of their configuration.
   std::string trial_key;
   std::string shard;       // "i/n" or ""
   std::string tool_version;
@@ -60,7 +61,7 @@ struct SequenceRecord {
   nlohmann::json metadata = nlohmann::json::object();
   Scores scores;
   // Full statistics of the pose errors, the RPE with its options; absent for
-  // imported results and rows stored before schema version 3.
+  // imported results and rows stored before schema version 4.
   std::optional<ApeResult> ape;
   std::optional<RpeResult> rpe;
   std::size_t segments = 0;
@@ -145,15 +146,39 @@ struct MergeSummary {
 // rerunning a method and a killed run resumes where it stopped.
 class ResultsStore {
  public:
-  static constexpr int kSchemaVersion = 3;
+  static constexpr int kSchemaVersion = 4;
+
+  // How a missing store file comes about: kCreate writes the schema under a
+  // temporary name and links it into place (CreateIfMissing), so that a file
+  // at the location is always a complete store; kInPlace lets SQLite create
+  // the file itself, for a store that its caller fills under a temporary name
+  // and publishes (import into a new store). A PostgreSQL URL ignores it.
+  enum class OpenMode { kCreate, kInPlace };
 
   // Opens or creates the store at `location` (a file path or a PostgreSQL
-  // URL); throws StoreError naming it on any failure (not a SQLite file, a
-  // newer schema than this tool knows, a server that cannot be reached or
-  // refuses the credentials...). Every other member throws StoreError when
-  // the engine fails.
-  explicit ResultsStore(const std::string& location);
+  // URL); throws StoreError naming it on any failure (a directory or a FIFO,
+  // not a SQLite file, a newer schema than this tool knows, a server that
+  // cannot be reached or refuses the credentials...). Every other member
+  // throws StoreError when the engine fails; SQLite's errors carry the
+  // system's reason ("disk I/O error (No space left on device)").
+  explicit ResultsStore(const std::string& location, OpenMode mode = OpenMode::kCreate);
   ~ResultsStore();
+  // Creates the SQLite store at `path` complete or not at all: `fill` gets
+  // the store opened under a temporary name beside `path` (schema included);
+  // when it returns, the file is linked into place, so a full disk or a crash
+  // leaves nothing (not an empty file that the next command takes for a
+  // store). False when another process created `path` meanwhile (link()
+  // keeps theirs; what `fill` wrote is dropped). StoreError naming `path`
+  // with the reason otherwise; nothing remains then either.
+  static bool CreateStaged(const std::filesystem::path& path, const std::function<void(ResultsStore&)>& fill);
+  // An empty store at `path` when nothing is there (CreateStaged).
+  static void CreateIfMissing(const std::filesystem::path& path);
+  // Runs `write` on the store at `location`: an existing store (or a
+  // PostgreSQL URL) is opened and written in place; a new SQLite file is
+  // created by CreateStaged, so a failure half-way leaves no store file
+  // (import and eval --db). StoreError when another process created the
+  // file meanwhile: nothing was written then, the command can be rerun.
+  static void Write(const std::string& location, const std::function<void(ResultsStore&)>& write);
   ResultsStore(const ResultsStore&) = delete;
   ResultsStore& operator=(const ResultsStore&) = delete;
 
@@ -173,6 +198,10 @@ class ResultsStore {
   // the earlier rows.
   void RecordSequence(const SequenceRecord& record, const std::vector<SegmentError>& segments,
                       const Trajectory& gt, const Trajectory& estimate);
+  // The same with the sequence's diagnostics (frame tags, drift
+  // attribution, worst spans, thumbnails), in the same transaction.
+  void RecordSequence(const SequenceRecord& record, const std::vector<SegmentError>& segments,
+                      const Trajectory& gt, const Trajectory& estimate, const SequenceDiagnostics& diagnostics);
   // Sequences already stored for a run (ok or failed), for --resume.
   std::vector<std::string> StoredSequences(std::int64_t run_id);
 
@@ -181,6 +210,11 @@ class ResultsStore {
   std::vector<SegmentError> Segments(std::int64_t run_id, const std::string& sequence_id);
   // Every stored segment list of a run in one query: sequence id -> segments.
   std::map<std::string, std::vector<SegmentError>> SegmentsOfRun(std::int64_t run_id);
+  // Every stored diagnostics of a run: sequence id -> diagnostics (sequences
+  // stored without any are missing). Thumbnails only when asked for.
+  // Throws StoreError naming the sequence for an entry this version cannot
+  // read.
+  std::map<std::string, SequenceDiagnostics> DiagnosticsOfRun(std::int64_t run_id, bool with_thumbnails);
   // kind: "gt" or "estimate"; empty when not stored.
   Trajectory LoadTrajectory(std::int64_t run_id, const std::string& sequence_id, const std::string& kind);
 
@@ -207,6 +241,8 @@ class ResultsStore {
   // rolled back and run again, with a growing pause, for up to
   // kRetryWindowS; `body` must therefore only write through the store.
   void Transaction(const std::function<void()>& body);
+  // Inside RecordSequence's transaction.
+  void InsertDiagnostics(std::int64_t run_id, const std::string& sequence_id, const SequenceDiagnostics& diagnostics);
   static constexpr double kRetryWindowS = 600;
 
   std::unique_ptr<store::Connection> connection_;

@@ -9,11 +9,16 @@
 #include <fstream>
 #include <mutex>
 #include <random>
+#include <system_error>
 #include <thread>
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "benchmark/sequence_diagnostics.h"
 #include "loaders/conditions/tag_cache.h"
+#include "loaders/image_file.h"
+#include "loaders/sequence_validation.h"
+#include "util/finite_number.h"
 #include "util/input_error.h"
 #include "metrics/axes.h"
 #include "metrics/evaluation_json.h"
@@ -92,8 +97,11 @@ class ImagePrefetcher {
       item.frame.t_ns = f.t_ns;
       item.frame.image_path = f.image_path;
       if (decode_ && !f.image_path.empty()) {
-        item.frame.image = cv::imread(f.image_path, cv::IMREAD_UNCHANGED);
-        if (item.frame.image.empty()) item.error = f.image_path + ": cannot read or decode the image";
+        try {
+          item.frame.image = DecodeImageFile(f.image_path, cv::IMREAD_UNCHANGED);
+        } catch (const InputError& e) {
+          item.error = e.what();
+        }
       }
       std::unique_lock<std::mutex> lock(mutex_);
       changed_.wait(lock, [&] { return stop_ || ready_.size() < depth_; });
@@ -115,6 +123,12 @@ class ImagePrefetcher {
 void CheckPose(const Rigid3d& pose, std::int64_t frame) {
   if (!pose.rotation.allFinite() || !pose.translation.allFinite()) {
     throw BackendError(BackendFailure::kInvalidPose, "frame " + std::to_string(frame) + ": pose is not finite");
+  }
+  for (int k = 0; k < 3; ++k) {
+    const std::string why = PositionViolation(pose.translation[k]);
+    if (!why.empty()) {
+      throw BackendError(BackendFailure::kInvalidPose, "frame " + std::to_string(frame) + ": translation: " + why);
+    }
   }
   if (!IsRotation(pose.rotation, kRotationTolerance)) {
     throw BackendError(BackendFailure::kInvalidPose,
@@ -258,23 +272,6 @@ nlohmann::json TagsJson(const Sequence& s) {
   return tags;
 }
 
-// A backend's estimate carries the sequence's frame indices: pair by frame.
-// A prediction file pairs by what it carries: frame ids (13-column KITTI),
-// stamps (TUM/EuRoC, on the dataset's clock), or rows.
-TrajectoryPair PairForScoring(const Trajectory& gt, const Trajectory& estimate, const std::string& sequence_id) {
-  Trajectory gt_for_pairing = gt, est_for_pairing = estimate;
-  if (estimate.has_frame_ids()) {
-    gt_for_pairing.t_ns.clear();
-    est_for_pairing.t_ns.clear();
-  } else if (estimate.has_stamps()) {
-    gt_for_pairing.frame_ids.clear();
-  } else {
-    gt_for_pairing.t_ns.clear();
-    gt_for_pairing.frame_ids.clear();
-  }
-  return PairTrajectories(gt_for_pairing, est_for_pairing, PairingOptions{}, "GT of " + sequence_id, "estimate");
-}
-
 std::string IntrinsicsText(const RunOptions& o) {
   switch (o.intrinsics) {
     case IntrinsicsMode::kGroundTruth: return "gt";
@@ -310,21 +307,43 @@ RunRecord MakeRunRecord(const RunOptions& o, const MethodManifest& method, const
   return run;
 }
 
+// What `vo-bench validate` calls an error is not scored: a sequence with
+// decreasing stamps, a camera jump or a truncated image gives numbers that
+// mean nothing. Throws InputError with the validator's first error (and how
+// many more) so that the sequence is stored as failed, saying why.
+void RefuseInvalid(const DatasetLoader& loader, const Sequence& sequence) {
+  SequenceValidationOptions options;
+  // The run decodes every image it needs itself; the validator reads every
+  // header and decodes only the first and the last.
+  options.decode_every = 0;
+  const ValidationReport report = ValidateLoadedSequence(loader, sequence, options);
+  const std::size_t errors = report.errors();
+  if (errors == 0) return;
+  const auto first = std::find_if(report.issues.begin(), report.issues.end(),
+                                  [](const ValidationIssue& i) { return i.severity == IssueSeverity::kError; });
+  throw InputError("validate: " + IssueText(*first) +
+                   (errors > 1 ? " (and " + std::to_string(errors - 1) + " more errors)" : "") +
+                   "; `vo-bench validate` lists them, --no-validate scores the sequence anyway");
+}
+
 std::filesystem::path TagCache(const RunOptions& o, const DatasetLoader& loader) {
   return conditions::TagCacheDir(o.tag_cache_root, loader.name(), o.dataset_root, o.loader_options);
 }
 
-// The inferred tags of a sequence, after its own. An unreadable cache entry
-// costs the sequence its inferred tags, not its score.
-void AttachInferredTags(const RunOptions& o, const DatasetLoader& loader, Sequence& sequence) {
-  if (o.inferred_tags == conditions::InferredTagsMode::kOff) return;
+// The inferred tags of a sequence, after its own; returns its frame tags
+// (empty without conditions). An unreadable cache entry costs the sequence
+// its inferred tags, not its score.
+FrameTags AttachInferredTags(const RunOptions& o, const DatasetLoader& loader, Sequence& sequence) {
+  if (o.inferred_tags == conditions::InferredTagsMode::kOff) return {};
   try {
     if (const auto c = conditions::ConditionsFor(sequence, o.inferred_tags, TagCache(o, loader))) {
       conditions::AddInferredTags(sequence, *c);
+      return conditions::ToFrameTags(*c);
     }
   } catch (const InputError& e) {
     sequence.metadata["inferred_conditions_error"] = e.what();
   }
+  return {};
 }
 
 // Listing: the cached tags, so that --tag selects on them too.
@@ -343,11 +362,27 @@ void AttachCachedTags(const RunOptions& o, const DatasetLoader& loader, std::vec
   }
 }
 
+// The drift attribution, the worst spans and their thumbnails of a scored
+// sequence. A failure here is noted in the metadata; the score stands.
+void AddDiagnostics(const Protocol& protocol, Alignment alignment, const Sequence& sequence, const Trajectory& gt,
+                    const TrajectoryPair& pair, const SequenceEvaluation& scored, SequenceDiagnostics& diagnostics,
+                    nlohmann::json& metadata) {
+  try {
+    SequenceDiagnostics d = ComputeDiagnostics(pair, scored, protocol, alignment, RowFrames(gt, pair));
+    diagnostics.attribution = std::move(d.attribution);
+    diagnostics.worst_spans = std::move(d.worst_spans);
+    diagnostics.thumbnails = SpanThumbnails(sequence, diagnostics.worst_spans);
+  } catch (const InputError& e) {
+    metadata["diagnostics_error"] = e.what();
+  }
+}
+
 // One sequence's outcome: what the store keeps of it.
 struct ScoredSequence {
   SequenceRecord record;
   std::vector<SegmentError> segments;
   Trajectory gt, estimate;
+  SequenceDiagnostics diagnostics;
   bool interrupted = false;  // stopped in flight: not stored, --resume redoes it
 };
 
@@ -370,7 +405,7 @@ ScoredSequence ScoreSequence(const RunOptions& o, const MethodManifest& method, 
     Sequence sequence = loader.LoadSequence(info.id);
     // Tagging (--inferred-tags compute) is not the method's time.
     const auto tagging = Clock::now();
-    AttachInferredTags(o, loader, sequence);
+    out.diagnostics.frame_tags = AttachInferredTags(o, loader, sequence);
     t0 += Clock::now() - tagging;
     record.frames = sequence.frames.size();
     record.tags = TagsJson(sequence);
@@ -378,6 +413,7 @@ ScoredSequence ScoreSequence(const RunOptions& o, const MethodManifest& method, 
     // Nothing to run a method on: failed, with the loader's reason, never a row of n/a.
     if (sequence.frames.empty()) throw InputError("0 frames: " + NoFramesReason(sequence));
     if (sequence.frames.size() < 2) throw InputError("1 frame; a trajectory needs at least 2");
+    if (o.validate) RefuseInvalid(loader, sequence);
     const std::uint32_t seed = o.seed + static_cast<std::uint32_t>(std::hash<std::string>{}(info.id) & 0xffff);
     if (method.kind == MethodKind::kPredictions) {
       out.estimate = ReadPrediction(o.predictions_dir, sequence, method);
@@ -404,6 +440,10 @@ ScoredSequence ScoreSequence(const RunOptions& o, const MethodManifest& method, 
       record.rpe = e.rpe;
       record.segments = e.segments;
       out.segments = e.segment_errors;
+      // Diagnosing is not the method's time either, and never costs the score.
+      const auto diagnosing = Clock::now();
+      AddDiagnostics(*o.protocol, alignment, sequence, out.gt, pair, e, out.diagnostics, record.metadata);
+      t0 += Clock::now() - diagnosing;
     }
   } catch (const BackendError& e) {
     backend.reset();
@@ -615,7 +655,7 @@ RunSummary RunBenchmark(const RunOptions& o, const MethodManifest& method, const
       std::lock_guard<std::mutex> lock(mutex);
       if (store_failure) return;
       try {
-        store.RecordSequence(scored.record, scored.segments, scored.gt, scored.estimate);
+        store.RecordSequence(scored.record, scored.segments, scored.gt, scored.estimate, scored.diagnostics);
       } catch (const StoreError&) {
         store_failure = std::current_exception();
         StopRequested() = true;
@@ -645,8 +685,23 @@ RunSummary RunBenchmark(const RunOptions& o, const MethodManifest& method, const
       std::lock_guard<std::mutex> report_lock(mutex);
       report(line, true);
     });
+    // No more workers than sequences: an idle worker costs a thread and, for
+    // a process method, a started backend.
+    const std::size_t workers = std::min<std::size_t>(static_cast<std::size_t>(std::max(1, o.jobs)),
+                                                      std::max<std::size_t>(pending.size(), 1));
     std::vector<std::thread> threads;
-    for (int j = 1; j < std::max(1, o.jobs); ++j) threads.emplace_back(worker);
+    for (std::size_t j = 1; j < workers; ++j) {
+      try {
+        threads.emplace_back(worker);
+      } catch (const std::system_error& e) {
+        // The system refused another thread: run with the ones there are.
+        const std::lock_guard<std::mutex> lock(mutex);
+        report("--jobs " + std::to_string(o.jobs) + ": only " + std::to_string(threads.size() + 1) +
+                   " workers could be started (" + e.what() + ")",
+               false);
+        break;
+      }
+    }
     worker();
     for (std::thread& t : threads) t.join();
   }

@@ -43,6 +43,10 @@ struct RunOptions {
   std::size_t shard_index = 0;  // this process scores sequences with index % count == index
   std::size_t shard_count = 1;
   bool resume = false;
+  // Refuse, per sequence, what `vo-bench validate` calls an error
+  // (ValidateLoadedSequence): the sequence is stored as failed with the
+  // validator's first message instead of being scored. --no-validate: false.
+  bool validate = true;
   std::filesystem::path predictions_dir;  // for predictions methods (or --predictions)
   // Image-derived condition tags (docs/conditions.md, "Cost"): kCached adds
   // the tags `vo-bench tag` cached for a sequence (a file read per sequence;

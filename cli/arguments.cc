@@ -1,7 +1,11 @@
 #include "cli/arguments.h"
 
+#include <algorithm>
+#include <charconv>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
+#include <thread>
 
 #include "cli/commands.h"
 #include "util/did_you_mean.h"
@@ -51,6 +55,54 @@ std::optional<int> ParseArguments(CLI::App& app, int argc, char** argv) {
     return app.exit(e) == 0 ? kExitOk : kExitUsage;
   }
   return std::nullopt;
+}
+
+namespace {
+
+template <typename T>
+CLI::Option* AddCheckedCount(CLI::App& app, const std::string& name, T& value, const std::string& help,
+                             long long minimum, long long maximum, const std::string& why_maximum) {
+  // Read as text and parsed here, so that the message quotes what was typed
+  // (CLI11 would clamp 99999999999999999999 to 9223372036854775807 first).
+  CLI::Option* option = app.add_option_function<std::string>(
+      name,
+      [&value, name, minimum, maximum, why_maximum](const std::string& given) {
+        long long parsed = 0;
+        const char* end = given.data() + given.size();
+        const auto [stop, error] = std::from_chars(given.data(), end, parsed);
+        const bool integer = stop == end && error != std::errc::invalid_argument;  // out of range is still one
+        if (!integer || error != std::errc() || parsed < minimum || parsed > maximum) {
+          throw InputError(name + " " + given + ": expected " + (integer ? "" : "an integer ") +
+                           std::to_string(minimum) + ".." + std::to_string(maximum) +
+                           (why_maximum.empty() ? "" : " (" + why_maximum + ")"));
+        }
+        value = static_cast<T>(parsed);
+      },
+      help);
+  option->type_name("INT");
+  option->default_str(std::to_string(value));
+  return option;
+}
+
+}  // namespace
+
+CLI::Option* AddCount(CLI::App& app, const std::string& name, std::size_t& value, const std::string& help,
+                      std::size_t minimum, std::size_t maximum, const std::string& why_maximum) {
+  constexpr auto kLongMax = static_cast<std::size_t>(std::numeric_limits<long long>::max());
+  return AddCheckedCount(app, name, value, help, static_cast<long long>(std::min(minimum, kLongMax)),
+                         static_cast<long long>(std::min(maximum, kLongMax)), why_maximum);
+}
+
+CLI::Option* AddCount(CLI::App& app, const std::string& name, int& value, const std::string& help, int minimum,
+                      int maximum, const std::string& why_maximum) {
+  return AddCheckedCount(app, name, value, help, minimum, maximum, why_maximum);
+}
+
+int MaxParallelJobs() { return 8 * static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
+
+std::string MaxParallelJobsReason() {
+  return "8 per core of the " + std::to_string(std::max(1u, std::thread::hardware_concurrency())) +
+         " cores of this machine";
 }
 
 std::pair<std::string, std::string> SplitKeyValue(const std::string& text, const char* option) {

@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <optional>
 #include <string>
@@ -20,9 +19,14 @@
 #include "cli/table.h"
 #include "loaders/loader.h"
 #include "loaders/plain.h"
+#include "loaders/sequence_json.h"
 #include "loaders/youtube.h"
+#include "metrics/evaluation_json.h"
 #include "util/did_you_mean.h"
 #include "util/input_error.h"
+#include "util/input_file.h"
+#include "util/output_file.h"
+#include "util/terminal_text.h"
 #include "metrics/trajectory_io.h"
 #include "vo_bench/version.h"
 
@@ -90,26 +94,6 @@ double PathLength(const Sequence& s) {
   return d.empty() ? 0.0 : d.back();
 }
 
-nlohmann::json CameraJson(const Camera& c) {
-  return {{"width", c.width}, {"height", c.height}, {"fx", c.fx},   {"fy", c.fy},
-          {"cx", c.cx},       {"cy", c.cy},         {"provenance", ToString(c.provenance)}};
-}
-
-// The camera's height above the road and where it comes from; null when the
-// dataset does not say.
-nlohmann::json CameraHeightJson(const std::optional<CameraHeight>& h) {
-  if (!h) return nullptr;
-  return {{"metres", h->metres}, {"source", h->source}};
-}
-
-nlohmann::json TagsJson(const std::vector<ConditionTag>& tags) {
-  nlohmann::json j = nlohmann::json::array();
-  for (const ConditionTag& t : tags) {
-    j.push_back({{"key", t.key}, {"value", t.value}, {"source", ToString(t.source)}, {"evidence", t.evidence}});
-  }
-  return j;
-}
-
 std::string TagsText(const std::vector<ConditionTag>& tags) {
   std::string text;
   for (const ConditionTag& t : tags) text += (text.empty() ? "" : " ") + t.key + "=" + t.value;
@@ -124,7 +108,7 @@ int RunList(int argc, char** argv) {
   if (format == "json") {
     nlohmann::json j = nlohmann::json::array();
     for (const LoaderRegistration& r : LoaderRegistry()) j.push_back({{"name", r.name}, {"description", r.description}});
-    std::printf("%s\n", j.dump(2).c_str());
+    std::printf("%s\n", DumpFiniteJson(j, 2).c_str());
     return kExitOk;
   }
   if (format != "table") throw OptionError("--format", format, ExpectedNames(format, {"table", "json"}));
@@ -164,9 +148,9 @@ int RunInfo(int argc, char** argv) {
                          {"duration_s", duration},
                          {"has_gt", s.has_gt},
                          {"gt_path_length_m", s.has_gt ? nlohmann::json(length) : nlohmann::json(nullptr)},
-                         {"camera", CameraJson(s.camera)},
-                         {"camera_height", CameraHeightJson(s.camera_height)},
-                         {"tags", TagsJson(s.tags)},
+                         {"camera", ToJson(s.camera)},
+                         {"camera_height", ToJson(s.camera_height)},
+                         {"tags", ToJson(s.tags)},
                          {"no_frames", no_frames.empty() ? nlohmann::json(nullptr) : nlohmann::json(no_frames)}});
     const std::string size =
         s.camera.width > 0 ? std::to_string(s.camera.width) + "x" + std::to_string(s.camera.height) : "n/a";
@@ -185,7 +169,7 @@ int RunInfo(int argc, char** argv) {
                                 {"frames", total_frames},
                                 {"duration_s", total_duration},
                                 {"gt_path_length_m", total_length}}}};
-    std::printf("%s\n", j.dump(2).c_str());
+    std::printf("%s\n", DumpFiniteJson(j, 2).c_str());
     return kExitOk;
   }
   table.AddSeparator();
@@ -194,8 +178,9 @@ int RunInfo(int argc, char** argv) {
   const std::string name = opened.loader->name() == opened.loader->dataset()
                                ? opened.loader->name()
                                : opened.loader->name() + " (converted from " + opened.loader->dataset() + ")";
-  std::printf("dataset %s at %s\n%s", name.c_str(), opened.loader->root().string().c_str(), table.Render().c_str());
-  for (const std::string& note : notes) std::printf("%s\n", note.c_str());
+  std::printf("dataset %s at %s\n%s", EscapeControlCharacters(name).c_str(),
+              EscapeControlCharacters(opened.loader->root().string()).c_str(), table.Render().c_str());
+  for (const std::string& note : notes) std::printf("%s\n", EscapeControlCharacters(note).c_str());
   return kExitOk;
 }
 
@@ -209,12 +194,7 @@ std::string RelativeSeconds(std::int64_t ns) {
   return buffer;
 }
 
-void WriteTextFile(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  out.close();
-  if (!out) throw InputError(path.string() + ": cannot write (" + std::strerror(errno) + ")");
-}
+void WriteTextFile(const fs::path& path, const std::string& text) { WriteFileAtomically(path, text); }
 
 // Sequence ids become file names by this rule: every character outside
 // [A-Za-z0-9_.-] becomes '_', and a leading '.' becomes '_' (no hidden files,
@@ -271,40 +251,19 @@ int RunDatasets(int argc, char** argv) {
   return kExitUsage;
 }
 
-int RunConvert(int argc, char** argv) {
-  DatasetArgs a;
-  std::string out_dir;
-  CLI::App app{"Write a dataset in the plain layout (manifest.json, KITTI poses, times, intrinsics, image links)\n"
-               "that evo, the KITTI devkit and the ZeroVO/XVO code read. See docs/datasets.md.",
-               argv[0]};
-  AddDatasetOptions(app, a);
-  app.add_option("--out", out_dir, "output folder (created; must be empty if it exists)")->required();
-  bool poses_only = false;
-  app.add_flag("--poses-only", poses_only,
-               "poses, times and intrinsics without image links: the ground-truth trajectories, also where the "
-               "images are absent (an Argoverse 2 log without camera images: the camera's pose at every ego pose)");
-  if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
-  const OpenedDataset opened = Open(a);
-  if (opened.selected.empty()) throw InputError(a.path + ": the dataset lists no sequence; nothing to convert");
+namespace {
 
-  // File names first, so a collision is refused before anything is written.
-  std::map<std::string, std::string> name_owner;  // sanitized name -> id
-  std::vector<std::string> names;
-  for (const SequenceInfo& info : opened.selected) {
-    const std::string name = SanitizedSequenceName(info.id);
-    const auto [it, inserted] = name_owner.emplace(name, info.id);
-    if (!inserted) {
-      throw InputError("sequence ids '" + it->second + "' and '" + info.id + "' both become the file name '" + name +
-                       "'; expected ids that stay distinct after replacing characters outside [A-Za-z0-9_.-] with '_'");
-    }
-    names.push_back(name);
-  }
+struct PlainLayoutCounts {
+  std::size_t frames = 0;
+  std::size_t without_frames = 0;  // sequences that have none (each said on stderr)
+};
 
-  const fs::path out = fs::absolute(out_dir);
+// Writes the plain layout of the selected sequences into `out` (the
+// temporary folder of convert).
+PlainLayoutCounts WritePlainLayout(const fs::path& out, const OpenedDataset& opened,
+                                   const std::vector<std::string>& names, bool poses_only) {
+  PlainLayoutCounts counts;
   std::error_code ec;
-  if (fs::exists(out, ec) && (!fs::is_directory(out, ec) || !fs::is_empty(out, ec))) {
-    throw InputError(out.string() + ": exists and is not an empty folder; expected a new or empty output folder");
-  }
   std::vector<const char*> folders = {"poses", "times", "intrinsics"};
   if (!poses_only) folders.push_back("images");
   for (const char* sub : folders) {
@@ -313,17 +272,17 @@ int RunConvert(int argc, char** argv) {
   }
 
   nlohmann::json manifest_sequences = nlohmann::json::array();
-  std::size_t total_frames = 0, without_frames = 0;
   for (std::size_t k = 0; k < opened.selected.size(); ++k) {
     const Sequence s = poses_only ? opened.loader->LoadPoses(opened.selected[k].id)
                                   : opened.loader->LoadSequence(opened.selected[k].id);
     const std::string& name = names[k];
     if (const std::string why = NoFramesReason(s); !why.empty()) {
-      std::fprintf(stderr, "vo-bench convert: %s: 0 frames: %s\n", s.id.c_str(), why.c_str());
-      ++without_frames;
+      std::fprintf(stderr, "vo-bench convert: %s: 0 frames: %s\n", EscapeControlCharacters(s.id).c_str(),
+                   EscapeControlCharacters(why).c_str());
+      ++counts.without_frames;
     }
     nlohmann::json files = {{"times", "times/" + name + ".txt"}, {"intrinsics", "intrinsics/" + name + ".txt"}};
-    total_frames += s.frames.size();
+    counts.frames += s.frames.size();
 
     std::string times;
     nlohmann::json t_ns = nlohmann::json::array();
@@ -389,9 +348,9 @@ int RunConvert(int argc, char** argv) {
                             {"frames", s.frames.size()},
                             {"has_gt", s.has_gt},
                             {"poses_form", poses_form},
-                            {"camera", CameraJson(s.camera)},
-                            {"camera_height", CameraHeightJson(s.camera_height)},
-                            {"tags", TagsJson(s.tags)},
+                            {"camera", ToJson(s.camera)},
+                            {"camera_height", ToJson(s.camera_height)},
+                            {"tags", ToJson(s.tags)},
                             {"metadata", s.metadata},
                             {"files", files},
                             {"image_links", links},
@@ -404,18 +363,75 @@ int RunConvert(int argc, char** argv) {
                                    {"format_version", kPlainFormatVersion},
                                    {"tool_version", kToolVersion},
                                    {"dataset", opened.loader->dataset()},
-                                   {"source_root", opened.loader->root().string()},
+                                   // Absolute and resolved: the plain loader reads the image links
+                                   // only when they resolve inside it.
+                                   {"source_root", CanonicalRoot(opened.loader->image_root()).string()},
                                    {"poses_only", poses_only},
                                    {"conventions",
                                     {{"poses", "KITTI 3x4 row-major T_world_cam, OpenCV camera axes, re-based on frame 0"},
                                      {"times", "seconds since the first frame; absolute t_ns here"},
                                      {"intrinsics", "fx fy cx cy width height"}}},
                                    {"sequences", manifest_sequences}};
-  WriteTextFile(out / kPlainManifest, manifest.dump(2) + "\n");
-  std::printf("wrote %zu sequences (%zu frames%s) of %s to %s%s\n", opened.selected.size(), total_frames,
-              poses_only ? ", poses only" : "", opened.loader->name().c_str(), out.string().c_str(),
-              without_frames > 0
-                  ? ("; " + std::to_string(without_frames) + " of them without frames (the reasons above)").c_str()
+  WriteTextFile(out / kPlainManifest, DumpFiniteJson(manifest, 2) + "\n");
+  return counts;
+}
+
+}  // namespace
+
+int RunConvert(int argc, char** argv) {
+  DatasetArgs a;
+  std::string out_dir;
+  CLI::App app{"Write a dataset in the plain layout (manifest.json, KITTI poses, times, intrinsics, image links)\n"
+               "that evo, the KITTI devkit and the ZeroVO/XVO code read. See docs/datasets.md.",
+               argv[0]};
+  AddDatasetOptions(app, a);
+  app.add_option("--out", out_dir, "output folder (created; must be empty if it exists)")->required();
+  bool poses_only = false;
+  app.add_flag("--poses-only", poses_only,
+               "poses, times and intrinsics without image links: the ground-truth trajectories, also where the "
+               "images are absent (an Argoverse 2 log without camera images: the camera's pose at every ego pose)");
+  if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
+  const OpenedDataset opened = Open(a);
+  if (opened.selected.empty()) throw InputError(a.path + ": the dataset lists no sequence; nothing to convert");
+
+  // File names first, so a collision is refused before anything is written.
+  std::map<std::string, std::string> name_owner;  // sanitized name -> id
+  std::vector<std::string> names;
+  for (const SequenceInfo& info : opened.selected) {
+    const std::string name = SanitizedSequenceName(info.id);
+    const auto [it, inserted] = name_owner.emplace(name, info.id);
+    if (!inserted) {
+      throw InputError("sequence ids '" + it->second + "' and '" + info.id + "' both become the file name '" + name +
+                       "'; expected ids that stay distinct after replacing characters outside [A-Za-z0-9_.-] with '_'");
+    }
+    names.push_back(name);
+  }
+
+  // Everything goes into a temporary folder beside --out, renamed onto it
+  // when the last file is written: a failure (a full disk, a bad sequence)
+  // leaves no partial folder to block the retry (util/output_file.h).
+  const fs::path final_out = fs::absolute(out_dir);
+  AtomicDirectory staging(final_out);
+  PlainLayoutCounts counts;
+  try {
+    counts = WritePlainLayout(staging.path(), opened, names, poses_only);
+  } catch (const InputError& e) {
+    // The paths inside are temporary ones: name the file inside --out.
+    std::string why = e.what();
+    const std::string temporary = staging.path().string() + "/";
+    if (why.rfind(temporary, 0) == 0) why.erase(0, temporary.size());
+    const std::string repeated = " (nothing was written)";
+    if (why.size() > repeated.size() && why.compare(why.size() - repeated.size(), repeated.size(), repeated) == 0) {
+      why.resize(why.size() - repeated.size());
+    }
+    throw InputError(final_out.string() + ": nothing written: " + why);
+  }
+  staging.Commit();
+  std::printf("wrote %zu sequences (%zu frames%s) of %s to %s%s\n", opened.selected.size(), counts.frames,
+              poses_only ? ", poses only" : "", opened.loader->name().c_str(),
+              EscapeControlCharacters(final_out.string()).c_str(),
+              counts.without_frames > 0
+                  ? ("; " + std::to_string(counts.without_frames) + " of them without frames (the reasons above)").c_str()
                   : "");
   return kExitOk;
 }

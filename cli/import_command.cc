@@ -8,6 +8,7 @@
 #include "cli/commands.h"
 #include "benchmark/results_store.h"
 #include "util/input_error.h"
+#include "util/terminal_text.h"
 #include "benchmark/results_import.h"
 
 namespace vo::cli {
@@ -36,14 +37,19 @@ int RunImport(int argc, char** argv) {
   }
   if (sequences.empty()) throw InputError(path + ": no results found; expected at least one sequence");
   CheckImported(sequences, path);
-  ResultsStore store(db);  // opened only once the input is known to be good
-  const ImportSummary summary =
-      StoreImported(store, sequences, options, format_name, std::filesystem::absolute(path).string());
+  // Opened only once the input is known to be good. A new store file is
+  // filled under a temporary name and appears only when the import is
+  // complete: a failure (a full disk) leaves no store file behind.
+  ImportSummary summary;
+  ResultsStore::Write(db, [&](ResultsStore& store) {
+    summary = StoreImported(store, sequences, options, format_name, std::filesystem::absolute(path).string());
+  });
   for (std::size_t i = 0; i < summary.run_ids.size(); ++i) {
-    std::printf("run %lld: %s on %s imported\n", static_cast<long long>(summary.run_ids[i]), options.method.c_str(),
-                summary.datasets[i].c_str());
+    std::printf("run %lld: %s on %s imported\n", static_cast<long long>(summary.run_ids[i]),
+                EscapeControlCharacters(options.method).c_str(), EscapeControlCharacters(summary.datasets[i]).c_str());
   }
-  std::printf("%zu sequences imported into %s\n", summary.sequences, store.description().c_str());
+  std::printf("%zu sequences imported into %s\n", summary.sequences,
+              EscapeControlCharacters(DescribeStoreLocation(db)).c_str());
   return kExitOk;
 }
 

@@ -10,13 +10,14 @@
 #include "cli/arguments.h"
 #include "cli/commands.h"
 #include "cli/scoring_options.h"
+#include "metrics/evaluation_run.h"
 #include "metrics/protocol.h"
 #include "metrics/rpe.h"
-#include "metrics/statistics.h"
-#include "metrics/trajectory_errors.h"
 #include "reports/figures.h"
 #include "util/did_you_mean.h"
+#include "util/finite_number.h"
 #include "util/input_error.h"
+#include "util/terminal_text.h"
 
 namespace vo::cli {
 namespace {
@@ -48,11 +49,11 @@ struct PlotOptions {
   std::string title;
 };
 
-// One estimate, scored and kept for drawing.
+// One estimate, scored by the eval path and kept for drawing.
 struct Scored {
   std::string label;
-  ScoringInput input;  // GT and the estimate as the metrics saw them
   SequenceEvaluation evaluation;
+  ErrorSeries series;  // GT and the estimate as the metrics saw them, and their errors
 };
 
 // The two coordinates of a plane ("xz": x right, z up the page).
@@ -101,28 +102,25 @@ reports::Figure TrajectoryFigure(const std::vector<Scored>& scored, const PlotOp
   chart.x_label = std::string(1, names[axes.first]) + " [m]";
   chart.y_label = std::string(1, names[axes.second]) + " [m]";
   chart.equal_aspect = true;
-  chart.series.push_back({"ground truth", InPlane(scored.front().input.gt, axes), true, false, {}});
+  chart.series.push_back({"ground truth", InPlane(scored.front().series.gt, axes), true, false, {}});
   const bool by_ape = o.color_by == "ape" || (o.color_by == "auto" && scored.size() == 1);
   for (const Scored& s : scored) {
-    reports::LineSeries series{s.label, InPlane(s.input.est, axes), false, false, {}};
-    if (by_ape) series.values = PositionErrors(s.input.gt, s.input.est);
+    reports::LineSeries series{s.label, InPlane(s.series.estimate, axes), false, false, {}};
+    if (by_ape) series.values = s.series.ape.translation_m;
     chart.series.push_back(std::move(series));
   }
   if (by_ape) chart.value_label = "APE [m]";
   return chart;
 }
 
-reports::Figure ApeFigure(const std::vector<Scored>& scored, const PlotOptions& o, const Protocol& protocol,
-                          const std::string& title) {
+reports::Figure ApeFigure(const std::vector<Scored>& scored, const PlotOptions& o, const std::string& title) {
   reports::LineChart chart;
   chart.title = title;
   chart.x_label = XLabel(o.x_axis);
   chart.y_label = o.rotation ? "APE rotation [deg]" : "APE translation [m]";
   for (const Scored& s : scored) {
-    const std::vector<double> x = Abscissa(s.input.gt, o.x_axis, s.label);
-    const std::vector<double> e = o.rotation ? RotationErrorsDeg(s.input.gt, s.input.est, protocol.pose_inverse,
-                                                                 protocol.rotation_angle)
-                                             : PositionErrors(s.input.gt, s.input.est);
+    const std::vector<double> x = Abscissa(s.series.gt, o.x_axis, s.label);
+    const std::vector<double>& e = o.rotation ? s.series.ape.rotation_deg : s.series.ape.translation_m;
     reports::LineSeries series{s.label, {}, false, false, {}};
     for (std::size_t i = 0; i < e.size(); ++i) series.points.emplace_back(x[i], e[i]);
     chart.series.push_back(std::move(series));
@@ -130,21 +128,17 @@ reports::Figure ApeFigure(const std::vector<Scored>& scored, const PlotOptions& 
   return chart;
 }
 
-reports::Figure RpeFigure(const std::vector<Scored>& scored, const PlotOptions& o, const Protocol& protocol,
-                          const std::string& title) {
+reports::Figure RpeFigure(const std::vector<Scored>& scored, const PlotOptions& o, const std::string& title) {
   reports::LineChart chart;
   chart.title = title;
   chart.x_label = XLabel(o.x_axis) + " at the pair's start";
   chart.y_label = o.rotation ? "RPE rotation [deg]" : "RPE translation [m]";
   for (const Scored& s : scored) {
-    const RpeOptions& rpe = s.evaluation.rpe.options;
-    const Trajectory& on = rpe.pairs_from == RpePairsFrom::kGroundTruth ? s.input.gt : s.input.est;
-    const IndexPairs pairs = RpePairIndices(on, rpe, protocol.pose_inverse, protocol.rotation_angle);
-    std::vector<double> t, r;
-    RelativePoseErrors(s.input.gt, s.input.est, pairs, protocol.pose_inverse, protocol.rotation_angle, t, r);
-    const std::vector<double> x = Abscissa(s.input.gt, o.x_axis, s.label);
-    reports::LineSeries series{s.label + " (" + DescribeRpeOptions(rpe) + ")", {}, false, false, {}};
-    for (std::size_t k = 0; k < pairs.size(); ++k) series.points.emplace_back(x[pairs[k].first], o.rotation ? r[k] : t[k]);
+    const RpeSeries& rpe = s.series.rpe;
+    const std::vector<double>& e = o.rotation ? rpe.rotation_deg : rpe.translation_m;
+    const std::vector<double> x = Abscissa(s.series.gt, o.x_axis, s.label);
+    reports::LineSeries series{s.label + " (" + DescribeRpeOptions(s.evaluation.rpe.options) + ")", {}, false, false, {}};
+    for (std::size_t k = 0; k < rpe.pairs.size(); ++k) series.points.emplace_back(x[rpe.pairs[k].first], e[k]);
     chart.series.push_back(std::move(series));
   }
   return chart;
@@ -178,8 +172,7 @@ reports::Figure PerLengthFigure(const std::vector<Scored>& scored, const PlotOpt
 
 int RunPlot(int argc, char** argv) {
   PlotOptions o;
-  ScoringArguments scoring;
-  PairingArguments pairing;
+  EvalRequestOptions request;
   CLI::App app{"Draw a figure of estimates against ground truth, as SVG, PDF or PNG (cairo).\n"
                "  vo-bench plot trajectory GT EST [EST...] --out F.pdf   the paths in --plane, one estimate coloured by APE\n"
                "  vo-bench plot ape GT EST... --out F.svg                APE against --x distance|time|index\n"
@@ -201,8 +194,8 @@ int RunPlot(int argc, char** argv) {
   app.add_option("--width", o.width, "size in points (1/72 in; PNG at 2 pixels per point)")->capture_default_str();
   app.add_option("--height", o.height, "size in points")->capture_default_str();
   app.add_option("--title", o.title, "the figure's title (default: what it shows)");
-  AddScoringOptions(app, scoring);
-  AddPairingOptions(app, pairing);
+  request.AddScoring(app);
+  request.AddPairing(app);
   if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
 
   const std::optional<PlotKind> kind = ParsePlotKind(o.kind);
@@ -216,34 +209,41 @@ int RunPlot(int argc, char** argv) {
     throw OptionError("--label", "", "got " + std::to_string(o.labels.size()) + " label(s) for " +
                                          std::to_string(o.paths.size() - 1) + " estimate(s); expected one each");
   }
-  if (o.x_axis != "distance" && o.x_axis != "time" && o.x_axis != "index") {
+  // Names as every enum value: in any case, '_' for '-'.
+  const std::string x_axis = CanonicalName(o.x_axis), color_by = CanonicalName(o.color_by);
+  if (x_axis != "distance" && x_axis != "time" && x_axis != "index") {
     throw OptionError("--x", o.x_axis, ExpectedNames(o.x_axis, {"distance", "time", "index"}));
   }
-  if (o.color_by != "auto" && o.color_by != "ape" && o.color_by != "none") {
+  if (color_by != "auto" && color_by != "ape" && color_by != "none") {
     throw OptionError("--color-by", o.color_by, ExpectedNames(o.color_by, {"auto", "ape", "none"}));
   }
-  if (!(o.width >= 100 && o.width <= 5000)) throw OptionError("--width", Number(o.width), "expected 100 to 5000 points");
-  if (!(o.height >= 100 && o.height <= 5000)) throw OptionError("--height", Number(o.height), "expected 100 to 5000 points");
+  o.x_axis = x_axis;
+  o.color_by = color_by;
+  o.plane = CanonicalName(o.plane);
+  if (!(o.width >= 100 && o.width <= 5000)) throw OptionError("--width", NumberText(o.width), "expected 100 to 5000 points");
+  if (!(o.height >= 100 && o.height <= 5000)) throw OptionError("--height", NumberText(o.height), "expected 100 to 5000 points");
   PlaneAxes(o.plane);
-  const ScoringSettings settings = MakeScoringSettings(scoring, app);
-  const PairingOptions pairing_options = MakePairingOptions(pairing, app);
+  // Scored as `vo-bench eval` scores (metrics/evaluation_run.h), keeping the
+  // scored trajectories and their per-frame and per-pair errors.
+  const EvalSettings settings = MakeEvalSettings(request.Request(app));
   for (const std::string& p : o.paths) {
     std::error_code ec;
-    if (!fs::exists(p, ec)) throw InputError(p + ": no such file");
+    if (fs::is_directory(p, ec)) throw InputError(p + ": is a directory; expected a trajectory file (plot draws one GT)");
   }
-
+  ScoreOutputs outputs;
+  outputs.series = true;
+  // Every check of eval's file form too: missing files, an RPE delta no
+  // estimate reaches.
+  EvaluationResult result = EvaluatePaths(o.paths, settings, outputs);
   std::vector<Scored> scored;
-  for (std::size_t i = 1; i < o.paths.size(); ++i) {
-    const std::string label = o.labels.empty() ? fs::path(o.paths[i]).stem().string() : o.labels[i - 1];
-    PairedFiles files = ReadAndPair(label, o.paths[0], o.paths[i], pairing, pairing_options);
-    Scored s;
-    s.label = label;
-    NamingFile(o.paths[i], [&] {
-      s.input = PrepareForScoring(std::move(files.pairing.gt), std::move(files.pairing.est), *settings.protocol,
-                                  settings.evaluation.alignment, label);
-      s.evaluation = EvaluatePrepared(s.input, *settings.protocol, settings.evaluation, label);
-    });
-    scored.push_back(std::move(s));
+  for (std::size_t i = 0; i < result.sequences.size(); ++i) {
+    ScoredTrajectory& t = result.sequences[i];
+    const std::string label = o.labels.empty() ? t.name : o.labels[i];
+    if (!t.axes_warning.empty()) {
+      std::fprintf(stderr, "vo-bench plot: warning: %s: %s\n", EscapeControlCharacters(label).c_str(),
+                   EscapeControlCharacters(t.axes_warning).c_str());
+    }
+    scored.push_back({label, std::move(t.evaluation), std::move(*t.series)});
   }
 
   const std::string alignment = ToString(settings.evaluation.alignment.mode);
@@ -254,10 +254,10 @@ int RunPlot(int argc, char** argv) {
       figure = TrajectoryFigure(scored, o, o.title.empty() ? "trajectory, " + o.plane + " plane" + suffix : o.title);
       break;
     case PlotKind::kApe:
-      figure = ApeFigure(scored, o, *settings.protocol, o.title.empty() ? "APE" + suffix : o.title);
+      figure = ApeFigure(scored, o, o.title.empty() ? "APE" + suffix : o.title);
       break;
     case PlotKind::kRpe:
-      figure = RpeFigure(scored, o, *settings.protocol, o.title.empty() ? "RPE" + suffix : o.title);
+      figure = RpeFigure(scored, o, o.title.empty() ? "RPE" + suffix : o.title);
       break;
     case PlotKind::kBox:
       figure = BoxFigure(scored, o, *settings.protocol,
@@ -271,7 +271,8 @@ int RunPlot(int argc, char** argv) {
   size.width = o.width;
   size.height = o.height;
   reports::WriteFigure(o.out, figure, *format, size);
-  std::printf("wrote %s (%s, %zu estimate(s))\n", o.out.c_str(), o.kind.c_str(), scored.size());
+  std::printf("wrote %s (%s, %zu estimate(s))\n", EscapeControlCharacters(o.out).c_str(), CanonicalName(o.kind).c_str(),
+              scored.size());
   return kExitOk;
 }
 

@@ -1,7 +1,6 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <string>
 #include <vector>
 
@@ -12,6 +11,8 @@
 #include "benchmark/results_store.h"
 #include "util/did_you_mean.h"
 #include "util/input_error.h"
+#include "util/output_file.h"
+#include "util/terminal_text.h"
 #include "reports/report.h"
 
 namespace vo::cli {
@@ -50,7 +51,7 @@ int RunReport(int argc, char** argv) {
                "results store.",
                argv[0]};
   std::string db = "vo-bench.db", protocol_name = "zerovo", format_name, out, metric = "ate";
-  std::vector<std::string> datasets, methods, by;
+  std::vector<std::string> datasets, methods, by, by_frames;
   bool sequences = false;
   std::size_t max_plots = 12;
   app.add_option("--db", db, "results store to read: a SQLite file or a PostgreSQL URL")->capture_default_str();
@@ -63,9 +64,14 @@ int RunReport(int argc, char** argv) {
   app.add_option("--by", by,
                  "condition breakdown over these sequence tags (TAG[,TAG]: one column per value combination); "
                  "repeat --by for separate breakdowns");
+  app.add_option("--by-frames", by_frames,
+                 "frame-level breakdown over this tag (a frame tag such as glare or time_of_day, a sequence tag, or "
+                 "condition): ATE within spans of frames carrying each value and t_err by the share of a segment's "
+                 "frames carrying it; repeat for several tags");
   app.add_option("--metric", metric, "metric of the condition breakdown: ate, t_err, r_err or s_err")->capture_default_str();
   app.add_flag("--sequences", sequences, "per-sequence tables too (always in html)");
-  app.add_option("--max-plots", max_plots, "html: sequences per dataset with a trajectory plot")->capture_default_str();
+  AddCount(app, "--max-plots", max_plots, "html: sequences per dataset with a trajectory plot", 0, 100000,
+           "each plot embeds a trajectory in the page");
   if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
   reports::ReportOptions options;
   options.leaderboard.protocol = FindProtocol(protocol_name);
@@ -99,19 +105,18 @@ int RunReport(int argc, char** argv) {
     throw OptionError("--out", out, "the extension names no report format; expected ." + format_name +
                                         " (or no extension) with --format " + format_name);
   }
-  // Metric names in any case (--metric ATE).
-  const std::vector<std::string>& metrics = reports::MetricNames();
-  const auto named = std::find_if(metrics.begin(), metrics.end(),
-                                  [&](const std::string& m) { return CanonicalName(m) == CanonicalName(metric); });
-  if (named == metrics.end()) throw OptionError("--metric", metric, ExpectedNames(metric, metrics));
-  options.metric = *named;
+  options.metric = reports::MetricOption(metric);
   options.by_tags = SplitCommas(by);
   for (const std::string& group : by) options.breakdowns.push_back(SplitCommas({group}));
+  options.by_frames = SplitCommas(by_frames);
   options.sequences = sequences || *format == reports::Format::kHtml;
   options.max_plotted_sequences = max_plots;
   options.leaderboard.datasets = SplitCommas(datasets);
   options.leaderboard.methods = SplitCommas(methods);
-  if (!IsStoreUrl(db) && !fs::is_regular_file(db)) {
+  // A report never creates a store: a missing one is named as missing, a
+  // directory or a FIFO as what it is (ResultsStore).
+  std::error_code ec;
+  if (!IsStoreUrl(db) && !fs::exists(db, ec)) {
     throw InputError("--db " + DescribeStoreLocation(db) + ": no such results store");
   }
 
@@ -130,15 +135,11 @@ int RunReport(int argc, char** argv) {
     std::fwrite(text.data(), 1, text.size(), stdout);
     return kExitOk;
   }
-  {
-    std::ofstream file(out, std::ios::binary);
-    if (!file) throw InputError("--out " + out + ": cannot open for writing");
-    file << text;
-    if (!file) throw InputError("--out " + out + ": write failed");
-  }
+  WriteFileAtomically(out, text);  // whole or not at all, with the system's reason
   std::fprintf(stderr, "vo-bench report: %zu methods x %zu datasets (%zu runs) under %s written to %s\n",
                document.leaderboard.methods.size(), document.leaderboard.datasets.size(),
-               document.leaderboard.runs.size(), document.leaderboard.protocol->Id().c_str(), out.c_str());
+               document.leaderboard.runs.size(), document.leaderboard.protocol->Id().c_str(),
+               EscapeControlCharacters(out).c_str());
   return kExitOk;
 }
 

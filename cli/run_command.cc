@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -29,6 +30,7 @@
 #include "util/input_error.h"
 #include "metrics/scores.h"
 #include "util/number_format.h"
+#include "util/terminal_text.h"
 
 namespace vo::cli {
 namespace {
@@ -80,28 +82,11 @@ fs::path BuiltInGtaSample() {
 // VO_BENCH_<NAME>_ROOT (e.g. VO_BENCH_KITTI_ROOT); for gta the built-in
 // sample stands in when the variable is not set.
 fs::path ResolveDataset(const std::string& dataset, std::string& kind) {
-  std::error_code ec;
-  if (fs::is_directory(dataset, ec)) return dataset;
-  const LoaderRegistration* registration = FindLoader(dataset);
-  if (registration == nullptr) {
-    std::vector<std::string> names;
-    for (const LoaderRegistration& r : LoaderRegistry()) names.push_back(r.name);
-    const std::string message = "not a directory and not a dataset name (" + JoinAlternatives(names) + ")";
-    // A path that is not there is bad input; a name that is not one, a usage error.
-    if (dataset.find('/') != std::string::npos) throw InputError("--dataset " + dataset + ": " + message);
-    const std::string hint = DidYouMean(dataset, names);
-    throw OptionError("--dataset", dataset, message + (hint.empty() ? "" : "; " + hint));
-  }
-  kind = dataset;
-  std::string var = "VO_BENCH_" + dataset + "_ROOT";
-  for (char& c : var) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-  const char* root = std::getenv(var.c_str());
-  if ((root == nullptr || *root == '\0') && dataset == "gta") return BuiltInGtaSample();
-  if (root == nullptr || *root == '\0') {
-    throw InputError("--dataset " + dataset + ": set " + var + " to the dataset's folder, or pass the folder itself");
-  }
-  if (!fs::is_directory(root, ec)) throw InputError(var + "=" + root + ": not a directory");
-  return root;
+  const DatasetLocation location = LocateDataset(dataset, "--dataset");
+  kind = location.kind;
+  if (!location.root.empty()) return location.root;
+  if (dataset == "gta") return BuiltInGtaSample();
+  throw InputError("--dataset " + dataset + ": set " + location.variable + " to the dataset's folder, or pass the folder itself");
 }
 
 // --intrinsics: gt, none or noisy:LEVEL (a relative sigma).
@@ -161,7 +146,10 @@ void ResolvePredictions(const std::string& predictions, MethodManifest& method, 
 // On a terminal the live line is rewritten in place and the per-sequence
 // lines scroll above it; in a log only the per-sequence lines appear.
 std::function<void(const std::string&, bool)> TerminalProgress(bool tty, std::FILE* terminal) {
-  return [tty, terminal](const std::string& line, bool transient) {
+  return [tty, terminal](const std::string& raw, bool transient) {
+    // Lines quote sequence ids and failure reasons: escaped before the
+    // terminal sees them; the control sequence for the live line is ours.
+    const std::string line = EscapeControlCharacters(raw);
     if (!tty) {
       if (!transient) std::fprintf(terminal, "%s\n", line.c_str());
       return;
@@ -215,6 +203,7 @@ std::optional<int> ParseRunInvocation(int argc, char** argv, RunInvocation& out)
   std::string dataset, method_name, protocol_name = "zerovo", intrinsics, predictions;
   std::string inferred_tags = "cached", tag_cache;
   std::vector<std::string> splits, ids, tags, loader_options, method_options;
+  bool no_validate = false;
   RunOptions& options = out.options;
   app.add_option("--dataset", dataset, "dataset folder, or a name (kitti, nuscenes, argoverse2, youtube, gta) with VO_BENCH_<NAME>_ROOT set; "
                  "gta without VO_BENCH_GTA_ROOT runs on the built-in rendered sample (VO_BENCH_SAMPLE_DIR, "
@@ -228,23 +217,27 @@ std::optional<int> ParseRunInvocation(int argc, char** argv, RunInvocation& out)
   app.add_option("--intrinsics", intrinsics,
                  "what the method is given: gt, none, or noisy:LEVEL (relative sigma); default from the manifest "
                  "(gt when it needs calibration, none when it estimates intrinsics itself or needs none)");
-  app.add_option("--snippet", options.snippet_frames, "restart the method every K frames and chain the snippets");
+  AddCount(app, "--snippet", options.snippet_frames, "restart the method every K frames and chain the snippets (0: never)",
+           0, std::size_t{1} << 40);
   app.add_option("--split", splits, "only sequences of these splits");
   app.add_option("--sequence", ids, "only these sequence ids");
   app.add_option("--tag", tags, "only sequences with tag KEY=VALUE (all must match)");
   app.add_option("--loader-option", loader_options, "loader option KEY=VALUE (camera=CAM_FRONT, ...)");
   app.add_option("--method-option", method_options,
                  "set or override an option of the method's manifest, KEY=VALUE (rotation_sigma=0.01, ...)");
-  app.add_option("--jobs", options.jobs, "sequences in parallel")->capture_default_str();
+  AddCount(app, "--jobs", options.jobs, "sequences in parallel", 1, MaxParallelJobs(), MaxParallelJobsReason());
   app.add_option("--shard", out.shard, "i/n: score only sequences with index % n == i");
   app.add_option("--predictions", predictions, "score trajectory files in DIR (one per sequence) instead of running");
   app.add_option("--seed", options.seed, "seed for noise models (and of the first trial)")->capture_default_str();
-  app.add_option("--trials", out.trials,
-                 "run the configuration K times with seeds seed .. seed+K-1, each given to the method as its option "
-                 "seed; reports show mean +- std over the trials")
-      ->capture_default_str();
-  RpeArguments rpe;
-  AddRpeOptions(app, rpe);
+  AddCount(app, "--trials", out.trials,
+           "run the configuration K times with seeds seed .. seed+K-1, each given to the method as its option seed; "
+           "reports show mean +- std over the trials",
+           1, 10000);
+  EvalRequestOptions rpe;
+  rpe.AddRpe(app);
+  app.add_flag("--no-validate", no_validate,
+               "score sequences that `vo-bench validate` calls an error (decreasing or repeated stamps, camera jumps, "
+               "broken images, bad intrinsics) instead of storing them as failed with the validator's message");
   app.add_option("--log", out.log,
                  "run log: external methods' stderr and what the libraries print (Ceres, OpenCV, codecs), one line "
                  "per message (default: the store's name with .log; vo-bench.log for a PostgreSQL store)");
@@ -254,6 +247,7 @@ std::optional<int> ParseRunInvocation(int argc, char** argv, RunInvocation& out)
       ->capture_default_str();
   app.add_option("--tag-cache", tag_cache, "root of the tag cache (default $XDG_CACHE_HOME/vo-bench or ~/.cache/vo-bench)");
   if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return exit;
+  options.validate = !no_validate;
   options.inferred_tags = conditions::ParseInferredTagsMode(inferred_tags);
   options.tag_cache_root = tag_cache;
 
@@ -267,8 +261,15 @@ std::optional<int> ParseRunInvocation(int argc, char** argv, RunInvocation& out)
   if (options.protocol == nullptr) {
     throw OptionError("--protocol", protocol_name, "unknown protocol; " + ExpectedNames(protocol_name, ProtocolNames()));
   }
-  options.rpe = MakeRpeOptions(rpe, app, *options.protocol);
-  if (out.trials == 0) throw OptionError("--trials", "0", "expected at least 1");
+  // The RPE options through the one eval path's checks (MakeEvalSettings).
+  EvalRequest rpe_request = rpe.Request(app);
+  rpe_request.protocol = options.protocol->Id();
+  options.rpe = MakeEvalSettings(rpe_request).evaluation.rpe;
+  if (out.trials > 1 && options.seed > std::numeric_limits<std::uint32_t>::max() - (out.trials - 1)) {
+    throw OptionError("--trials", std::to_string(out.trials),
+                      "with --seed " + std::to_string(options.seed) + " the last trial's seed would pass " +
+                          std::to_string(std::numeric_limits<std::uint32_t>::max()) + "; expected a smaller --seed");
+  }
   for (const std::string& m : method_options) {
     if (out.trials > 1 && SplitKeyValue(m, "--method-option").first == "seed") {
       throw OptionError("--trials", std::to_string(out.trials),
@@ -353,9 +354,10 @@ int RunOneTrial(RunInvocation& run, std::optional<ResultsStore>& opened) {
   std::signal(SIGTERM, OnInterrupt);
   const bool logs = method.kind == MethodKind::kProcess;
   std::fprintf(terminal, "vo-bench run: %s on %s (%s), protocol %s, intrinsics %s, results in %s%s%s\n",
-               method.name.c_str(), options.dataset_root.c_str(), options.dataset_kind.c_str(),
-               options.protocol->Id().c_str(), run.intrinsics.c_str(), DescribeStoreLocation(run.db).c_str(),
-               logs ? ", log " : "", logs ? fs::absolute(run.log).c_str() : "");
+               EscapeControlCharacters(method.name).c_str(), EscapeControlCharacters(options.dataset_root.string()).c_str(),
+               options.dataset_kind.c_str(), options.protocol->Id().c_str(), run.intrinsics.c_str(),
+               EscapeControlCharacters(DescribeStoreLocation(run.db)).c_str(), logs ? ", log " : "",
+               logs ? EscapeControlCharacters(fs::absolute(run.log).string()).c_str() : "");
   const RunSummary summary = RunBenchmark(options, method, factory, store, std::move(plan));
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
@@ -399,7 +401,9 @@ int RunMerge(int argc, char** argv) {
     throw InputError("merge --submission: the submission names its shard stores; expected no other input");
   }
   for (const std::string& in : inputs) {
-    if (!IsStoreUrl(in) && !fs::is_regular_file(in)) throw InputError(DescribeStoreLocation(in) + ": no such results store");
+    // A directory or a FIFO is named as what it is by ResultsStore.
+    std::error_code ec;
+    if (!IsStoreUrl(in) && !fs::exists(in, ec)) throw InputError(DescribeStoreLocation(in) + ": no such results store");
   }
   ResultsStore store(out);
   if (submission != 0) {

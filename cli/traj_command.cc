@@ -2,8 +2,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -12,14 +10,17 @@
 
 #include "cli/arguments.h"
 #include "cli/commands.h"
-#include "cli/scoring_options.h"
 #include "metrics/axes.h"
+#include "metrics/evaluation_json.h"
 #include "metrics/trajectory_edit.h"
 #include "metrics/trajectory_io.h"
 #include "metrics/trajectory_pairing.h"
 #include "util/did_you_mean.h"
+#include "util/finite_number.h"
 #include "util/input_error.h"
+#include "util/input_file.h"
 #include "util/number_format.h"
+#include "util/terminal_text.h"
 
 namespace vo::cli {
 namespace {
@@ -56,12 +57,10 @@ Rigid3d TransformOption(const std::string& value, const char* option) {
   std::string text = value;
   std::string where = "the value";
   std::error_code ec;
-  if (fs::is_regular_file(value, ec)) {
-    std::ifstream in(value);
-    std::stringstream buffer;
-    buffer << in.rdbuf();
-    if (!in && !in.eof()) throw InputError(value + ": cannot read (" + option + ")");
-    text = buffer.str();
+  if (fs::exists(value, ec)) {
+    // A transform is 12 or 16 numbers: a few hundred bytes (the file rule:
+    // a regular file, its size known before reading).
+    text = ReadWholeFile(value, 64 * 1024, std::string("a transform file (") + option + ")");
     where = value;
   }
   std::string error;
@@ -100,7 +99,7 @@ nlohmann::json SummaryJson(const Loaded& l, const TrajectorySummary& s) {
 }
 
 void PrintSummary(std::FILE* out, const Loaded& l, const TrajectorySummary& s) {
-  std::fprintf(out, "%s: %zu poses (%s, %d columns), path %s m", l.path.c_str(), s.poses,
+  std::fprintf(out, "%s: %zu poses (%s, %d columns), path %s m", EscapeControlCharacters(l.path).c_str(), s.poses,
                ToString(l.info.format).c_str(), l.info.columns, FormatFixed(s.path_length_m, 3).c_str());
   if (s.first_frame_id) {
     std::fprintf(out, ", frame ids %lld..%lld (%zu skipped)", static_cast<long long>(*s.first_frame_id),
@@ -170,12 +169,14 @@ int RunTraj(int argc, char** argv) {
       ->capture_default_str();
   if (const std::optional<int> exit = ParseArguments(app, argc, argv)) return *exit;
 
-  const std::optional<TrajectoryFormat> format = FormatOption(o.format, "--format");
-  const std::optional<TrajectoryFormat> out_format = FormatOption(o.out_format, "--out-format");
+  const std::optional<TrajectoryFormat> format = TrajectoryFormatOption(o.format, "--format");
+  const std::optional<TrajectoryFormat> out_format = TrajectoryFormatOption(o.out_format, "--out-format");
   if (o.info_format != "table" && o.info_format != "json") {
     throw OptionError("--info-format", o.info_format, ExpectedNames(o.info_format, {"table", "json"}));
   }
-  if (!(o.gap_factor > 1)) throw OptionError("--gap-factor", FormatFixed(o.gap_factor, 3), "expected a number above 1");
+  if (!(o.gap_factor > 1) || !std::isfinite(o.gap_factor)) {
+    throw OptionError("--gap-factor", NumberText(o.gap_factor), "expected a finite number above 1");
+  }
   std::optional<Axes> axes_from, axes_to;
   if (!o.axes_from.empty() || !o.axes_to.empty()) {
     if (o.axes_from.empty() || o.axes_to.empty()) {
@@ -188,8 +189,8 @@ int RunTraj(int argc, char** argv) {
   const Rigid3d left = o.transform_left.empty() ? Rigid3d() : TransformOption(o.transform_left, "--transform-left");
   const Rigid3d right = o.transform_right.empty() ? Rigid3d() : TransformOption(o.transform_right, "--transform-right");
   std::optional<std::int64_t> t_start, t_end;
-  if (app.count("--t-start") > 0) t_start = SecondsToNs(o.t_start_s);
-  if (app.count("--t-end") > 0) t_end = SecondsToNs(o.t_end_s);
+  if (app.count("--t-start") > 0) t_start = SecondsToNs(CheckedSeconds("--t-start", o.t_start_s, false));
+  if (app.count("--t-end") > 0) t_end = SecondsToNs(CheckedSeconds("--t-end", o.t_end_s, false));
   if (t_start && t_end && *t_start > *t_end) {
     throw OptionError("--t-start/--t-end", Seconds(*t_start) + "/" + Seconds(*t_end),
                       "the range is empty; expected --t-start <= --t-end");
@@ -206,9 +207,8 @@ int RunTraj(int argc, char** argv) {
     throw OptionError("--out-times", "", "got " + std::to_string(o.out_times.size()) + " times file(s) for " +
                                              std::to_string(o.paths.size()) + " input(s); expected one per input");
   }
-  if (!std::isfinite(o.max_time_diff_s) || o.max_time_diff_s < 0) {
-    throw OptionError("--max-time-diff", FormatFixed(o.max_time_diff_s, 6), "expected a non-negative number of seconds");
-  }
+  const std::int64_t max_time_diff_ns = SecondsToNs(CheckedSeconds("--max-time-diff", o.max_time_diff_s, true));
+  const std::int64_t time_offset_ns = SecondsToNs(CheckedSeconds("--time-offset", o.time_offset_s, false));
 
   std::vector<Loaded> loaded;
   for (std::size_t i = 0; i < o.paths.size(); ++i) {
@@ -219,7 +219,8 @@ int RunTraj(int argc, char** argv) {
     read.duplicate_stamps = DuplicateStamps::kKeepFirst;
     l.trajectory = ReadTrajectory(l.path, read, &l.info);
     for (std::size_t line : l.info.dropped_duplicate_lines) {
-      std::fprintf(stderr, "%s:%zu: repeats the previous timestamp; pose skipped\n", l.path.c_str(), line);
+      std::fprintf(stderr, "%s:%zu: repeats the previous timestamp; pose skipped\n", EscapeControlCharacters(l.path).c_str(),
+                   line);
     }
     if (i == 0 && !o.times.empty()) {
       l.trajectory.t_ns = ReadKittiTimes(o.times);
@@ -252,8 +253,8 @@ int RunTraj(int argc, char** argv) {
   std::string association;
   if (o.associate) {
     PairingOptions pairing;
-    pairing.max_time_difference_ns = SecondsToNs(o.max_time_diff_s);
-    pairing.estimate_time_offset_ns = SecondsToNs(o.time_offset_s);
+    pairing.max_time_difference_ns = max_time_diff_ns;
+    pairing.estimate_time_offset_ns = time_offset_ns;
     TrajectoryPair pair = PairTrajectories(std::move(loaded[0].trajectory), std::move(loaded[1].trajectory), pairing,
                                            loaded[0].path, loaded[1].path);
     association = "associated by " + ToString(pair.method) + ": " + std::to_string(pair.matched()) + " pairs of " +
@@ -283,12 +284,14 @@ int RunTraj(int argc, char** argv) {
     }
     nlohmann::json j = {{"files", files}};
     if (o.associate) j["association"] = association;
-    std::printf("%s\n", j.dump(2).c_str());
+    std::printf("%s\n", DumpFiniteJson(j, 2).c_str());
   } else {
     for (const Loaded& l : loaded) PrintSummary(stdout, l, SummarizeTrajectory(l.trajectory, o.gap_factor));
-    if (o.associate) std::printf("%s\n", association.c_str());
-    for (std::size_t i = 0; i < o.out.size(); ++i) std::printf("wrote %s\n", o.out[i].c_str());
-    for (std::size_t i = 0; i < o.out_times.size(); ++i) std::printf("wrote %s\n", o.out_times[i].c_str());
+    if (o.associate) std::printf("%s\n", EscapeControlCharacters(association).c_str());
+    for (std::size_t i = 0; i < o.out.size(); ++i) std::printf("wrote %s\n", EscapeControlCharacters(o.out[i]).c_str());
+    for (std::size_t i = 0; i < o.out_times.size(); ++i) {
+      std::printf("wrote %s\n", EscapeControlCharacters(o.out_times[i]).c_str());
+    }
   }
   return kExitOk;
 }

@@ -4,12 +4,15 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
+#include <cstring>
+#include <span>
+#include <string_view>
 #include <set>
 
 #include "gta_capture_format/capture_io.h"
 #include "gta_capture_format/conventions.h"
 #include "util/input_error.h"
+#include "util/input_file.h"
 
 namespace vo {
 namespace fs = std::filesystem;
@@ -170,11 +173,17 @@ void CheckFrames(const GtaClip& clip, const fs::path& dir, Issues& issues) {
         issues.Error(csv, line, f.index, e.what());
       }
     }
-    // Images: present and of the manifest size.
+    // Images: inside the dataset, present and of the manifest size.
     const fs::path image = dir / f.image;
     referenced.insert(image.lexically_normal());
+    try {
+      RequireInsideRoot(GtaDatasetRootOfClip(dir), image);
+    } catch (const InputError& e) {
+      issues.Error(csv, line, f.index, "image " + f.image + ": " + e.what());
+      continue;
+    }
     std::error_code ec;
-    if (!fs::is_regular_file(image, ec)) {
+    if (!fs::exists(image, ec)) {
       issues.Error(csv, line, f.index, "image " + f.image + " missing");
       continue;
     }
@@ -246,7 +255,75 @@ std::uint32_t BigEndian(const unsigned char* p, int bytes) {
   return value;
 }
 
+std::string JpegProblem(std::span<const std::uint8_t> b) {
+  const std::size_t n = b.size();
+  std::size_t pos = 2;
+  while (pos < n) {
+    if (b[pos] != 0xFF) return "no JPEG marker at byte " + std::to_string(pos) + " (corrupt segment lengths)";
+    while (pos < n && b[pos] == 0xFF) ++pos;
+    if (pos >= n) break;
+    const std::uint8_t marker = b[pos++];
+    if (marker == 0xD9) return "";
+    if (marker == 0x01 || (marker >= 0xD0 && marker <= 0xD7)) continue;
+    if (pos + 2 > n) break;
+    const std::size_t length = BigEndian(&b[pos], 2);
+    if (length < 2) return "JPEG segment at byte " + std::to_string(pos - 2) + " has length " + std::to_string(length);
+    if (pos + length > n) break;
+    pos += length;
+    if (marker != 0xDA) continue;
+    // Entropy-coded data: 0xFF is followed by 0x00 (a stuffed byte) or a
+    // restart marker inside it; any other marker ends it.
+    while (true) {
+      const auto* found = pos < n ? static_cast<const std::uint8_t*>(std::memchr(b.data() + pos, 0xFF, n - pos))
+                                  : nullptr;
+      if (found == nullptr) return "truncated JPEG: the file ends inside the compressed data, before the end-of-image marker";
+      const std::size_t q = static_cast<std::size_t>(found - b.data());
+      if (q + 1 >= n) return "truncated JPEG: the file ends inside the compressed data, before the end-of-image marker";
+      const std::uint8_t next = b[q + 1];
+      if (next == 0x00 || (next >= 0xD0 && next <= 0xD7)) {
+        pos = q + 2;
+      } else if (next == 0xFF) {
+        pos = q + 1;
+      } else {
+        pos = q;
+        break;
+      }
+    }
+  }
+  return "truncated JPEG: the file ends before the end-of-image marker (" + std::to_string(n) + " bytes)";
+}
+
+std::string PngProblem(std::span<const std::uint8_t> b) {
+  const std::size_t n = b.size();
+  std::size_t pos = 8;
+  std::string last = "the signature";
+  while (pos + 8 <= n) {
+    const std::size_t length = BigEndian(&b[pos], 4);
+    const std::string type(reinterpret_cast<const char*>(&b[pos + 4]), 4);
+    if (length > 0x7fffffffu) return "PNG chunk " + type + " at byte " + std::to_string(pos) + " has an invalid length";
+    if (pos + 12 + length > n) {
+      return "truncated PNG: chunk " + type + " at byte " + std::to_string(pos) + " runs past the end of the file (" +
+             std::to_string(n) + " bytes)";
+    }
+    if (type == "IEND") return "";
+    last = "chunk " + type;
+    pos += 12 + length;
+  }
+  return "truncated PNG: no IEND chunk; the file ends after " + last + " (" + std::to_string(n) + " bytes)";
+}
+
 }  // namespace
+
+std::span<const std::uint8_t> AsBytes(std::string_view bytes) {
+  return {reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()};
+}
+
+std::string ImageCompletenessProblem(std::span<const std::uint8_t> bytes) {
+  static const std::uint8_t kPngSignature[8] = {0x89, 'P', 'N', 'G', 0x0D, 0x0A, 0x1A, 0x0A};
+  if (bytes.size() >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8 && bytes[2] == 0xFF) return JpegProblem(bytes);
+  if (bytes.size() >= 8 && std::equal(kPngSignature, kPngSignature + 8, bytes.begin())) return PngProblem(bytes);
+  return "";
+}
 
 std::size_t ValidationReport::errors() const {
   return static_cast<std::size_t>(std::count_if(
@@ -273,14 +350,32 @@ std::optional<ImageSize> ReadImageHeaderSize(const fs::path& path, std::string* 
     if (why != nullptr) *why = reason;
     return std::nullopt;
   };
-  std::error_code ec;
-  const std::uintmax_t file_size = fs::file_size(path, ec);
-  if (ec) return fail("cannot stat file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return fail("cannot open file");
+  std::optional<ReadableFile> opened;
+  try {
+    opened = ReadableFile::Open(path, "an image file");
+  } catch (const InputError& e) {
+    std::string message = e.what();
+    const std::string prefix = path.string() + ": ";
+    if (message.rfind(prefix, 0) == 0) message = message.substr(prefix.size());
+    return fail(message);
+  }
+  const ReadableFile& file = *opened;
+  const std::uint64_t file_size = file.size();
+  auto read = [&](std::uint64_t offset, unsigned char* out, std::size_t count) {
+    return file.ReadSomeAt(offset, out, count) == count;
+  };
+  // The cheap screen reads the last bytes only; a file that fails it (cut
+  // short, or with bytes after its end marker, which some cameras append)
+  // is read whole and judged by the one completeness rule.
+  auto whole_file_problem = [&]() -> std::string {
+    constexpr std::uint64_t kMaxImageBytes = std::uint64_t{1} << 30;
+    if (file_size > kMaxImageBytes) return "image file of " + std::to_string(file_size) + " bytes; expected at most 1 GiB";
+    std::string bytes(static_cast<std::size_t>(file_size), '\0');
+    if (!read(0, reinterpret_cast<unsigned char*>(bytes.data()), bytes.size())) return "image file unreadable";
+    return ImageCompletenessProblem(AsBytes(bytes));
+  };
   unsigned char head[24] = {};
-  in.read(reinterpret_cast<char*>(head), sizeof(head));
-  const auto got = static_cast<std::size_t>(in.gcount());
+  const std::size_t got = file.ReadSomeAt(0, head, sizeof(head));
   static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', 0x0D, 0x0A, 0x1A, 0x0A};
   if (got >= 24 && std::equal(kPng, kPng + 8, head)) {
     if (!std::equal(head + 12, head + 16, reinterpret_cast<const unsigned char*>("IHDR"))) {
@@ -288,17 +383,36 @@ std::optional<ImageSize> ReadImageHeaderSize(const fs::path& path, std::string* 
     }
     const std::uint32_t w = BigEndian(head + 16, 4), h = BigEndian(head + 20, 4);
     if (w == 0 || h == 0 || w > 1u << 20 || h > 1u << 20) return fail("PNG IHDR size out of range");
+    // A PNG ends with its 12-byte IEND chunk; a file cut short (a copy
+    // interrupted, a full disk) does not, although its header is intact.
+    static const unsigned char kIend[12] = {0, 0, 0, 0, 'I', 'E', 'N', 'D', 0xAE, 0x42, 0x60, 0x82};
+    unsigned char tail[12] = {};
+    if (file_size < 24 + 12 || !read(file_size - 12, tail, 12) || !std::equal(kIend, kIend + 12, tail)) {
+      if (const std::string problem = whole_file_problem(); !problem.empty()) return fail(problem);
+    }
     return ImageSize{static_cast<int>(w), static_cast<int>(h)};
   }
   if (got < 4 || head[0] != 0xFF || head[1] != 0xD8) return fail("neither a JPEG (FFD8) nor a PNG signature");
+  // A JPEG ends with the EOI marker FFD9 (a few encoders pad with zero bytes
+  // after it); checked once its header has given the size, so that a broken
+  // header is named as such. libjpeg decodes a truncated file with a warning,
+  // filling the missing rows grey, so only the end tells a cut file.
+  auto complete_jpeg = [&](ImageSize size) -> std::optional<ImageSize> {
+    unsigned char tail[64] = {};
+    const std::size_t n = static_cast<std::size_t>(std::min<std::uint64_t>(sizeof(tail), file_size));
+    if (!read(file_size - n, tail, n)) return fail("JPEG tail unreadable");
+    std::size_t end = n;
+    while (end > 0 && tail[end - 1] == 0x00) --end;
+    if (end < 2 || tail[end - 2] != 0xFF || tail[end - 1] != 0xD9) {
+      if (const std::string problem = whole_file_problem(); !problem.empty()) return fail(problem);
+    }
+    return size;
+  };
   // Walk the JPEG marker segments up to the first SOFn.
-  std::uintmax_t offset = 2;
+  std::uint64_t offset = 2;
   for (int segment = 0; segment < 4096; ++segment) {
     unsigned char marker[4];
-    in.clear();
-    in.seekg(static_cast<std::streamoff>(offset));
-    in.read(reinterpret_cast<char*>(marker), 2);
-    if (in.gcount() != 2) return fail("JPEG ends before a SOF marker");
+    if (!read(offset, marker, 2)) return fail("JPEG ends before a SOF marker");
     if (marker[0] != 0xFF) return fail("JPEG marker expected at byte " + std::to_string(offset));
     if (marker[1] == 0xFF) {  // fill byte
       offset += 1;
@@ -310,19 +424,17 @@ std::optional<ImageSize> ReadImageHeaderSize(const fs::path& path, std::string* 
       continue;
     }
     if (m == 0xD9 || m == 0xDA) return fail("JPEG reaches scan data or EOI before a SOF marker");
-    in.read(reinterpret_cast<char*>(marker + 2), 2);
-    if (in.gcount() != 2) return fail("JPEG segment length truncated");
+    if (!read(offset + 2, marker + 2, 2)) return fail("JPEG segment length truncated");
     const std::uint32_t length = BigEndian(marker + 2, 2);
     if (length < 2 || offset + 2 + length > file_size) return fail("JPEG segment length beyond the file");
     const bool is_sof = m >= 0xC0 && m <= 0xCF && m != 0xC4 && m != 0xC8 && m != 0xCC;
     if (is_sof) {
       unsigned char sof[5];
       if (length < 7) return fail("JPEG SOF segment too short");
-      in.read(reinterpret_cast<char*>(sof), 5);
-      if (in.gcount() != 5) return fail("JPEG SOF truncated");
+      if (!read(offset + 4, sof, 5)) return fail("JPEG SOF truncated");
       const std::uint32_t h = BigEndian(sof + 1, 2), w = BigEndian(sof + 3, 2);
       if (w == 0 || h == 0) return fail("JPEG SOF with zero width or height (DNL not supported)");
-      return ImageSize{static_cast<int>(w), static_cast<int>(h)};
+      return complete_jpeg(ImageSize{static_cast<int>(w), static_cast<int>(h)});
     }
     offset += 2 + length;
   }
@@ -360,7 +472,10 @@ ValidationReport ValidateGtaClip(const fs::path& dir) {
   return report;
 }
 
-ValidationReport ValidateGtaDataset(const fs::path& root) {
+namespace {
+
+// The manifest's issues, and the clip ids to check once each.
+ValidationReport CheckDatasetManifest(const fs::path& root, std::vector<std::string>* clips) {
   ValidationReport report;
   Issues issues(report);
   GtaDatasetManifest manifest;
@@ -376,6 +491,22 @@ ValidationReport ValidateGtaDataset(const fs::path& root) {
       issues.Error(root / "dataset.json", 0, -1, "clip '" + id + "' listed twice");
       continue;
     }
+    clips->push_back(id);
+  }
+  return report;
+}
+
+}  // namespace
+
+ValidationReport ValidateGtaDatasetManifest(const fs::path& root) {
+  std::vector<std::string> clips;
+  return CheckDatasetManifest(root, &clips);
+}
+
+ValidationReport ValidateGtaDataset(const fs::path& root) {
+  std::vector<std::string> clips;
+  ValidationReport report = CheckDatasetManifest(root, &clips);
+  for (const std::string& id : clips) {
     ValidationReport clip_report = ValidateGtaClip(GtaClipDir(root, id));
     report.issues.insert(report.issues.end(), clip_report.issues.begin(), clip_report.issues.end());
   }

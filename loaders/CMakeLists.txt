@@ -11,8 +11,11 @@ find_package(simdjson REQUIRED)
 vo_bench_add_library(vo_loaders
   SRCS
     sequence.cc
+    sequence_json.cc
+    frame_tags.cc
     dataset_paths.cc
     registry.cc
+    image_file.cc
     arrow_ipc.cc
     argoverse2.cc
     calib_parsers.cc

@@ -1,19 +1,13 @@
 #pragma once
 
+// Where derived files of datasets go, and the hash that names them. The
+// containment rule for paths inside a dataset is util/input_file.h.
+
 #include <cstdint>
 #include <filesystem>
-#include <string>
 #include <string_view>
 
 namespace vo {
-
-// Resolves `relative` (a path read from dataset metadata) against `root` and
-// returns the absolute, symlink-resolved result. Throws InputError naming
-// `origin` (file and field the path came from) when the path is absolute,
-// escapes the root through "..", or resolves through a symlink to a place
-// outside the root. The target need not exist.
-std::filesystem::path ResolveInsideRoot(const std::filesystem::path& root, const std::string& relative,
-                                        const std::string& origin);
 
 // Where derived files of datasets go when not beside them (the nuScenes index
 // of a read-only tables folder, condition tags): $XDG_CACHE_HOME/vo-bench,

@@ -1,11 +1,10 @@
 #include "loaders/gta.h"
 
 #include <algorithm>
-#include <fstream>
 
 #include "gta_capture_format/capture_io.h"
 #include "gta_capture_format/conventions.h"
-#include "loaders/dataset_paths.h"
+#include "util/input_file.h"
 #include "util/input_error.h"
 
 namespace vo {
@@ -115,14 +114,8 @@ Sequence GtaLoader::LoadSequence(const std::string& id) const {
 }
 
 bool DetectGta(const fs::path& root) {
-  std::error_code ec;
-  const fs::path path = root / "dataset.json";
-  if (!fs::is_regular_file(path, ec)) return false;
-  std::ifstream in(path, std::ios::binary);
-  std::string head(4096, '\0');
-  in.read(head.data(), static_cast<std::streamsize>(head.size()));
-  head.resize(static_cast<std::size_t>(in.gcount()));
-  return head.find(std::string("\"") + kGtaFormatName + "\"") != std::string::npos;
+  return FileHeadOrEmpty(root / "dataset.json", 4096).find(std::string("\"") + kGtaFormatName + "\"") !=
+         std::string::npos;
 }
 
 std::unique_ptr<DatasetLoader> OpenGta(const fs::path& root, const LoaderOptions& options) {

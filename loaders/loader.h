@@ -34,6 +34,10 @@ class DatasetLoader {
   // the source dataset for a converted copy (the plain layout).
   virtual std::string dataset() const { return name(); }
   virtual const std::filesystem::path& root() const = 0;
+  // The folder the frames' image files resolve into: root(), but the source
+  // dataset for a converted copy, whose images are links into it (`convert`
+  // names it in a new layout, so that a copy of a copy links into the source).
+  virtual const std::filesystem::path& image_root() const { return root(); }
   virtual std::vector<SequenceInfo> ListSequences() const = 0;
   // Throws InputError naming the file and field when the data is unusable.
   // A sequence loaded without frames says why in metadata[kNoFramesKey].
@@ -87,6 +91,22 @@ std::unique_ptr<DatasetLoader> OpenDataset(const std::filesystem::path& root, co
 // a dataset (a split or log folder was given), "; its subfolder sensor holds
 // a dataset ..." when a direct subfolder is one; "" otherwise.
 std::string LayoutHint(const std::filesystem::path& path);
+
+// Where `vo-bench run --dataset X` and `vobench.open(X)` find a dataset: X
+// itself when it is a folder (kind "auto"); for a registry name, the folder
+// in the environment variable VO_BENCH_<NAME>_ROOT (kind = the name). `root`
+// is empty when that variable is unset or empty, so that a caller with a
+// default (the CLI's built-in GTA sample) can use it. For an X that is
+// neither, "OPTION X: not a directory and not a dataset name (kitti, ...)":
+// an InputError (bad input, exit 1) when X looks like a path (has a '/'),
+// else an OptionError with a did-you-mean (a usage error, exit 2). Throws
+// InputError "VAR=VALUE: not a directory" for a variable naming no folder.
+struct DatasetLocation {
+  std::filesystem::path root;
+  std::string kind = "auto";
+  std::string variable;  // VO_BENCH_<NAME>_ROOT for a name, else empty
+};
+DatasetLocation LocateDataset(const std::string& path_or_name, const std::string& option);
 
 // Sequence selection by split, id and condition tags (key=value). Empty
 // fields select everything.

@@ -1,11 +1,12 @@
 #include "loaders/plain.h"
 
-#include <fstream>
-#include <sstream>
+#include <cstdint>
+#include <limits>
 
-#include "loaders/dataset_paths.h"
 #include "metrics/trajectory_io.h"
+#include "util/finite_number.h"
 #include "util/input_error.h"
+#include "util/input_file.h"
 
 namespace vo {
 namespace {
@@ -38,6 +39,43 @@ const nlohmann::json& Field(const nlohmann::json& object, const char* key, nlohm
   return *it;
 }
 
+// A count (frames, pixels): a whole number 0..max, never a float cast.
+std::size_t Count(const nlohmann::json& object, const char* key, std::uint64_t max, const std::string& where) {
+  const nlohmann::json& value = Field(object, key, nlohmann::json::value_t::number_unsigned, where);
+  const std::uint64_t n = value.get<std::uint64_t>();
+  if (n > max) {
+    throw InputError(where + "." + key + ": " + std::to_string(n) + "; expected at most " + std::to_string(max));
+  }
+  return static_cast<std::size_t>(n);
+}
+
+// An intrinsic (fx, fy, cx, cy; 0 when absent) by the finite-number rule.
+double Intrinsic(const nlohmann::json& camera, const char* key, const std::string& where) {
+  if (!camera.contains(key)) return 0.0;
+  const double value = Field(camera, key, nlohmann::json::value_t::number_float, where).get<double>();
+  const std::string why = FiniteRuleViolation(value, kMaxAbsPositionM, "px, the bound on calibration numbers");
+  if (!why.empty()) throw InputError(where + "." + key + ": " + why);
+  return value;
+}
+
+// The manifest is bounded by the frames it lists (a stamp and an image name
+// each); 1 GiB is ~10 million frames.
+constexpr std::uint64_t kMaxManifestBytes = std::uint64_t{1} << 30;
+constexpr std::uint64_t kMaxFrames = std::uint64_t{1} << 32;
+constexpr std::uint64_t kMaxImageSide = std::numeric_limits<std::int32_t>::max();
+
+// Parses the manifest's JSON type errors (a string where a number belongs)
+// into InputErrors naming the manifest: nlohmann's own exceptions would
+// reach the user as an internal error.
+template <typename Read>
+auto NamingManifest(const fs::path& manifest, Read&& read) -> decltype(read()) {
+  try {
+    return read();
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(manifest.string() + ": " + e.what() + "; expected the manifest `vo-bench convert` writes");
+  }
+}
+
 std::vector<ConditionTag> ParseTags(const nlohmann::json& entry, const std::string& where) {
   std::vector<ConditionTag> tags;
   for (const nlohmann::json& t : Field(entry, "tags", nlohmann::json::value_t::array, where)) {
@@ -60,35 +98,59 @@ std::vector<ConditionTag> ParseTags(const nlohmann::json& entry, const std::stri
 PlainLoader::PlainLoader(const fs::path& root, const LoaderOptions& options)
     : root_(root), manifest_path_(root / kPlainManifest) {
   if (!options.empty()) throw InputError("plain loader: unknown option '" + options.begin()->first + "'; it takes none");
-  std::ifstream in(manifest_path_, std::ios::binary);
-  if (!in) throw InputError(manifest_path_.string() + ": cannot open; expected the manifest `vo-bench convert` writes");
+  const std::string text = ReadWithinMemory(manifest_path_.string(), [&] {
+    return ReadWholeFile(manifest_path_, kMaxManifestBytes, "the manifest `vo-bench convert` writes");
+  });
   nlohmann::json manifest;
   try {
-    manifest = nlohmann::json::parse(in);
+    manifest = nlohmann::json::parse(WithoutUtf8Bom(text));
   } catch (const nlohmann::json::exception& e) {
     throw InputError(manifest_path_.string() + ": not valid JSON (" + e.what() + ")");
   }
   const std::string where = manifest_path_.string();
-  if (!manifest.is_object() || manifest.value("format", "") != kPlainFormat) {
-    throw InputError(where + ": \"format\" is not \"" + kPlainFormat + "\"; expected a `vo-bench convert` output folder");
-  }
-  const int version = manifest.value("format_version", 0);
-  if (version < 1 || version > kPlainFormatVersion) {
-    throw InputError(where + ": format_version " + std::to_string(version) + "; this vo-bench reads up to " +
-                     std::to_string(kPlainFormatVersion));
-  }
-  dataset_ = Field(manifest, "dataset", nlohmann::json::value_t::string, where).get<std::string>();
-  sequences_ = Field(manifest, "sequences", nlohmann::json::value_t::array, where);
+  NamingManifest(manifest_path_, [&] {
+    if (!manifest.is_object() || manifest.value("format", "") != kPlainFormat) {
+      throw InputError(where + ": \"format\" is not \"" + kPlainFormat + "\"; expected a `vo-bench convert` output folder");
+    }
+    const int version = manifest.value("format_version", 0);
+    if (version < 1 || version > kPlainFormatVersion) {
+      throw InputError(where + ": format_version " + std::to_string(version) + "; this vo-bench reads up to " +
+                       std::to_string(kPlainFormatVersion));
+    }
+    dataset_ = Field(manifest, "dataset", nlohmann::json::value_t::string, where).get<std::string>();
+    sequences_ = Field(manifest, "sequences", nlohmann::json::value_t::array, where);
+    // The images are links into the dataset it was converted from; that
+    // folder is the second root their targets must resolve into, when it is
+    // a dataset of the kind the manifest names (so a hostile manifest cannot
+    // make "/" or /etc a root).
+    if (manifest.contains("source_root") && manifest["source_root"].is_string()) {
+      const fs::path source = manifest["source_root"].get<std::string>();
+      const LoaderRegistration* source_loader = FindLoader(dataset_);
+      if (source.is_absolute() && source_loader != nullptr && source_loader->name != name() &&
+          source_loader->detect(source)) {
+        source_root_ = source;
+      } else {
+        source_note_ = "; the manifest's source_root '" + source.string() + "' is not a " + dataset_ +
+                       " dataset, so no image link may lead out of the layout";
+      }
+    }
+  });
 }
 
 const nlohmann::json& PlainLoader::Entry(const std::string& id) const {
   for (const nlohmann::json& entry : sequences_) {
-    if (entry.is_object() && entry.value("id", "") == id) return entry;
+    if (entry.is_object() && entry.contains("id") && entry["id"].is_string() && entry["id"].get<std::string>() == id) {
+      return entry;
+    }
   }
   throw InputError(manifest_path_.string() + ": no sequence '" + id + "'");
 }
 
 std::vector<SequenceInfo> PlainLoader::ListSequences() const {
+  return NamingManifest(manifest_path_, [&] { return ListSequencesUnchecked(); });
+}
+
+std::vector<SequenceInfo> PlainLoader::ListSequencesUnchecked() const {
   std::vector<SequenceInfo> infos;
   for (std::size_t i = 0; i < sequences_.size(); ++i) {
     const nlohmann::json& entry = sequences_[i];
@@ -97,7 +159,7 @@ std::vector<SequenceInfo> PlainLoader::ListSequences() const {
     SequenceInfo info;
     info.id = Field(entry, "id", nlohmann::json::value_t::string, where).get<std::string>();
     info.split = entry.value("split", "");
-    info.frames = Field(entry, "frames", nlohmann::json::value_t::number_float, where).get<std::size_t>();
+    info.frames = Count(entry, "frames", kMaxFrames, where);
     info.has_gt = entry.value("has_gt", false);
     info.tags = ParseTags(entry, where);
     infos.push_back(std::move(info));
@@ -106,6 +168,30 @@ std::vector<SequenceInfo> PlainLoader::ListSequences() const {
 }
 
 Sequence PlainLoader::LoadSequence(const std::string& id) const {
+  return NamingManifest(manifest_path_, [&] { return LoadSequenceUnchecked(id); });
+}
+
+fs::path PlainLoader::ImageLink(const std::string& image_dir, const nlohmann::json& name, const std::string& where) const {
+  const std::string file = name.get<std::string>();
+  if (file.empty() || file == "." || file == ".." || file.find('/') != std::string::npos ||
+      file.find('\0') != std::string::npos) {
+    throw InputError(where + ": image file '" + file + "'; expected a file name inside " + image_dir);
+  }
+  const fs::path link = root_ / image_dir / file;
+  // A link of the layout resolves into the source dataset (or the layout);
+  // anywhere else is refused like any path outside a dataset root.
+  if (!source_root_.empty()) {
+    if (const std::optional<fs::path> target = ResolvedInside(source_root_, link)) return *target;
+  }
+  try {
+    return RequireInsideRoot(root_, link);
+  } catch (const InputError& e) {
+    throw InputError(where + ": " + e.what() +
+                     (source_root_.empty() ? source_note_ : " or the converted dataset " + source_root_.string()));
+  }
+}
+
+Sequence PlainLoader::LoadSequenceUnchecked(const std::string& id) const {
   const nlohmann::json& entry = Entry(id);
   const std::string where = manifest_path_.string() + ": sequence " + id;
   Sequence seq;
@@ -117,18 +203,18 @@ Sequence PlainLoader::LoadSequence(const std::string& id) const {
   seq.metadata["plain_layout"] = root_.string();
 
   const nlohmann::json& camera = Field(entry, "camera", nlohmann::json::value_t::object, where);
-  seq.camera.width = camera.value("width", 0);
-  seq.camera.height = camera.value("height", 0);
-  seq.camera.fx = camera.value("fx", 0.0);
-  seq.camera.fy = camera.value("fy", 0.0);
-  seq.camera.cx = camera.value("cx", 0.0);
-  seq.camera.cy = camera.value("cy", 0.0);
+  seq.camera.width = camera.contains("width") ? static_cast<int>(Count(camera, "width", kMaxImageSide, where + ".camera")) : 0;
+  seq.camera.height = camera.contains("height") ? static_cast<int>(Count(camera, "height", kMaxImageSide, where + ".camera")) : 0;
+  seq.camera.fx = Intrinsic(camera, "fx", where + ".camera");
+  seq.camera.fy = Intrinsic(camera, "fy", where + ".camera");
+  seq.camera.cx = Intrinsic(camera, "cx", where + ".camera");
+  seq.camera.cy = Intrinsic(camera, "cy", where + ".camera");
   const std::optional<CameraProvenance> provenance = ParseProvenance(camera.value("provenance", "unknown"));
   if (!provenance) throw InputError(where + ".camera.provenance: not calibrated, estimated or unknown");
   seq.camera.provenance = *provenance;
 
   const nlohmann::json& t_ns = Field(entry, "t_ns", nlohmann::json::value_t::array, where);
-  const std::size_t frames = Field(entry, "frames", nlohmann::json::value_t::number_float, where).get<std::size_t>();
+  const std::size_t frames = Count(entry, "frames", kMaxFrames, where);
   if (t_ns.size() != frames) {
     throw InputError(where + ": " + std::to_string(t_ns.size()) + " t_ns values for " + std::to_string(frames) +
                      " frames; expected one per frame");
@@ -140,13 +226,14 @@ Sequence PlainLoader::LoadSequence(const std::string& id) const {
   for (std::size_t i = 0; i < frames; ++i) {
     Frame frame;
     frame.index = static_cast<std::int64_t>(i);
-    if (!t_ns[i].is_number_integer()) throw InputError(where + ": t_ns[" + std::to_string(i) + "] is not an integer");
+    const bool in_range = t_ns[i].is_number_integer() &&
+                          (!t_ns[i].is_number_unsigned() ||
+                           t_ns[i].get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()));
+    if (!in_range) throw InputError(where + ": t_ns[" + std::to_string(i) + "] is not an integer of int64 nanoseconds");
     frame.t_ns = t_ns[i].get<std::int64_t>();
     frame.source_time = std::to_string(frame.t_ns);
     if (!image_dir.empty() && i < images.size() && images[i].is_string()) {
-      const std::string rel = image_dir + "/" + images[i].get<std::string>();
-      // The link itself lives in the layout; its target is the source image.
-      frame.image_path = (root_ / rel).string();
+      frame.image_path = ImageLink(image_dir, images[i], where + ": image_files[" + std::to_string(i) + "]").string();
     }
     seq.frames.push_back(std::move(frame));
   }
@@ -183,13 +270,9 @@ Sequence PlainLoader::LoadSequence(const std::string& id) const {
 }
 
 bool DetectPlain(const fs::path& root) {
-  std::ifstream in(root / kPlainManifest, std::ios::binary);
-  if (!in) return false;
   // The format key is written near the start; read a little, not the whole manifest.
-  std::string head(4096, '\0');
-  in.read(head.data(), static_cast<std::streamsize>(head.size()));
-  head.resize(static_cast<std::size_t>(in.gcount()));
-  return head.find(std::string("\"") + kPlainFormat + "\"") != std::string::npos;
+  return FileHeadOrEmpty(root / kPlainManifest, 4096).find(std::string("\"") + kPlainFormat + "\"") !=
+         std::string::npos;
 }
 
 LoaderRegistration PlainRegistration() {

@@ -16,6 +16,10 @@
 // The manifest is the index: frames, stamps, camera, tags (with their
 // sources) and metadata come from it; poses from the poses file; image
 // paths are images/<name>/<image_files[i]> (null: the frame has none).
+// The image links point into the converted dataset (`source_root` in the
+// manifest, used only when it is a dataset of the kind "dataset" names); a
+// link that resolves anywhere else, outside the layout too, is refused as
+// every path outside a dataset root is (util/input_file.h).
 // Sequence::dataset and DatasetLoader::dataset() are the source dataset
 // (a run on a converted KITTI copy is a KITTI run); name() is "plain".
 
@@ -41,14 +45,25 @@ class PlainLoader : public DatasetLoader {
   std::string name() const override { return "plain"; }
   std::string dataset() const override { return dataset_; }
   const std::filesystem::path& root() const override { return root_; }
+  // The dataset the image links lead into (empty when there is none).
+  const std::filesystem::path& source_root() const { return source_root_; }
+  const std::filesystem::path& image_root() const override { return source_root_.empty() ? root_ : source_root_; }
   std::vector<SequenceInfo> ListSequences() const override;
   Sequence LoadSequence(const std::string& id) const override;
 
  private:
   const nlohmann::json& Entry(const std::string& id) const;
+  std::vector<SequenceInfo> ListSequencesUnchecked() const;
+  Sequence LoadSequenceUnchecked(const std::string& id) const;
+  // The resolved target of images/<dir>/<name>: inside the source dataset
+  // (the manifest's source_root) or the layout, else InputError.
+  std::filesystem::path ImageLink(const std::string& image_dir, const nlohmann::json& name,
+                                  const std::string& where) const;
 
   std::filesystem::path root_;
   std::filesystem::path manifest_path_;
+  std::filesystem::path source_root_;  // empty: the manifest names no usable source dataset
+  std::string source_note_;            // why, for the messages
   std::string dataset_;
   nlohmann::json sequences_;
 };

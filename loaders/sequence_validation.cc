@@ -10,7 +10,9 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "gta_capture_format/capture_io.h"
 #include "loaders/condition_vocabulary.h"
+#include "loaders/image_file.h"
 #include "loaders/loader.h"
 #include "loaders/youtube.h"
 #include "util/input_error.h"
@@ -153,11 +155,11 @@ void ValidatePoses(const Sequence& sequence, const std::string& origin, Validati
       has_previous_velocity = false;
       continue;
     }
-    if (!IsRotation(pose.rotation, kRotationTolerance)) {
+    if (!IsRotation(pose.rotation, kValidPoseRotationTolerance)) {
       broken.Add(file, frame.index,
                  "frame " + std::to_string(frame.index) + ": rotation is not a rotation (orthonormality error " +
                      Number(OrthonormalityError(pose.rotation), 6) + ", det " + Number(pose.rotation.determinant(), 6) +
-                     "); expected R^T R = I within " + Number(kRotationTolerance, 4) + " and det R = +1");
+                     "); expected R^T R = I within " + Number(kValidPoseRotationTolerance, 4) + " and det R = +1");
       previous = nullptr;
       has_previous_velocity = false;
       continue;
@@ -275,16 +277,22 @@ void ValidateImages(const Sequence& sequence, const SequenceValidationOptions& o
         missing.Add(video->video_path, frame.index, frame_text + ": video file missing");
         continue;
       }
-    } else if (!fs::is_regular_file(frame.image_path, ec)) {
+    } else if (!fs::exists(frame.image_path, ec)) {
       missing.Add(frame.image_path, frame.index, frame_text + ": image file missing");
       continue;
     }
     std::optional<ImageSize> size;
     std::string why;
     if (!video) size = ReadImageHeaderSize(frame.image_path, &why);
+    // A cut file decodes (libjpeg fills the missing rows grey), so its end is
+    // what tells: an error whether or not the frame is in the decoded sample.
+    if (!video && !size && why.find("truncated") != std::string::npos) {
+      undecodable.Add(frame.image_path, frame.index, frame_text + ": image is truncated (" + why + ")");
+      continue;
+    }
     if (sampled || (!video && !size)) {
       try {
-        const cv::Mat pixels = video ? ReadFrameImage(frame) : cv::imread(frame.image_path, cv::IMREAD_UNCHANGED);
+        const cv::Mat pixels = video ? ReadFrameImage(frame) : DecodeImageFile(frame.image_path, cv::IMREAD_UNCHANGED);
         if (pixels.empty()) {
           undecodable.Add(frame.image_path, frame.index, frame_text + ": image cannot be decoded" +
                                                              (why.empty() ? std::string() : " (" + why + ")"));
@@ -356,6 +364,42 @@ ValidationReport ValidateSequence(const Sequence& sequence, const SequenceValida
   ValidateImages(sequence, options, report);
   ValidateTags(sequence, origin, report);
   return report;
+}
+
+ValidationReport ValidateLoadedSequence(const DatasetLoader& loader, const Sequence& sequence,
+                                        const SequenceValidationOptions& options) {
+  ValidationReport report = ValidateSequence(sequence, options);
+  if (loader.name() == "gta") {
+    // Both validators read every image header: an image already reported for
+    // its frame is not reported again in the clip's own terms.
+    const auto canonical = [](const std::string& file) {
+      std::error_code ec;
+      const fs::path resolved = fs::weakly_canonical(file, ec);
+      return ec ? file : resolved.string();
+    };
+    std::set<std::pair<std::int64_t, std::string>> images;
+    for (const ValidationIssue& issue : report.issues) {
+      if (issue.frame >= 0) images.emplace(issue.frame, canonical(issue.file));
+    }
+    for (const ValidationIssue& issue : ValidateGtaClip(GtaClipDir(loader.root(), sequence.id)).issues) {
+      if (issue.frame >= 0 && images.count({issue.frame, canonical(issue.file)}) > 0) continue;
+      report.issues.push_back(issue);
+    }
+  }
+  return report;
+}
+
+std::string IssueText(const ValidationIssue& issue) {
+  // InputError messages carry their own FILE:LINE prefix.
+  std::string text;
+  const bool prefixed = !issue.file.empty() && issue.message.rfind(issue.file, 0) == 0;
+  if (!issue.file.empty() && !prefixed) {
+    text += issue.file;
+    if (issue.line > 0) text += ":" + std::to_string(issue.line);
+    text += ": ";
+  }
+  if (issue.frame >= 0 && issue.message.rfind("frame ", 0) != 0) text += "frame " + std::to_string(issue.frame) + ": ";
+  return text + issue.message;
 }
 
 }  // namespace vo

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "util/did_you_mean.h"
+#include "util/input_error.h"
 
 namespace vo {
 namespace {
@@ -57,6 +58,12 @@ std::optional<Axes> ParseAxes(std::string_view name) {
 }
 
 std::string AxesNames() { return "rdf, ned, flu or enu"; }
+
+Axes AxesOption(const std::string& name, const std::string& option) {
+  const std::optional<Axes> axes = ParseAxes(name);
+  if (!axes) throw OptionError(option, name, "unknown axes; " + ExpectedNames(name, {"rdf", "ned", "flu", "enu"}));
+  return *axes;
+}
 
 Eigen::Matrix3d AxesChange(Axes from, Axes to) { return RdfFrom(to).transpose() * RdfFrom(from); }
 

@@ -27,6 +27,9 @@ std::string ToString(Axes axes);  // "rdf", "ned", "flu", "enu"
 std::optional<Axes> ParseAxes(std::string_view name);
 // "rdf, ned, flu or enu", for error messages.
 std::string AxesNames();
+// ParseAxes of a value the user gave for `option`: OptionError "OPTION NAME:
+// unknown axes; expected rdf, ned, flu or enu; did you mean ...".
+Axes AxesOption(const std::string& name, const std::string& option);
 
 // C with v_to = C v_from for the coordinates of one vector in the two
 // conventions. A signed permutation with det +1 (every pair of conventions

@@ -36,6 +36,17 @@ nlohmann::json ToJson(const RpeOptions& o) {
           {"tolerance", Finite(o.tolerance)}};
 }
 
+const std::vector<std::string>& SegmentErrorColumns() {
+  static const std::vector<std::string> columns = {"first",         "last",            "length_m",
+                                                   "t_err_m_per_m", "r_err_rad_per_m", "speed_mps"};
+  return columns;
+}
+
+nlohmann::json SegmentRow(const SegmentError& s) {
+  // Raw devkit units here (m/m, rad/m), as the devkit's errors/NN.txt.
+  return {s.first, s.last, s.length_m, s.t_err, s.r_err, s.speed_mps};
+}
+
 nlohmann::json OptionalNumber(const std::optional<double>& value) {
   if (!value) return nullptr;
   return Finite(*value);
@@ -76,7 +87,12 @@ Statistics StatisticsFromJson(const nlohmann::json& j, const std::string& where)
       throw InputError(where + "." + name + ": missing or not a number; expected one for a series of " +
                        std::to_string(s.count));
     }
+    // Every statistic of an error series is a finite number >= 0 (the
+    // finite-number rule: a stored 1e400 parses as inf).
     s.*field = j[name].get<double>();
+    if (!std::isfinite(s.*field) || s.*field < 0.0) {
+      throw InputError(where + "." + name + ": found " + j[name].dump() + "; expected a finite number >= 0");
+    }
   }
   return s;
 }
@@ -98,7 +114,9 @@ RpeResult RpeFromJson(const nlohmann::json& j, const std::string& where) {
     return j[key].get<std::string>();
   };
   const auto number = [&](const char* key) {
-    if (!j.contains(key) || !j[key].is_number()) throw InputError(where + "." + key + ": missing or not a number");
+    if (!j.contains(key) || !j[key].is_number() || !std::isfinite(j[key].get<double>())) {
+      throw InputError(where + "." + key + ": missing or not a finite number");
+    }
     return j[key].get<double>();
   };
   const std::optional<RpeUnit> unit = ParseRpeUnit(text("unit"));
@@ -113,6 +131,31 @@ RpeResult RpeFromJson(const nlohmann::json& j, const std::string& where) {
   r.translation_m = StatisticsFromJson(j["trans"], where + ".trans");
   r.rotation_deg = StatisticsFromJson(j["rot"], where + ".rot");
   return r;
+}
+
+namespace {
+
+void CheckFiniteNumbers(const nlohmann::json& j, const std::string& path) {
+  if (j.is_number_float()) {
+    if (!std::isfinite(j.get<double>())) {
+      throw std::logic_error("non-finite number at " + (path.empty() ? std::string("the top level") : path) +
+                             " of a JSON document; it would print as null");
+    }
+  } else if (j.is_object()) {
+    for (const auto& [key, value] : j.items()) CheckFiniteNumbers(value, path + "." + key);
+  } else if (j.is_array()) {
+    for (std::size_t i = 0; i < j.size(); ++i) CheckFiniteNumbers(j[i], path + "[" + std::to_string(i) + "]");
+  }
+}
+
+}  // namespace
+
+std::string DumpFiniteJson(const nlohmann::json& j, int indent) {
+  CheckFiniteNumbers(j, "");
+  // ASCII only: a C1 control or DEL in a dataset string reaches a terminal as
+  // \u0080..\u009f, not as bytes it would act on; bytes that are not UTF-8
+  // become U+FFFD instead of an exception.
+  return j.dump(indent, ' ', /*ensure_ascii=*/true, nlohmann::json::error_handler_t::replace);
 }
 
 nlohmann::json ToJson(const SequenceEvaluation& e, bool with_segments) {
@@ -149,12 +192,8 @@ nlohmann::json ToJson(const SequenceEvaluation& e, bool with_segments) {
   j["per_length"] = per_length;
   if (with_segments) {
     nlohmann::json segments = nlohmann::json::array();
-    for (const SegmentError& s : e.segment_errors) {
-      // Raw devkit units here (m/m, rad/m), as the devkit's errors/NN.txt.
-      segments.push_back({s.first, s.last, s.length_m, s.t_err, s.r_err, s.speed_mps});
-    }
-    j["segment_errors"] = {{"columns", {"first", "last", "length_m", "t_err_m_per_m", "r_err_rad_per_m", "speed_mps"}},
-                           {"rows", segments}};
+    for (const SegmentError& s : e.segment_errors) segments.push_back(SegmentRow(s));
+    j["segment_errors"] = {{"columns", SegmentErrorColumns()}, {"rows", segments}};
   }
   return j;
 }

@@ -1,5 +1,8 @@
 #pragma once
 
+#include <string>
+#include <vector>
+
 #include <nlohmann/json.hpp>
 
 #include "metrics/protocol.h"
@@ -12,10 +15,16 @@ nlohmann::json ToJson(const SequenceEvaluation& evaluation, bool with_segments);
 nlohmann::json ToJson(const DatasetEvaluation& evaluation);
 nlohmann::json ToJson(const Protocol& protocol);
 
+// One segment error as a row of SegmentErrorColumns(): first, last, length_m,
+// t_err_m_per_m, r_err_rad_per_m, speed_mps (the devkit's raw units).
+const std::vector<std::string>& SegmentErrorColumns();
+nlohmann::json SegmentRow(const SegmentError& segment);
+
 // Every metric of `scores` as a key of `j` (MetricDefinition::name).
 void AddScores(nlohmann::json& j, const Scores& scores);
 
-// An optional number as JSON: null when undefined.
+// An optional number as JSON: null when undefined. A non-finite value is a
+// bug upstream (scores are checked by EvaluateSequence): std::logic_error.
 nlohmann::json OptionalNumber(const std::optional<double>& value);
 // {"rmse","mean","median","std","min","max","sse","count"}; every statistic
 // null when the series is empty (count 0).
@@ -31,5 +40,11 @@ nlohmann::json ToJson(const RpeResult& rpe);
 Statistics StatisticsFromJson(const nlohmann::json& j, const std::string& where);
 ApeResult ApeFromJson(const nlohmann::json& j, const std::string& where);
 RpeResult RpeFromJson(const nlohmann::json& j, const std::string& where);
+
+// j.dump(indent), after checking that no number in it is inf or nan: the
+// JSON writer would print those as null, which reads as "undefined". Every
+// JSON document vo-bench prints or writes goes through here. Throws
+// std::logic_error naming the key path of the first bad number.
+std::string DumpFiniteJson(const nlohmann::json& j, int indent);
 
 }  // namespace vo

@@ -3,6 +3,7 @@
 #include <numbers>
 
 #include "util/did_you_mean.h"
+#include "util/finite_number.h"
 #include "util/input_error.h"
 
 namespace vo {
@@ -81,15 +82,69 @@ const Protocol* FindProtocol(const std::string& name) {
   return nullptr;
 }
 
-SequenceEvaluation EvaluateSequence(Trajectory gt, Trajectory est, const Protocol& protocol, Alignment alignment,
-                                    const std::string& sequence) {
-  EvaluationOptions options;
-  options.alignment.mode = alignment;
-  return EvaluateSequence(std::move(gt), std::move(est), protocol, options, sequence);
+namespace {
+
+// The finite-number rule on the inputs of every score: whatever the source
+// (a file reader that checked already, a loader, a method's answers chained
+// into a trajectory), a position beyond the physical bound is refused here,
+// before squares and alignment products overflow.
+void CheckPositionsWithinBound(const Trajectory& trajectory, const std::string& sequence, const char* which) {
+  for (std::size_t i = 0; i < trajectory.size(); ++i) {
+    const Rigid3d& pose = trajectory.poses[i];
+    for (int k = 0; k < 3; ++k) {
+      if (IsFiniteWithin(pose.translation[k], kMaxAbsPositionM)) continue;  // the words only on failure
+      throw InputError(sequence + ": " + which + " pose " + std::to_string(i) + ", position " + "xyz"[k] + ": " +
+                       PositionViolation(pose.translation[k]));
+    }
+    if (!pose.rotation.allFinite()) {
+      throw InputError(sequence + ": " + which + " pose " + std::to_string(i) + ": rotation is not finite");
+    }
+  }
 }
 
-ScoringInput PrepareForScoring(Trajectory gt, Trajectory est, const Protocol& protocol,
-                               const AlignmentOptions& alignment_options, const std::string& sequence) {
+// Every score is finite and possible, or the sequence has no score: the
+// reason then says which metric and why, and nothing reaches a table or a
+// store as inf or as a silent null.
+void CheckScores(const Scores& scores, const std::string& sequence, Alignment alignment) {
+  for (const MetricDefinition& m : MetricDefinitions()) {
+    const std::optional<double>& value = scores.*(m.field);
+    if (!value) continue;
+    const std::string why = MetricRangeViolation(m, *value);
+    if (!why.empty()) {
+      throw InputError(sequence + ": " + why + " (alignment " + ToString(alignment) +
+                       "); the score is undefined for this input");
+    }
+  }
+}
+
+}  // namespace
+
+AlignmentResult RebaseAndAlign(Trajectory& gt, Trajectory& est, const Protocol& protocol,
+                               const AlignmentOptions& alignment) {
+  if (protocol.rebase == Rebase::kFirstFrame) {
+    RebaseOnFirstFrameInPlace(gt, protocol.pose_inverse);
+    RebaseOnFirstFrameInPlace(est, protocol.pose_inverse);
+  }
+  AlignmentOptions options = alignment;
+  options.inverse = protocol.pose_inverse;
+  return AlignEstimate(gt, est, options);
+}
+
+void SetSegmentScores(const std::vector<SegmentError>& segments, Scores& scores) {
+  scores.t_err.reset();
+  scores.r_err.reset();
+  if (segments.empty()) return;
+  double t = 0, r = 0;
+  for (const SegmentError& s : segments) {
+    t += s.t_err;
+    r += s.r_err;
+  }
+  scores.t_err = ToPercent(t / static_cast<double>(segments.size()));
+  scores.r_err = ToDegPer100m(r / static_cast<double>(segments.size()));
+}
+
+PreparedPair PrepareForScoring(Trajectory gt, Trajectory est, const Protocol& protocol,
+                               const AlignmentOptions& alignment, const std::string& sequence) {
   if (gt.size() != est.size()) {
     throw InputError(sequence + ": GT has " + std::to_string(gt.size()) + " poses, the estimate " +
                      std::to_string(est.size()) + "; expected one estimated pose per GT pose");
@@ -97,34 +152,35 @@ ScoringInput PrepareForScoring(Trajectory gt, Trajectory est, const Protocol& pr
   if (gt.size() < 2) {
     throw InputError(sequence + ": " + std::to_string(gt.size()) + " pose(s); a sequence needs at least 2");
   }
-  if (protocol.rebase == Rebase::kFirstFrame) {
-    RebaseOnFirstFrameInPlace(gt, protocol.pose_inverse);
-    RebaseOnFirstFrameInPlace(est, protocol.pose_inverse);
-  }
-  AlignmentOptions alignment = alignment_options;
-  alignment.inverse = protocol.pose_inverse;
-  ScoringInput input;
-  input.alignment = AlignEstimate(gt, est, alignment);
-  input.gt = std::move(gt);
-  input.est = std::move(est);
-  return input;
+  CheckPositionsWithinBound(gt, sequence, "GT");
+  CheckPositionsWithinBound(est, sequence, "the estimate");
+  PreparedPair pair;
+  pair.alignment = RebaseAndAlign(gt, est, protocol, alignment);
+  pair.gt = std::move(gt);
+  pair.est = std::move(est);
+  return pair;
 }
 
-SequenceEvaluation EvaluateSequence(Trajectory gt, Trajectory est, const Protocol& protocol,
-                                    const EvaluationOptions& options, const std::string& sequence) {
-  return EvaluatePrepared(PrepareForScoring(std::move(gt), std::move(est), protocol, options.alignment, sequence),
-                          protocol, options, sequence);
+SequenceEvaluation EvaluateSequence(Trajectory gt, Trajectory est, const Protocol& protocol, Alignment alignment,
+                                    const std::string& sequence) {
+  EvaluationOptions options;
+  options.alignment.mode = alignment;
+  return EvaluateSequence(std::move(gt), std::move(est), protocol, options, sequence);
 }
 
-SequenceEvaluation EvaluatePrepared(const ScoringInput& input, const Protocol& protocol,
-                                    const EvaluationOptions& options, const std::string& sequence) {
-  const Trajectory& gt = input.gt;
-  const Trajectory& est = input.est;
-  const AlignmentResult& aligned = input.alignment;
+SequenceEvaluation EvaluateSequence(Trajectory gt_in, Trajectory est_in, const Protocol& protocol,
+                                    const EvaluationOptions& options, const std::string& sequence,
+                                    ErrorSeries* series) {
+  PreparedPair pair = PrepareForScoring(std::move(gt_in), std::move(est_in), protocol, options.alignment, sequence);
+  Trajectory& gt = pair.gt;
+  Trajectory& est = pair.est;
+  const AlignmentResult& aligned = pair.alignment;
+  const AlignmentOptions& alignment = options.alignment;
+
   SequenceEvaluation out;
   out.sequence = sequence;
   out.protocol = protocol.Id();
-  out.alignment = aligned.mode;
+  out.alignment = alignment.mode;
   out.privileged = aligned.privileged;
   out.alignment_transform = aligned.transform;
   out.alignment_frames = aligned.frames_used;
@@ -135,21 +191,14 @@ SequenceEvaluation EvaluatePrepared(const ScoringInput& input, const Protocol& p
 
   out.segment_errors = ComputeSegmentErrors(gt, est, distances, protocol.segments);
   out.segments = out.segment_errors.size();
-  if (out.segments > 0) {
-    double t = 0, r = 0;
-    for (const SegmentError& s : out.segment_errors) {
-      t += s.t_err;
-      r += s.r_err;
-    }
-    out.scores.t_err = ToPercent(t / static_cast<double>(out.segments));
-    out.scores.r_err = ToDegPer100m(r / static_cast<double>(out.segments));
-  }
+  SetSegmentScores(out.segment_errors, out.scores);
   out.per_length = ErrorsPerLength(out.segment_errors, protocol.segments);
-  out.ape = AbsolutePoseError(gt, est, protocol.pose_inverse, protocol.rotation_angle);
+  out.ape = AbsolutePoseError(gt, est, protocol.pose_inverse, protocol.rotation_angle,
+                              series != nullptr ? &series->ape : nullptr);
   out.scores.ate = out.ape.translation_m.rmse;
   // Per-frame scale makes every step length equal to GT by construction: a
   // scale error would be 0 and say nothing (the paper prints "-" there).
-  if (aligned.mode != Alignment::kPerFrameScale) {
+  if (alignment.mode != Alignment::kPerFrameScale) {
     const ScaleErrors scale_errors = ComputeScaleErrors(gt, est, protocol.s_err);
     out.scores.s_err_printed = scale_errors.printed;
     out.scores.s_err = protocol.s_err_form == ScaleErrorForm::kReference
@@ -157,10 +206,16 @@ SequenceEvaluation EvaluatePrepared(const ScoringInput& input, const Protocol& p
                            : scale_errors.printed;
   }
   out.rpe = RelativePoseError(gt, est, options.rpe.value_or(protocol.rpe), protocol.pose_inverse,
-                              protocol.rotation_angle);
+                              protocol.rotation_angle, series != nullptr ? &series->rpe : nullptr);
   out.scores.ape_rot = OptionalRmse(out.ape.rotation_deg);
   out.scores.rpe_trans = OptionalRmse(out.rpe.translation_m);
   out.scores.rpe_rot = OptionalRmse(out.rpe.rotation_deg);
+  CheckScores(out.scores, sequence, alignment.mode);
+  if (series != nullptr) {
+    // Last use of both: moved, not copied (a million poses are 96 MB each).
+    series->gt = std::move(gt);
+    series->estimate = std::move(est);
+  }
   return out;
 }
 

@@ -1,22 +1,17 @@
 #include "metrics/rpe.h"
 
 #include <cmath>
-#include <cstdio>
 #include <numbers>
+#include <utility>
 
 #include "util/did_you_mean.h"
+#include "util/number_format.h"
 #include "util/input_error.h"
 
 namespace vo {
 namespace {
 
 constexpr double kDegPerRad = 180.0 / std::numbers::pi;
-
-std::string Number(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%g", value);
-  return buffer;
-}
 
 bool IsAngle(RpeUnit unit) { return unit == RpeUnit::kDegrees || unit == RpeUnit::kRadians; }
 
@@ -180,18 +175,13 @@ std::optional<RpePairsFrom> ParseRpePairsFrom(std::string_view typed) {
 }
 
 std::string DescribeRpeOptions(const RpeOptions& o) {
-  const auto number = [](double v) {
-    char buffer[32];
-    std::snprintf(buffer, sizeof buffer, "%g", v);
-    return std::string(buffer);
-  };
-  return "delta " + number(o.delta) + " (" + ToString(o.unit) + "), " + ToString(o.pairs) + " pairs from " +
+  return "delta " + FormatShort(o.delta) + " (" + ToString(o.unit) + "), " + ToString(o.pairs) + " pairs from " +
          (o.pairs_from == RpePairsFrom::kGroundTruth ? "GT" : "the estimate") +
-         (o.pairs == RpePairs::kAll && o.unit != RpeUnit::kFrames ? ", tolerance " + number(o.tolerance) : "");
+         (o.pairs == RpePairs::kAll && o.unit != RpeUnit::kFrames ? ", tolerance " + FormatShort(o.tolerance) : "");
 }
 
 void ValidateRpeOptions(const RpeOptions& o) {
-  const std::string value = Number(o.delta);
+  const std::string value = FormatShort(o.delta);
   if (!std::isfinite(o.delta) || o.delta <= 0.0) {
     throw OptionError("--rpe-delta", value, "expected a positive number (" + ToString(o.unit) + ")");
   }
@@ -201,11 +191,11 @@ void ValidateRpeOptions(const RpeOptions& o) {
   const double max_angle = o.unit == RpeUnit::kDegrees ? 180.0 : std::numbers::pi;
   if (IsAngle(o.unit) && o.delta > max_angle) {
     throw OptionError("--rpe-delta", value,
-                      "expected at most " + Number(max_angle) + " " + ToString(o.unit) +
+                      "expected at most " + FormatShort(max_angle) + " " + ToString(o.unit) +
                           " (a rotation angle lies in [0, 180] deg)");
   }
   if (!std::isfinite(o.tolerance) || o.tolerance < 0.0) {
-    throw OptionError("--rpe-delta-tol", Number(o.tolerance), "expected a non-negative fraction of the delta");
+    throw OptionError("--rpe-delta-tol", FormatShort(o.tolerance), "expected a non-negative fraction of the delta");
   }
 }
 
@@ -213,7 +203,11 @@ IndexPairs RpePairIndices(const Trajectory& poses, const RpeOptions& o, PoseInve
   ValidateRpeOptions(o);
   switch (o.unit) {
     case RpeUnit::kFrames:
-      return ByFrames(poses.size(), static_cast<std::size_t>(o.delta), o.pairs);
+      // A delta of more frames than the trajectory has gives no pair; the
+      // cast of a double beyond size_t would be undefined.
+      return ByFrames(poses.size(),
+                      o.delta >= static_cast<double>(poses.size()) ? poses.size() : static_cast<std::size_t>(o.delta),
+                      o.pairs);
     case RpeUnit::kMeters:
       if (o.pairs == RpePairs::kConsecutive) return ByPathConsecutive(poses, o.delta);
       return ByPathAll(PathDistances(poses), o.delta, o.delta * o.tolerance);
@@ -255,7 +249,7 @@ void RelativePoseErrors(const Trajectory& gt, const Trajectory& est, const Index
 }
 
 RpeResult RelativePoseError(const Trajectory& gt, const Trajectory& est, const RpeOptions& options,
-                            PoseInverse inverse, RotationAngleMethod angle) {
+                            PoseInverse inverse, RotationAngleMethod angle, RpeSeries* series) {
   if (gt.size() != est.size()) {
     throw InputError("RPE: GT has " + std::to_string(gt.size()) + " poses, the estimate " +
                      std::to_string(est.size()) + "; expected associated trajectories of equal length");
@@ -263,9 +257,15 @@ RpeResult RelativePoseError(const Trajectory& gt, const Trajectory& est, const R
   RpeResult result;
   result.options = options;
   const Trajectory& on = options.pairs_from == RpePairsFrom::kGroundTruth ? gt : est;
-  const IndexPairs pairs = RpePairIndices(on, options, inverse, angle);
+  IndexPairs pairs = RpePairIndices(on, options, inverse, angle);
   std::vector<double> translation, rotation;
   RelativePoseErrors(gt, est, pairs, inverse, angle, translation, rotation);
+  if (series != nullptr) {
+    // The statistics consume their vectors (the median reorders them).
+    series->pairs = std::move(pairs);
+    series->translation_m = translation;
+    series->rotation_deg = rotation;
+  }
   result.translation_m = ComputeStatistics(std::move(translation));
   result.rotation_deg = ComputeStatistics(std::move(rotation));
   return result;

@@ -94,11 +94,20 @@ struct RpeResult {
   std::size_t pairs() const { return translation_m.count; }
 };
 
+// The pairs and per-pair errors an RpeResult summarises (plots, the Python
+// module's arrays), in pair order.
+struct RpeSeries {
+  IndexPairs pairs;
+  std::vector<double> translation_m;
+  std::vector<double> rotation_deg;
+};
+
 // The RPE of `est` against `gt` (associated, equal length, already aligned).
 // No pair (delta longer than the trajectory) gives count 0, undefined
-// statistics; the caller decides whether that is an error.
+// statistics; the caller decides whether that is an error. When `series` is
+// given it receives the pairs and their errors (one copy of the errors).
 RpeResult RelativePoseError(const Trajectory& gt, const Trajectory& est, const RpeOptions& options,
-                            PoseInverse inverse, RotationAngleMethod angle);
+                            PoseInverse inverse, RotationAngleMethod angle, RpeSeries* series = nullptr);
 
 // The errors of given pairs, translation (m) and rotation (deg), in pair order.
 void RelativePoseErrors(const Trajectory& gt, const Trajectory& est, const IndexPairs& pairs, PoseInverse inverse,

@@ -1,17 +1,21 @@
 #include "metrics/scores.h"
 
+#include <cmath>
+
+#include "util/finite_number.h"
+
 namespace vo {
 
 const std::vector<MetricDefinition>& MetricDefinitions() {
   static const std::vector<MetricDefinition> metrics = {
-      {"t_err", "t_err [%]", "%", &Scores::t_err, true},
-      {"r_err", "r_err [deg/100m]", "deg/100m", &Scores::r_err, true},
-      {"ate", "ATE [m]", "m", &Scores::ate, true, true},
-      {"s_err", "s_err", "", &Scores::s_err, true},
-      {"s_err_printed", "s_err (printed formula)", "", &Scores::s_err_printed, false},
-      {"ape_rot", "APE_rot [deg]", "deg", &Scores::ape_rot, false, true},
-      {"rpe_trans", "RPE_trans [m]", "m", &Scores::rpe_trans, false, true},
-      {"rpe_rot", "RPE_rot [deg]", "deg", &Scores::rpe_rot, false, true},
+      {"t_err", "t_err [%]", "%", &Scores::t_err, true, 1e10},
+      {"r_err", "r_err [deg/100m]", "deg/100m", &Scores::r_err, true, 180.0},
+      {"ate", "ATE [m]", "m", &Scores::ate, true, 1e10, true},
+      {"s_err", "s_err", "", &Scores::s_err, true, 1.0},
+      {"s_err_printed", "s_err (printed formula)", "", &Scores::s_err_printed, false, 1.0},
+      {"ape_rot", "APE_rot [deg]", "deg", &Scores::ape_rot, false, 180.0, true},
+      {"rpe_trans", "RPE_trans [m]", "m", &Scores::rpe_trans, false, 1e10, true},
+      {"rpe_rot", "RPE_rot [deg]", "deg", &Scores::rpe_rot, false, 180.0, true},
   };
   return metrics;
 }
@@ -54,6 +58,13 @@ const MetricDefinition* FindMetric(std::string_view name) {
     if (m.name == name) return &m;
   }
   return nullptr;
+}
+
+std::string MetricRangeViolation(const MetricDefinition& metric, double value) {
+  if (std::isfinite(value) && value >= 0.0 && value <= metric.max_value) return "";
+  const std::string unit = metric.unit.empty() ? "" : " " + std::string(metric.unit);
+  return std::string(metric.name) + " " + NumberText(value) + ": expected a finite number, 0 <= " +
+         std::string(metric.name) + " <= " + NumberText(metric.max_value) + unit;
 }
 
 std::optional<double> ScoreOf(const Scores& scores, std::string_view name) {

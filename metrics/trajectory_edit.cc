@@ -7,6 +7,7 @@
 
 #include "metrics/statistics.h"
 #include "metrics/trajectory_io.h"
+#include "util/finite_number.h"
 
 namespace vo {
 
@@ -62,6 +63,13 @@ std::optional<Rigid3d> ParseRigidTransform(std::string_view text, std::string* e
     for (int c = 0; c < 4; ++c) m(r, c) = numbers[static_cast<std::size_t>(4 * r + c)];
   }
   const Rigid3d pose = Rigid3d::FromMatrix(m);
+  for (int k = 0; k < 3; ++k) {
+    // The finite-number rule for positions (util/finite_number.h).
+    if (!IsFiniteWithin(pose.translation[k], kMaxAbsPositionM)) {
+      if (error != nullptr) *error = std::string("translation ") + "xyz"[k] + ": " + PositionViolation(pose.translation[k]);
+      return std::nullopt;
+    }
+  }
   if (!IsRotation(pose.rotation, kRotationTolerance)) {
     if (error != nullptr) *error = "the 3x3 block is not a rotation (orthonormal with determinant +1)";
     return std::nullopt;

@@ -11,19 +11,16 @@
 #include <memory>
 #include <utility>
 
+#include "util/finite_number.h"
+#include "util/did_you_mean.h"
 #include "util/input_error.h"
+#include "util/input_file.h"
+#include "util/output_file.h"
 
 namespace vo {
 namespace {
 
 namespace fs = std::filesystem;
-
-struct FileCloser {
-  void operator()(std::FILE* file) const { std::fclose(file); }
-};
-using FilePtr = std::unique_ptr<std::FILE, FileCloser>;
-
-std::string OsReason(int error) { return std::strerror(error); }
 
 // Yields the lines of a file with their 1-based numbers, reading it in blocks so that a large file
 // is never held in memory at once. A line stays valid until the next call; a trailing '\r' is cut.
@@ -31,14 +28,9 @@ class FileLineReader {
  public:
   static constexpr std::size_t kMaxLineBytes = std::size_t{1} << 20;
 
-  explicit FileLineReader(const fs::path& path) : name_(path.string()) {
-    std::error_code ec;
-    if (fs::is_directory(path, ec)) throw InputError(name_, 0, "cannot read: is a directory; expected a file");
-    errno = 0;
-    file_.reset(std::fopen(name_.c_str(), "rb"));
-    if (!file_) throw InputError(name_, 0, "cannot open: " + OsReason(errno));
-    const auto size = fs::file_size(path, ec);
-    file_size_ = ec ? 0 : static_cast<std::size_t>(size);
+  FileLineReader(const fs::path& path, const std::string& expected)
+      : name_(path.string()), file_(ReadableFile::Open(path, expected)) {
+    file_size_ = static_cast<std::size_t>(file_.size());
     buffer_.resize(kBlockBytes);
   }
 
@@ -69,6 +61,7 @@ class FileLineReader {
   void Emit(std::string_view* line, const char* start, std::size_t length) {
     *line = std::string_view(start, length);
     if (!line->empty() && line->back() == '\r') line->remove_suffix(1);
+    if (number_ == 0) *line = WithoutUtf8Bom(*line);
     ++number_;
   }
 
@@ -83,17 +76,15 @@ class FileLineReader {
     begin_ = 0;
     end_ = pending;
     if (end_ == buffer_.size()) buffer_.resize(buffer_.size() * 2);
-    errno = 0;
-    const std::size_t n = std::fread(buffer_.data() + end_, 1, buffer_.size() - end_, file_.get());
-    if (n == 0) {
-      if (std::ferror(file_.get())) throw InputError(name_, 0, "cannot read: " + OsReason(errno));
-      eof_ = true;
-    }
+    const std::size_t n = file_.ReadSomeAt(offset_, buffer_.data() + end_, buffer_.size() - end_);
+    if (n == 0) eof_ = true;
+    offset_ += n;
     end_ += n;
   }
 
   std::string name_;
-  FilePtr file_;
+  ReadableFile file_;
+  std::uint64_t offset_ = 0;
   std::size_t file_size_ = 0;
   std::vector<char> buffer_;
   std::size_t begin_ = 0;
@@ -201,6 +192,10 @@ bool ParseInt64(std::string_view token, std::int64_t* value) {
   return !token.empty() && ptr == end && ec == std::errc();
 }
 
+// A translation column: finite and within the physical bound on positions.
+double PositionAt(const std::vector<std::string_view>& fields, std::size_t column, const std::string& file,
+                  std::size_t line);
+
 // Parses fields[column] as a finite double or throws with the column (1-based) and the token.
 double NumberAt(const std::vector<std::string_view>& fields, std::size_t column, const std::string& file,
                 std::size_t line) {
@@ -218,6 +213,14 @@ double NumberAt(const std::vector<std::string_view>& fields, std::size_t column,
   throw InputError(file, line,
                    "found " + Quote(fields[column]) + " in column " + std::to_string(column + 1) +
                        "; expected a number");
+}
+
+double PositionAt(const std::vector<std::string_view>& fields, std::size_t column, const std::string& file,
+                  std::size_t line) {
+  const double value = NumberAt(fields, column, file, line);
+  const std::string why = PositionViolation(value);
+  if (!why.empty()) throw InputError(file, line, "column " + std::to_string(column + 1) + " (a position): " + why);
+  return value;
 }
 
 std::int64_t SecondsAt(const std::vector<std::string_view>& fields, std::size_t column, const std::string& file,
@@ -346,7 +349,8 @@ ParsedLine ParseKittiLine(const std::vector<std::string_view>& fields, const std
   Eigen::Matrix<double, 3, 4> m;
   for (int row = 0; row < 3; ++row) {
     for (int col = 0; col < 4; ++col) {
-      m(row, col) = NumberAt(fields, first + static_cast<std::size_t>(row * 4 + col), file, line);
+      const std::size_t column = first + static_cast<std::size_t>(row * 4 + col);
+      m(row, col) = col == 3 ? PositionAt(fields, column, file, line) : NumberAt(fields, column, file, line);
     }
   }
   const Eigen::Matrix3d r = m.leftCols<3>();
@@ -364,7 +368,9 @@ ParsedLine ParseTumLine(const std::vector<std::string_view>& fields, const std::
     first = 1;
   }
   double v[7];
-  for (std::size_t i = 0; i < 7; ++i) v[i] = NumberAt(fields, first + i, file, line);
+  for (std::size_t i = 0; i < 7; ++i) {
+    v[i] = i < 3 ? PositionAt(fields, first + i, file, line) : NumberAt(fields, first + i, file, line);
+  }
   parsed.pose = PoseFromQuaternion(v[6], v[3], v[4], v[5], Eigen::Vector3d(v[0], v[1], v[2]), "xyzw", file, line);
   return parsed;
 }
@@ -379,7 +385,9 @@ ParsedLine ParseEurocLine(const std::vector<std::string_view>& fields, const std
   parsed.has_stamp = true;
   parsed.t_ns = t_ns;
   double v[7];
-  for (std::size_t i = 0; i < 7; ++i) v[i] = NumberAt(fields, 1 + i, file, line);
+  for (std::size_t i = 0; i < 7; ++i) {
+    v[i] = i < 3 ? PositionAt(fields, 1 + i, file, line) : NumberAt(fields, 1 + i, file, line);
+  }
   parsed.pose = PoseFromQuaternion(v[3], v[4], v[5], v[6], Eigen::Vector3d(v[0], v[1], v[2]), "wxyz", file, line);
   return parsed;
 }
@@ -424,17 +432,6 @@ void AppendInt(std::string* out, std::int64_t value) {
   char buffer[24];
   const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
   out->append(buffer, result.ptr);
-}
-
-void WriteWholeFile(const fs::path& path, const std::string& text) {
-  const std::string name = path.string();
-  errno = 0;
-  FilePtr file(std::fopen(name.c_str(), "wb"));
-  if (!file) throw InputError(name, 0, "cannot open for writing: " + OsReason(errno));
-  if (std::fwrite(text.data(), 1, text.size(), file.get()) != text.size()) {
-    throw InputError(name, 0, "cannot write: " + OsReason(errno));
-  }
-  if (std::fclose(file.release()) != 0) throw InputError(name, 0, "cannot write: " + OsReason(errno));
 }
 
 void CheckWritable(const std::string& name, const Trajectory& trajectory, TrajectoryFormat format) {
@@ -497,6 +494,12 @@ std::optional<TrajectoryFormat> ParseTrajectoryFormat(std::string_view name) {
     if (lower == ToString(f)) return f;
   }
   return std::nullopt;
+}
+
+TrajectoryFormat TrajectoryFormatOption(const std::string& name, const std::string& option) {
+  const std::optional<TrajectoryFormat> format = ParseTrajectoryFormat(name);
+  if (!format) throw OptionError(option, name, "unknown format; " + ExpectedNames(name, {"auto", "kitti", "tum", "euroc"}));
+  return *format;
 }
 
 std::optional<std::int64_t> ParseSecondsToNanoseconds(std::string_view text) {
@@ -572,10 +575,22 @@ Trajectory ReadTrajectory(const fs::path& path, TrajectoryFormat format, Traject
   return ReadTrajectory(path, options, info);
 }
 
+namespace {
+
+Trajectory ReadTrajectoryFile(const fs::path& path, const TrajectoryReadOptions& options, TrajectoryReadInfo* info);
+
+}  // namespace
+
 Trajectory ReadTrajectory(const fs::path& path, const TrajectoryReadOptions& options, TrajectoryReadInfo* info) {
+  return ReadWithinMemory(path.string(), [&] { return ReadTrajectoryFile(path, options, info); });
+}
+
+namespace {
+
+Trajectory ReadTrajectoryFile(const fs::path& path, const TrajectoryReadOptions& options, TrajectoryReadInfo* info) {
   TrajectoryFormat format = options.format;
   const std::string file = path.string();
-  FileLineReader reader(path);
+  FileLineReader reader(path, "a trajectory file");
   std::vector<std::string_view> fields;
   std::string split_error;
   Trajectory trajectory;
@@ -659,9 +674,9 @@ Trajectory ReadTrajectory(const fs::path& path, const TrajectoryReadOptions& opt
   return trajectory;
 }
 
-std::vector<std::int64_t> ReadKittiTimes(const fs::path& path) {
+std::vector<std::int64_t> ReadKittiTimesFile(const fs::path& path) {
   const std::string file = path.string();
-  FileLineReader reader(path);
+  FileLineReader reader(path, "a times file (one seconds value per line)");
   std::vector<std::int64_t> times;
   std::vector<std::string_view> fields;
   std::string split_error;
@@ -687,6 +702,59 @@ std::vector<std::int64_t> ReadKittiTimes(const fs::path& path) {
   return times;
 }
 
+}  // namespace
+
+std::vector<std::int64_t> ReadKittiTimes(const fs::path& path) {
+  return ReadWithinMemory(path.string(), [&] { return ReadKittiTimesFile(path); });
+}
+
+void ValidatePose(const Rigid3d& pose, const std::string& name, std::size_t index) {
+  // The name of a pose is only built for the message (a million poses).
+  if (!pose.rotation.allFinite() || !pose.translation.allFinite()) {
+    throw InputError(name + " pose " + std::to_string(index), 0,
+                     "found a value that is not finite (nan or inf); expected finite numbers");
+  }
+  // The finite-number rule, as in every reader: a position beyond the
+  // physical bound would overflow the squares of the scores.
+  // The words only for a pose that breaks it (a million poses pass here).
+  for (int k = 0; k < 3; ++k) {
+    if (IsFiniteWithin(pose.translation[k], kMaxAbsPositionM)) continue;
+    throw InputError(name + " pose " + std::to_string(index) + ", position " + "xyz"[k], 0,
+                     PositionViolation(pose.translation[k]));
+  }
+  if (!IsRotation(pose.rotation, kRotationTolerance)) {
+    CheckRotation(pose.rotation, name + " pose " + std::to_string(index), 0);
+  }
+}
+
+void ValidateTrajectory(const Trajectory& trajectory, const std::string& name, bool check_poses) {
+  const std::size_t n = trajectory.size();
+  auto count_error = [&](std::size_t count, const char* what) {
+    throw InputError(name, 0,
+                     "found " + std::to_string(count) + " " + what + " for " + std::to_string(n) +
+                         " poses; expected one per pose");
+  };
+  if (trajectory.has_stamps() && trajectory.t_ns.size() != n) count_error(trajectory.t_ns.size(), "timestamps");
+  if (trajectory.has_frame_ids() && trajectory.frame_ids.size() != n) count_error(trajectory.frame_ids.size(), "frame ids");
+  auto where = [&](std::size_t i) { return name + " pose " + std::to_string(i); };
+  for (std::size_t i = 0; i < n; ++i) {
+    if (check_poses) ValidatePose(trajectory.poses[i], name, i);
+    if (trajectory.has_stamps() && i > 0 && trajectory.t_ns[i] <= trajectory.t_ns[i - 1]) {
+      throw InputError(where(i), 0,
+                       std::string(trajectory.t_ns[i] == trajectory.t_ns[i - 1] ? "found a duplicate timestamp "
+                                                                                : "found timestamp ") +
+                           std::to_string(trajectory.t_ns[i]) + " ns after " + std::to_string(trajectory.t_ns[i - 1]) +
+                           " ns; expected strictly increasing timestamps");
+    }
+    if (trajectory.has_frame_ids() &&
+        (trajectory.frame_ids[i] < 0 || (i > 0 && trajectory.frame_ids[i] <= trajectory.frame_ids[i - 1]))) {
+      throw InputError(where(i), 0,
+                       "found frame id " + std::to_string(trajectory.frame_ids[i]) +
+                           "; expected non-negative, strictly increasing frame ids");
+    }
+  }
+}
+
 void WriteKittiTimes(const fs::path& path, const std::vector<std::int64_t>& t_ns) {
   std::string text;
   text.reserve(t_ns.size() * 22);
@@ -700,7 +768,7 @@ void WriteKittiTimes(const fs::path& path, const std::vector<std::int64_t>& t_ns
     text += FormatNanosecondsAsSeconds(t_ns[i]);
     text += '\n';
   }
-  WriteWholeFile(path, text);
+  WriteFileAtomically(path, text);
 }
 
 void WriteTrajectory(const fs::path& path, const Trajectory& trajectory, TrajectoryFormat format) {
@@ -766,7 +834,7 @@ void WriteTrajectory(const fs::path& path, const Trajectory& trajectory, Traject
     }
     text += '\n';
   }
-  WriteWholeFile(path, text);
+  WriteFileAtomically(path, text);
 }
 
 }  // namespace vo

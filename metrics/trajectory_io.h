@@ -23,6 +23,9 @@ enum class TrajectoryFormat { kAuto, kKitti, kTum, kEuroc };
 std::string ToString(TrajectoryFormat format);  // "auto", "kitti", "tum", "euroc"
 // Case-insensitive inverse of ToString; std::nullopt for any other name.
 std::optional<TrajectoryFormat> ParseTrajectoryFormat(std::string_view name);
+// ParseTrajectoryFormat of a value the user gave for `option`: OptionError
+// "OPTION NAME: unknown format; expected auto, kitti, tum or euroc; did you mean ...".
+TrajectoryFormat TrajectoryFormatOption(const std::string& name, const std::string& option);
 
 // What to do with a TUM/EuRoC line whose stamp equals the previous pose's. Published files have a
 // few: TUM fr2_desk ground truth repeats 1311868229.5760 (line 10863), evo's EuRoC V102 estimate
@@ -62,6 +65,17 @@ Trajectory ReadTrajectory(const std::filesystem::path& path, const TrajectoryRea
 // EuRoC needs stamps. kAuto: EuRoC for ".csv", else TUM when stamped, else KITTI.
 // Throws InputError when the file cannot be written or the trajectory lacks what the format needs.
 void WriteTrajectory(const std::filesystem::path& path, const Trajectory& trajectory, TrajectoryFormat format);
+
+// The checks ReadTrajectory makes on every pose, stamp and frame id, for a trajectory built in
+// memory (the Python module's arrays): finite numbers, a rotation within kRotationTolerance with a
+// positive determinant (the same message as for a file line), strictly increasing stamps and
+// non-negative, strictly increasing frame ids, one of each per pose when present. `name` names the
+// source in the message, "NAME pose I: found ...; expected ..." (I 0-based, as the array index).
+// check_poses = false skips the pose checks, for poses already checked one by one with
+// ValidatePose as they were made (while in cache).
+void ValidateTrajectory(const Trajectory& trajectory, const std::string& name, bool check_poses = true);
+// The pose checks of ValidateTrajectory for pose `index` of the source `name`.
+void ValidatePose(const Rigid3d& pose, const std::string& name, std::size_t index);
 
 // KITTI odometry times.txt: one seconds value a line, converted to int64 nanoseconds with
 // exact decimal rounding. Stamps must increase strictly. Throws InputError.

@@ -11,6 +11,10 @@ vo_bench_add_library(vo_reports
     leaderboard.cc
     condition_breakdown.cc
     figures.cc
+    stored_pair.cc
+    frame_breakdown.cc
+    attribution_report.cc
+    failure_localisation.cc
     report.cc
     markdown_writer.cc
     latex_writer.cc

@@ -9,7 +9,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <numbers>
@@ -17,7 +17,7 @@
 #include <string>
 
 #include "metrics/protocol.h"
-#include "util/input_error.h"
+#include "util/output_file.h"
 
 namespace vo::reports {
 namespace {
@@ -116,6 +116,7 @@ struct LegendItem {
   std::string label;
   Rgb color;
   bool dashed;
+  bool box = false;  // a filled square (bars, bands) instead of a line
 };
 
 // Legend items flow in rows under the title; returns the y below them.
@@ -128,15 +129,23 @@ double DrawLegend(cairo_t* cr, const std::vector<LegendItem>& items, double widt
     const double w = 26 + TextWidth(cr, item.label);
     if (x > 8 && x + w > width - 6) x = 8, y += row;
     SetColor(cr, item.color);
-    cairo_set_line_width(cr, 2);
-    if (item.dashed) {
-      const double dash[] = {5, 3};
-      cairo_set_dash(cr, dash, 2, 0);
+    if (item.box) {
+      cairo_rectangle(cr, x + 3, y - 9, 10, 10);
+      cairo_fill_preserve(cr);
+      SetColor(cr, {0.75, 0.75, 0.75});
+      cairo_set_line_width(cr, 0.5);
+      cairo_stroke(cr);
+    } else {
+      cairo_set_line_width(cr, 2);
+      if (item.dashed) {
+        const double dash[] = {5, 3};
+        cairo_set_dash(cr, dash, 2, 0);
+      }
+      cairo_move_to(cr, x, y - 3.5);
+      cairo_line_to(cr, x + 16, y - 3.5);
+      cairo_stroke(cr);
+      cairo_set_dash(cr, nullptr, 0, 0);
     }
-    cairo_move_to(cr, x, y - 3.5);
-    cairo_line_to(cr, x + 16, y - 3.5);
-    cairo_stroke(cr);
-    cairo_set_dash(cr, nullptr, 0, 0);
     SetColor(cr, {0.2, 0.2, 0.2});
     Text(cr, x + 20, y, item.label);
     x += w + 8;
@@ -467,6 +476,267 @@ void DrawDotChart(cairo_t* cr, const DotChart& chart, double width, double heigh
   }
 }
 
+const Rgb kGrid{0.925, 0.937, 0.957};
+const Rgb kTick{0.36, 0.39, 0.45};
+const Rgb kInk{0.2, 0.2, 0.2};
+
+// A label cut to `max_width` points, with an ellipsis.
+std::string Fit(cairo_t* cr, const std::string& text, double max_width) {
+  if (TextWidth(cr, text) <= max_width) return text;
+  std::string cut = text;
+  while (!cut.empty() && TextWidth(cr, cut + "\u2026") > max_width) {
+    cut.pop_back();
+    while (!cut.empty() && (static_cast<unsigned char>(cut.back()) & 0xc0) == 0x80) cut.pop_back();  // whole UTF-8 characters
+  }
+  return cut + "\u2026";
+}
+
+constexpr double kBarHeight = 16, kBarGap = 8;
+
+void DrawStackedBars(cairo_t* cr, const StackedBarChart& chart, double width, double height) {
+  double top = DrawTitle(cr, chart.title);
+  std::vector<LegendItem> legend;
+  for (std::size_t k = 0; k < chart.part_names.size(); ++k) {
+    legend.push_back({chart.part_names[k], FromHex(SeriesColor(k)), false, true});
+  }
+  top = DrawLegend(cr, legend, width, top) + 12;
+  Range x;  // shares; at least 0..100 %
+  x.Add(0), x.Add(1);
+  for (const StackedBar& b : chart.bars) {
+    double negative = 0, positive = 0;
+    for (const std::optional<double>& p : b.parts) {
+      if (p && std::isfinite(*p)) (*p < 0 ? negative : positive) += *p;
+    }
+    x.Add(negative), x.Add(positive);
+  }
+  Font(cr, 9.5);
+  double labels = 0;
+  for (const StackedBar& b : chart.bars) labels = std::max(labels, TextWidth(cr, b.label));
+  Frame f;
+  f.left = 8 + std::min(labels, width * 0.4) + 8;
+  f.top = top;
+  f.width = width - f.left - 16;
+  f.height = std::max(1.0, height - top - 30);
+  f.x = x;
+  f.y = {0, 1};
+  Font(cr, 9);
+  cairo_set_line_width(cr, 0.8);
+  const double step = TickStep((x.hi - x.lo) * 100, 5) / 100;
+  for (double t = std::ceil(x.lo / step) * step; t <= x.hi + step * 1e-9; t += step) {
+    SetColor(cr, kGrid);
+    cairo_move_to(cr, f.X(t), f.top - 4);
+    cairo_line_to(cr, f.X(t), f.top + f.height);
+    cairo_stroke(cr);
+    SetColor(cr, kTick);
+    Text(cr, f.X(t), f.top + f.height + 12, TickLabel(t * 100, step * 100) + "%", 0.5);
+  }
+  for (std::size_t i = 0; i < chart.bars.size(); ++i) {
+    const StackedBar& b = chart.bars[i];
+    const double y = f.top + static_cast<double>(i) * (kBarHeight + kBarGap);
+    Font(cr, 9.5);
+    SetColor(cr, kInk);
+    Text(cr, f.left - 6, y + kBarHeight - 4, Fit(cr, b.label, f.left - 14), 1);
+    double positive = 0, negative = 0;
+    bool any = false;
+    for (std::size_t k = 0; k < b.parts.size(); ++k) {
+      if (!b.parts[k] || !std::isfinite(*b.parts[k])) continue;
+      any = true;
+      const double v = *b.parts[k];
+      const double from = v >= 0 ? positive : negative + v;
+      SetColor(cr, FromHex(SeriesColor(k)));
+      cairo_rectangle(cr, f.X(from), y, f.X(from + std::abs(v)) - f.X(from), kBarHeight);
+      cairo_fill(cr);
+      (v >= 0 ? positive : negative) += v;
+    }
+    if (!any) {
+      Font(cr, 9);
+      SetColor(cr, kTick);
+      Text(cr, f.X(0) + 4, y + kBarHeight - 4, "n/a (nothing to attribute)");
+    }
+  }
+  SetColor(cr, {0.33, 0.33, 0.33});
+  cairo_set_line_width(cr, 1);
+  cairo_move_to(cr, f.X(0), f.top - 4);
+  cairo_line_to(cr, f.X(0), f.top + f.height);
+  cairo_stroke(cr);
+}
+
+// Where a timeline's parts go: the legend of tag values under the title,
+// then the bands, then the curve. Text widths need the context, so the
+// natural size lays out on a scratch one.
+struct TimelineLayout {
+  struct Entry {
+    Rgb color;
+    std::string label;
+    double x, y;
+  };
+  std::vector<Entry> legend;
+  double bands_top = 0, curve_top = 0;
+};
+constexpr double kBandHeight = 11, kBandGap = 3, kCurveHeight = 150, kTimelineBottom = 36, kTimelineLeft = 96;
+
+TimelineLayout LayOutTimeline(cairo_t* cr, const TimelineChart& chart, double width) {
+  // One legend entry per colour ("key=value"); the neutral values (no,
+  // clean, clear) as one entry.
+  const std::string neutral = TagValueColor("", "no");
+  std::vector<std::pair<std::string, std::string>> entries;  // colour, label
+  bool any_neutral = false;
+  for (const TimelineBand& b : chart.bands) {
+    for (const TimelineRun& r : b.runs) {
+      const std::string color = TagValueColor(b.key, r.value);
+      if (color == neutral) {
+        any_neutral = true;
+        continue;
+      }
+      const std::pair<std::string, std::string> entry{color, b.key + "=" + r.value};
+      if (std::find(entries.begin(), entries.end(), entry) == entries.end()) entries.push_back(entry);
+    }
+  }
+  if (any_neutral) entries.emplace_back(neutral, "no / clean / clear");
+  TimelineLayout layout;
+  Font(cr, 9.5);
+  double x = 8, y = 34;
+  for (const auto& [color, label] : entries) {
+    const double w = 22 + TextWidth(cr, label);
+    if (x > 8 && x + w > width - 6) x = 8, y += 14;
+    layout.legend.push_back({FromHex(color.c_str()), label, x, y});
+    x += w;
+  }
+  layout.bands_top = entries.empty() ? 28 : y + 8;
+  layout.curve_top = layout.bands_top + static_cast<double>(chart.bands.size()) * (kBandHeight + kBandGap) + 6;
+  return layout;
+}
+
+void DrawTimeline(cairo_t* cr, const TimelineChart& chart, double width, double height) {
+  DrawTitle(cr, chart.title);
+  const TimelineLayout layout = LayOutTimeline(cr, chart, width);
+  Font(cr, 9.5);
+  for (const TimelineLayout::Entry& e : layout.legend) {
+    SetColor(cr, e.color);
+    cairo_rectangle(cr, e.x, e.y - 9, 10, 10);
+    cairo_fill_preserve(cr);
+    SetColor(cr, {0.75, 0.75, 0.75});
+    cairo_set_line_width(cr, 0.5);
+    cairo_stroke(cr);
+    SetColor(cr, kInk);
+    Text(cr, e.x + 13, e.y, e.label);
+  }
+  Range x, y;
+  y.Add(0);
+  for (const auto& [px, py] : chart.curve) {
+    x.Add(px);
+    if (std::isfinite(px)) y.Add(py);
+  }
+  for (const TimelineBand& b : chart.bands) {
+    for (const TimelineRun& r : b.runs) x.Add(r.first), x.Add(r.last);
+  }
+  if (x.empty()) x = {0, 0};
+  if (!(y.hi > chart.min_y_range)) y.hi = chart.min_y_range;
+  if (!(y.hi > 0)) y.hi = 1;
+  y.hi *= 1.05;
+  // Frame f covers [X(f), X(f + 1)): the curve and the ticks sit at the
+  // frames' centres.
+  Frame f;
+  f.left = kTimelineLeft;
+  f.top = layout.curve_top;
+  f.width = width - f.left - 12;
+  f.height = std::max(1.0, height - layout.curve_top - kTimelineBottom);
+  f.x = {x.lo, x.hi + 1};
+  f.y = y;
+  const double frame_width = f.width / (f.x.hi - f.x.lo);
+  const auto centre = [&](double frame) { return f.X(frame) + frame_width / 2; };
+  for (std::size_t i = 0; i < chart.bands.size(); ++i) {
+    const TimelineBand& band = chart.bands[i];
+    const double by = layout.bands_top + static_cast<double>(i) * (kBandHeight + kBandGap);
+    Font(cr, 9);
+    SetColor(cr, kTick);
+    Text(cr, f.left - 6, by + kBandHeight - 2, Fit(cr, band.key, f.left - 14), 1);
+    SetColor(cr, {0.98, 0.984, 0.988});
+    cairo_rectangle(cr, f.left, by, f.width, kBandHeight);
+    cairo_fill(cr);
+    for (const TimelineRun& r : band.runs) {
+      SetColor(cr, FromHex(TagValueColor(band.key, r.value)));
+      cairo_rectangle(cr, f.X(r.first), by, f.X(r.last + 1) - f.X(r.first), kBandHeight);
+      cairo_fill(cr);
+    }
+  }
+  for (const TimelineMark& m : chart.marks) {
+    // Shaded over the curve; a dark bar above it marks the span under the bands.
+    const double x0 = f.X(m.first), w = f.X(m.last + 1) - x0;
+    SetColor(cr, {0.839, 0.153, 0.157}, 0.12);
+    cairo_rectangle(cr, x0, f.top, w, f.height);
+    cairo_fill(cr);
+    SetColor(cr, {0.839, 0.153, 0.157});
+    cairo_rectangle(cr, x0, f.top - 5, w, 3);
+    cairo_fill(cr);
+    Font(cr, 9.5);
+    SetColor(cr, kInk);
+    Text(cr, x0 + 2, f.top + 11, m.label);
+  }
+  Font(cr, 9);
+  cairo_set_line_width(cr, 0.8);
+  const double xs = TickStep(std::max(1.0, x.hi - x.lo), 8), ys = TickStep(y.hi, 4);
+  for (double t = std::ceil(x.lo / xs) * xs; t <= x.hi; t += xs) {
+    SetColor(cr, kGrid);
+    cairo_move_to(cr, centre(t), f.top);
+    cairo_line_to(cr, centre(t), f.top + f.height);
+    cairo_stroke(cr);
+    SetColor(cr, kTick);
+    Text(cr, centre(t), f.top + f.height + 12, TickLabel(t, xs), 0.5);
+  }
+  for (double t = 0; t <= y.hi; t += ys) {
+    SetColor(cr, kGrid);
+    cairo_move_to(cr, f.left, f.Y(t));
+    cairo_line_to(cr, f.left + f.width, f.Y(t));
+    cairo_stroke(cr);
+    SetColor(cr, kTick);
+    Text(cr, f.left - 4, f.Y(t) + 3, TickLabel(t, ys), 1);
+  }
+  SetColor(cr, {0.53, 0.53, 0.53});
+  cairo_rectangle(cr, f.left, f.top, f.width, f.height);
+  cairo_stroke(cr);
+  // The curve, broken where it is undefined (the vehicle stands).
+  cairo_save(cr);
+  cairo_rectangle(cr, f.left, f.top, f.width, f.height);
+  cairo_clip(cr);
+  cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
+  cairo_set_line_width(cr, 1.3);
+  bool open = false;
+  for (const auto& [px, py] : chart.curve) {
+    if (!std::isfinite(px) || !std::isfinite(py)) {
+      open = false;
+      continue;
+    }
+    if (open) {
+      cairo_line_to(cr, centre(px), f.Y(py));
+    } else {
+      cairo_move_to(cr, centre(px), f.Y(py));
+    }
+    open = true;
+  }
+  SetColor(cr, {0.839, 0.153, 0.157});
+  cairo_stroke(cr);
+  if (chart.median && std::isfinite(*chart.median)) {
+    const double dash[] = {4, 3};
+    cairo_set_dash(cr, dash, 2, 0);
+    SetColor(cr, {0.33, 0.33, 0.33});
+    cairo_set_line_width(cr, 1);
+    cairo_move_to(cr, f.left, f.Y(*chart.median));
+    cairo_line_to(cr, f.left + f.width, f.Y(*chart.median));
+    cairo_stroke(cr);
+    cairo_set_dash(cr, nullptr, 0, 0);
+  }
+  cairo_restore(cr);
+  Font(cr, 10);
+  SetColor(cr, kInk);
+  Text(cr, f.left + f.width / 2, height - 6, "frame", 0.5);
+  cairo_save(cr);
+  cairo_translate(cr, 13, f.top + f.height / 2);
+  cairo_rotate(cr, -std::numbers::pi / 2);
+  Text(cr, 0, 0, chart.y_label, 0.5);
+  cairo_restore(cr);
+}
+
 void Draw(cairo_t* cr, const Figure& figure, double width, double height) {
   cairo_set_source_rgb(cr, 1, 1, 1);
   cairo_paint(cr);
@@ -474,8 +744,12 @@ void Draw(cairo_t* cr, const Figure& figure, double width, double height) {
     DrawLineChart(cr, *line, width, height);
   } else if (const BoxChart* box = std::get_if<BoxChart>(&figure)) {
     DrawBoxChart(cr, *box, width, height);
+  } else if (const DotChart* dots = std::get_if<DotChart>(&figure)) {
+    DrawDotChart(cr, *dots, width, height);
+  } else if (const StackedBarChart* bars = std::get_if<StackedBarChart>(&figure)) {
+    DrawStackedBars(cr, *bars, width, height);
   } else {
-    DrawDotChart(cr, std::get<DotChart>(figure), width, height);
+    DrawTimeline(cr, std::get<TimelineChart>(figure), width, height);
   }
 }
 
@@ -541,6 +815,40 @@ const char* SeriesColor(std::size_t i) {
   return colors[i % (sizeof colors / sizeof colors[0])];
 }
 
+const char* TagValueColor(const std::string& key, const std::string& value) {
+  static const std::pair<const char*, const char*> fixed[] = {
+      {"day", "#f3d36b"},       {"dusk", "#e08a4a"},      {"night", "#27325e"},        {"dawn", "#e08a4a"},
+      {"fog", "#9aa6b2"},       {"raindrops", "#4f8fd1"}, {"dirt", "#8a5a2b"},         {"corrupted", "#b0306a"},
+      {"rain", "#4f8fd1"},      {"snow", "#c9d6e3"},      {"strong_light", "#ffe53b"}, {"low_sun", "#ffb23b"}};
+  if (value == "no" || value == "clean" || value == "clear") return "#eef0f3";
+  if (value == "yes") return key == "glare" ? "#ffe53b" : key == "motion_blur" ? "#b57bd8" : "#d9534f";
+  for (const auto& [v, color] : fixed) {
+    if (value == v) return color;
+  }
+  return SeriesColor(std::hash<std::string>{}(value) % 10);
+}
+
+FigureSize NaturalSize(const StackedBarChart& chart, double width) {
+  std::unique_ptr<cairo_surface_t, SurfaceDeleter> surface(cairo_image_surface_create(CAIRO_FORMAT_ARGB32, 1, 1));
+  std::unique_ptr<cairo_t, ContextDeleter> cr(cairo_create(surface.get()));
+  std::vector<LegendItem> legend;
+  for (const std::string& name : chart.part_names) legend.push_back({name, {0, 0, 0}, false, true});
+  const double top = DrawLegend(cr.get(), legend, width, 18) + 12;  // as DrawStackedBars, drawn off-page
+  FigureSize size;
+  size.width = width;
+  size.height = top + static_cast<double>(chart.bars.size()) * (kBarHeight + kBarGap) + 30;
+  return size;
+}
+
+FigureSize NaturalSize(const TimelineChart& chart, double width) {
+  std::unique_ptr<cairo_surface_t, SurfaceDeleter> surface(cairo_image_surface_create(CAIRO_FORMAT_ARGB32, 1, 1));
+  std::unique_ptr<cairo_t, ContextDeleter> cr(cairo_create(surface.get()));
+  FigureSize size;
+  size.width = width;
+  size.height = LayOutTimeline(cr.get(), chart, width).curve_top + kCurveHeight + kTimelineBottom;
+  return size;
+}
+
 std::string RenderFigure(const Figure& figure, FigureFormat format, const FigureSize& size) {
   std::string bytes;
   std::unique_ptr<cairo_surface_t, SurfaceDeleter> surface;
@@ -573,11 +881,8 @@ std::string RenderFigure(const Figure& figure, FigureFormat format, const Figure
 }
 
 void WriteFigure(const std::filesystem::path& path, const Figure& figure, FigureFormat format, const FigureSize& size) {
-  const std::string bytes = RenderFigure(figure, format, size);
-  std::ofstream out(path, std::ios::binary);
-  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  out.close();
-  if (!out) throw InputError(path.string() + ": cannot write the figure");
+  // Whole or not at all, with the system's reason on failure (util/output_file.h).
+  WriteFileAtomically(path, RenderFigure(figure, format, size));
 }
 
 }  // namespace vo::reports

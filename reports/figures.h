@@ -58,7 +58,50 @@ struct DotChart {
   std::vector<std::pair<std::string, std::vector<double>>> columns;  // method, values
 };
 
-using Figure = std::variant<LineChart, BoxChart, DotChart>;
+// Horizontal stacked bars, one per label: each part a share (1 = 100 %),
+// positive parts stacked right of 0, negative ones left of it (a part whose
+// correction made the error larger). Parts are named in a legend; an
+// undefined part is left out of its bar, and a bar with none says "n/a".
+// The drift attribution of the HTML report.
+struct StackedBar {
+  std::string label;
+  std::vector<std::optional<double>> parts;  // one per part name
+};
+struct StackedBarChart {
+  std::string title;
+  std::vector<std::string> part_names;
+  std::vector<StackedBar> bars;
+};
+
+// A sequence's timeline: bands of frame tags (one row per key, runs of
+// frames coloured by value, a legend naming the values) above a curve
+// against the frame index, with its median dashed and marked spans shaded
+// and numbered. Frame f covers [f, f + 1) on the x axis, so bands and spans
+// end at the plot's edge. Where the error grows in the HTML report.
+struct TimelineRun {
+  double first = 0, last = 0;  // frame indices, inclusive
+  std::string value;
+};
+struct TimelineBand {
+  std::string key;
+  std::vector<TimelineRun> runs;
+};
+struct TimelineMark {
+  double first = 0, last = 0;
+  std::string label;  // "1", "2"...
+};
+struct TimelineChart {
+  std::string title, y_label;
+  std::vector<TimelineBand> bands;
+  std::vector<std::pair<double, double>> curve;  // frame, value; a non-finite value breaks the curve
+  std::optional<double> median;
+  std::vector<TimelineMark> marks;
+  // The y axis reaches at least this far, so that a curve of rounding noise
+  // (an exact estimate) draws flat on 0 instead of being stretched to fill it.
+  double min_y_range = 0;
+};
+
+using Figure = std::variant<LineChart, BoxChart, DotChart, StackedBarChart, TimelineChart>;
 
 // The box chart of relative errors per segment length and method, as
 // rpg_trajectory_evaluation draws it: for each length of `lengths_m`, one box
@@ -75,13 +118,23 @@ struct FigureSize {
   double png_scale = 2;
 };
 
+// The size that fits these figures at `width`: one bar row per bar, a
+// legend row per wrap, one band per tag key and a curve of fixed height.
+FigureSize NaturalSize(const StackedBarChart& chart, double width = 560);
+FigureSize NaturalSize(const TimelineChart& chart, double width = 900);
+
 // The figure as a complete file in `format` (bytes of the SVG, PDF or PNG).
 std::string RenderFigure(const Figure& figure, FigureFormat format, const FigureSize& size = {});
-// Writes it; throws InputError naming the file when it cannot be written.
+// Writes it atomically; throws InputError naming the file and the system's
+// reason when it cannot be written.
 void WriteFigure(const std::filesystem::path& path, const Figure& figure, FigureFormat format,
                  const FigureSize& size = {});
 
 // The colour of series i, the same in every figure and legend ("#1f77b4"...).
 const char* SeriesColor(std::size_t i);
+// The fill of a tag value in timelines ("#27325e" for night...): fixed for
+// the vocabulary's values, so that night is dark in every report; the
+// neutral values (no, clean, clear) share one light grey.
+const char* TagValueColor(const std::string& key, const std::string& value);
 
 }  // namespace vo::reports

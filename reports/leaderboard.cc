@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "util/did_you_mean.h"
 #include "util/input_error.h"
 
 namespace vo::reports {
@@ -131,6 +132,14 @@ const Statistics* TrialSpreadOf(const LeaderboardRow& row, const std::string& se
   if (s == row.sequence_spread.end()) return nullptr;
   const auto it = s->second.find(metric);
   return it != s->second.end() && it->second.count > 1 ? &it->second : nullptr;
+}
+
+std::string MetricOption(const std::string& typed) {
+  const std::vector<std::string>& metrics = MetricNames();
+  const auto named = std::find_if(metrics.begin(), metrics.end(),
+                                  [&](const std::string& m) { return CanonicalName(m) == CanonicalName(typed); });
+  if (named == metrics.end()) throw OptionError("--metric", typed, ExpectedNames(typed, metrics));
+  return *named;
 }
 
 bool IsMetricName(const std::string& metric) {

@@ -134,6 +134,10 @@ const std::vector<std::string>& SequenceMetricNames();
 // without repeated trials or when fewer than 2 trials define it.
 const Statistics* TrialSpreadOf(const LeaderboardRow& row, const std::string& metric);
 const Statistics* TrialSpreadOf(const LeaderboardRow& row, const std::string& sequence, const std::string& metric);
+// The headline metric named `typed` in any case ("ATE" is ate), for `report
+// --metric` and Store.report; OptionError "--metric X: expected ate, ...;
+// did you mean ..." otherwise.
+std::string MetricOption(const std::string& typed);
 
 // Display name of a dataset ("kitti" -> "KITTI", "nuscenes" -> "nuScenes").
 std::string DatasetTitle(const std::string& dataset);

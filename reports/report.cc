@@ -1,6 +1,8 @@
 #include "reports/report.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <map>
 #include <set>
 
@@ -10,6 +12,7 @@
 #include "util/utc_time.h"
 #include "reports/escaping.h"
 #include "reports/figures.h"
+#include "reports/stored_pair.h"
 #include "vo_bench/version.h"
 
 namespace vo::reports {
@@ -155,6 +158,27 @@ bool AnyRepeatedTrials(const Leaderboard& lb) {
   return false;
 }
 
+std::string FormatShare(const std::optional<double>& share) {
+  if (!share) return "n/a";
+  char b[32];
+  // No "-0%": a share that rounds to 0 is 0.
+  const double percent = std::abs(100.0 * *share) < 0.5 ? 0.0 : 100.0 * *share;
+  std::snprintf(b, sizeof b, "%.0f%%", percent);
+  return b;
+}
+
+std::string FrameSpansNote() {
+  return "Each cell: the mean ATE of the spans of consecutive frames carrying the value, each span re-based on its "
+         "first frame so that it is charged only the error made within it (spans/frames in them). Headers: every "
+         "frame carrying the value; a lone frame is no span (it has no motion to be wrong about).";
+}
+
+std::string FormatGrowth(double rate) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.2f%%", 100.0 * rate);
+  return b;
+}
+
 namespace {
 
 // The condition a sequence is plotted for: its values of the --by tags, else
@@ -196,22 +220,19 @@ std::vector<std::string> PlottedSequences(const Leaderboard& lb, const std::stri
   return ids;
 }
 
-// A stored sequence's GT and estimate as scored: re-based on their first
-// frame and, when they pair row by row, after the run's alignment
-// (per-frame scale, Sim3...).
-std::pair<Trajectory, Trajectory> ScoredTrajectories(ResultsStore& store, const SequenceRow& s) {
+// A stored sequence's GT and estimate as scored (LoadStoredPair: paired as
+// the runner pairs them, re-based as the protocol says, after the run's
+// alignment); trajectories that no longer pair are plotted as stored,
+// re-based on their first frame.
+std::pair<Trajectory, Trajectory> ScoredTrajectories(ResultsStore& store, const SequenceRow& s,
+                                                     const Protocol& protocol) {
+  if (std::optional<StoredPair> p = LoadStoredPair(store, s, protocol)) {
+    return {std::move(p->prepared.gt), std::move(p->prepared.est)};
+  }
   Trajectory gt = store.LoadTrajectory(s.run_id, s.record.sequence_id, "gt");
   Trajectory est = store.LoadTrajectory(s.run_id, s.record.sequence_id, "estimate");
   if (!gt.empty()) gt = RebasedOnFirstFrame(gt);
   if (!est.empty()) est = RebasedOnFirstFrame(est);
-  const Alignment alignment = ParseAlignment(s.record.alignment).value_or(Alignment::kNone);
-  if (alignment != Alignment::kNone && gt.size() == est.size() && est.size() >= 3) {
-    try {
-      AlignEstimate(gt, est, alignment);
-    } catch (const InputError&) {
-      // degenerate for this alignment: plotted unaligned
-    }
-  }
   return {std::move(gt), std::move(est)};
 }
 
@@ -279,7 +300,7 @@ void AddTrajectoryFigures(ResultsStore& store, const std::string& dataset, Repor
       if (row == nullptr) continue;
       for (const SequenceRow& s : row->per_sequence) {
         if (s.record.sequence_id != id || s.record.status != SequenceStatus::kOk) continue;
-        auto [run_gt, est] = ScoredTrajectories(store, s);
+        auto [run_gt, est] = ScoredTrajectories(store, s, *lb.protocol);
         if (gt.empty()) gt = std::move(run_gt);
         if (est.empty()) continue;
         estimates.emplace_back(m, std::move(est));
@@ -314,8 +335,10 @@ void AddTrajectoryFigures(ResultsStore& store, const std::string& dataset, Repor
                              std::to_string(conditions) + " conditions (" + std::to_string(plotted_conditions.size()) +
                              " shown; --max-plots sets how many)");
   }
-  doc.plot_notes.push_back(DatasetTitle(dataset) + ": trajectories re-based on their first frame; estimates shown "
-                           "after their run's alignment, as scored");
+  doc.plot_notes.push_back(DatasetTitle(dataset) +
+                           (lb.protocol->rebase == Rebase::kFirstFrame ? ": trajectories re-based on their first frame"
+                                                                        : ": trajectories as stored") +
+                           "; estimates shown after their run's alignment, as scored");
 }
 
 // t_err and r_err per segment length from the stored segments, pooled over
@@ -382,12 +405,54 @@ void AddDistribution(const std::string& dataset, ReportDocument& doc) {
       {dataset, metric, RenderFigure(chart, FigureFormat::kSvg, size), chart.title + " (" + counts + ")"});
 }
 
+// Error timelines of the sequences whose trajectories are plotted.
+void AddTimelines(ResultsStore& store, const std::string& dataset, ReportDocument& doc) {
+  std::size_t total = 0, conditions = 0;
+  const std::vector<std::string> ids =
+      PlottedSequences(doc.leaderboard, dataset, doc.options.max_plotted_sequences, doc.options.by_tags, total, conditions);
+  for (SequenceTimeline& t : BuildTimelines(store, doc.leaderboard, dataset, ids, doc.plot_notes)) {
+    doc.timelines.push_back(std::move(t));
+  }
+}
+
 void AddPlots(ResultsStore& store, ReportDocument& doc) {
   for (const std::string& dataset : doc.leaderboard.datasets) {
     AddDistribution(dataset, doc);
     AddTrajectoryFigures(store, dataset, doc);
     AddPerLengthCurves(store, dataset, doc);
+    AddTimelines(store, dataset, doc);
   }
+}
+
+// The tags a --by-frames TAG could have meant: the stored frame tags' keys,
+// the sequence tags' keys, and the derived condition.
+std::vector<std::string> FrameLevelTagNames(StoredDiagnostics& diagnostics, const Leaderboard& lb) {
+  std::set<std::string> names = {"condition"};
+  for (const LeaderboardRow& row : lb.rows) {
+    for (const SequenceRow& s : row.per_sequence) {
+      for (const auto& [key, value] : s.record.tags.items()) names.insert(key);
+      if (const SequenceDiagnostics* d = diagnostics.Find(s.run_id, s.record.sequence_id)) {
+        for (const auto& [key, runs] : d->frame_tags.keys) names.insert(key);
+      }
+    }
+  }
+  return {names.begin(), names.end()};
+}
+
+// `--by-frames TAG` tables, and the drift attribution the runs stored.
+void AddFrameLevelSections(ResultsStore& store, ReportDocument& doc) {
+  StoredDiagnostics diagnostics(store, false);
+  for (const std::string& tag : doc.options.by_frames) {
+    std::vector<FrameBreakdownTable> tables = BuildFrameBreakdown(store, doc.leaderboard, tag);
+    if (tables.empty()) {
+      const std::string suggestion = DidYouMean(tag, FrameLevelTagNames(diagnostics, doc.leaderboard));
+      doc.frame_condition_notes.push_back("No scored frame carries the tag " + tag +
+                                          (suggestion.empty() ? "" : " (" + suggestion + ")") + ".");
+    }
+    for (FrameBreakdownTable& t : tables) doc.frame_conditions.push_back(std::move(t));
+  }
+  doc.attribution = BuildAttribution(diagnostics, doc.leaderboard);
+  doc.worst_spans = CollectWorstSpans(diagnostics, doc.leaderboard);
 }
 
 }  // namespace
@@ -404,6 +469,7 @@ ReportDocument BuildReport(ResultsStore& store, const ReportOptions& options, bo
       doc.conditions.push_back(std::move(table));
     }
   }
+  AddFrameLevelSections(store, doc);
   if (with_plots) AddPlots(store, doc);
   return doc;
 }

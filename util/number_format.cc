@@ -10,6 +10,12 @@ std::string FormatFixed(double value, int decimals) {
   return buffer;
 }
 
+std::string FormatShort(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%g", value);
+  return buffer;
+}
+
 std::string FormatOptional(const std::optional<double>& value, int decimals) {
   return value ? FormatFixed(*value, decimals) : "n/a";
 }

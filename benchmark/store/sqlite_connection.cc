@@ -3,6 +3,7 @@
 #include <sqlite3.h>
 
 #include <chrono>
+#include <cstring>
 #include <thread>
 #include <unordered_map>
 
@@ -88,7 +89,7 @@ class SqliteConnection final : public Connection {
     if (rc != SQLITE_OK) {
       const std::string message = error != nullptr ? error : sqlite3_errmsg(db_);
       sqlite3_free(error);
-      Throw(rc, description_ + ": results store: " + message);
+      Throw(rc, description_ + ": results store: " + message + SystemReason(rc));
     }
   }
 
@@ -157,7 +158,17 @@ class SqliteConnection final : public Connection {
   }
 
   [[noreturn]] void Fail(const char* what, int rc) const {
-    Throw(rc, description_ + ": results store " + what + " failed: " + sqlite3_errmsg(db_));
+    Throw(rc, description_ + ": results store " + what + " failed: " + sqlite3_errmsg(db_) + SystemReason(rc));
+  }
+  // SQLite's "disk I/O error" says nothing of the cause; the system's does
+  // (" (No space left on device)"). Only for errors that come from the
+  // system: sqlite3_system_errno keeps the last failed call's errno, which
+  // may be an unrelated probe by the time of a constraint error.
+  std::string SystemReason(int rc) const {
+    const int primary = rc & 0xff;
+    if (primary != SQLITE_IOERR && primary != SQLITE_CANTOPEN && primary != SQLITE_FULL) return "";
+    const int system = sqlite3_system_errno(db_);
+    return system != 0 ? " (" + std::string(std::strerror(system)) + ")" : "";
   }
   [[noreturn]] static void Throw(int rc, const std::string& message) {
     if (IsBusy(rc)) throw RetryableStoreError(message);

@@ -1,4 +1,5 @@
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 
 #include <gmock/gmock.h>
@@ -148,6 +149,48 @@ TEST(GtaLoader, RefusesUnknownIdsOptionsAndReversedTime) {
   } catch (const InputError& e) {
     EXPECT_THAT(std::string(e.what()), HasSubstr("frames.csv:4: t_ns 1100000000 not after the previous frame's "
                                                  "1100000000; expected strictly increasing clip time"));
+  }
+}
+
+// Where `vo-bench run --dataset` and vobench.open find a dataset: a folder, or a
+// loader name whose root is in VO_BENCH_<NAME>_ROOT.
+TEST(LocateDataset, FolderOrNameWithItsVariable) {
+  const fs::path root = testing::MakeTempDir("locate");
+  const DatasetLocation folder = LocateDataset(root.string(), "--dataset");
+  EXPECT_EQ(folder.root, root);
+  EXPECT_EQ(folder.kind, "auto");
+  EXPECT_TRUE(folder.variable.empty());
+  ::unsetenv("VO_BENCH_KITTI_RAW_ROOT");
+  const DatasetLocation unset = LocateDataset("kitti_raw", "--dataset");
+  EXPECT_TRUE(unset.root.empty());
+  EXPECT_EQ(unset.kind, "kitti_raw");
+  EXPECT_EQ(unset.variable, "VO_BENCH_KITTI_RAW_ROOT");
+  ::setenv("VO_BENCH_KITTI_RAW_ROOT", root.c_str(), 1);
+  EXPECT_EQ(LocateDataset("kitti_raw", "--dataset").root, root);
+  ::setenv("VO_BENCH_KITTI_RAW_ROOT", (root / "missing").c_str(), 1);
+  try {
+    LocateDataset("kitti_raw", "--dataset");
+    ADD_FAILURE() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "VO_BENCH_KITTI_RAW_ROOT=" + (root / "missing").string() + ": not a directory");
+  }
+  ::unsetenv("VO_BENCH_KITTI_RAW_ROOT");
+  // A mistyped name is a usage error with a suggestion; a path that is not there, bad input.
+  try {
+    LocateDataset("kitty", "--dataset");
+    ADD_FAILURE() << "no OptionError";
+  } catch (const OptionError& e) {
+    EXPECT_EQ(e.option(), "--dataset");
+    EXPECT_THAT(e.what(), HasSubstr("--dataset kitty: not a directory and not a dataset name ("));
+    EXPECT_THAT(e.what(), HasSubstr("did you mean 'kitti'"));
+  }
+  try {
+    LocateDataset((root / "no" / "such").string(), "path_or_name");
+    ADD_FAILURE() << "no InputError";
+  } catch (const OptionError&) {
+    ADD_FAILURE() << "a missing path is bad input, not a usage error";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("path_or_name " + (root / "no" / "such").string() + ": not a directory"));
   }
 }
 

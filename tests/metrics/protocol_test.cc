@@ -2,9 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
 #include "metrics/evaluation_json.h"
 #include "metrics/synthetic_drive.h"
 #include "metrics/trajectory_errors.h"
+#include "metrics/trajectory_pairing.h"
 #include "util/input_error.h"
 
 namespace vo {
@@ -94,12 +99,11 @@ TEST(EvaluateSequence, PoseErrorMetricsAreTheSeriesRmsesAndRoundTripThroughJson)
   EXPECT_EQ(*e.scores.rpe_trans, e.rpe.translation_m.rmse);
   EXPECT_EQ(*e.scores.rpe_rot, e.rpe.rotation_deg.rmse);
   EXPECT_EQ(e.rpe.options.unit, RpeUnit::kMeters);
-  const ScoringInput input = PrepareForScoring(gt, est, ZeroVoProtocol(), options.alignment, "a");
-  const SequenceEvaluation again = EvaluatePrepared(input, ZeroVoProtocol(), options, "a");
+  ErrorSeries series;
+  const SequenceEvaluation again = EvaluateSequence(gt, est, ZeroVoProtocol(), options, "a", &series);
   EXPECT_EQ(again.scores, e.scores);
-  EXPECT_EQ(input.alignment.mode, Alignment::kSe3);
-  const std::vector<double> per_frame = RotationErrorsDeg(input.gt, input.est, PoseInverse::kMatrix, RotationAngleMethod::kTrace);
-  EXPECT_EQ(ComputeStatistics(per_frame).rmse, e.ape.rotation_deg.rmse);
+  EXPECT_EQ(ComputeStatistics(series.ape.rotation_deg).rmse, e.ape.rotation_deg.rmse);
+  EXPECT_EQ(ComputeStatistics(series.rpe.translation_m).rmse, e.rpe.translation_m.rmse);
 
   const RpeResult back = RpeFromJson(ToJson(e.rpe), "test");
   EXPECT_EQ(back.translation_m.median, e.rpe.translation_m.median);
@@ -114,6 +118,14 @@ TEST(EvaluateSequence, PoseErrorMetricsAreTheSeriesRmsesAndRoundTripThroughJson)
     FAIL() << "expected InputError";
   } catch (const InputError& error) {
     EXPECT_NE(std::string(error.what()).find("stored.mean"), std::string::npos) << error.what();
+  }
+  try {
+    StatisticsFromJson({{"count", 3}, {"rmse", 1}, {"mean", -1}, {"median", 1}, {"std", 0}, {"min", 1}, {"max", 1}, {"sse", 3}},
+                       "stored");
+    FAIL() << "expected InputError";
+  } catch (const InputError& error) {
+    EXPECT_NE(std::string(error.what()).find("stored.mean: found -1; expected a finite number >= 0"), std::string::npos)
+        << error.what();
   }
 
   const SequenceEvaluation f = EvaluateSequence(gt, NoisyEstimate(gt, 23), ZeroVoProtocol(), options, "b");
@@ -130,6 +142,65 @@ TEST(EvaluateSequence, PerfectEstimateScoresZero) {
   EXPECT_NEAR(*e.scores.r_err, 0.0, 1e-4);  // acos near 1 resolves ~1e-8 rad
   EXPECT_NEAR(*e.scores.ate, 0.0, 1e-9);
   EXPECT_NEAR(*e.scores.s_err, 0.0, 1e-12);
+}
+
+TEST(EvaluateSequence, SeriesHoldWhatTheStatisticsSummarise) {
+  const Trajectory gt = RandomDrive(1500, 3);
+  EstimateNoise noise;
+  noise.scale = 0.98;
+  const Trajectory est = NoisyEstimate(gt, 4, noise);
+  ErrorSeries series;
+  EvaluationOptions options;
+  options.alignment.mode = Alignment::kSim3;
+  const SequenceEvaluation e = EvaluateSequence(gt, est, ZeroVoProtocol(), options, "s", &series);
+  // The same numbers with and without the series.
+  const SequenceEvaluation plain = EvaluateSequence(gt, est, ZeroVoProtocol(), Alignment::kSim3, "s");
+  EXPECT_EQ(e.scores, plain.scores);
+  ASSERT_EQ(series.ape.translation_m.size(), gt.size());
+  ASSERT_EQ(series.ape.rotation_deg.size(), gt.size());
+  ASSERT_EQ(series.gt.size(), gt.size());
+  ASSERT_EQ(series.estimate.size(), gt.size());
+  double sum_sq = 0;
+  for (double v : series.ape.translation_m) sum_sq += v * v;
+  EXPECT_NEAR(std::sqrt(sum_sq / static_cast<double>(gt.size())), *e.scores.ate, 1e-12);
+  EXPECT_EQ(series.gt.poses.front().translation.norm(), 0.0);  // re-based
+  // The aligned estimate is the one the ATE was measured on.
+  EXPECT_NEAR((series.gt.poses[700].translation - series.estimate.poses[700].translation).norm(),
+              series.ape.translation_m[700], 1e-12);
+  EXPECT_EQ(ComputeStatistics(series.ape.rotation_deg).median, e.ape.rotation_deg.median);
+  // The protocol's RPE: consecutive 1-frame pairs.
+  ASSERT_EQ(series.rpe.pairs.size(), e.rpe.translation_m.count);
+  EXPECT_EQ(series.rpe.pairs.front(), std::make_pair(std::size_t{0}, std::size_t{1}));
+  EXPECT_EQ(*std::max_element(series.rpe.translation_m.begin(), series.rpe.translation_m.end()),
+            e.rpe.translation_m.max);
+  // A run's own RPE (all pairs 10 m apart on GT) fills the series with its pairs.
+  RpeOptions rpe;
+  rpe.delta = 10;
+  rpe.unit = RpeUnit::kMeters;
+  rpe.pairs = RpePairs::kAll;
+  options.rpe = rpe;
+  ErrorSeries by_distance;
+  const SequenceEvaluation d = EvaluateSequence(gt, est, ZeroVoProtocol(), options, "s", &by_distance);
+  ASSERT_EQ(by_distance.rpe.pairs.size(), d.rpe.translation_m.count);
+  ASSERT_EQ(by_distance.rpe.rotation_deg.size(), by_distance.rpe.pairs.size());
+  EXPECT_EQ(ComputeStatistics(by_distance.rpe.rotation_deg).median, d.rpe.rotation_deg.median);
+}
+
+TEST(PairTrajectories, MovedTrajectoriesPairAsCopiedOnes) {
+  const Trajectory gt = RandomDrive(200, 5);
+  const Trajectory est = NoisyEstimate(gt, 6);
+  const TrajectoryPair copied = PairTrajectories(gt, est, PairingOptions{}, "gt", "est");
+  Trajectory g = gt, e = est;
+  const TrajectoryPair moved = PairTrajectories(std::move(g), std::move(e), PairingOptions{}, "gt", "est");
+  EXPECT_EQ(moved.method, PairingMethod::kRows);
+  ASSERT_EQ(moved.matched(), copied.matched());
+  for (std::size_t i = 0; i < moved.matched(); ++i) {
+    EXPECT_EQ(moved.est.poses[i].translation, copied.est.poses[i].translation);
+    EXPECT_EQ(moved.gt.poses[i].rotation, copied.gt.poses[i].rotation);
+  }
+  Trajectory short_est = est;
+  short_est.poses.pop_back();
+  EXPECT_THROW(PairTrajectories(Trajectory(gt), std::move(short_est), PairingOptions{}, "gt", "est"), InputError);
 }
 
 }  // namespace

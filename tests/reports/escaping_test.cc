@@ -36,6 +36,15 @@ TEST(Escaping, EachFormatNeutralisesItsSpecialCharacters) {
   EXPECT_EQ(FormatFixed(104.845, 2), "104.84");  // printf rounding of the binary value
 }
 
+// RFC 4648 section 10's test vectors, and bytes above 0x7f.
+TEST(Escaping, Base64IsRfc4648) {
+  const std::pair<const char*, const char*> vectors[] = {{"", ""},         {"f", "Zg=="},         {"fo", "Zm8="},
+                                                         {"foo", "Zm9v"}, {"foob", "Zm9vYg=="}, {"fooba", "Zm9vYmE="},
+                                                         {"foobar", "Zm9vYmFy"}};
+  for (const auto& [plain, encoded] : vectors) EXPECT_EQ(EncodeBase64(std::string_view(plain)), encoded) << plain;
+  EXPECT_EQ(EncodeBase64(std::vector<std::uint8_t>{0xff, 0xd8, 0xff, 0xd9}), "/9j/2Q==");
+}
+
 class EvilNames : public ::testing::Test {
  protected:
   void SetUp() override {
