@@ -1,5 +1,6 @@
 #include "metrics/trajectory_io.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <charconv>
@@ -31,7 +32,10 @@ class FileLineReader {
   FileLineReader(const fs::path& path, const std::string& expected)
       : name_(path.string()), file_(ReadableFile::Open(path, expected)) {
     file_size_ = static_cast<std::size_t>(file_.size());
-    buffer_.resize(kBlockBytes);
+    // A small file needs no block of 1 MiB: zeroing one per file made the
+    // fuzzer (17 reads of a tiny file per input) spend 90% of its time in
+    // memset. The buffer still doubles when a line outgrows it.
+    buffer_.resize(std::clamp<std::size_t>(file_size_ + 1, kMinBlockBytes, kBlockBytes));
   }
 
   bool Next(std::string_view* line) {
@@ -57,6 +61,7 @@ class FileLineReader {
 
  private:
   static constexpr std::size_t kBlockBytes = std::size_t{1} << 20;
+  static constexpr std::size_t kMinBlockBytes = 4096;
 
   void Emit(std::string_view* line, const char* start, std::size_t length) {
     *line = std::string_view(start, length);
