@@ -51,10 +51,22 @@ if ! "${run_as[@]}" "$bindir/initdb" -D "$tmp/data" -U vobench --pwfile="$tmp/pw
      --auth-local=trust --auth-host=scram-sha-256 --no-sync > "$tmp/initdb.log" 2>&1; then
   echo "with_postgres: initdb failed:"; cat "$tmp/initdb.log"; exit 1
 fi
-port="$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')"
-if ! "${run_as[@]}" "$bindir/pg_ctl" -D "$tmp/data" -l "$tmp/server.log" -w -t 60 \
-     -o "-c listen_addresses=127.0.0.1 -p $port -k $tmp/socket -c fsync=${VO_BENCH_TEST_POSTGRES_FSYNC:-off} -c max_connections=40" start > /dev/null; then
-  echo "with_postgres: the server did not start:"; cat "$tmp/server.log"; exit 1
+# A port free when asked can be taken before the server binds it (by another
+# test's client or server under ctest -j): a bind failure tries a new port.
+started=""
+for attempt in 1 2 3 4 5; do
+  port="$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')"
+  if "${run_as[@]}" "$bindir/pg_ctl" -D "$tmp/data" -l "$tmp/server.log" -w -t 60 \
+     -o "-c listen_addresses=127.0.0.1 -p $port -k $tmp/socket -c fsync=${VO_BENCH_TEST_POSTGRES_FSYNC:-off} -c max_connections=40" start > /dev/null 2> "$tmp/pg_ctl.log"; then
+    started=yes
+    break
+  fi
+  grep -q "could not bind\|already in use" "$tmp/server.log" || break
+  echo "with_postgres: port $port was taken before the server bound it (attempt $attempt of 5)"
+  rm -f "$tmp/server.log"
+done
+if [ -z "$started" ]; then
+  echo "with_postgres: the server did not start:"; cat "$tmp/pg_ctl.log" "$tmp/server.log"; exit 1
 fi
 pid="$(head -1 "$tmp/data/postmaster.pid")"
 "$bindir/psql" -h "$tmp/socket" -p "$port" -U vobench -d postgres -qc "CREATE DATABASE vobench" > /dev/null || exit 1

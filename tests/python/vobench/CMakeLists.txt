@@ -9,9 +9,13 @@ if(VO_BENCH_NO_PYTEST)
 endif()
 set(VO_BENCH_PYTEST_ENVIRONMENT
     "PYTHONPATH=${PROJECT_BINARY_DIR}/python;VO_BENCH_EXECUTABLE=$<TARGET_FILE:vo-bench>;VO_BENCH_FIXTURES=${PROJECT_SOURCE_DIR}/../shared/fixtures;VO_BENCH_CMAKE=${CMAKE_COMMAND};VO_BENCH_BUILD_DIR=${PROJECT_BINARY_DIR}")
+# Each case has its own --basetemp: pytest sessions that share the default
+# /tmp/pytest-of-USER root prune each other's numbered folders and lock files
+# (pytest-dev/pytest#5456), and ctest -j runs them side by side.
+set(VO_BENCH_PYTEST ${Python3_EXECUTABLE} -m pytest -q -rs -p no:cacheprovider)
 foreach(suite metrics_parity datasets_parity stores bad_input frame_pairs method_helper docs_examples install)
   add_test(NAME python_vobench_${suite}
-           COMMAND ${Python3_EXECUTABLE} -m pytest -q -rs -p no:cacheprovider
+           COMMAND ${VO_BENCH_PYTEST} --basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest-${suite}
                    ${CMAKE_CURRENT_SOURCE_DIR}/test_${suite}.py)
   set_tests_properties(python_vobench_${suite} PROPERTIES
     ENVIRONMENT "${VO_BENCH_PYTEST_ENVIRONMENT}"
@@ -22,7 +26,7 @@ endforeach()
 # postgresql).
 add_test(NAME python_vobench_stores_postgres
          COMMAND ${PROJECT_SOURCE_DIR}/tests/cluster/with_postgres.sh
-                 ${Python3_EXECUTABLE} -m pytest -q -rs -p no:cacheprovider
+                 ${VO_BENCH_PYTEST} --basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest-stores_postgres
                  ${CMAKE_CURRENT_SOURCE_DIR}/test_stores.py -k postgres)
 set_tests_properties(python_vobench_stores_postgres PROPERTIES LABELS postgres SKIP_RETURN_CODE 77 TIMEOUT 600
   ENVIRONMENT "${VO_BENCH_PYTEST_ENVIRONMENT}")

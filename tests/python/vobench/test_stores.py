@@ -41,10 +41,13 @@ def store(tmp_path_factory):
 
 
 def without_time(document):
-    """The report without the moment it was generated (a field and the end of a provenance line)."""
+    """The report without the moment it was generated (a field and the end of a provenance line).
+    Only the "generated <time>" words go: a run that started or finished in the second the report
+    was generated keeps its time (replacing every occurrence made the two reports differ then)."""
     document = dict(document)
-    generated = document.pop("generated_at")
-    document["provenance"] = [line.replace(generated, "GENERATED") for line in document["provenance"]]
+    generated = "generated " + document.pop("generated_at")
+    assert sum(line.endswith(generated) for line in document["provenance"]) == 1, document["provenance"]
+    document["provenance"] = [line.replace(generated, "generated GENERATED") for line in document["provenance"]]
     return document
 
 
