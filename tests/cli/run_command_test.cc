@@ -83,8 +83,9 @@ TEST(RunCommand, TrialsRunTheConfigurationWithSuccessiveSeedsAndRpeOptionsAreSto
   EXPECT_EQ(conflict.exit_code, 2);
   EXPECT_THAT(conflict.output, HasSubstr("--trials 2: sets the method option seed"));
   const testing::CommandResult zero = RunVoBench("run --dataset " + Quoted(root) + " --method oracle --trials 0 --db " + Quoted(db));
-  EXPECT_EQ(zero.exit_code, 2);
-  EXPECT_THAT(zero.output, HasSubstr("--trials 0: expected at least 1"));
+  // A count out of its bounds is bad input (exit 1), as --jobs and --snippet (cli/arguments.h AddCount).
+  EXPECT_EQ(zero.exit_code, 1);
+  EXPECT_THAT(zero.output, HasSubstr("--trials 0: expected 1..10000"));
   const testing::CommandResult unit =
       RunVoBench("run --dataset " + Quoted(root) + " --method oracle --rpe-unit meter --db " + Quoted(db));
   EXPECT_EQ(unit.exit_code, 2);

@@ -309,7 +309,7 @@ TEST(Report, PoseErrorsWithTheirRpeProtocolInEveryFormat) {
   EXPECT_THAT(RenderLatex(doc), HasSubstr(pairs));
   EXPECT_THAT(RenderHtml(doc), HasSubstr(pairs));
   const std::string csv = RenderCsv(doc);
-  EXPECT_THAT(csv, HasSubstr(",ape_rot,rpe_trans,rpe_rot,trial,rpe,note\n"));
+  EXPECT_THAT(csv, HasSubstr(",ape_rot,rpe_trans,rpe_rot,trial,rpe,note,"));
   EXPECT_THAT(csv, HasSubstr(pairs));
   const nlohmann::json j = nlohmann::json::parse(RenderJson(doc));
   bool found = false;
