@@ -239,7 +239,12 @@ void DrawLineChart(cairo_t* cr, const LineChart& chart, double width, double hei
     }
   }
   if (x.empty()) x = {0, 1}, y = {0, 1};
-  if (x.hi - x.lo < 1e-9) x.lo -= 0.5, x.hi += 0.5;
+  // One x value (a per-length curve with only the 100 m segments): half its
+  // size either side, so that the ticks read 60 .. 140 m, not 99.6 .. 100.4.
+  if (x.hi - x.lo < 1e-9) {
+    const double half = std::max(0.5, 0.5 * std::abs(x.lo));
+    x.lo -= half, x.hi += half;
+  }
   if (y.hi - y.lo < 1e-9) y.lo -= 0.5, y.hi += 0.5;
   if (!chart.equal_aspect && chart.y_from_zero) y.lo = std::min(y.lo, 0.0);
   const double mx = (x.hi - x.lo) * 0.04, my = (y.hi - y.lo) * 0.04;
