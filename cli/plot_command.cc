@@ -217,6 +217,13 @@ int RunPlot(int argc, char** argv) {
   if (color_by != "auto" && color_by != "ape" && color_by != "none") {
     throw OptionError("--color-by", o.color_by, ExpectedNames(o.color_by, {"auto", "ape", "none"}));
   }
+  // One colour scale cannot tell two estimates apart (their legend entries
+  // would all be the scale); evo colours one estimate per plot as well.
+  if (color_by == "ape" && o.paths.size() > 2) {
+    throw OptionError("--color-by", o.color_by,
+                      "colours one estimate by its APE; got " + std::to_string(o.paths.size() - 1) +
+                          " estimates (plot them one at a time, or draw them in colours with --color-by none)");
+  }
   o.x_axis = x_axis;
   o.color_by = color_by;
   o.plane = CanonicalName(o.plane);

@@ -71,6 +71,8 @@ TEST(PlotCommand, UsageErrorsNameTheOptionAndExit2) {
       {"ape " + files + out + " --align sim4", "--align sim4: unknown alignment"},
       {"ape " + files + out + " --label a --label b", "--label: got 2 label(s) for 1 estimate(s)"},
       {"ape " + files + out + " --width 10", "--width 10"},
+      {"trajectory " + files + " " + Quoted(dir / "est.txt") + out + " --color-by ape",
+       "--color-by ape: colours one estimate by its APE; got 2 estimates"},
   };
   for (const Case& c : cases) {
     const testing::CommandResult r = RunVoBench("plot " + c.arguments);
