@@ -275,7 +275,7 @@ std::vector<ImportedSequence> ReadImportJson(const fs::path& path, const ImportO
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(ReadFile(path));
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {
     throw InputError(file + ": not valid JSON (" + e.what() + "); expected an array of result objects");
   }
   if (j.is_object() && j.value("tool", "") == "vo-bench" && j.contains("sequences")) return ReadEvalJson(j, file, options);
@@ -355,7 +355,7 @@ std::vector<ImportedSequence> ReadImportZerovo(const fs::path& path, const Impor
     nlohmann::json j;
     try {
       j = nlohmann::json::parse(ReadFile(f));
-    } catch (const nlohmann::json::parse_error& e) {
+    } catch (const nlohmann::json::exception& e) {
       throw InputError(file + ": not valid JSON (" + e.what() + "); expected {\"000\": {\"<seq>\": [t_err, r_err, ATE, s_err]}}");
     }
     if (!j.is_object() || j.empty()) throw InputError(file + ": expected {\"000\": {\"<seq>\": [t_err, r_err, ATE, s_err]}}");

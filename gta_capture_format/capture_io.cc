@@ -42,6 +42,9 @@ json ParseJsonFile(const fs::path& path, const fs::path& root) {
     const std::size_t line =
         1 + static_cast<std::size_t>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(upto), '\n'));
     throw InputError(path.string(), line, std::string("invalid JSON (") + e.what() + "); expected a JSON object");
+  } catch (const json::exception& e) {
+    // A number beyond a double (out_of_range 406) is no syntax error and has no offset.
+    throw InputError(path.string(), 0, std::string("invalid JSON (") + e.what() + "); expected a JSON object");
   }
 }
 

@@ -129,7 +129,7 @@ GtaVisionRecord ParseGtaVisionRecord(std::string_view text, const std::string& o
   json record;
   try {
     record = json::parse(ReplaceNonFiniteJsonTokens(text, kNonFiniteMarker));
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     throw InputError(origin, 0, std::string("invalid JSON (") + e.what() + "); expected a GTAVisionExport record");
   }
   if (!record.is_object()) throw InputError(origin, 0, "not a JSON object; expected a GTAVisionExport record");

@@ -70,7 +70,7 @@ std::vector<std::int64_t> ReadTimestamps(const fs::path& path, std::vector<std::
     const std::optional<std::int64_t> ns = ParseKittiRawTimestamp(line);
     if (!ns) {
       throw InputError(path.string(), line_number,
-                       "'" + line + "' is not a timestamp; expected 'YYYY-MM-DD HH:MM:SS.fffffffff'");
+                       "'" + line + "' is not a timestamp; expected 'YYYY-MM-DD HH:MM:SS.fffffffff' between the years 1678 and 2261");
     }
     t_ns.push_back(*ns);
     if (texts != nullptr) texts->push_back(line);
@@ -124,7 +124,13 @@ std::optional<std::int64_t> ParseKittiRawTimestamp(std::string_view text) {
   }
   const std::int64_t days = DaysFromCivil(year, static_cast<unsigned>(month), static_cast<unsigned>(day));
   const std::int64_t seconds = days * 86400 + hour * 3600 + minute * 60 + second;
-  return seconds * 1'000'000'000 + fraction_ns;
+  // Nanoseconds since 1970 in an int64 reach the years 1677..2262; a stamp
+  // outside them is no recording (and would overflow: the fuzzer's year 1201).
+  std::int64_t ns = 0;
+  if (__builtin_mul_overflow(seconds, std::int64_t{1'000'000'000}, &ns) || __builtin_add_overflow(ns, fraction_ns, &ns)) {
+    return std::nullopt;
+  }
+  return ns;
 }
 
 OxtsPacket ReadOxtsPacket(const fs::path& path) {

@@ -308,6 +308,9 @@ std::vector<OpenDvVideo> ReadOpenDvVideoList(const fs::path& path) {
       list = json::parse(text);
     } catch (const json::parse_error& e) {
       throw InputError(file + ": not JSON (byte " + std::to_string(e.byte) + "); expected a list of video objects");
+    } catch (const json::exception& e) {
+      // A number beyond a double (out_of_range 406) is no syntax error.
+      throw InputError(file + ": not JSON (" + e.what() + "); expected a list of video objects");
     }
     if (!list.is_array()) throw InputError(file + ": top level is not a list; expected a list of video objects");
     videos.reserve(list.size());

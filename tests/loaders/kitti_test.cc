@@ -3,6 +3,7 @@
 #include <fstream>
 #include <functional>
 #include <iostream>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -374,6 +375,13 @@ TEST(KittiRawTime, WallClockStringsToUtcNanoseconds) {
   EXPECT_FALSE(ParseKittiRawTimestamp("2011-09-26T13:02:25").has_value());
   EXPECT_FALSE(ParseKittiRawTimestamp("2011-09-26 13:02:25.").has_value());
   EXPECT_FALSE(ParseKittiRawTimestamp("1317042145.9").has_value());
+  // int64 nanoseconds since 1970 end in 1677 and 2262: beyond them no stamp
+  // (the fuzzer's 1201-09-26 overflowed the multiplication before).
+  EXPECT_FALSE(ParseKittiRawTimestamp("1201-09-26 13:02:25.964389445").has_value());
+  EXPECT_FALSE(ParseKittiRawTimestamp("9999-12-31 23:59:59").has_value());
+  EXPECT_FALSE(ParseKittiRawTimestamp("2262-04-11 23:47:16.854775808").has_value());
+  EXPECT_EQ(ParseKittiRawTimestamp("2262-04-11 23:47:16.854775807"), std::numeric_limits<std::int64_t>::max());
+  EXPECT_TRUE(ParseKittiRawTimestamp("1678-01-01 00:00:00").has_value());
 }
 
 // The devkit's Mercator recipe against GeographicLib, on geodesics of 1 km
@@ -587,7 +595,7 @@ TEST(KittiRaw, BadInputNamesFileLineAndExpectation) {
   const std::string good_times = ReadFile(times);
   WriteFile(times, "2011-09-26 13:02:20.964389445\n2011-09-26 13:62:20.0\n");
   EXPECT_EQ(ErrorOf([&] { loader.LoadSequence(id); }),
-            times.string() + ":2: '2011-09-26 13:62:20.0' is not a timestamp; expected 'YYYY-MM-DD HH:MM:SS.fffffffff'");
+            times.string() + ":2: '2011-09-26 13:62:20.0' is not a timestamp; expected 'YYYY-MM-DD HH:MM:SS.fffffffff' between the years 1678 and 2261");
   WriteFile(times, good_times);
 
   const fs::path imu_to_velo = drive.root / "2011_09_26" / "calib_imu_to_velo.txt";
